@@ -1,0 +1,151 @@
+//! Road excitation: the white-noise intensity and the correlation of the wheel inputs.
+
+use nalgebra::DMatrix;
+use ridehold_road::Road;
+use ridehold_vehicle::Contact;
+use serde::{Deserialize, Serialize};
+
+use crate::ResponseError;
+
+/// How the road inputs of wheels in the same track are related.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Correlation {
+    /// Every wheel sees its own independent road (Eq. 4.22; the roll half car's left and right).
+    Uncorrelated,
+    /// Wheels in one track see the same road at the same time, $t_d = 0$ (Eq. 5.18).
+    InPhase,
+    /// Wheels in one track see the same road, a rear wheel $t_d = \Delta x / V$ later (Eq. 5.17).
+    Delayed,
+}
+
+/// A road driven at a speed: everything the response needs about the excitation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadExcitation {
+    road: Road,
+    speed: f64,
+    correlation: Correlation,
+}
+
+/// One statistically independent road track: the inputs on it and their delays [s].
+pub type Track = Vec<(usize, f64)>;
+
+impl RoadExcitation {
+    /// A road driven at `speed` [m/s].
+    ///
+    /// # Errors
+    /// [`ResponseError::Road`] unless `speed` is positive and finite.
+    pub fn new(road: Road, speed: f64, correlation: Correlation) -> Result<Self, ResponseError> {
+        road.velocity_intensity(speed)?;
+        Ok(RoadExcitation {
+            road,
+            speed,
+            correlation,
+        })
+    }
+
+    /// The road.
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+
+    /// Speed $V$ [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The correlation of the wheel inputs.
+    pub fn correlation(&self) -> Correlation {
+        self.correlation
+    }
+
+    /// White-noise intensity $q$ of each wheel's road velocity [m$^2$/s], see
+    /// [`Road::velocity_intensity`].
+    pub fn intensity(&self) -> f64 {
+        self.road
+            .velocity_intensity(self.speed)
+            .expect("speed validated at construction")
+    }
+
+    /// Groups the inputs into independent tracks with their delays behind the track's first wheel.
+    pub fn tracks(&self, contacts: &[Contact]) -> Vec<Track> {
+        let mut tracks: Vec<(usize, Track)> = Vec::new();
+        for (j, c) in contacts.iter().enumerate() {
+            let key = match self.correlation {
+                Correlation::Uncorrelated => j,
+                _ => c.track,
+            };
+            match tracks.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, t)) => t.push((j, c.position)),
+                None => tracks.push((key, vec![(j, c.position)])),
+            }
+        }
+        tracks
+            .into_iter()
+            .map(|(_, t)| {
+                let lead = t.iter().map(|&(_, x)| x).fold(f64::NEG_INFINITY, f64::max);
+                t.into_iter()
+                    .map(|(j, x)| {
+                        let delay = match self.correlation {
+                            Correlation::Delayed => (lead - x) / self.speed,
+                            _ => 0.0,
+                        };
+                        (j, delay)
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The noise term $Q$ of $AP + PA^T + Q = 0$ for white inputs of intensity $q$ grouped in
+/// `tracks`; inputs of one track are one road seen with delays $\tau_j$:
+///
+/// $$ Q = q \sum_\text{tracks} \sum_{j,k} e^{A(\tau_k-\tau_j)^+}\, b_j b_k^T\, e^{A^T(\tau_j-\tau_k)^+}, $$
+///
+/// which for two wheels, $\tau = (0, t_d)$, is Eq. (5.20):
+/// $q[b_1b_1^T + b_2b_2^T + e^{At_d}b_1b_2^T + b_2b_1^Te^{A^Tt_d}]$. Derivation in
+/// `docs/theory.md`: the cross term is $e^{At_d}X$ with $AX + XA^T + b_1b_2^T = 0$, and
+/// $e^{At_d}$ commutes with $A$. The matrix exponential is nalgebra's `exp()`.
+///
+/// # Errors
+/// [`ResponseError::BadDelay`] for a negative or non-finite delay, [`ResponseError::Dimension`].
+pub fn noise_term(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    intensity: f64,
+    tracks: &[Track],
+) -> Result<DMatrix<f64>, ResponseError> {
+    let n = a.nrows();
+    let mut q = DMatrix::<f64>::zeros(n, n);
+    for track in tracks {
+        for &(j, tj) in track {
+            for &(k, tk) in track {
+                for t in [tj, tk] {
+                    if !(t.is_finite() && t >= 0.0) {
+                        return Err(ResponseError::BadDelay { value: t });
+                    }
+                }
+                if j >= b.ncols() || k >= b.ncols() {
+                    return Err(ResponseError::Dimension {
+                        what: format!("input {} of {}", j.max(k), b.ncols()),
+                    });
+                }
+                let bj = b.column(j);
+                let bk = b.column(k);
+                let delta = tk - tj;
+                if delta > 0.0 {
+                    // input k lags input j: e^{A delta} b_j b_k^T
+                    let phi_bj = (a * delta).exp() * bj;
+                    q.ger(intensity, &phi_bj, &bk, 1.0);
+                } else if delta < 0.0 {
+                    let phi_bk = (a * -delta).exp() * bk;
+                    q.ger(intensity, &bj, &phi_bk, 1.0);
+                } else {
+                    q.ger(intensity, &bj, &bk, 1.0);
+                }
+            }
+        }
+    }
+    Ok(q)
+}

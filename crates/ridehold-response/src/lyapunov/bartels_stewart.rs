@@ -1,0 +1,195 @@
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex;
+
+use super::SCHUR_MAX_ITERATIONS;
+use crate::ResponseError;
+
+/// The real Schur form $A = UTU^T$ of a square matrix: $U$ orthogonal, $T$ upper
+/// quasi-triangular with $1\times1$ and $2\times2$ diagonal blocks (nalgebra's `try_schur`).
+#[derive(Debug, Clone)]
+pub struct RealSchur {
+    u: DMatrix<f64>,
+    t: DMatrix<f64>,
+    /// Start index and size of each diagonal block.
+    blocks: Vec<(usize, usize)>,
+}
+
+impl RealSchur {
+    /// Decomposes `a` with a bounded number of QR iterations.
+    ///
+    /// # Errors
+    /// [`ResponseError::Dimension`] for a non-square matrix, [`ResponseError::SchurDidNotConverge`]
+    /// when the iterations run out (or the matrix holds NaN or infinity).
+    pub fn new(a: &DMatrix<f64>) -> Result<Self, ResponseError> {
+        if !a.is_square() {
+            return Err(ResponseError::Dimension {
+                what: format!("A is {}x{}, not square", a.nrows(), a.ncols()),
+            });
+        }
+        if !a.iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::SchurDidNotConverge { iterations: 0 });
+        }
+        let schur = a
+            .clone()
+            .try_schur(f64::EPSILON, SCHUR_MAX_ITERATIONS)
+            .ok_or(ResponseError::SchurDidNotConverge {
+                iterations: SCHUR_MAX_ITERATIONS,
+            })?;
+        let (u, t) = schur.unpack();
+        let n = t.nrows();
+        let mut blocks = Vec::with_capacity(n);
+        let mut i = 0;
+        while i < n {
+            if i + 1 < n && t[(i + 1, i)] != 0.0 {
+                blocks.push((i, 2));
+                i += 2;
+            } else {
+                blocks.push((i, 1));
+                i += 1;
+            }
+        }
+        Ok(RealSchur { u, t, blocks })
+    }
+
+    /// The orthogonal factor $U$.
+    pub fn u(&self) -> &DMatrix<f64> {
+        &self.u
+    }
+
+    /// The quasi-triangular factor $T$.
+    pub fn t(&self) -> &DMatrix<f64> {
+        &self.t
+    }
+
+    /// The eigenvalues of $A$, from the diagonal blocks of $T$.
+    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        let mut out = Vec::with_capacity(self.t.nrows());
+        for &(i, s) in &self.blocks {
+            if s == 1 {
+                out.push(Complex::new(self.t[(i, i)], 0.0));
+            } else {
+                let (a, b, c, d) = (
+                    self.t[(i, i)],
+                    self.t[(i, i + 1)],
+                    self.t[(i + 1, i)],
+                    self.t[(i + 1, i + 1)],
+                );
+                let half_trace = 0.5 * (a + d);
+                let disc = 0.25 * (a - d) * (a - d) + b * c;
+                if disc >= 0.0 {
+                    out.push(Complex::new(half_trace + disc.sqrt(), 0.0));
+                    out.push(Complex::new(half_trace - disc.sqrt(), 0.0));
+                } else {
+                    out.push(Complex::new(half_trace, (-disc).sqrt()));
+                    out.push(Complex::new(half_trace, -(-disc).sqrt()));
+                }
+            }
+        }
+        out
+    }
+
+    /// The eigenvalue with the largest real part.
+    pub fn rightmost_eigenvalue(&self) -> Complex<f64> {
+        self.eigenvalues()
+            .into_iter()
+            .fold(Complex::new(f64::NEG_INFINITY, 0.0), |m, z| if z.re > m.re { z } else { m })
+    }
+
+    /// `Ok` when every eigenvalue has a negative real part.
+    ///
+    /// # Errors
+    /// [`ResponseError::Unstable`] with the rightmost eigenvalue otherwise.
+    pub fn check_stable(&self) -> Result<(), ResponseError> {
+        let z = self.rightmost_eigenvalue();
+        if z.re < 0.0 {
+            Ok(())
+        } else {
+            Err(ResponseError::Unstable { eigenvalue: z })
+        }
+    }
+
+    /// Solves $AP + PA^T + Q = 0$ for this $A$ (Bartels-Stewart): $Y = U^T P U$ solves
+    /// $TY + YT^T = -U^TQU$, block by block from the bottom right.
+    ///
+    /// # Errors
+    /// [`ResponseError::Unstable`] when $A$ is not asymptotically stable,
+    /// [`ResponseError::Dimension`] when `q` does not fit.
+    #[allow(non_snake_case)]
+    pub fn solve_lyapunov(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+        let n = self.t.nrows();
+        if q.nrows() != n || q.ncols() != n {
+            return Err(ResponseError::Dimension {
+                what: format!("Q is {}x{}, A is {n}x{n}", q.nrows(), q.ncols()),
+            });
+        }
+        self.check_stable()?;
+        let T = &self.t;
+        let C = self.u.transpose() * q * &self.u;
+        let mut Y = DMatrix::<f64>::zeros(n, n);
+        let p = self.blocks.len();
+        for kb in (0..p).rev() {
+            let (k0, sk) = self.blocks[kb];
+            for lb in (kb..p).rev() {
+                let (l0, sl) = self.blocks[lb];
+                // R = -C_kl - sum_{j>k} T_kj Y_jl - sum_{j>l} Y_kj T_lj^T
+                let mut R = -C.view((k0, l0), (sk, sl)).into_owned();
+                let kend = k0 + sk;
+                if kend < n {
+                    R -= T.view((k0, kend), (sk, n - kend)) * Y.view((kend, l0), (n - kend, sl));
+                }
+                let lend = l0 + sl;
+                if lend < n {
+                    R -= Y.view((k0, lend), (sk, n - lend))
+                        * T.view((l0, lend), (sl, n - lend)).transpose();
+                }
+                // Small Sylvester: T_kk X + X T_ll^T = R, as (I (x) T_kk + T_ll (x) I) vec X = vec R.
+                let m = sk * sl;
+                let mut S = DMatrix::<f64>::zeros(m, m);
+                for c in 0..sl {
+                    for r in 0..sk {
+                        let row = c * sk + r;
+                        for r2 in 0..sk {
+                            S[(row, c * sk + r2)] += T[(k0 + r, k0 + r2)];
+                        }
+                        for c2 in 0..sl {
+                            S[(row, c2 * sk + r)] += T[(l0 + c, l0 + c2)];
+                        }
+                    }
+                }
+                let rhs = DVector::from_iterator(m, R.iter().copied());
+                let x = S.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
+                for c in 0..sl {
+                    for r in 0..sk {
+                        let v = x[c * sk + r];
+                        Y[(k0 + r, l0 + c)] = v;
+                        Y[(l0 + c, k0 + r)] = v;
+                    }
+                }
+            }
+        }
+        let mut P = &self.u * Y * self.u.transpose();
+        symmetrize(&mut P);
+        Ok(P)
+    }
+}
+
+/// Replaces `p` by $(P + P^T)/2$.
+pub(crate) fn symmetrize(p: &mut DMatrix<f64>) {
+    let n = p.nrows();
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let v = 0.5 * (p[(i, j)] + p[(j, i)]);
+            p[(i, j)] = v;
+            p[(j, i)] = v;
+        }
+    }
+}
+
+/// Solves $AP + PA^T + Q = 0$ by Bartels-Stewart on the real Schur form of `a`.
+///
+/// # Errors
+/// [`ResponseError::Unstable`] (with the offending eigenvalue) when `a` is not asymptotically
+/// stable; [`ResponseError::SchurDidNotConverge`]; [`ResponseError::Dimension`].
+pub fn bartels_stewart(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+    RealSchur::new(a)?.solve_lyapunov(q)
+}

@@ -1,0 +1,203 @@
+//! Stationary covariance and the comfort and road-holding indices of a vehicle on a road.
+
+use nalgebra::DMatrix;
+use ridehold_vehicle::{Role, VehicleModel};
+use serde::Serialize;
+
+use crate::input::{noise_term, RoadExcitation};
+use crate::lyapunov::{bartels_stewart, direct, second_order, RealSchur};
+use crate::{ResponseError, StateSpace};
+
+/// Which Lyapunov solver to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// [`second_order`]: the reduced $n^2$ system, with a positive-definiteness certificate of
+    /// stability and an eigenvalue check when the certificate does not apply. The default.
+    #[default]
+    SecondOrder,
+    /// [`bartels_stewart`] on nalgebra's real Schur form.
+    BartelsStewart,
+    /// The thesis's direct method, [`direct`], with faer's LU.
+    Direct,
+}
+
+/// The stationary state covariance $P = \mathbb{E}\{xx^T\}$ of `state` under the noise term `q`.
+///
+/// # Errors
+/// [`ResponseError::Unstable`] with the offending eigenvalue when $A$ is not asymptotically
+/// stable: there is then no stationary covariance. Never a NaN.
+pub fn stationary_covariance(
+    state: &StateSpace,
+    q: &DMatrix<f64>,
+    solver: Solver,
+) -> Result<DMatrix<f64>, ResponseError> {
+    match solver {
+        Solver::BartelsStewart => bartels_stewart(&state.a, q),
+        Solver::Direct => direct(&state.a, q),
+        Solver::SecondOrder => {
+            let p = match second_order(&state.f, &state.h, q) {
+                Ok(p) => p,
+                Err(ResponseError::Singular) => {
+                    // Singular operator: an eigenvalue pair on the imaginary axis, or worse.
+                    RealSchur::new(&state.a)?.check_stable()?;
+                    return Err(ResponseError::Singular);
+                }
+                Err(e) => return Err(e),
+            };
+            // Certificate: Q >= 0 and a positive-definite solution of the (uniquely solvable)
+            // equation imply Re(lambda) < 0 for every eigenvalue (Lyapunov's theorem; the
+            // imaginary axis is excluded by uniqueness). When some mode is not excited
+            // (in-phase inputs on a symmetric car), P is only semi-definite: check eigenvalues.
+            if p.clone().cholesky().is_none() {
+                RealSchur::new(&state.a)?.check_stable()?;
+            }
+            Ok(p)
+        }
+    }
+}
+
+/// RMS response of one wheel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WheelResponse {
+    /// The wheel's name (`front`, `left`, ...).
+    pub wheel: String,
+    /// RMS dynamic tyre load $\sigma_{k_t(r - z_u)}$ [N] (Eqs. 3.7, 4.6, 5.7).
+    pub tyre_load_rms: f64,
+    /// RMS suspension deflection (working space) [m].
+    pub suspension_deflection_rms: f64,
+}
+
+/// The stationary RMS response of a vehicle on a random road.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RideResponse {
+    /// Comfort index $J_1 = \sqrt{\sigma^2_{\ddot z_s} + \sigma^2_{l\ddot\theta}}$ [m/s$^2$]
+    /// (Eqs. 3.6, 4.7, 5.6).
+    pub j1: f64,
+    /// Road-holding index $J_2 = \sum_i \sigma_{F_{t,i}}$ [N] (Eqs. 3.7, 4.8, 5.7).
+    pub j2: f64,
+    /// RMS vertical acceleration at the head $\sigma_{\ddot z_s}$ [m/s$^2$].
+    pub vertical_acceleration_rms: f64,
+    /// RMS horizontal acceleration at the head from body rotation $\sigma_{l\ddot\theta}$
+    /// [m/s$^2$]; zero for the quarter car.
+    pub angular_acceleration_rms: f64,
+    /// Per-wheel tyre loads and working spaces.
+    pub wheels: Vec<WheelResponse>,
+    /// White-noise intensity $q$ of each wheel's road velocity [m$^2$/s].
+    pub intensity: f64,
+}
+
+impl RideResponse {
+    /// Assembles the indices from the state covariance.
+    pub fn from_covariance(state: &StateSpace, p: &DMatrix<f64>, wheel_names: &[&str], intensity: f64) -> Self {
+        let mut vertical = 0.0;
+        let mut angular = 0.0;
+        let mut wheels: Vec<WheelResponse> = wheel_names
+            .iter()
+            .map(|w| WheelResponse {
+                wheel: (*w).to_string(),
+                tyre_load_rms: 0.0,
+                suspension_deflection_rms: 0.0,
+            })
+            .collect();
+        for out in &state.outputs {
+            let var = (out.row.transpose() * p * &out.row)[(0, 0)].max(0.0);
+            match out.role {
+                Role::ComfortVertical => vertical += var,
+                Role::ComfortAngular => angular += var,
+                Role::TyreLoad(i) => {
+                    if let Some(w) = wheels.get_mut(i) {
+                        w.tyre_load_rms = var.sqrt();
+                    }
+                }
+                Role::SuspensionDeflection(i) => {
+                    if let Some(w) = wheels.get_mut(i) {
+                        w.suspension_deflection_rms = var.sqrt();
+                    }
+                }
+            }
+        }
+        RideResponse {
+            j1: (vertical + angular).sqrt(),
+            j2: wheels.iter().map(|w| w.tyre_load_rms).sum(),
+            vertical_acceleration_rms: vertical.sqrt(),
+            angular_acceleration_rms: angular.sqrt(),
+            wheels,
+            intensity,
+        }
+    }
+}
+
+/// The state space, noise term and covariance of a vehicle on a road, kept for inspection.
+#[derive(Debug, Clone)]
+pub struct Covariance {
+    /// The state space.
+    pub state: StateSpace,
+    /// The noise term $Q$.
+    pub noise: DMatrix<f64>,
+    /// The stationary covariance $P$.
+    pub p: DMatrix<f64>,
+}
+
+/// Computes the stationary covariance of `vehicle` on `excitation` with `solver`.
+///
+/// # Errors
+/// See [`stationary_covariance`] and [`StateSpace::new`].
+pub fn covariance<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    solver: Solver,
+) -> Result<Covariance, ResponseError> {
+    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let tracks = excitation.tracks(&vehicle.contacts());
+    let noise = noise_term(&state.a, &state.b, excitation.intensity(), &tracks)?;
+    let p = stationary_covariance(&state, &noise, solver)?;
+    Ok(Covariance { state, noise, p })
+}
+
+/// $J_1$, $J_2$ and the per-wheel RMS values of `vehicle` on `excitation`.
+///
+/// ```
+/// use ridehold_response::{evaluate, Correlation, RoadExcitation};
+/// use ridehold_road::{Iso8608Class, Road};
+/// use ridehold_vehicle::{QuarterCar, QuarterCarParameters};
+///
+/// let car = QuarterCar::new(QuarterCarParameters {
+///     sprung_mass: 250.0, unsprung_mass: 35.0, tyre_stiffness: 150e3,
+///     spring_stiffness: 16e3, damping: 1200.0,
+/// })?;
+/// let road = RoadExcitation::new(Road::from_class(Iso8608Class::C), 25.0, Correlation::Uncorrelated)?;
+/// let r = evaluate(&car, &road)?;
+/// // Eq. (3.16): J1^2 = q (k_s^2 (m_s + m_u) + c_s^2 k_t) / (2 c_s m_s^2)
+/// let q = road.intensity();
+/// let j1 = (q * (16e3f64.powi(2) * 285.0 + 1200f64.powi(2) * 150e3) / (2.0 * 1200.0 * 250f64.powi(2))).sqrt();
+/// assert!((r.j1 - j1).abs() < 1e-12 * j1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+/// See [`covariance`].
+pub fn evaluate<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+) -> Result<RideResponse, ResponseError> {
+    evaluate_with(vehicle, excitation, Solver::default())
+}
+
+/// [`evaluate`] with a chosen solver.
+///
+/// # Errors
+/// See [`covariance`].
+pub fn evaluate_with<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    solver: Solver,
+) -> Result<RideResponse, ResponseError> {
+    let cov = covariance(vehicle, excitation, solver)?;
+    let names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
+    Ok(RideResponse::from_covariance(
+        &cov.state,
+        &cov.p,
+        &names,
+        excitation.intensity(),
+    ))
+}

@@ -1,0 +1,232 @@
+use std::f64::consts::PI;
+
+use crate::error::positive;
+use crate::{Iso8608Class, RoadError};
+
+/// Reference spatial frequency $n_0 = 0.1$ cycle/m (ISO 8608; thesis Eq. 2.5).
+pub const REFERENCE_SPATIAL_FREQUENCY: f64 = 0.1;
+
+/// Waviness $w = 2$ of the ISO 8608 displacement PSD (thesis Eq. 2.5): with it the road *slope*
+/// has a flat spectrum, so the road velocity seen by a wheel is white noise (Eq. 2.7).
+pub const WAVINESS: f64 = 2.0;
+
+/// A random road: ISO 8608 displacement PSD with waviness 2, given by its level $G_d(n_0)$.
+///
+/// All densities are one-sided (defined for $n \ge 0$ and integrating to the variance).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Road {
+    gd_n0: f64,
+}
+
+impl Road {
+    /// The geometric-mean road of an ISO 8608 class (Table 2.1).
+    pub fn from_class(class: Iso8608Class) -> Self {
+        Road { gd_n0: class.gd_n0() }
+    }
+
+    /// A road given by its own displacement PSD level $G_d(n_0)$ [m$^3$] at $n_0 = 0.1$ cycle/m.
+    ///
+    /// # Errors
+    /// [`RoadError::NotPositive`] unless `gd_n0` is positive and finite.
+    pub fn from_gd_n0(gd_n0: f64) -> Result<Self, RoadError> {
+        Ok(Road {
+            gd_n0: positive("gd_n0", gd_n0)?,
+        })
+    }
+
+    /// Displacement PSD level $G_d(n_0)$ [m$^3$ = m$^2$/(cycle/m)].
+    pub fn gd_n0(&self) -> f64 {
+        self.gd_n0
+    }
+
+    /// The ISO 8608 class this road falls in, if any (above class H: `None`).
+    pub fn class(&self) -> Option<Iso8608Class> {
+        Iso8608Class::containing(self.gd_n0)
+    }
+
+    /// One-sided displacement PSD $G_d(n) = G_d(n_0)(n/n_0)^{-2}$ [m$^3$], Eq. (2.5), at spatial
+    /// frequency `n` [cycle/m] (`n > 0`).
+    pub fn displacement_psd(&self, n: f64) -> f64 {
+        self.gd_n0 * (n / REFERENCE_SPATIAL_FREQUENCY).powf(-WAVINESS)
+    }
+
+    /// One-sided displacement PSD per angular spatial frequency, $G_d(\Omega) = G_d(n)/(2\pi)$
+    /// with $\Omega = 2\pi n$ [m$^2$/(rad/m)], at `omega` [rad/m].
+    pub fn displacement_psd_angular(&self, omega: f64) -> f64 {
+        self.displacement_psd(omega / (2.0 * PI)) / (2.0 * PI)
+    }
+
+    /// Level of the angular displacement PSD at $\Omega_0 = 1$ rad/m, $G_d(\Omega_0) = 2\pi n_0^2 G_d(n_0)$
+    /// [m$^3$/rad] (Table 2.1, column $G_{d0}$).
+    pub fn gd_omega0(&self) -> f64 {
+        self.displacement_psd_angular(1.0)
+    }
+
+    /// One-sided PSD of the road slope $dr/dx$ per cycle/m, $\hat G_{vv} = (2\pi n)^2 G_d(n)
+    /// = (2\pi n_0)^2 G_d(n_0)$ [m]: flat for waviness 2 (Table 2.1, column $\hat G_{vv}$).
+    pub fn slope_psd(&self) -> f64 {
+        (2.0 * PI * REFERENCE_SPATIAL_FREQUENCY).powi(2) * self.gd_n0
+    }
+
+    /// One-sided PSD of the road slope per rad/m, $G_{vv} = \Omega^2 G_d(\Omega) = \hat G_{vv}/(2\pi)$
+    /// [m/rad], Eq. (2.7) (Table 2.1, column $G_{vv}$).
+    pub fn slope_psd_angular(&self) -> f64 {
+        self.slope_psd() / (2.0 * PI)
+    }
+
+    /// One-sided PSD of the road *velocity* $\dot r(t)$ seen by a wheel at speed $V$, per Hz of
+    /// temporal frequency: $G_{\dot r}(f) = V \hat G_{vv}$ [m$^2$ s$^{-2}$/Hz].
+    ///
+    /// # Errors
+    /// [`RoadError::NotPositive`] unless `speed` is positive and finite.
+    pub fn velocity_psd(&self, speed: f64) -> Result<f64, RoadError> {
+        Ok(positive("speed", speed)? * self.slope_psd())
+    }
+
+    /// Intensity $q$ [m$^2$/s] of the white noise $\dot r(t)$, $\mathbb{E}\{\dot r(t)\dot r(t+\tau)\}
+    /// = q\,\delta(\tau)$, for a wheel at speed $V$ [m/s]:
+    ///
+    /// $$ q = \tfrac12 G_{\dot r}(f) = \tfrac12 \hat G_{vv} V = \pi G_{vv} V = 2\pi^2 n_0^2 G_d(n_0) V. $$
+    ///
+    /// This is the $q$ of the Lyapunov equation $AP + PA^T + q\,bb^T = 0$ (Eqs. 3.10, 4.22, 5.16).
+    /// The thesis prints $\pi G_{dd} V_x$ (3.10), $\pi G_{vv} V_x$ and $2\pi G_{vv} V_x$ (5.17):
+    /// only $\pi G_{vv} V$ with the one-sided rad/m slope PSD is right (errata E1); a time-domain
+    /// simulation confirms it.
+    ///
+    /// # Errors
+    /// [`RoadError::NotPositive`] unless `speed` is positive and finite.
+    pub fn velocity_intensity(&self, speed: f64) -> Result<f64, RoadError> {
+        Ok(0.5 * self.velocity_psd(speed)?)
+    }
+
+    /// Variance of the road displacement in the band $[n_\min, n_\max]$ [cycle/m], Eq. (2.6):
+    /// $\int G_d(n)\,dn = G_d(n_0) n_0^2 (1/n_\min - 1/n_\max)$ [m$^2$].
+    ///
+    /// # Errors
+    /// [`RoadError::NotPositive`] for a non-positive end, [`RoadError::EmptyBand`] when
+    /// `n_min >= n_max`.
+    pub fn displacement_variance(&self, n_min: f64, n_max: f64) -> Result<f64, RoadError> {
+        positive("n_min", n_min)?;
+        positive("n_max", n_max)?;
+        if n_min >= n_max {
+            return Err(RoadError::EmptyBand {
+                low: n_min,
+                high: n_max,
+            });
+        }
+        Ok(self.gd_n0 * REFERENCE_SPATIAL_FREQUENCY.powi(2) * (1.0 / n_min - 1.0 / n_max))
+    }
+}
+
+/// The spatial band of ISO 8608's classification, $[0.011, 2.83]$ cycle/m, over which Table 2.1's
+/// RMS displacements are taken.
+pub const ISO_BAND: (f64, f64) = (0.011, 2.83);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    /// Table 2.1 of the thesis, per class: r_rms [mm], G_d0 [mm^2/(rad/m)], G_vv [mm/rad],
+    /// \hat G_d0 [mm^2/(cycle/m)], \hat G_vv [mm/cycle].
+    const TABLE_2_1: [(f64, f64, f64, f64, f64); 8] = [
+        (4.0, 1.0, 0.001, 16.0, 0.006),
+        (8.0, 4.0, 0.004, 64.0, 0.025),
+        (15.0, 16.0, 0.016, 256.0, 0.101),
+        (30.0, 64.0, 0.064, 1024.0, 0.404),
+        (60.0, 256.0, 0.256, 4096.0, 1.617),
+        (120.0, 1024.0, 1.024, 16384.0, 6.47),
+        (250.0, 4096.0, 4.096, 65536.0, 25.84),
+        (500.0, 16384.0, 16.38, 262144.0, 103.49),
+    ];
+
+    #[test]
+    fn slope_psd_matches_table_2_1() {
+        for (class, row) in Iso8608Class::ALL.into_iter().zip(TABLE_2_1) {
+            let road = Road::from_class(class);
+            // \hat G_vv printed to 3-4 significant digits (A: one digit, 0.006 for 0.0063).
+            let printed = row.4 * 1e-3;
+            let tol = if class == Iso8608Class::A { 0.06 } else { 0.006 };
+            assert_relative_eq!(road.slope_psd(), printed, max_relative = tol);
+            // G_d0 in rad/m: ISO rounds 2*pi*n0^2*16e-6 = 1.0053e-6 to 1e-6 (errata E2): 0.6 %.
+            assert_relative_eq!(road.gd_omega0(), row.1 * 1e-6, max_relative = 0.006);
+            // G_vv = Omega_0^2 G_d0 [m/rad]: same rounding.
+            assert_relative_eq!(road.slope_psd_angular(), row.2 * 1e-3, max_relative = 0.006);
+        }
+    }
+
+    #[test]
+    fn rms_matches_table_2_1_over_iso_band() {
+        for (class, row) in Iso8608Class::ALL.into_iter().zip(TABLE_2_1) {
+            let road = Road::from_class(class);
+            let rms = road.displacement_variance(ISO_BAND.0, ISO_BAND.1).unwrap().sqrt();
+            // Printed to 1-2 significant digits (3.8 mm -> "4", 244 mm -> "250"): 6 %.
+            assert_relative_eq!(rms, row.0 * 1e-3, max_relative = 0.06);
+        }
+    }
+
+    /// Variance of y' = -a y + r_dot computed two ways: from the intensity (q / 2a) and from a
+    /// frequency-domain integral of the temporal velocity PSD built from the displacement PSD.
+    fn filtered_variance_by_integral(road: &Road, speed: f64, a: f64) -> f64 {
+        // G_rdot(f) = (2 pi f)^2 G_d(f/V) / V, one-sided in Hz; |H|^2 = 1/((2 pi f)^2 + a^2).
+        // Substituting f = e^u, integrate with composite Simpson on a wide log grid.
+        let (u0, u1, m) = ((1e-6f64).ln(), (1e6f64).ln(), 200_000usize);
+        let h = (u1 - u0) / m as f64;
+        let g = |u: f64| {
+            let f = u.exp();
+            let w = 2.0 * PI * f;
+            let psd = w * w * road.displacement_psd(f / speed) / speed;
+            psd / (w * w + a * a) * f
+        };
+        let mut s = g(u0) + g(u1);
+        for i in 1..m {
+            s += g(u0 + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        s * h / 3.0
+    }
+
+    #[test]
+    fn intensity_matches_psd_integral() {
+        let road = Road::from_class(Iso8608Class::C);
+        for (speed, a) in [(25.0, 7.0), (3.0, 0.5), (60.0, 120.0)] {
+            let q = road.velocity_intensity(speed).unwrap();
+            let exact = q / (2.0 * a);
+            let numeric = filtered_variance_by_integral(&road, speed, a);
+            assert_relative_eq!(numeric, exact, max_relative = 1e-6);
+        }
+    }
+
+    #[test]
+    fn intensity_forms_agree() {
+        let road = Road::from_gd_n0(123e-6).unwrap();
+        let v = 17.0;
+        let q = road.velocity_intensity(v).unwrap();
+        assert_relative_eq!(q, PI * road.slope_psd_angular() * v, max_relative = 1e-14);
+        assert_relative_eq!(q, 0.5 * road.slope_psd() * v, max_relative = 1e-14);
+        assert_relative_eq!(q, 2.0 * PI * PI * 0.01 * 123e-6 * v, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn rejects_bad_values() {
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(Road::from_gd_n0(bad), Err(RoadError::NotPositive { field: "gd_n0", .. })));
+            let road = Road::from_class(Iso8608Class::A);
+            assert!(matches!(road.velocity_intensity(bad), Err(RoadError::NotPositive { field: "speed", .. })));
+        }
+        let road = Road::from_class(Iso8608Class::A);
+        assert!(matches!(road.displacement_variance(2.0, 1.0), Err(RoadError::EmptyBand { .. })));
+    }
+
+    proptest! {
+        #[test]
+        fn psd_scales_as_n_to_minus_two(gd in 1e-7f64..1e-2, n in 1e-3f64..10.0) {
+            let road = Road::from_gd_n0(gd).unwrap();
+            let ratio = road.displacement_psd(2.0 * n) / road.displacement_psd(n);
+            prop_assert!((ratio - 0.25).abs() < 1e-12);
+            // Slope PSD is flat: (2 pi n)^2 G_d(n) is the same at every n.
+            let slope = (2.0 * PI * n).powi(2) * road.displacement_psd(n);
+            prop_assert!((slope / road.slope_psd() - 1.0).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,67 @@
+use nalgebra::DMatrix;
+
+use crate::{Contact, MechanicalSystem, Output, VehicleError};
+
+/// What every vehicle model offers the response and optimisation layers.
+pub trait VehicleModel: Clone + std::fmt::Debug {
+    /// The model's name as written in a vehicle file (`quarter-car`, ...).
+    fn model_name(&self) -> &'static str;
+
+    /// Mass, damping, stiffness and road-input matrices.
+    fn system(&self) -> MechanicalSystem;
+
+    /// The outputs: comfort accelerations, tyre loads and suspension deflections.
+    fn outputs(&self) -> Vec<Output>;
+
+    /// Where the wheels meet the road, in the order of the road inputs.
+    fn contacts(&self) -> Vec<Contact>;
+
+    /// Every named scalar parameter, as written in a vehicle file.
+    fn parameter_names(&self) -> &'static [&'static str];
+
+    /// The suspension design parameters (springs, dampers, bars) an optimiser may vary.
+    fn design_parameters(&self) -> &'static [&'static str];
+
+    /// Value of the named parameter [SI].
+    ///
+    /// # Errors
+    /// [`VehicleError::UnknownParameter`] for a name the model does not have.
+    fn parameter(&self, name: &str) -> Result<f64, VehicleError>;
+
+    /// A copy with the named parameter set to `value`, validated like the constructor.
+    ///
+    /// # Errors
+    /// [`VehicleError::UnknownParameter`], or the validation error of the new value.
+    fn with_parameter(&self, name: &str, value: f64) -> Result<Self, VehicleError>;
+
+    /// Derivatives $(\partial C/\partial\theta, \partial K/\partial\theta)$ of the damping and
+    /// stiffness matrices with respect to a design parameter $\theta$. Both matrices are linear in
+    /// every spring and damper rate, so these are constant.
+    ///
+    /// # Errors
+    /// [`VehicleError::UnknownParameter`] unless `name` is one of [`Self::design_parameters`].
+    fn sensitivity(&self, name: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), VehicleError> {
+        if !self.design_parameters().contains(&name) {
+            return Err(self.unknown(name));
+        }
+        // C and K are affine in each rate: the difference of two evaluations is exact.
+        let at = |v: f64| -> Result<MechanicalSystem, VehicleError> {
+            Ok(self.with_parameter(name, v)?.system())
+        };
+        let value = self.parameter(name)?;
+        let (s1, s0) = (at(2.0 * value)?, at(value)?);
+        Ok((
+            (s1.damping - s0.damping) / value,
+            (s1.stiffness - s0.stiffness) / value,
+        ))
+    }
+
+    /// The error for a parameter name this model does not know.
+    fn unknown(&self, name: &str) -> VehicleError {
+        VehicleError::UnknownParameter {
+            name: name.to_string(),
+            model: self.model_name(),
+            known: self.parameter_names().join(", "),
+        }
+    }
+}
