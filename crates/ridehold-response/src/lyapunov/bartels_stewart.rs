@@ -95,13 +95,16 @@ impl RealSchur {
             .fold(Complex::new(f64::NEG_INFINITY, 0.0), |m, z| if z.re > m.re { z } else { m })
     }
 
-    /// `Ok` when every eigenvalue has a negative real part.
+    /// `Ok` when every eigenvalue has a real part below $-100\,\varepsilon\|A\|_F$: a margin
+    /// that the rounding of the Schur form cannot cross, so that an undamped mode, whose
+    /// computed eigenvalues straddle the imaginary axis by rounding, is always reported.
     ///
     /// # Errors
     /// [`ResponseError::Unstable`] with the rightmost eigenvalue otherwise.
     pub fn check_stable(&self) -> Result<(), ResponseError> {
         let z = self.rightmost_eigenvalue();
-        if z.re < 0.0 {
+        let margin = 100.0 * f64::EPSILON * self.t.norm();
+        if z.re < -margin {
             Ok(())
         } else {
             Err(ResponseError::Unstable { eigenvalue: z })

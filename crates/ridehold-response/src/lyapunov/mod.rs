@@ -22,10 +22,11 @@ pub use second_order::second_order;
 
 use nalgebra::DMatrix;
 
-/// Relative residual $\|AP + PA^T + Q\|_F / \|Q\|_F$ of a Lyapunov solution.
+/// Normalised residual $\|AP + PA^T + Q\|_F / (2\|A\|_F\|P\|_F + \|Q\|_F)$ of a Lyapunov
+/// solution: the backward error, of order $n\varepsilon$ for a backward-stable solver.
 pub fn residual(a: &DMatrix<f64>, p: &DMatrix<f64>, q: &DMatrix<f64>) -> f64 {
     let r = a * p + p * a.transpose() + q;
-    r.norm() / q.norm().max(f64::MIN_POSITIVE)
+    r.norm() / (2.0 * a.norm() * p.norm() + q.norm()).max(f64::MIN_POSITIVE)
 }
 
 /// Default iteration limit of the real Schur decomposition.
