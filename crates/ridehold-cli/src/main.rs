@@ -1,1 +1,172 @@
-fn main() {}
+//! `ridehold`: ride comfort and road holding of a vehicle file on an ISO 8608 road.
+//!
+//! ```text
+//! ridehold eval examples/vehicles/table-5-2.toml --speed 25 --road B --json
+//! ```
+
+mod scenario;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use ridehold_response::{evaluate, Correlation, RideResponse};
+use ridehold_vehicle::VehicleModel;
+use serde_json::json;
+
+use scenario::{load, Overrides, Scenario};
+
+#[derive(Parser)]
+#[command(
+    name = "ridehold",
+    version,
+    about = "Ride comfort (J1) and road holding (J2) of passive suspensions on ISO 8608 random roads"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Comfort and road-holding indices of a vehicle file, with per-wheel RMS values.
+    Eval(EvalArgs),
+}
+
+#[derive(Args)]
+struct RoadArgs {
+    /// Vehicle speed V [m/s]; overrides [road] speed.
+    #[arg(long, value_name = "M_PER_S", allow_negative_numbers = true)]
+    speed: Option<f64>,
+    /// ISO 8608 road class A-H; overrides the file's road.
+    #[arg(long, value_name = "CLASS", conflicts_with = "gd_n0")]
+    road: Option<String>,
+    /// Displacement PSD level Gd(n0) at n0 = 0.1 cycle/m [m^3]; overrides the file's road.
+    #[arg(long = "gd-n0", value_name = "M3", allow_negative_numbers = true)]
+    gd_n0: Option<f64>,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Eval(args) => eval(args),
+    };
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn overrides(r: &RoadArgs) -> Overrides {
+    Overrides {
+        speed: r.speed,
+        class: r.road.clone(),
+        gd_n0: r.gd_n0,
+    }
+}
+
+fn eval(args: EvalArgs) -> Result<String, String> {
+    let scenario = load(&args.file, &overrides(&args.road))?;
+    let ex = scenario.excitation()?;
+    let r =
+        evaluate(&scenario.vehicle, &ex).map_err(|e| format!("{}: {e}", args.file.display()))?;
+    Ok(if args.json {
+        serde_json::to_string_pretty(&eval_json(&scenario, &r)).expect("JSON of plain numbers")
+    } else {
+        eval_table(&scenario, &r)
+    })
+}
+
+fn correlation_name(c: Correlation) -> &'static str {
+    match c {
+        Correlation::Uncorrelated => "uncorrelated",
+        Correlation::InPhase => "in-phase",
+        Correlation::Delayed => "delayed",
+    }
+}
+
+fn delay(s: &Scenario) -> Option<f64> {
+    match (&s.vehicle, s.correlation) {
+        (ridehold_vehicle::Vehicle::PitchHalfCar(p), Correlation::Delayed) => {
+            Some(p.wheelbase() / s.speed)
+        }
+        _ => None,
+    }
+}
+
+fn eval_json(s: &Scenario, r: &RideResponse) -> serde_json::Value {
+    json!({
+        "model": s.vehicle.model_name(),
+        "j1": r.j1,
+        "j2": r.j2,
+        "vertical_acceleration_rms": r.vertical_acceleration_rms,
+        "angular_acceleration_rms": r.angular_acceleration_rms,
+        "wheels": r.wheels,
+        "road": {
+            "class": s.class.map(|c| c.to_string()),
+            "gd_n0": s.road.gd_n0(),
+            "speed": s.speed,
+            "correlation": correlation_name(s.correlation),
+            "delay": delay(s),
+            "intensity": r.intensity,
+        },
+        "units": {
+            "j1": "m/s^2", "j2": "N", "tyre_load_rms": "N", "suspension_deflection_rms": "m",
+            "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s",
+        },
+    })
+}
+
+fn eval_table(s: &Scenario, r: &RideResponse) -> String {
+    let road = match s.class {
+        Some(c) => format!("ISO 8608 class {c} (Gd(n0) = {:.3e} m^3)", s.road.gd_n0()),
+        None => format!("Gd(n0) = {:.3e} m^3", s.road.gd_n0()),
+    };
+    let mut out = format!(
+        "{} on {road} at {} m/s, {} inputs{}\n",
+        s.vehicle.model_name(),
+        s.speed,
+        correlation_name(s.correlation),
+        delay(s)
+            .map(|t| format!(" (t_d = {t:.4} s)"))
+            .unwrap_or_default()
+    );
+    out += &format!("  J1 comfort index        {:>12.6} m/s^2\n", r.j1);
+    out += &format!(
+        "     vertical at head     {:>12.6} m/s^2\n",
+        r.vertical_acceleration_rms
+    );
+    out += &format!(
+        "     angular at head      {:>12.6} m/s^2\n",
+        r.angular_acceleration_rms
+    );
+    out += &format!("  J2 road-holding index   {:>12.3} N\n", r.j2);
+    out += "  wheel      tyre load RMS [N]   suspension deflection RMS [mm]\n";
+    for w in &r.wheels {
+        out += &format!(
+            "  {:<9} {:>18.3} {:>32.3}\n",
+            w.wheel,
+            w.tyre_load_rms,
+            1e3 * w.suspension_deflection_rms
+        );
+    }
+    out.pop();
+    out
+}

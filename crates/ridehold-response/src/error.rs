@@ -38,7 +38,9 @@ pub enum ResponseError {
     StiffnessSingular,
     /// An output depends on the absolute road displacement, which has no stationary variance
     /// for an ISO 8608 road (waviness 2).
-    #[error("output {name:?} depends on the absolute road displacement and has no stationary variance")]
+    #[error(
+        "output {name:?} depends on the absolute road displacement and has no stationary variance"
+    )]
     NonStationaryOutput {
         /// The output's name.
         name: String,

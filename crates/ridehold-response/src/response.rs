@@ -88,7 +88,12 @@ pub struct RideResponse {
 
 impl RideResponse {
     /// Assembles the indices from the state covariance.
-    pub fn from_covariance(state: &StateSpace, p: &DMatrix<f64>, wheel_names: &[&str], intensity: f64) -> Self {
+    pub fn from_covariance(
+        state: &StateSpace,
+        p: &DMatrix<f64>,
+        wheel_names: &[&str],
+        intensity: f64,
+    ) -> Self {
         let mut vertical = 0.0;
         let mut angular = 0.0;
         let mut wheels: Vec<WheelResponse> = wheel_names

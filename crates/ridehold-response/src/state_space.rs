@@ -64,7 +64,10 @@ impl StateSpace {
         }
         if system.road_input.nrows() != n {
             return Err(ResponseError::Dimension {
-                what: format!("road input has {} rows, expected {n}", system.road_input.nrows()),
+                what: format!(
+                    "road input has {} rows, expected {n}",
+                    system.road_input.nrows()
+                ),
             });
         }
         let chol = system

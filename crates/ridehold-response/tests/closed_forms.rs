@@ -149,8 +149,13 @@ proptest! {
 fn roll_comfort_damping_reduces_to_eq_4_29_without_head_height() {
     let mut p = *roll(10e3, 1000.0, 7500.0).parameters();
     p.head_height = 0.0;
-    let expected = p.spring_stiffness * ((p.sprung_mass + 2.0 * p.unsprung_mass) / (2.0 * p.tyre_stiffness)).sqrt();
-    assert_relative_eq!(rc::comfort_optimal_damping(&p), expected, max_relative = 1e-14);
+    let expected = p.spring_stiffness
+        * ((p.sprung_mass + 2.0 * p.unsprung_mass) / (2.0 * p.tyre_stiffness)).sqrt();
+    assert_relative_eq!(
+        rc::comfort_optimal_damping(&p),
+        expected,
+        max_relative = 1e-14
+    );
     // and with l = 0 and no bar, (4.27) gives k* = 0 like the QCM (3.29)
     p.anti_roll_bar_stiffness = 0.0;
     assert_relative_eq!(rc::comfort_optimal_stiffness(&p), 0.0);
@@ -174,7 +179,11 @@ fn printed_eq_4_25_is_one_wheel() {
 fn table_4_1_reference_values() {
     let p = *roll(10e3, 1000.0, 7500.0).parameters();
     // k_r,crit for Table 4.1 (Eq. 4.33), computed here to 6 digits: 10523.97 N/m.
-    assert_relative_eq!(rc::critical_anti_roll_bar_stiffness(&p), 10523.97, max_relative = 1e-6);
+    assert_relative_eq!(
+        rc::critical_anti_roll_bar_stiffness(&p),
+        10523.97,
+        max_relative = 1e-6
+    );
     // The bar of Fig. 4.3 (7.5 kN/m) is below it, so (4.31) gives a positive spring.
     assert!(rc::road_holding_optimal_stiffness(&p) > 0.0);
 }

@@ -15,7 +15,13 @@ use ridehold_vehicle::VehicleModel;
 /// Variance of each output by the frequency-domain integral, composite Simpson in
 /// $\omega = \omega_s\tan\vartheta$ (which maps the $\omega^{-2}$ tail of a tyre load to a finite
 /// integrand).
-fn spectral_variances(a: &DMatrix<f64>, b: &DMatrix<f64>, rows: &[DVector<f64>], q: f64, delays: &[f64]) -> Vec<f64> {
+fn spectral_variances(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    rows: &[DVector<f64>],
+    q: f64,
+    delays: &[f64],
+) -> Vec<f64> {
     let n = a.nrows();
     let ac: DMatrix<Complex<f64>> = a.map(|v| Complex::new(v, 0.0));
     let bc: DMatrix<Complex<f64>> = b.map(|v| Complex::new(v, 0.0));
@@ -26,10 +32,20 @@ fn spectral_variances(a: &DMatrix<f64>, b: &DMatrix<f64>, rows: &[DVector<f64>],
     for i in 1..=m {
         // omega = 0 contributes zero (|H|^2 ~ omega^2 for these outputs); at theta = pi/2 the
         // integrand tends to lim omega^2 |H|^2 / omega_s, taken just below the end point.
-        let th = if i == m { (i as f64 - 1e-6) * h } else { i as f64 * h };
+        let th = if i == m {
+            (i as f64 - 1e-6) * h
+        } else {
+            i as f64 * h
+        };
         let w = omega_s * th.tan();
         let jac = omega_s / th.cos().powi(2);
-        let weight = if i == m { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+        let weight = if i == m {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
         let mut m_iw = -ac.clone();
         for k in 0..n {
             m_iw[(k, k)] += Complex::new(0.0, w);
@@ -45,7 +61,9 @@ fn spectral_variances(a: &DMatrix<f64>, b: &DMatrix<f64>, rows: &[DVector<f64>],
             acc[r] += weight * y.norm_sqr() * jac;
         }
     }
-    acc.into_iter().map(|s| q / std::f64::consts::PI * s * h / 3.0).collect()
+    acc.into_iter()
+        .map(|s| q / std::f64::consts::PI * s * h / 3.0)
+        .collect()
 }
 
 #[test]
@@ -56,12 +74,22 @@ fn delayed_covariance_matches_frequency_domain_integral() {
         let cov = covariance(&car, &ex, Solver::SecondOrder).unwrap();
         let td = car.wheelbase() / speed;
         let rows: Vec<DVector<f64>> = cov.state.outputs.iter().map(|o| o.row.clone()).collect();
-        let spectral = spectral_variances(&cov.state.a, &cov.state.b, &rows, ex.intensity(), &[0.0, td]);
+        let spectral = spectral_variances(
+            &cov.state.a,
+            &cov.state.b,
+            &rows,
+            ex.intensity(),
+            &[0.0, td],
+        );
         for (out, s) in cov.state.outputs.iter().zip(spectral) {
             let c = (out.row.transpose() * &cov.p * &out.row)[(0, 0)];
             let rel = (c - s).abs() / c;
             // Simpson with 40 000 panels on a smooth integrand: better than 1e-6 relative.
-            assert!(rel < 1e-6, "{} at {speed} m/s: covariance {c}, spectral {s}, rel {rel:e}", out.name);
+            assert!(
+                rel < 1e-6,
+                "{} at {speed} m/s: covariance {c}, spectral {s}, rel {rel:e}",
+                out.name
+            );
         }
     }
 }
@@ -69,8 +97,18 @@ fn delayed_covariance_matches_frequency_domain_integral() {
 #[test]
 fn in_phase_is_the_zero_delay_limit_of_delayed() {
     let car = pitch_table_5_2();
-    let ip = evaluate_with(&car, &class(Iso8608Class::B, 25.0, Correlation::InPhase), Solver::SecondOrder).unwrap();
-    let cov = covariance(&car, &class(Iso8608Class::B, 25.0, Correlation::InPhase), Solver::SecondOrder).unwrap();
+    let ip = evaluate_with(
+        &car,
+        &class(Iso8608Class::B, 25.0, Correlation::InPhase),
+        Solver::SecondOrder,
+    )
+    .unwrap();
+    let cov = covariance(
+        &car,
+        &class(Iso8608Class::B, 25.0, Correlation::InPhase),
+        Solver::SecondOrder,
+    )
+    .unwrap();
     // In phase: Q = q (b1 + b2)(b1 + b2)^T.
     let bsum = cov.state.b.column(0) + cov.state.b.column(1);
     let q_expected = &bsum * bsum.transpose() * ip.intensity;
@@ -78,10 +116,17 @@ fn in_phase_is_the_zero_delay_limit_of_delayed() {
     // and the delayed solution tends to it as the delay vanishes (very high speed, same q).
     let fast = class(Iso8608Class::B, 25.0, Correlation::Delayed);
     let r = evaluate_with(&car, &fast, Solver::SecondOrder).unwrap();
-    assert!((r.j1 - ip.j1).abs() > 1e-3 * ip.j1, "at 25 m/s the delay matters");
+    assert!(
+        (r.j1 - ip.j1).abs() > 1e-3 * ip.j1,
+        "at 25 m/s the delay matters"
+    );
     // Equal intensity comparison: scale the road so that q is the same at 1e5 m/s.
     let far = ridehold_response::RoadExcitation::new(
-        ridehold_road::Road::from_gd_n0(64e-6 * 25.0 / 1e5).unwrap(), 1e5, Correlation::Delayed).unwrap();
+        ridehold_road::Road::from_gd_n0(64e-6 * 25.0 / 1e5).unwrap(),
+        1e5,
+        Correlation::Delayed,
+    )
+    .unwrap();
     let r = evaluate_with(&car, &far, Solver::SecondOrder).unwrap();
     assert!((r.j1 - ip.j1).abs() < 1e-3 * ip.j1, "{} vs {}", r.j1, ip.j1);
     assert!((r.j2 - ip.j2).abs() < 1e-3 * ip.j2);
@@ -94,11 +139,25 @@ fn uncorrelated_matches_frequency_domain_integral_for_the_roll_car() {
     let cov = covariance(&car, &ex, Solver::SecondOrder).unwrap();
     let rows: Vec<DVector<f64>> = cov.state.outputs.iter().map(|o| o.row.clone()).collect();
     // Two independent inputs: variances add, one input at a time.
-    let s0 = spectral_variances(&cov.state.a, &cov.state.b.columns(0, 1).into_owned(), &rows, ex.intensity(), &[0.0]);
-    let s1 = spectral_variances(&cov.state.a, &cov.state.b.columns(1, 1).into_owned(), &rows, ex.intensity(), &[0.0]);
+    let s0 = spectral_variances(
+        &cov.state.a,
+        &cov.state.b.columns(0, 1).into_owned(),
+        &rows,
+        ex.intensity(),
+        &[0.0],
+    );
+    let s1 = spectral_variances(
+        &cov.state.a,
+        &cov.state.b.columns(1, 1).into_owned(),
+        &rows,
+        ex.intensity(),
+        &[0.0],
+    );
     for (k, out) in cov.state.outputs.iter().enumerate() {
         let c = (out.row.transpose() * &cov.p * &out.row)[(0, 0)];
-        if c == 0.0 { continue; }
+        if c == 0.0 {
+            continue;
+        }
         let rel = (c - s0[k] - s1[k]).abs() / c;
         assert!(rel < 1e-6, "{}: {rel:e}", out.name);
     }

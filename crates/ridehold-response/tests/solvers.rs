@@ -8,7 +8,10 @@ use common::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use ridehold_response::lyapunov::{bartels_stewart, direct, residual, second_order, RealSchur};
-use ridehold_response::{covariance, evaluate_with, stationary_covariance, Correlation, ResponseError, Solver, StateSpace};
+use ridehold_response::{
+    covariance, evaluate_with, stationary_covariance, Correlation, ResponseError, Solver,
+    StateSpace,
+};
 use ridehold_road::Iso8608Class;
 use ridehold_vehicle::{MechanicalSystem, VehicleModel};
 
@@ -17,7 +20,12 @@ fn assert_psd(p: &DMatrix<f64>) {
     assert!(sym < 1e-13, "asymmetry {sym}");
     let ev = p.clone().symmetric_eigen().eigenvalues;
     let max = ev.max();
-    assert!(ev.min() >= -1e-11 * max, "negative eigenvalue {} of {}", ev.min(), max);
+    assert!(
+        ev.min() >= -1e-11 * max,
+        "negative eigenvalue {} of {}",
+        ev.min(),
+        max
+    );
 }
 
 /// A random mechanical system: n masses on a chain of springs and dampers, grounded by tyres.
@@ -41,7 +49,13 @@ fn random_mechanical(n: usize, seed: &[f64]) -> MechanicalSystem {
     }
     let mut f = DMatrix::zeros(n, 1);
     f[(0, 0)] = k[(0, 0)];
-    MechanicalSystem { mass, damping: c, stiffness: k, road_input: f, coordinates: vec!["q"; n] }
+    MechanicalSystem {
+        mass,
+        damping: c,
+        stiffness: k,
+        road_input: f,
+        coordinates: vec!["q"; n],
+    }
 }
 
 proptest! {
@@ -85,10 +99,50 @@ proptest! {
 #[test]
 fn covariances_of_the_models_are_symmetric_psd_with_small_residuals() {
     let cases: Vec<(Box<dyn Fn(Solver) -> ridehold_response::Covariance>, &str)> = vec![
-        (Box::new(|s| covariance(&qcm(16e3, 1200.0), &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated), s).unwrap()), "qcm"),
-        (Box::new(|s| covariance(&roll(10e3, 1000.0, 7500.0), &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated), s).unwrap()), "roll"),
-        (Box::new(|s| covariance(&pitch_table_5_2(), &class(Iso8608Class::B, 25.0, Correlation::Delayed), s).unwrap()), "pitch delayed"),
-        (Box::new(|s| covariance(&pitch_symmetric(3000.0, 800.0), &class(Iso8608Class::B, 25.0, Correlation::InPhase), s).unwrap()), "pitch in-phase"),
+        (
+            Box::new(|s| {
+                covariance(
+                    &qcm(16e3, 1200.0),
+                    &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated),
+                    s,
+                )
+                .unwrap()
+            }),
+            "qcm",
+        ),
+        (
+            Box::new(|s| {
+                covariance(
+                    &roll(10e3, 1000.0, 7500.0),
+                    &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated),
+                    s,
+                )
+                .unwrap()
+            }),
+            "roll",
+        ),
+        (
+            Box::new(|s| {
+                covariance(
+                    &pitch_table_5_2(),
+                    &class(Iso8608Class::B, 25.0, Correlation::Delayed),
+                    s,
+                )
+                .unwrap()
+            }),
+            "pitch delayed",
+        ),
+        (
+            Box::new(|s| {
+                covariance(
+                    &pitch_symmetric(3000.0, 800.0),
+                    &class(Iso8608Class::B, 25.0, Correlation::InPhase),
+                    s,
+                )
+                .unwrap()
+            }),
+            "pitch in-phase",
+        ),
     ];
     for (case, name) in &cases {
         for s in [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct] {
@@ -111,7 +165,10 @@ fn undamped_system_is_an_error_with_its_eigenvalue() {
     for s in [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct] {
         match stationary_covariance(&state, &q, s) {
             Err(ResponseError::Unstable { eigenvalue }) => {
-                assert!(eigenvalue.re.abs() < 1e-6 && eigenvalue.im.abs() > 1.0, "{s:?}: {eigenvalue}");
+                assert!(
+                    eigenvalue.re.abs() < 1e-6 && eigenvalue.im.abs() > 1.0,
+                    "{s:?}: {eigenvalue}"
+                );
             }
             other => panic!("{s:?}: expected Unstable, got {other:?}"),
         }
@@ -126,7 +183,10 @@ fn negative_damping_is_unstable() {
     let state = StateSpace::new(&sys, &[]).unwrap();
     let q = &state.b * state.b.transpose();
     for s in [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct] {
-        assert!(matches!(stationary_covariance(&state, &q, s), Err(ResponseError::Unstable { eigenvalue }) if eigenvalue.re > 0.0), "{s:?}");
+        assert!(
+            matches!(stationary_covariance(&state, &q, s), Err(ResponseError::Unstable { eigenvalue }) if eigenvalue.re > 0.0),
+            "{s:?}"
+        );
     }
 }
 

@@ -17,7 +17,8 @@ fn both<V: VehicleModel>(car: &V, ex: &RoadExcitation) -> (DMatrix<f64>, DMatrix
     let cov = covariance(car, ex, Solver::SecondOrder).unwrap();
     let n = cov.state.dof();
     let mut b_th = DMatrix::zeros(2 * n, cov.state.inputs());
-    b_th.view_mut((n, 0), (n, cov.state.inputs())).copy_from(&cov.state.force_input);
+    b_th.view_mut((n, 0), (n, cov.state.inputs()))
+        .copy_from(&cov.state.force_input);
     let tracks = ex.tracks(&car.contacts());
     let q_th = noise_term(&cov.state.a, &b_th, ex.intensity(), &tracks).unwrap();
     let p_th = bartels_stewart(&cov.state.a, &q_th).unwrap();
@@ -42,7 +43,11 @@ fn thesis_state_covariance_is_a_p_a_transpose() {
         both(&pitch_table_5_2(), &ex_i),
     ];
     for (p_th, ours) in cases {
-        assert!((&p_th - &ours).norm() < 1e-9 * p_th.norm(), "{}", (&p_th - &ours).norm() / p_th.norm());
+        assert!(
+            (&p_th - &ours).norm() < 1e-9 * p_th.norm(),
+            "{}",
+            (&p_th - &ours).norm() / p_th.norm()
+        );
     }
 }
 

@@ -8,7 +8,9 @@ use crate::RoadError;
 /// Class $k$ (A = 0, ..., H = 7) has the geometric-mean displacement PSD
 /// $G_d(n_0) = 16\cdot 10^{-6}\cdot 4^k$ m$^3$ at $n_0 = 0.1$ cycle/m; its bounds lie a factor
 /// two below and above (class A has no lower bound).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum Iso8608Class {
     /// Class A, $G_d(n_0) = 16\cdot10^{-6}$ m$^3$.
     A,
@@ -99,9 +101,13 @@ impl FromStr for Iso8608Class {
                 Self::ALL
                     .into_iter()
                     .find(|k| k.letter() == c)
-                    .ok_or_else(|| RoadError::UnknownClass { name: s.to_string() })
+                    .ok_or_else(|| RoadError::UnknownClass {
+                        name: s.to_string(),
+                    })
             }
-            _ => Err(RoadError::UnknownClass { name: s.to_string() }),
+            _ => Err(RoadError::UnknownClass {
+                name: s.to_string(),
+            }),
         }
     }
 }
@@ -114,7 +120,9 @@ mod tests {
     #[test]
     fn gd_n0_matches_table_2_1() {
         // Table 2.1, column \hat G_d0 [mm^2/(cycle/m)] = 1e-6 m^3 units; exact integers.
-        let printed = [16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0];
+        let printed = [
+            16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0,
+        ];
         for (c, p) in Iso8608Class::ALL.into_iter().zip(printed) {
             assert_relative_eq!(c.gd_n0(), p * 1e-6, max_relative = 1e-15);
         }
@@ -138,7 +146,10 @@ mod tests {
         assert_eq!("c".parse::<Iso8608Class>(), Ok(Iso8608Class::C));
         assert_eq!(" H ".parse::<Iso8608Class>(), Ok(Iso8608Class::H));
         for bad in ["I", "", "AB", "1", "Z"] {
-            assert!(matches!(bad.parse::<Iso8608Class>(), Err(RoadError::UnknownClass { .. })));
+            assert!(matches!(
+                bad.parse::<Iso8608Class>(),
+                Err(RoadError::UnknownClass { .. })
+            ));
         }
         for c in Iso8608Class::ALL {
             assert_eq!(c.to_string().parse::<Iso8608Class>(), Ok(c));

@@ -21,7 +21,9 @@ pub struct Road {
 impl Road {
     /// The geometric-mean road of an ISO 8608 class (Table 2.1).
     pub fn from_class(class: Iso8608Class) -> Self {
-        Road { gd_n0: class.gd_n0() }
+        Road {
+            gd_n0: class.gd_n0(),
+        }
     }
 
     /// A road given by its own displacement PSD level $G_d(n_0)$ [m$^3$] at $n_0 = 0.1$ cycle/m.
@@ -145,10 +147,22 @@ mod tests {
     fn slope_psd_matches_table_2_1() {
         for (class, row) in Iso8608Class::ALL.into_iter().zip(TABLE_2_1) {
             let road = Road::from_class(class);
-            // \hat G_vv printed to 3-4 significant digits (A: one digit, 0.006 for 0.0063).
-            let printed = row.4 * 1e-3;
-            let tol = if class == Iso8608Class::A { 0.06 } else { 0.006 };
-            assert_relative_eq!(road.slope_psd(), printed, max_relative = tol);
+            // \hat G_vv is printed with 3 decimals in mm up to class E, 2 decimals after: the
+            // tolerance is half a unit of the last printed digit.
+            let half_unit = if class <= Iso8608Class::E {
+                0.5e-3
+            } else {
+                0.5e-2
+            };
+            let computed = road.slope_psd() * 1e3;
+            if class == Iso8608Class::G {
+                // Errata E3: the table prints 25.84 for class G; (2 pi 0.1)^2 * 65536e-6 m
+                // is 25.873 mm, so the entry should read 25.87.
+                assert!((computed - 25.87).abs() <= half_unit);
+                assert!((computed - row.4).abs() > half_unit);
+            } else {
+                assert!((computed - row.4).abs() <= half_unit, "{class}: {computed}");
+            }
             // G_d0 in rad/m: ISO rounds 2*pi*n0^2*16e-6 = 1.0053e-6 to 1e-6 (errata E2): 0.6 %.
             assert_relative_eq!(road.gd_omega0(), row.1 * 1e-6, max_relative = 0.006);
             // G_vv = Omega_0^2 G_d0 [m/rad]: same rounding.
@@ -160,7 +174,10 @@ mod tests {
     fn rms_matches_table_2_1_over_iso_band() {
         for (class, row) in Iso8608Class::ALL.into_iter().zip(TABLE_2_1) {
             let road = Road::from_class(class);
-            let rms = road.displacement_variance(ISO_BAND.0, ISO_BAND.1).unwrap().sqrt();
+            let rms = road
+                .displacement_variance(ISO_BAND.0, ISO_BAND.1)
+                .unwrap()
+                .sqrt();
             // Printed to 1-2 significant digits (3.8 mm -> "4", 244 mm -> "250"): 6 %.
             assert_relative_eq!(rms, row.0 * 1e-3, max_relative = 0.06);
         }
@@ -170,8 +187,9 @@ mod tests {
     /// frequency-domain integral of the temporal velocity PSD built from the displacement PSD.
     fn filtered_variance_by_integral(road: &Road, speed: f64, a: f64) -> f64 {
         // G_rdot(f) = (2 pi f)^2 G_d(f/V) / V, one-sided in Hz; |H|^2 = 1/((2 pi f)^2 + a^2).
-        // Substituting f = e^u, integrate with composite Simpson on a wide log grid.
-        let (u0, u1, m) = ((1e-6f64).ln(), (1e6f64).ln(), 200_000usize);
+        // Substituting f = e^u, integrate with composite Simpson on a wide log grid; the
+        // truncated tail above 1e10 Hz is below 1e-9 of the total for a <= 120 1/s.
+        let (u0, u1, m) = ((1e-8f64).ln(), (1e10f64).ln(), 400_000usize);
         let h = (u1 - u0) / m as f64;
         let g = |u: f64| {
             let f = u.exp();
@@ -210,12 +228,21 @@ mod tests {
     #[test]
     fn rejects_bad_values() {
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            assert!(matches!(Road::from_gd_n0(bad), Err(RoadError::NotPositive { field: "gd_n0", .. })));
+            assert!(matches!(
+                Road::from_gd_n0(bad),
+                Err(RoadError::NotPositive { field: "gd_n0", .. })
+            ));
             let road = Road::from_class(Iso8608Class::A);
-            assert!(matches!(road.velocity_intensity(bad), Err(RoadError::NotPositive { field: "speed", .. })));
+            assert!(matches!(
+                road.velocity_intensity(bad),
+                Err(RoadError::NotPositive { field: "speed", .. })
+            ));
         }
         let road = Road::from_class(Iso8608Class::A);
-        assert!(matches!(road.displacement_variance(2.0, 1.0), Err(RoadError::EmptyBand { .. })));
+        assert!(matches!(
+            road.displacement_variance(2.0, 1.0),
+            Err(RoadError::EmptyBand { .. })
+        ));
     }
 
     proptest! {

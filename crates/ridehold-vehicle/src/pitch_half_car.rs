@@ -243,7 +243,9 @@ impl VehicleModel for PitchHalfCar {
 
     fn parameter(&self, name: &str) -> Result<f64, VehicleError> {
         let mut copy = *self;
-        copy.field(name).map(|v| *v).ok_or_else(|| self.unknown(name))
+        copy.field(name)
+            .map(|v| *v)
+            .ok_or_else(|| self.unknown(name))
     }
 
     fn with_parameter(&self, name: &str, value: f64) -> Result<Self, VehicleError> {
@@ -314,10 +316,17 @@ mod tests {
     fn named_parameters_and_errors() {
         let car = asymmetric();
         assert_relative_eq!(car.parameter("rear.damping").unwrap(), 2125.0);
-        let c2 = car.with_parameter("front.spring_stiffness", 9000.0).unwrap();
+        let c2 = car
+            .with_parameter("front.spring_stiffness", 9000.0)
+            .unwrap();
         assert_relative_eq!(c2.parameters().front.spring_stiffness, 9000.0);
-        assert!(matches!(car.with_parameter("front.damping", 0.0), Err(VehicleError::NotPositive { ref field, .. }) if field == "front.damping"));
-        assert!(matches!(car.parameter("middle.damping"), Err(VehicleError::UnknownParameter { .. })));
+        assert!(
+            matches!(car.with_parameter("front.damping", 0.0), Err(VehicleError::NotPositive { ref field, .. }) if field == "front.damping")
+        );
+        assert!(matches!(
+            car.parameter("middle.damping"),
+            Err(VehicleError::UnknownParameter { .. })
+        ));
         for name in DESIGN {
             let (dc, dk) = car.sensitivity(name).unwrap();
             assert!(dc.norm() + dk.norm() > 0.5);

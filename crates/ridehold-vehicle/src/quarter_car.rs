@@ -192,7 +192,9 @@ mod tests {
     fn new_rejects_zero_damping() {
         let mut p = *section_3_5().parameters();
         p.damping = 0.0;
-        assert!(matches!(QuarterCar::new(p), Err(VehicleError::NotPositive { ref field, .. }) if field == "damping"));
+        assert!(
+            matches!(QuarterCar::new(p), Err(VehicleError::NotPositive { ref field, .. }) if field == "damping")
+        );
         p.damping = f64::NAN;
         assert!(QuarterCar::new(p).is_err());
     }
@@ -205,14 +207,21 @@ mod tests {
             let q2 = q.with_parameter(name, 2.0 * v).unwrap();
             assert_relative_eq!(q2.parameter(name).unwrap(), 2.0 * v);
         }
-        assert!(matches!(q.parameter("mass"), Err(VehicleError::UnknownParameter { .. })));
+        assert!(matches!(
+            q.parameter("mass"),
+            Err(VehicleError::UnknownParameter { .. })
+        ));
         assert!(q.with_parameter("spring_stiffness", -1.0).is_err());
     }
 
     #[test]
     fn sensitivity_is_the_element_matrix() {
         let (dc, dk) = section_3_5().sensitivity("damping").unwrap();
-        assert_relative_eq!(dc, DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]), epsilon = 1e-12);
+        assert_relative_eq!(
+            dc,
+            DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]),
+            epsilon = 1e-12
+        );
         assert_relative_eq!(dk.norm(), 0.0);
         assert!(section_3_5().sensitivity("sprung_mass").is_err());
     }

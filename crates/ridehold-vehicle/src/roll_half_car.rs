@@ -306,12 +306,16 @@ mod tests {
             anti_roll_bar_stiffness: -1.0,
             ..*table_4_1(0.0).parameters()
         };
-        assert!(matches!(RollHalfCar::new(bad), Err(VehicleError::Negative { ref field, .. }) if field == "anti_roll_bar_stiffness"));
+        assert!(
+            matches!(RollHalfCar::new(bad), Err(VehicleError::Negative { ref field, .. }) if field == "anti_roll_bar_stiffness")
+        );
         let bad = RollHalfCarParameters {
             half_track: 0.0,
             ..*table_4_1(0.0).parameters()
         };
-        assert!(matches!(RollHalfCar::new(bad), Err(VehicleError::NotPositive { ref field, .. }) if field == "half_track"));
+        assert!(
+            matches!(RollHalfCar::new(bad), Err(VehicleError::NotPositive { ref field, .. }) if field == "half_track")
+        );
     }
 
     #[test]

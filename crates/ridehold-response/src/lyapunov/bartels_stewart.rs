@@ -92,7 +92,13 @@ impl RealSchur {
     pub fn rightmost_eigenvalue(&self) -> Complex<f64> {
         self.eigenvalues()
             .into_iter()
-            .fold(Complex::new(f64::NEG_INFINITY, 0.0), |m, z| if z.re > m.re { z } else { m })
+            .fold(Complex::new(f64::NEG_INFINITY, 0.0), |m, z| {
+                if z.re > m.re {
+                    z
+                } else {
+                    m
+                }
+            })
     }
 
     /// `Ok` when every eigenvalue has a real part below $-100\,\varepsilon\|A\|_F$: a margin

@@ -47,11 +47,7 @@ pub fn second_order(
     let Ht = h.transpose();
     let Ft = f.transpose();
     let HQ12 = h * Q12;
-    let sym_rhs = Q22
-        + (f * Q11 + Q11 * &Ft) * 0.5
-        + h * Q11 * &Ht
-        + &HQ12
-        + HQ12.transpose();
+    let sym_rhs = Q22 + (f * Q11 + Q11 * &Ft) * 0.5 + h * Q11 * &Ht + &HQ12 + HQ12.transpose();
     let skew_rhs = Q12 - Q12.transpose() + (Q11 * &Ht - h * Q11) * 0.5;
 
     let n_sym = n * (n + 1) / 2;

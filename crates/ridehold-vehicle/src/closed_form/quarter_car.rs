@@ -34,14 +34,22 @@ pub fn comfort_optimal_damping(
 }
 
 /// Road-holding-optimal stiffness $k^*_{s,J_2} = k_tm_sm_u/(m_s+m_u)^2$ [N/m], Eq. (3.34).
-pub fn road_holding_optimal_stiffness(sprung_mass: f64, unsprung_mass: f64, tyre_stiffness: f64) -> f64 {
+pub fn road_holding_optimal_stiffness(
+    sprung_mass: f64,
+    unsprung_mass: f64,
+    tyre_stiffness: f64,
+) -> f64 {
     let m = sprung_mass + unsprung_mass;
     tyre_stiffness * sprung_mass * unsprung_mass / (m * m)
 }
 
 /// Road-holding-optimal damping $c^*_{s,J_2} = \sqrt{k_tm_s^3m_u/(m_s+m_u)^3}$ [N s/m], Eq. (3.35),
 /// independent of the stiffness.
-pub fn road_holding_optimal_damping(sprung_mass: f64, unsprung_mass: f64, tyre_stiffness: f64) -> f64 {
+pub fn road_holding_optimal_damping(
+    sprung_mass: f64,
+    unsprung_mass: f64,
+    tyre_stiffness: f64,
+) -> f64 {
     let m = sprung_mass + unsprung_mass;
     (tyre_stiffness * sprung_mass.powi(3) * unsprung_mass / m.powi(3)).sqrt()
 }
@@ -84,21 +92,39 @@ mod tests {
         let k = road_holding_optimal_stiffness(250.0, 35.0, 150e3);
         let c = road_holding_optimal_damping(250.0, 35.0, 150e3);
         let h = 1e-4;
-        let dk = (road_holding_index(&car(k * (1.0 + h), c), q) - road_holding_index(&car(k * (1.0 - h), c), q)) / (2.0 * h);
-        let dc = (road_holding_index(&car(k, c * (1.0 + h)), q) - road_holding_index(&car(k, c * (1.0 - h)), q)) / (2.0 * h);
+        let dk = (road_holding_index(&car(k * (1.0 + h), c), q)
+            - road_holding_index(&car(k * (1.0 - h), c), q))
+            / (2.0 * h);
+        let dc = (road_holding_index(&car(k, c * (1.0 + h)), q)
+            - road_holding_index(&car(k, c * (1.0 - h)), q))
+            / (2.0 * h);
         let j = road_holding_index(&car(k, c), q);
         assert!(dk.abs() < 1e-7 * j && dc.abs() < 1e-7 * j);
         let ks = 16e3;
         let c1 = comfort_optimal_damping(250.0, 35.0, 150e3, ks);
-        let d1 = (comfort_index(&car(ks, c1 * (1.0 + h)), q) - comfort_index(&car(ks, c1 * (1.0 - h)), q)) / (2.0 * h);
+        let d1 = (comfort_index(&car(ks, c1 * (1.0 + h)), q)
+            - comfort_index(&car(ks, c1 * (1.0 - h)), q))
+            / (2.0 * h);
         assert!(d1.abs() < 1e-7 * comfort_index(&car(ks, c1), q));
     }
 
     #[test]
     fn section_3_5_values() {
         // m_u 35 kg, m_s 250 kg, k_t 150 kN/m: k* = 16158.8 N/m, c* = 1882.4 N s/m (hand-computed).
-        assert_relative_eq!(road_holding_optimal_stiffness(250.0, 35.0, 150e3), 16158.8, max_relative = 1e-5);
-        assert_relative_eq!(road_holding_optimal_damping(250.0, 35.0, 150e3), 1882.43, max_relative = 1e-5);
-        assert_relative_eq!(stiffness_for_frequency(300.0, 0.5), std::f64::consts::PI.powi(2) * 300.0, max_relative = 1e-15);
+        assert_relative_eq!(
+            road_holding_optimal_stiffness(250.0, 35.0, 150e3),
+            16158.8,
+            max_relative = 1e-5
+        );
+        assert_relative_eq!(
+            road_holding_optimal_damping(250.0, 35.0, 150e3),
+            1882.43,
+            max_relative = 1e-5
+        );
+        assert_relative_eq!(
+            stiffness_for_frequency(300.0, 0.5),
+            std::f64::consts::PI.powi(2) * 300.0,
+            max_relative = 1e-15
+        );
     }
 }

@@ -1,0 +1,290 @@
+//! Vehicle files: TOML in, a validated vehicle and road scenario out.
+
+use std::path::Path;
+
+use ridehold_response::{Correlation, RoadExcitation};
+use ridehold_road::{Iso8608Class, Road, RoadError};
+use ridehold_vehicle::{
+    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
+    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleError,
+};
+use serde::de::DeserializeOwned;
+use toml::{Table, Value};
+
+/// The models a vehicle file may name.
+pub const MODELS: &[&str] = &["quarter-car", "half-car-roll", "half-car-pitch"];
+
+/// A vehicle on a road at a speed: what every command works on.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The road.
+    pub road: Road,
+    /// The class named in the file or on the command line, if any.
+    pub class: Option<Iso8608Class>,
+    /// Speed [m/s].
+    pub speed: f64,
+    /// Correlation of the wheel inputs.
+    pub correlation: Correlation,
+}
+
+impl Scenario {
+    /// The road excitation.
+    pub fn excitation(&self) -> Result<RoadExcitation, String> {
+        RoadExcitation::new(self.road, self.speed, self.correlation).map_err(|e| e.to_string())
+    }
+}
+
+/// Command-line overrides of the file's `[road]` section.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// `--speed`.
+    pub speed: Option<f64>,
+    /// `--road`.
+    pub class: Option<String>,
+    /// `--gd-n0`.
+    pub gd_n0: Option<f64>,
+}
+
+/// Reads and validates a vehicle file. Every error is one line naming the file and the field.
+pub fn load(path: &Path, overrides: &Overrides) -> Result<Scenario, String> {
+    let display = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{display}: cannot read the file: {e}"))?;
+    parse(&text, overrides).map_err(|e| format!("{display}: {e}"))
+}
+
+/// Parses the text of a vehicle file.
+pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
+    let mut table: Table = text.parse::<Table>().map_err(|e| {
+        // toml's message spans several lines (with a source excerpt): keep one line.
+        let msg = e.message().to_string();
+        match e.span() {
+            Some(span) => {
+                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+                format!("malformed TOML at line {line}: {msg}")
+            }
+            None => format!("malformed TOML: {msg}"),
+        }
+    })?;
+    let model = match table.remove("model") {
+        Some(Value::String(s)) => s,
+        Some(other) => {
+            return Err(format!(
+                "model: expected a string, found {}",
+                other.type_str()
+            ))
+        }
+        None => {
+            return Err(
+                "model: missing key (one of quarter-car, half-car-roll, half-car-pitch)".into(),
+            )
+        }
+    };
+    let road_table = match table.remove("road") {
+        Some(Value::Table(t)) => t,
+        Some(other) => {
+            return Err(format!(
+                "road: expected a table [road], found {}",
+                other.type_str()
+            ))
+        }
+        None => return Err("road: missing table [road] (class or gd_n0, and speed)".into()),
+    };
+    let vehicle: Vehicle = match model.as_str() {
+        "quarter-car" => QuarterCar::new(fields::<QuarterCarParameters>(table, "")?).map(Vehicle::from),
+        "half-car-roll" => RollHalfCar::new(fields::<RollHalfCarParameters>(table, "")?).map(Vehicle::from),
+        "half-car-pitch" => {
+            // Check each axle table on its own so that messages carry the `front.` prefix.
+            for axle in ["front", "rear"] {
+                match table.get(axle) {
+                    Some(Value::Table(t)) => {
+                        fields::<AxleParameters>(t.clone(), &format!("{axle}."))?;
+                    }
+                    Some(other) => return Err(format!("{axle}: expected a table [{axle}], found {}", other.type_str())),
+                    None => return Err(format!("{axle}: missing table [{axle}] (unsprung_mass, tyre_stiffness, spring_stiffness, damping)")),
+                }
+            }
+            PitchHalfCar::new(fields::<PitchHalfCarParameters>(table, "")?).map(Vehicle::from)
+        }
+        other => {
+            return Err(format!(
+                "model: unknown model {other:?}: expected one of {}",
+                MODELS.join(", ")
+            ))
+        }
+    }
+    .map_err(vehicle_message)?;
+    let (road, class, speed, correlation) = road_section(road_table, &model, overrides)?;
+    Ok(Scenario {
+        vehicle,
+        road,
+        class,
+        speed,
+        correlation,
+    })
+}
+
+fn vehicle_message(e: VehicleError) -> String {
+    match e {
+        VehicleError::NotPositive { field, value } => {
+            format!("{field}: must be a positive finite number, got {value}")
+        }
+        VehicleError::Negative { field, value } => {
+            format!("{field}: must be a finite number >= 0, got {value}")
+        }
+        other => other.to_string(),
+    }
+}
+
+/// Deserialises a table into a parameter struct, with serde's message made to name the field.
+fn fields<T: DeserializeOwned>(table: Table, prefix: &str) -> Result<T, String> {
+    // Check types first so that the message names the key (serde's does not always).
+    check_numbers(&table, prefix)?;
+    Value::Table(table).try_into::<T>().map_err(|e| {
+        let msg = e.to_string();
+        let msg = msg.lines().next().unwrap_or("").trim().to_string();
+        // "missing field `damping`" -> "damping: missing key"
+        if let Some(name) = between(&msg, "missing field `", "`") {
+            format!("{prefix}{name}: missing key")
+        } else if let Some(name) = between(&msg, "unknown field `", "`") {
+            format!(
+                "{prefix}{name}: unknown key ({})",
+                msg.split(", expected")
+                    .nth(1)
+                    .map(|s| format!("expected{s}"))
+                    .unwrap_or_default()
+            )
+        } else {
+            msg
+        }
+    })
+}
+
+/// Every value must be a number (integers are accepted as floats) or, for axle tables, a table.
+fn check_numbers(table: &Table, prefix: &str) -> Result<(), String> {
+    for (k, v) in table {
+        match v {
+            Value::Float(_) => {}
+            Value::Integer(_) => {}
+            Value::Table(t) => check_numbers(t, &format!("{prefix}{k}."))?,
+            other => {
+                return Err(format!(
+                    "{prefix}{k}: expected a number, found {}",
+                    other.type_str()
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
+fn between<'a>(s: &'a str, start: &str, end: &str) -> Option<&'a str> {
+    let i = s.find(start)? + start.len();
+    let j = s[i..].find(end)? + i;
+    Some(&s[i..j])
+}
+
+fn number(table: &Table, key: &str) -> Result<Option<f64>, String> {
+    match table.get(key) {
+        None => Ok(None),
+        Some(Value::Float(f)) => Ok(Some(*f)),
+        Some(Value::Integer(i)) => Ok(Some(*i as f64)),
+        Some(other) => Err(format!(
+            "road.{key}: expected a number, found {}",
+            other.type_str()
+        )),
+    }
+}
+
+fn road_message(prefix: &str, e: RoadError) -> String {
+    match e {
+        RoadError::NotPositive { field, value } => format!("{prefix}{field}: must be a positive finite number, got {value}"),
+        RoadError::UnknownClass { name } => format!("{prefix}class: unknown ISO 8608 class {name:?}: expected one of A, B, C, D, E, F, G, H"),
+        other => format!("{prefix}{other}"),
+    }
+}
+
+type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation);
+
+fn road_section(t: Table, model: &str, o: &Overrides) -> Result<RoadSection, String> {
+    let allowed: &[&str] = if model == "half-car-pitch" {
+        &["class", "gd_n0", "speed", "correlation"]
+    } else {
+        &["class", "gd_n0", "speed"]
+    };
+    for k in t.keys() {
+        if !allowed.contains(&k.as_str()) {
+            let hint = if k == "correlation" {
+                " (only a half-car-pitch has correlated inputs)"
+            } else {
+                ""
+            };
+            return Err(format!(
+                "road.{k}: unknown key{hint}; expected one of {}",
+                allowed.join(", ")
+            ));
+        }
+    }
+    let file_class = match t.get("class") {
+        None => None,
+        Some(Value::String(s)) => Some(s.clone()),
+        Some(other) => {
+            return Err(format!(
+                "road.class: expected a string such as \"C\", found {}",
+                other.type_str()
+            ))
+        }
+    };
+    let file_gd = number(&t, "gd_n0")?;
+    if file_class.is_some() && file_gd.is_some() {
+        return Err("road: give either class or gd_n0, not both".into());
+    }
+    let (road, class) = if let Some(name) = &o.class {
+        let c: Iso8608Class = name
+            .parse()
+            .map_err(|e| road_message("--road ", e).replace("--road class:", "--road:"))?;
+        (Road::from_class(c), Some(c))
+    } else if let Some(gd) = o.gd_n0 {
+        (
+            Road::from_gd_n0(gd)
+                .map_err(|e| road_message("--", e).replace("--gd_n0", "--gd-n0"))?,
+            None,
+        )
+    } else if let Some(name) = file_class {
+        let c: Iso8608Class = name.parse().map_err(|e| road_message("road.", e))?;
+        (Road::from_class(c), Some(c))
+    } else if let Some(gd) = file_gd {
+        (
+            Road::from_gd_n0(gd).map_err(|e| road_message("road.", e))?,
+            None,
+        )
+    } else {
+        return Err("road: missing key class (ISO 8608 A-H) or gd_n0 [m^3]".into());
+    };
+    let speed = match (o.speed, number(&t, "speed")?) {
+        (Some(v), _) => {
+            road.velocity_intensity(v)
+                .map_err(|e| road_message("--", e))?;
+            v
+        }
+        (None, Some(v)) => {
+            road.velocity_intensity(v)
+                .map_err(|e| road_message("road.", e))?;
+            v
+        }
+        (None, None) => return Err("road.speed: missing key (vehicle speed [m/s])".into()),
+    };
+    let correlation = match (model, t.get("correlation")) {
+        ("half-car-pitch", None) => Correlation::Delayed,
+        ("half-car-pitch", Some(Value::String(s))) => match s.as_str() {
+            "delayed" => Correlation::Delayed,
+            "in-phase" => Correlation::InPhase,
+            other => return Err(format!("road.correlation: unknown correlation {other:?}: expected \"delayed\" or \"in-phase\"")),
+        },
+        ("half-car-pitch", Some(other)) => return Err(format!("road.correlation: expected a string, found {}", other.type_str())),
+        _ => Correlation::Uncorrelated,
+    };
+    Ok((road, class, speed, correlation))
+}

@@ -1,0 +1,264 @@
+//! End-to-end tests of the `ridehold` binary: every bundled vehicle evaluates, every bad input
+//! gets a non-zero exit and one line on stderr naming the field.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ridehold"))
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles")
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("runs")
+}
+
+/// Writes `text` to a fresh file and returns its path.
+fn file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ridehold-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const QCM: &str = r#"model = "quarter-car"
+sprung_mass = 250.0
+unsprung_mass = 35.0
+tyre_stiffness = 150000.0
+spring_stiffness = 16000.0
+damping = 1200.0
+
+[road]
+class = "C"
+speed = 25.0
+"#;
+
+const ROLL: &str = r#"model = "half-car-roll"
+sprung_mass = 600.0
+roll_inertia = 1050.0
+unsprung_mass = 40.0
+tyre_stiffness = 110000.0
+half_track = 1.25
+head_height = 0.6
+spring_stiffness = 10000.0
+damping = 770.0
+anti_roll_bar_stiffness = 7500.0
+
+[road]
+class = "C"
+speed = 25.0
+"#;
+
+const PITCH: &str = r#"model = "half-car-pitch"
+sprung_mass = 600.0
+pitch_inertia = 1100.0
+cg_to_front_axle = 1.25
+cg_to_rear_axle = 1.25
+head_height = 0.6
+
+[front]
+unsprung_mass = 40.0
+tyre_stiffness = 110000.0
+spring_stiffness = 11418.7
+damping = 1738.6
+
+[rear]
+unsprung_mass = 40.0
+tyre_stiffness = 110000.0
+spring_stiffness = 11418.7
+damping = 1738.6
+
+[road]
+class = "B"
+speed = 25.0
+correlation = "delayed"
+"#;
+
+/// Asserts a clean failure: non-zero exit, exactly one line on stderr containing every needle.
+fn fails_with(out: Output, needles: &[&str]) {
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!out.status.success(), "expected failure, stderr: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected: {err:?}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} should contain {n:?}");
+    }
+    assert!(out.stdout.is_empty());
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn every_bundled_vehicle_evaluates() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(examples()).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+            let (j1, j2) = (v["j1"].as_f64().unwrap(), v["j2"].as_f64().unwrap());
+            assert!(
+                j1 > 0.0 && j1.is_finite() && j2 > 0.0 && j2.is_finite(),
+                "{p:?}"
+            );
+            let text = run(&["eval", p.to_str().unwrap()]);
+            assert!(text.status.success());
+            assert!(String::from_utf8(text.stdout)
+                .unwrap()
+                .contains("J1 comfort index"));
+            n += 1;
+        }
+    }
+    assert_eq!(n, 5, "five bundled vehicles");
+}
+
+#[test]
+fn json_matches_the_closed_form_and_flags_override() {
+    let p = file("qcm.toml", QCM);
+    let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+    // Eq. (3.16) with q = 2 pi^2 n0^2 Gd(n0) V for class C at 25 m/s.
+    let q = 2.0 * std::f64::consts::PI.powi(2) * 0.01 * 256e-6 * 25.0;
+    let j1 = (q * (16e3f64.powi(2) * 285.0 + 1200f64.powi(2) * 150e3)
+        / (2.0 * 1200.0 * 250f64.powi(2)))
+    .sqrt();
+    approx::assert_relative_eq!(v["j1"].as_f64().unwrap(), j1, max_relative = 1e-12);
+    // RMS scales with sqrt(Gd V): class D (x4) at 100 m/s (x4) gives x4.
+    let w = json(&run(&[
+        "eval",
+        p.to_str().unwrap(),
+        "--json",
+        "--road",
+        "D",
+        "--speed",
+        "100",
+    ]));
+    approx::assert_relative_eq!(w["j1"].as_f64().unwrap(), 4.0 * j1, max_relative = 1e-12);
+    let g = json(&run(&[
+        "eval",
+        p.to_str().unwrap(),
+        "--json",
+        "--gd-n0",
+        "1024e-6",
+        "--speed",
+        "100",
+    ]));
+    approx::assert_relative_eq!(
+        g["j2"].as_f64().unwrap(),
+        w["j2"].as_f64().unwrap(),
+        max_relative = 1e-12
+    );
+    assert_eq!(w["road"]["class"], "D");
+}
+
+#[test]
+fn zero_anti_roll_bar_is_allowed() {
+    let p = file(
+        "roll0.toml",
+        &ROLL.replace(
+            "anti_roll_bar_stiffness = 7500.0",
+            "anti_roll_bar_stiffness = 0.0",
+        ),
+    );
+    let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+    assert!(v["j1"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn in_phase_is_accepted_for_the_pitch_car() {
+    let p = file(
+        "pitch-ip.toml",
+        &PITCH.replace("\"delayed\"", "\"in-phase\""),
+    );
+    let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+    assert_eq!(v["road"]["correlation"], "in-phase");
+    // default is delayed
+    let p = file(
+        "pitch-default.toml",
+        &PITCH.replace("correlation = \"delayed\"\n", ""),
+    );
+    let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+    assert_eq!(v["road"]["correlation"], "delayed");
+}
+
+#[test]
+fn bad_vehicle_files() {
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("missing key", QCM.replace("damping = 1200.0\n", ""), vec!["damping", "missing"]),
+        ("unknown key", QCM.replace("damping = 1200.0", "damping = 1200.0\ndamper = 3.0"), vec!["damper", "unknown"]),
+        ("wrong type", QCM.replace("damping = 1200.0", "damping = \"soft\""), vec!["damping", "number"]),
+        ("unknown model", QCM.replace("quarter-car", "bicycle"), vec!["model", "bicycle"]),
+        ("missing model", QCM.replace("model = \"quarter-car\"\n", ""), vec!["model", "missing"]),
+        ("unknown class", QCM.replace("class = \"C\"", "class = \"Q\""), vec!["road.class", "Q"]),
+        ("class and gd", QCM.replace("class = \"C\"", "class = \"C\"\ngd_n0 = 1e-4"), vec!["road", "either"]),
+        ("no road", QCM.split("[road]").next().unwrap().to_string(), vec!["road", "missing"]),
+        ("zero speed", QCM.replace("speed = 25.0", "speed = 0.0"), vec!["road.speed", "positive"]),
+        ("negative speed", QCM.replace("speed = 25.0", "speed = -3.0"), vec!["road.speed", "positive"]),
+        ("missing speed", QCM.replace("speed = 25.0\n", ""), vec!["road.speed", "missing"]),
+        ("zero mass", QCM.replace("sprung_mass = 250.0", "sprung_mass = 0.0"), vec!["sprung_mass", "positive"]),
+        ("negative stiffness", QCM.replace("tyre_stiffness = 150000.0", "tyre_stiffness = -1.0"), vec!["tyre_stiffness", "positive"]),
+        ("nan damping", QCM.replace("damping = 1200.0", "damping = nan"), vec!["damping", "NaN"]),
+        ("infinite spring", QCM.replace("spring_stiffness = 16000.0", "spring_stiffness = inf"), vec!["spring_stiffness", "inf"]),
+        ("zero damping", QCM.replace("damping = 1200.0", "damping = 0.0"), vec!["damping", "positive"]),
+        ("gd_n0 negative", QCM.replace("class = \"C\"", "gd_n0 = -1e-4"), vec!["road.gd_n0", "positive"]),
+        ("correlation on qcm", QCM.replace("speed = 25.0", "speed = 25.0\ncorrelation = \"delayed\""), vec!["road.correlation"]),
+        ("malformed toml", QCM.replace("damping = 1200.0", "damping = = 1"), vec!["malformed TOML", "line 6"]),
+        ("negative bar", ROLL.replace("anti_roll_bar_stiffness = 7500.0", "anti_roll_bar_stiffness = -1.0"), vec!["anti_roll_bar_stiffness", ">= 0"]),
+        ("zero inertia", ROLL.replace("roll_inertia = 1050.0", "roll_inertia = 0.0"), vec!["roll_inertia", "positive"]),
+        ("zero track", ROLL.replace("half_track = 1.25", "half_track = 0.0"), vec!["half_track", "positive"]),
+        ("negative head", ROLL.replace("head_height = 0.6", "head_height = -0.6"), vec!["head_height", ">= 0"]),
+        ("axle distance", PITCH.replace("cg_to_rear_axle = 1.25", "cg_to_rear_axle = 0.0"), vec!["cg_to_rear_axle", "positive"]),
+        ("axle damping", PITCH.replace("damping = 1738.6\n\n[road]", "damping = -5.0\n\n[road]"), vec!["rear.damping", "positive"]),
+        ("axle missing", PITCH.replace("unsprung_mass = 40.0\ntyre_stiffness = 110000.0\nspring_stiffness = 11418.7\ndamping = 1738.6\n\n[road]", "unsprung_mass = 40.0\n\n[road]"), vec!["rear", "tyre_stiffness", "missing"]),
+        ("axle unknown key", PITCH.replace("[front]\n", "[front]\nbump_stop = 1.0\n"), vec!["front", "bump_stop", "unknown"]),
+        ("missing axle", PITCH.replace("[rear]", "[back]"), vec!["rear", "missing table"]),
+        ("unknown correlation", PITCH.replace("\"delayed\"", "\"sideways\""), vec!["road.correlation", "sideways"]),
+    ];
+    for (name, text, needles) in cases {
+        let p = file(&format!("{}.toml", name.replace(' ', "-")), &text);
+        let out = run(&["eval", p.to_str().unwrap()]);
+        assert!(!out.status.success(), "{name}: should fail");
+        eprintln!(
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr).trim_end()
+        );
+        fails_with(out, &needles);
+    }
+}
+
+#[test]
+fn bad_arguments() {
+    let p = file("ok.toml", QCM);
+    let ps = p.to_str().unwrap();
+    fails_with(
+        run(&["eval", "/nonexistent/vehicle.toml"]),
+        &["cannot read"],
+    );
+    fails_with(
+        run(&["eval", ps, "--speed", "-1"]),
+        &["--speed", "positive"],
+    );
+    fails_with(run(&["eval", ps, "--speed", "0"]), &["--speed", "positive"]);
+    fails_with(run(&["eval", ps, "--road", "Z"]), &["--road", "Z"]);
+    fails_with(
+        run(&["eval", ps, "--gd-n0", "-2"]),
+        &["--gd-n0", "positive"],
+    );
+    // clap's own errors are several lines but still a clean non-zero exit without a panic.
+    let out = run(&["eval", ps, "--road", "C", "--gd-n0", "1e-4"]);
+    assert!(!out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
