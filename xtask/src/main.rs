@@ -1,1 +1,84 @@
-fn main() {}
+//! `cargo xtask reproduce [--check]`: regenerates every result of the thesis that ridehold
+//! computes into `docs/results/`, from the library crates only (no numerics here).
+//!
+//! With `--check` it writes into a temporary folder and fails on any difference from what is
+//! committed, so CI catches stale results.
+
+mod report;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+
+/// One generated file: its name under `docs/results/` and its contents.
+pub struct Artifact {
+    /// File name.
+    pub name: String,
+    /// Contents.
+    pub contents: String,
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("reproduce") => {
+            let check = match args.get(1).map(String::as_str) {
+                None => false,
+                Some("--check") => true,
+                Some(other) => {
+                    bail!("unknown option {other:?}; usage: cargo xtask reproduce [--check]")
+                }
+            };
+            reproduce(check)
+        }
+        _ => bail!("usage: cargo xtask reproduce [--check]"),
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn reproduce(check: bool) -> Result<()> {
+    let start = Instant::now();
+    let artifacts = report::all()?;
+    let results = root().join("docs/results");
+    if check {
+        let tmp = std::env::temp_dir().join(format!("ridehold-reproduce-{}", std::process::id()));
+        std::fs::create_dir_all(&tmp)?;
+        let mut stale = Vec::new();
+        for a in &artifacts {
+            std::fs::write(tmp.join(&a.name), &a.contents)?;
+            let committed = std::fs::read_to_string(results.join(&a.name)).unwrap_or_default();
+            if committed != a.contents {
+                stale.push(a.name.clone());
+            }
+        }
+        if !stale.is_empty() {
+            bail!(
+                "docs/results is stale ({}); regenerated copies are in {}; run `cargo xtask reproduce` and commit",
+                stale.join(", "),
+                tmp.display()
+            );
+        }
+        println!(
+            "reproduce --check: {} files up to date ({:.2} s)",
+            artifacts.len(),
+            start.elapsed().as_secs_f64()
+        );
+    } else {
+        std::fs::create_dir_all(&results).context("creating docs/results")?;
+        for (i, a) in artifacts.iter().enumerate() {
+            std::fs::write(results.join(&a.name), &a.contents)
+                .with_context(|| format!("writing {}", a.name))?;
+            println!("[{}/{}] docs/results/{}", i + 1, artifacts.len(), a.name);
+        }
+        println!(
+            "reproduce: wrote {} files in {:.2} s",
+            artifacts.len(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

@@ -1,1 +1,127 @@
-fn main() {}
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+//! Benchmarks of one evaluation of J1 and J2 (build A, expm for the delay, solve, weight).
+//!
+//! The numbers in `docs/performance.md` are ratios against baselines measured in the same run:
+//! the same evaluation with Bartels-Stewart on nalgebra's Schur form, and with the direct method.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use ridehold_response::lyapunov::{bartels_stewart, RealSchur};
+use ridehold_response::{
+    evaluate_with, noise_term, Correlation, RoadExcitation, Solver, StateSpace,
+};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::{
+    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
+    VehicleModel,
+};
+
+fn table_5_2() -> PitchHalfCar {
+    PitchHalfCar::new(PitchHalfCarParameters {
+        sprung_mass: 600.0,
+        pitch_inertia: 1100.0,
+        cg_to_front_axle: 1.538,
+        cg_to_rear_axle: 1.062,
+        head_height: 0.6,
+        front: AxleParameters {
+            unsprung_mass: 26.0,
+            tyre_stiffness: 105e3,
+            spring_stiffness: 8497.0,
+            damping: 1440.0,
+        },
+        rear: AxleParameters {
+            unsprung_mass: 56.0,
+            tyre_stiffness: 121e3,
+            spring_stiffness: 14944.0,
+            damping: 2125.0,
+        },
+    })
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let car = table_5_2();
+    let delayed = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let mut g = c.benchmark_group("pitch half car, delayed input: J1 and J2 from parameters");
+    g.bench_function("default (second-order solver)", |b| {
+        b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::SecondOrder).unwrap())
+    });
+    g.bench_function("baseline: Bartels-Stewart on nalgebra Schur", |b| {
+        b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::BartelsStewart).unwrap())
+    });
+    g.bench_function("baseline: direct method, faer LU", |b| {
+        b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::Direct).unwrap())
+    });
+    g.finish();
+
+    let state = StateSpace::new(&car.system(), &car.outputs()).unwrap();
+    let tracks = delayed.tracks(&car.contacts());
+    let q = noise_term(&state.a, &state.b, delayed.intensity(), &tracks).unwrap();
+    let mut g = c.benchmark_group("pitch half car, delayed input: parts");
+    g.bench_function("state space from parameters", |b| {
+        b.iter(|| StateSpace::new(&black_box(&car).system(), &car.outputs()).unwrap())
+    });
+    g.bench_function("noise term with expm(A t_d)", |b| {
+        b.iter(|| noise_term(black_box(&state.a), &state.b, 1e-3, &tracks).unwrap())
+    });
+    g.bench_function("nalgebra expm of the 8x8 A t_d", |b| {
+        b.iter(|| (black_box(&state.a) * 0.104).exp())
+    });
+    g.bench_function("second-order Lyapunov solve", |b| {
+        b.iter(|| {
+            ridehold_response::lyapunov::second_order(black_box(&state.f), &state.h, &q).unwrap()
+        })
+    });
+    g.bench_function("nalgebra real Schur", |b| {
+        b.iter(|| RealSchur::new(black_box(&state.a)).unwrap())
+    });
+    g.bench_function("Bartels-Stewart solve", |b| {
+        b.iter(|| bartels_stewart(black_box(&state.a), &q).unwrap())
+    });
+    g.bench_function("Cholesky certificate of P", |b| {
+        let p = ridehold_response::lyapunov::second_order(&state.f, &state.h, &q).unwrap();
+        b.iter(|| black_box(&p).clone().cholesky().is_some())
+    });
+    g.finish();
+
+    let qcm = QuarterCar::new(QuarterCarParameters {
+        sprung_mass: 250.0,
+        unsprung_mass: 35.0,
+        tyre_stiffness: 150e3,
+        spring_stiffness: 16e3,
+        damping: 1200.0,
+    })
+    .unwrap();
+    let road = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )
+    .unwrap();
+    let mut g = c.benchmark_group("quarter car: J1 and J2");
+    g.bench_function("default (second-order solver)", |b| {
+        b.iter(|| evaluate_with(black_box(&qcm), &road, Solver::SecondOrder).unwrap())
+    });
+    g.bench_function("closed form Eqs. 3.16, 3.17", |b| {
+        b.iter(|| {
+            let p = black_box(&qcm).parameters();
+            let q = road.intensity();
+            (
+                ridehold_vehicle::closed_form::quarter_car::comfort_index(p, q),
+                ridehold_vehicle::closed_form::quarter_car::road_holding_index(p, q),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = bench
+}
+criterion_main!(benches);

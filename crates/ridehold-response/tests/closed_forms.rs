@@ -1,7 +1,6 @@
 //! Every closed form of chapters 3 and 4 against the three Lyapunov solvers, over wide random
 //! ranges of physically plausible parameters.
 
-#[path = "common_models.rs"]
 mod common;
 
 use approx::assert_relative_eq;

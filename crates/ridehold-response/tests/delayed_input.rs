@@ -2,7 +2,6 @@
 //! frequency-domain integral $\sigma_y^2 = \frac{q}{\pi}\int_0^\infty
 //! |H_1(i\omega) + H_2(i\omega)e^{-i\omega t_d}|^2\,d\omega$ with $H_j = c^T(i\omega I - A)^{-1}b_j$.
 
-#[path = "common_models.rs"]
 mod common;
 
 use common::*;

@@ -1,7 +1,6 @@
 //! The three Lyapunov solvers against each other, residuals, symmetry, definiteness, and the
 //! typed error for systems without a stationary covariance.
 
-#[path = "common_models.rs"]
 mod common;
 
 use common::*;
@@ -98,7 +97,8 @@ proptest! {
 
 #[test]
 fn covariances_of_the_models_are_symmetric_psd_with_small_residuals() {
-    let cases: Vec<(Box<dyn Fn(Solver) -> ridehold_response::Covariance>, &str)> = vec![
+    type Case = Box<dyn Fn(Solver) -> ridehold_response::Covariance>;
+    let cases: Vec<(Case, &str)> = vec![
         (
             Box::new(|s| {
                 covariance(

@@ -2,7 +2,6 @@
 //! $x_\text{th} = [\dot q; \ddot q]$, $B_\text{th} = [0; M^{-1}F]$ (Eqs. 3.4, 4.2-4.4), with the
 //! thesis's weighting vectors (Eqs. 3.12-3.13, 4.9-4.18, 5.8-5.11).
 
-#[path = "common_models.rs"]
 mod common;
 
 use common::*;

@@ -1,10 +1,11 @@
-//! Shared test vehicles (included with `#[path]` by the integration tests).
+//! Shared test vehicles of the integration tests.
 #![allow(dead_code)]
 
 use ridehold_response::{Correlation, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::*;
 
+/// The quarter car of section 3.5 with the given spring and damper.
 pub fn qcm(ks: f64, cs: f64) -> QuarterCar {
     QuarterCar::new(QuarterCarParameters {
         sprung_mass: 250.0,
@@ -16,6 +17,7 @@ pub fn qcm(ks: f64, cs: f64) -> QuarterCar {
     .unwrap()
 }
 
+/// The Table 4.1 roll half car with the given spring, damper and bar.
 pub fn roll(ks: f64, cs: f64, kr: f64) -> RollHalfCar {
     RollHalfCar::new(RollHalfCarParameters {
         sprung_mass: 600.0,
@@ -31,6 +33,7 @@ pub fn roll(ks: f64, cs: f64, kr: f64) -> RollHalfCar {
     .unwrap()
 }
 
+/// The Table 5.2 pitch half car (b2 = L - b1, errata E9) at its HCM road-holding optimum.
 pub fn pitch_table_5_2() -> PitchHalfCar {
     PitchHalfCar::new(PitchHalfCarParameters {
         sprung_mass: 600.0,
@@ -54,6 +57,7 @@ pub fn pitch_table_5_2() -> PitchHalfCar {
     .unwrap()
 }
 
+/// The Table 5.1 symmetric pitch half car with the same spring and damper on both axles.
 pub fn pitch_symmetric(k: f64, c: f64) -> PitchHalfCar {
     let axle = AxleParameters {
         unsprung_mass: 40.0,
@@ -73,6 +77,7 @@ pub fn pitch_symmetric(k: f64, c: f64) -> PitchHalfCar {
     .unwrap()
 }
 
+/// An ISO class road at a speed.
 pub fn class(c: Iso8608Class, v: f64, corr: Correlation) -> RoadExcitation {
     RoadExcitation::new(Road::from_class(c), v, corr).unwrap()
 }
