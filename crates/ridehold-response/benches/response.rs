@@ -68,6 +68,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("noise term with expm(A t_d)", |b| {
         b.iter(|| noise_term(black_box(&state.a), &state.b, 1e-3, &tracks).unwrap())
     });
+    let b0 = state.b.column(0).into_owned();
+    g.bench_function("expm action e^(A t_d) b", |b| {
+        b.iter(|| ridehold_response::expm::expm_action(black_box(&state.a), 0.104, &b0).unwrap())
+    });
+    g.bench_function("balancing of A", |b| {
+        b.iter(|| ridehold_response::expm::balance(black_box(&state.a)))
+    });
     g.bench_function("nalgebra expm of the 8x8 A t_d", |b| {
         b.iter(|| (black_box(&state.a) * 0.104).exp())
     });

@@ -5,6 +5,7 @@ use ridehold_road::Road;
 use ridehold_vehicle::Contact;
 use serde::{Deserialize, Serialize};
 
+use crate::expm::expm_action;
 use crate::ResponseError;
 
 /// How the road inputs of wheels in the same track are related.
@@ -105,8 +106,8 @@ impl RoadExcitation {
 ///
 /// which for two wheels, $\tau = (0, t_d)$, is Eq. (5.20):
 /// $q[b_1b_1^T + b_2b_2^T + e^{At_d}b_1b_2^T + b_2b_1^Te^{A^Tt_d}]$. Derivation in
-/// `docs/theory.md`: the cross term is $e^{At_d}X$ with $AX + XA^T + b_1b_2^T = 0$, and
-/// $e^{At_d}$ commutes with $A$. The matrix exponential is nalgebra's `exp()`.
+/// `docs/design.md`: the cross term is $e^{At_d}X$ with $AX + XA^T + b_1b_2^T = 0$, and
+/// $e^{At_d}$ commutes with $A$. Only the vectors $e^{At_d}b_j$ are formed ([`crate::expm`]).
 ///
 /// # Errors
 /// [`ResponseError::BadDelay`] for a negative or non-finite delay, [`ResponseError::Dimension`].
@@ -131,19 +132,18 @@ pub fn noise_term(
                         what: format!("input {} of {}", j.max(k), b.ncols()),
                     });
                 }
-                let bj = b.column(j);
-                let bk = b.column(k);
+                let bj = b.column(j).into_owned();
+                let bk = b.column(k).into_owned();
                 let delta = tk - tj;
                 if delta > 0.0 {
-                    // input k lags input j: e^{A delta} b_j b_k^T
-                    let phi_bj = (a * delta).exp() * bj;
+                    // input k lags input j: e^{A delta} b_j b_k^T, and its transpose from (k, j)
+                    let phi_bj = expm_action(a, delta, &bj)?;
                     q.ger(intensity, &phi_bj, &bk, 1.0);
-                } else if delta < 0.0 {
-                    let phi_bk = (a * -delta).exp() * bk;
-                    q.ger(intensity, &bj, &phi_bk, 1.0);
-                } else {
+                    q.ger(intensity, &bk, &phi_bj, 1.0);
+                } else if delta == 0.0 {
                     q.ger(intensity, &bj, &bk, 1.0);
                 }
+                // delta < 0: added as the transpose of the (k, j) term above
             }
         }
     }

@@ -29,7 +29,9 @@
 //! ```
 
 mod error;
+pub mod expm;
 mod input;
+mod linalg;
 pub mod lyapunov;
 mod response;
 mod state_space;

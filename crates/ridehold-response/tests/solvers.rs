@@ -207,5 +207,6 @@ fn in_phase_symmetric_car_uses_the_eigenvalue_check_and_agrees() {
     let b = evaluate_with(&car, &ex, Solver::BartelsStewart).unwrap();
     assert!((a.j1 - b.j1).abs() < 1e-10 * b.j1 && (a.j2 - b.j2).abs() < 1e-10 * b.j2);
     // No pitch response at all.
-    assert!(a.angular_acceleration_rms < 1e-9 * a.vertical_acceleration_rms);
+    // No pitch response: the variance is zero to rounding (1e-14 relative), the RMS to 1e-7.
+    assert!(a.angular_acceleration_rms < 1e-7 * a.vertical_acceleration_rms);
 }

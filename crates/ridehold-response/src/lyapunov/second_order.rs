@@ -1,6 +1,7 @@
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::bartels_stewart::symmetrize;
+use crate::linalg::{lu_factor, lu_solve};
 use crate::ResponseError;
 
 /// Solves $AP + PA^T + Q = 0$ for the state matrix of a mechanical system with $n$ degrees of
@@ -53,61 +54,102 @@ pub fn second_order(
     let n_sym = n * (n + 1) / 2;
     let m = n * n;
     // Unknowns: p_ij (i <= j) first, then s_ij (i < j). Equations: symmetric (k <= l), then skew (k < l).
-    let mut pairs_sym = Vec::with_capacity(n_sym);
+    let mut pairs = Vec::with_capacity(m);
     for i in 0..n {
         for j in i..n {
-            pairs_sym.push((i, j));
+            pairs.push((i, j));
         }
     }
-    let mut pairs_skew = Vec::with_capacity(m - n_sym);
     for i in 0..n {
         for j in (i + 1)..n {
-            pairs_skew.push((i, j));
+            pairs.push((i, j));
         }
     }
-    let d = |a: usize, b: usize| if a == b { 1.0 } else { 0.0 };
-    let mut L = DMatrix::<f64>::zeros(m, m);
-    let mut rhs = DVector::<f64>::zeros(m);
-    for (row, &(k, l)) in pairs_sym.iter().enumerate() {
-        rhs[row] = sym_rhs[(k, l)];
-        // p_ij with E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
-        for (col, &(i, j)) in pairs_sym.iter().enumerate() {
-            let mut c = h[(k, i)] * f[(l, j)] + f[(k, i)] * h[(l, j)];
-            if i != j {
-                c += h[(k, j)] * f[(l, i)] + f[(k, j)] * h[(l, i)];
+    // Row-major copies: the coefficient loops below are the hot path.
+    let fr: Vec<f64> = (0..n * n).map(|k| f[(k / n, k % n)]).collect();
+    let hr: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
+    let fv = |r: usize, c: usize| fr[r * n + c];
+    let hv = |r: usize, c: usize| hr[r * n + c];
+    let mut L = vec![0.0; m * m];
+    let mut rhs = vec![0.0; m];
+    for (row, &(k, l)) in pairs.iter().enumerate() {
+        let out = &mut L[row * m..(row + 1) * m];
+        if row < n_sym {
+            rhs[row] = sym_rhs[(k, l)];
+            // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
+            for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+                let mut c = hv(k, i) * fv(l, j) + fv(k, i) * hv(l, j);
+                if i != j {
+                    c += hv(k, j) * fv(l, i) + fv(k, j) * hv(l, i);
+                }
+                out[col] = c;
             }
-            L[(row, col)] = c;
-        }
-        // s_ij with E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl
-        for (c0, &(i, j)) in pairs_skew.iter().enumerate() {
-            let c = f[(k, i)] * d(l, j) - d(k, i) * f[(l, j)] - f[(k, j)] * d(l, i)
-                + d(k, j) * f[(l, i)];
-            L[(row, n_sym + c0)] = c;
-        }
-    }
-    for (r0, &(k, l)) in pairs_skew.iter().enumerate() {
-        let row = n_sym + r0;
-        rhs[row] = skew_rhs[(k, l)];
-        // p_ij: (E F^T - F E)_kl
-        for (col, &(i, j)) in pairs_sym.iter().enumerate() {
-            let mut c = d(k, i) * f[(l, j)] - f[(k, i)] * d(l, j);
-            if i != j {
-                c += d(k, j) * f[(l, i)] - f[(k, j)] * d(l, i);
+            // s_ij, E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl, nonzero only for l in {i, j}
+            // or k in {i, j}.
+            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                let mut c = 0.0;
+                if l == j {
+                    c += fv(k, i);
+                }
+                if k == i {
+                    c -= fv(l, j);
+                }
+                if l == i {
+                    c -= fv(k, j);
+                }
+                if k == j {
+                    c += fv(l, i);
+                }
+                out[n_sym + c0] = c;
             }
-            L[(row, col)] = c;
-        }
-        // s_ij: (E H^T + H E)_kl
-        for (c0, &(i, j)) in pairs_skew.iter().enumerate() {
-            let c = d(k, i) * h[(l, j)] + h[(k, i)] * d(l, j)
-                - d(k, j) * h[(l, i)]
-                - h[(k, j)] * d(l, i);
-            L[(row, n_sym + c0)] = c;
+        } else {
+            rhs[row] = skew_rhs[(k, l)];
+            // p_ij: (E F^T - F E)_kl
+            for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+                let mut c = 0.0;
+                if k == i {
+                    c += fv(l, j);
+                }
+                if l == j {
+                    c -= fv(k, i);
+                }
+                if i != j {
+                    if k == j {
+                        c += fv(l, i);
+                    }
+                    if l == i {
+                        c -= fv(k, j);
+                    }
+                }
+                out[col] = c;
+            }
+            // s_ij: (E H^T + H E)_kl
+            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                let mut c = 0.0;
+                if k == i {
+                    c += hv(l, j);
+                }
+                if l == j {
+                    c += hv(k, i);
+                }
+                if k == j {
+                    c -= hv(l, i);
+                }
+                if l == i {
+                    c -= hv(k, j);
+                }
+                out[n_sym + c0] = c;
+            }
         }
     }
-    let x = L.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
-    if !x.iter().all(|v| v.is_finite()) {
+    let piv = lu_factor(&mut L, m)?;
+    lu_solve(&L, &piv, m, &mut rhs);
+    if !rhs.iter().all(|v| v.is_finite()) {
         return Err(ResponseError::Singular);
     }
+    let x = rhs;
+    let pairs_sym = &pairs[..n_sym];
+    let pairs_skew = &pairs[n_sym..];
     let mut P11 = DMatrix::<f64>::zeros(n, n);
     for (idx, &(i, j)) in pairs_sym.iter().enumerate() {
         P11[(i, j)] = x[idx];
