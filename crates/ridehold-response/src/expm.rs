@@ -1,4 +1,5 @@
 //! The action of the matrix exponential, $e^{At}b$, for the delayed-input noise term (Eq. 5.20).
+#![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 //!
 //! Scaling and squaring with the degree-13 Padé approximant (Higham 2005, the algorithm behind
 //! nalgebra's `exp()`), on the balanced matrix $B = D^{-1}AD$ with $D$ a diagonal of powers of two
@@ -273,7 +274,7 @@ mod tests {
         let a = DMatrix::from_row_slice(3, 3, &[1.0, 1e4, 0.0, 1e-4, 2.0, 3e3, 0.0, 1e-3, 3.0]);
         let (b, d) = balance(&a);
         for i in 0..3 {
-            assert_eq!(d[i].log2().fract(), 0.0);
+            assert!(d[i].log2().fract().abs() < f64::EPSILON);
             for j in 0..3 {
                 let expected = a[(i, j)] * d[j] / d[i];
                 assert!((b[(i, j)] - expected).abs() <= 1e-15 * expected.abs());

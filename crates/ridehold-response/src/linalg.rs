@@ -1,4 +1,5 @@
 //! Small dense kernels on row-major slices for the hot paths.
+#![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
 use crate::ResponseError;
 

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 use nalgebra::DMatrix;
 
 use super::bartels_stewart::symmetrize;
