@@ -30,6 +30,7 @@
 
 mod error;
 pub mod expm;
+mod gradient;
 mod input;
 mod linalg;
 pub mod lyapunov;
@@ -37,6 +38,7 @@ mod response;
 mod state_space;
 
 pub use error::ResponseError;
+pub use gradient::{index_gradient, Index, IndexGradient};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
 pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,

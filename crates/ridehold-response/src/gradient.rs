@@ -1,0 +1,255 @@
+//! Exact gradients of $J_1$ and $J_2$ with respect to the design parameters: one adjoint
+//! Lyapunov solve for all parameters, and the Fréchet derivative of $e^{At_d}$ for delayed inputs.
+//!
+//! With $\sigma_i^2 = w_i^TPw_i$ and $AP + PA^T + Q = 0$, for $J = \sum_i g(\sigma_i^2)$-type
+//! indices write $dJ = \sum_i \alpha_i\,d\sigma_i^2$ ($\alpha_i = 1/(2J_1)$ for the comfort outputs,
+//! $1/(2\sigma_i)$ for each tyre load). With $W = \sum_i\alpha_iw_iw_i^T$ and the adjoint
+//! $A^T\Lambda + \Lambda A + W = 0$,
+//!
+//! $$ dJ = 2\sum_i\alpha_i w_i^TP\,dw_i + 2\,\mathrm{tr}(\Lambda\,dA\,P) + \mathrm{tr}(\Lambda\,dQ). $$
+//!
+//! The adjoint is brought to the second-order form: $T = \mathrm{diag}(K, -M)$ satisfies
+//! $A^TT = TA$, so $\Lambda = TYT$ with $AY + YA^T + T^{-1}WT^{-1} = 0$. For a delayed pair,
+//! $Q \ni q(vb_k^T + b_kv^T)$ with $v = e^{A\Delta}b_j$, and with $u = \Lambda b_k$,
+//! $u^T L(A\Delta, \Delta\,dA)b_j = \Delta\,\mathrm{tr}(dA\,G)$, $G = L(A\Delta, b_ju^T)$, the
+//! top-right block of $\exp\begin{bmatrix}A\Delta & b_ju^T\\ 0 & A\Delta\end{bmatrix}$: one block
+//! exponential per delayed pair, whatever the number of parameters.
+
+use nalgebra::{DMatrix, DVector};
+use ridehold_vehicle::{Quantity, Role, VehicleModel};
+
+use crate::input::noise_term;
+use crate::lyapunov::{bartels_stewart, second_order};
+use crate::response::{stationary_covariance, RideResponse, Solver};
+use crate::{ResponseError, RoadExcitation, StateSpace};
+
+/// Which performance index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Index {
+    /// Comfort, $J_1$ [m/s$^2$].
+    Comfort,
+    /// Road holding, $J_2$ [N].
+    RoadHolding,
+}
+
+impl Index {
+    /// The index's value in a response.
+    pub fn of(self, r: &RideResponse) -> f64 {
+        match self {
+            Index::Comfort => r.j1,
+            Index::RoadHolding => r.j2,
+        }
+    }
+}
+
+/// An index, its gradient and the full response at one point.
+#[derive(Debug, Clone)]
+pub struct IndexGradient {
+    /// $J$.
+    pub value: f64,
+    /// $\partial J/\partial\theta_k$ for each requested parameter, in SI units of $J$ per unit of
+    /// the parameter.
+    pub gradient: Vec<f64>,
+    /// The full response.
+    pub response: RideResponse,
+}
+
+/// $J$ and its exact gradient with respect to the named design parameters.
+///
+/// # Errors
+/// [`ResponseError::Vehicle`] for a name that is not a design parameter; the errors of
+/// [`crate::covariance`]; [`ResponseError::Singular`] when $J = 0$ (no excitation reaches the
+/// outputs, so the gradient of the square root is undefined).
+#[allow(non_snake_case)]
+pub fn index_gradient<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    index: Index,
+    names: &[&str],
+) -> Result<IndexGradient, ResponseError> {
+    let system = vehicle.system();
+    let outputs = vehicle.outputs();
+    let state = StateSpace::new(&system, &outputs)?;
+    let tracks = excitation.tracks(&vehicle.contacts());
+    let q = excitation.intensity();
+    let Q = noise_term(&state.a, &state.b, q, &tracks)?;
+    let P = stationary_covariance(&state, &Q, Solver::SecondOrder)?;
+    let wheel_names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
+    let response = RideResponse::from_covariance(&state, &P, &wheel_names, q);
+    let value = index.of(&response);
+    if !(value > 0.0) {
+        return Err(ResponseError::Singular);
+    }
+    let n = state.dof();
+    let s2 = 2 * n;
+
+    // alpha_i and W
+    let mut alpha = vec![0.0; state.outputs.len()];
+    let mut W = DMatrix::<f64>::zeros(s2, s2);
+    for (i, out) in state.outputs.iter().enumerate() {
+        let a = match (index, out.role) {
+            (Index::Comfort, Role::ComfortVertical | Role::ComfortAngular) => 1.0 / (2.0 * value),
+            (Index::RoadHolding, Role::TyreLoad(w)) => {
+                let sigma = response.wheels[w].tyre_load_rms;
+                if sigma > 0.0 {
+                    1.0 / (2.0 * sigma)
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        };
+        alpha[i] = a;
+        if a != 0.0 {
+            W.ger(a, &out.row, &out.row, 1.0);
+        }
+    }
+
+    // Adjoint A^T L + L A + W = 0 via T = diag(K, -M).
+    let Lambda = adjoint(&state, &system.mass, &system.stiffness, &W)?;
+
+    let minv = system
+        .mass
+        .clone()
+        .cholesky()
+        .ok_or(ResponseError::MassNotPositiveDefinite)?;
+    let klu = system.stiffness.clone().lu();
+    let PL = &P * &Lambda;
+
+    // Delayed pairs: Phi and G = L(A Delta, b_j u^T) once per pair.
+    struct Pair {
+        j: usize,
+        k: usize,
+        delta: f64,
+        phi_bj: DVector<f64>,
+        lambda_v: DVector<f64>,
+        phit_u: DVector<f64>,
+        g: DMatrix<f64>,
+    }
+    let mut pairs = Vec::new();
+    for track in &tracks {
+        for &(j, tj) in track {
+            for &(k, tk) in track {
+                let delta = tk - tj;
+                if delta > 0.0 {
+                    let bj = state.b.column(j).into_owned();
+                    let u = &Lambda * state.b.column(k);
+                    let mut big = DMatrix::<f64>::zeros(2 * s2, 2 * s2);
+                    let x = &state.a * delta;
+                    big.view_mut((0, 0), (s2, s2)).copy_from(&x);
+                    big.view_mut((s2, s2), (s2, s2)).copy_from(&x);
+                    big.view_mut((0, s2), (s2, s2)).copy_from(&(&bj * u.transpose()));
+                    let e = big.exp();
+                    let phi = e.view((0, 0), (s2, s2)).into_owned();
+                    let g = e.view((0, s2), (s2, s2)).into_owned();
+                    let phi_bj = &phi * &bj;
+                    pairs.push(Pair {
+                        j,
+                        k,
+                        delta,
+                        lambda_v: &Lambda * &phi_bj,
+                        phit_u: phi.transpose() * &u,
+                        phi_bj,
+                        g,
+                    });
+                }
+            }
+        }
+    }
+
+    let mut gradient = Vec::with_capacity(names.len());
+    for name in names {
+        let (dC, dK) = vehicle.sensitivity(name)?;
+        let dF = minv.solve(&dK);
+        let dH = minv.solve(&dC);
+        // dA = [[0, 0], [-dF, -dH]]
+        let mut dA = DMatrix::<f64>::zeros(s2, s2);
+        dA.view_mut((n, 0), (n, n)).copy_from(&(-&dF));
+        dA.view_mut((n, n), (n, n)).copy_from(&(-&dH));
+        // dB = [K^{-1} dK S; 0]
+        let dS = klu
+            .solve(&(&dK * &state.static_response))
+            .ok_or(ResponseError::StiffnessSingular)?;
+        let mut dB = DMatrix::<f64>::zeros(s2, state.inputs());
+        dB.view_mut((0, 0), (n, state.inputs())).copy_from(&dS);
+
+        // 2 sum alpha_i w_i^T P dw_i (acceleration rows only depend on the parameters)
+        let mut g1 = 0.0;
+        for ((out, def), &a) in state.outputs.iter().zip(&outputs).zip(&alpha) {
+            if a == 0.0 {
+                continue;
+            }
+            if let Quantity::Acceleration(c) = &def.quantity {
+                let mut dw = DVector::<f64>::zeros(s2);
+                dw.rows_mut(0, n).copy_from(&(-dF.transpose() * c));
+                dw.rows_mut(n, n).copy_from(&(-dH.transpose() * c));
+                g1 += 2.0 * a * (out.row.transpose() * &P * dw)[(0, 0)];
+            }
+        }
+        // 2 tr(Lambda dA P) = 2 sum_ij dA_ij (P Lambda)_ji
+        let g2 = 2.0 * dA.component_mul(&PL.transpose()).sum();
+        // tr(Lambda dQ)
+        let mut g3 = 0.0;
+        for track in &tracks {
+            for &(j, tj) in track {
+                for &(k, tk) in track {
+                    if tk == tj {
+                        let bj = state.b.column(j);
+                        let bk = state.b.column(k);
+                        g3 += q * ((bk.transpose() * &Lambda * dB.column(j))[(0, 0)]
+                            + (dB.column(k).transpose() * &Lambda * bj)[(0, 0)]);
+                    }
+                }
+            }
+        }
+        for p in &pairs {
+            // d[ q (v b_k^T + b_k v^T) ] -> 2 q [ db_k^T Lambda v + u^T (Phi db_j + L b_j) ]
+            let t1 = (dB.column(p.k).transpose() * &p.lambda_v)[(0, 0)];
+            let t2 = (p.phit_u.transpose() * dB.column(p.j))[(0, 0)];
+            let t3 = p.delta * dA.component_mul(&p.g.transpose()).sum();
+            g3 += 2.0 * q * (t1 + t2 + t3);
+            let _ = &p.phi_bj;
+        }
+        gradient.push(g1 + g2 + g3);
+    }
+    Ok(IndexGradient {
+        value,
+        gradient,
+        response,
+    })
+}
+
+/// Solves $A^T\Lambda + \Lambda A + W = 0$ through the second-order form (see the module docs),
+/// falling back to Bartels-Stewart on $A^T$ if $M$ or $K$ is not symmetric.
+#[allow(non_snake_case)]
+fn adjoint(
+    state: &StateSpace,
+    mass: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, ResponseError> {
+    let n = state.dof();
+    let symmetric = |m: &DMatrix<f64>| (m - m.transpose()).norm() <= 1e-12 * m.norm();
+    if !(symmetric(mass) && symmetric(stiffness)) {
+        return bartels_stewart(&state.a.transpose(), w);
+    }
+    let kinv = stiffness
+        .clone()
+        .lu()
+        .try_inverse()
+        .ok_or(ResponseError::StiffnessSingular)?;
+    let minv = mass
+        .clone()
+        .try_inverse()
+        .ok_or(ResponseError::MassNotPositiveDefinite)?;
+    let mut Tinv = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    Tinv.view_mut((0, 0), (n, n)).copy_from(&kinv);
+    Tinv.view_mut((n, n), (n, n)).copy_from(&(-&minv));
+    let rhs = &Tinv * w * &Tinv;
+    let Y = second_order(&state.f, &state.h, &rhs)?;
+    let mut T = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    T.view_mut((0, 0), (n, n)).copy_from(stiffness);
+    T.view_mut((n, n), (n, n)).copy_from(&(-mass));
+    Ok(&T * Y * &T)
+}

@@ -1,0 +1,73 @@
+//! Exact gradients of J1 and J2 against central finite differences, for every model, input
+//! correlation and design parameter.
+
+mod common;
+
+use common::*;
+use proptest::prelude::*;
+use ridehold_response::{evaluate, index_gradient, Correlation, Index, RoadExcitation};
+use ridehold_road::Iso8608Class;
+use ridehold_vehicle::VehicleModel;
+
+/// Central difference with relative step h: error O(h^2) ~ 1e-10 plus rounding ~1e-16/h ~ 1e-11.
+fn fd<V: VehicleModel>(car: &V, ex: &RoadExcitation, index: Index, name: &str) -> f64 {
+    let v = car.parameter(name).unwrap();
+    let j = |x: f64| index.of(&evaluate(&car.with_parameter(name, x).unwrap(), ex).unwrap());
+    if v == 0.0 {
+        // a bar at zero: second-order one-sided difference with an absolute step
+        let h = 0.1;
+        return (-3.0 * j(0.0) + 4.0 * j(h) - j(2.0 * h)) / (2.0 * h);
+    }
+    let h = 1e-5 * v;
+    (j(v + h) - j(v - h)) / (2.0 * h)
+}
+
+fn check<V: VehicleModel>(car: &V, ex: &RoadExcitation) {
+    let names = car.design_parameters();
+    for index in [Index::Comfort, Index::RoadHolding] {
+        let g = index_gradient(car, ex, index, names).unwrap();
+        for (name, exact) in names.iter().zip(&g.gradient) {
+            let numeric = fd(car, ex, index, name);
+            // scale: dJ/dlog(theta) relative to J
+            let v = car.parameter(name).unwrap();
+            let scale = g.value / v.max(1e3);
+            let err = (exact - numeric).abs() / scale;
+            assert!(err < 1e-6, "{} {index:?} d/d{name}: exact {exact:e}, fd {numeric:e}, rel {err:e}", car.model_name());
+        }
+    }
+}
+
+#[test]
+fn quarter_car_gradients() {
+    check(&qcm(16e3, 1200.0), &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated));
+}
+
+#[test]
+fn roll_car_gradients_with_and_without_bar() {
+    let ex = class(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    check(&roll(10e3, 1000.0, 7500.0), &ex);
+    check(&roll(20e3, 1500.0, 0.0), &ex);
+}
+
+#[test]
+fn pitch_car_gradients_delayed_and_in_phase() {
+    for corr in [Correlation::Delayed, Correlation::InPhase] {
+        for v in [3.0, 25.0, 70.0] {
+            check(&pitch_table_5_2(), &class(Iso8608Class::B, v, corr));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn random_pitch_car_gradients(kf in 3e3f64..40e3, kr in 3e3f64..40e3, cf in 300.0f64..4000.0, cr in 300.0f64..4000.0, v in 2.0f64..60.0) {
+        let car = pitch_table_5_2()
+            .with_parameter("front.spring_stiffness", kf).unwrap()
+            .with_parameter("rear.spring_stiffness", kr).unwrap()
+            .with_parameter("front.damping", cf).unwrap()
+            .with_parameter("rear.damping", cr).unwrap();
+        check(&car, &class(Iso8608Class::B, v, Correlation::Delayed));
+    }
+}
