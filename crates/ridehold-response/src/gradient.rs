@@ -139,7 +139,8 @@ pub fn index_gradient<V: VehicleModel>(
                     let x = &state.a * delta;
                     big.view_mut((0, 0), (s2, s2)).copy_from(&x);
                     big.view_mut((s2, s2), (s2, s2)).copy_from(&x);
-                    big.view_mut((0, s2), (s2, s2)).copy_from(&(&bj * u.transpose()));
+                    big.view_mut((0, s2), (s2, s2))
+                        .copy_from(&(&bj * u.transpose()));
                     let e = big.exp();
                     let phi = e.view((0, 0), (s2, s2)).into_owned();
                     let g = e.view((0, s2), (s2, s2)).into_owned();
@@ -197,8 +198,9 @@ pub fn index_gradient<V: VehicleModel>(
                     if tk == tj {
                         let bj = state.b.column(j);
                         let bk = state.b.column(k);
-                        g3 += q * ((bk.transpose() * &Lambda * dB.column(j))[(0, 0)]
-                            + (dB.column(k).transpose() * &Lambda * bj)[(0, 0)]);
+                        g3 += q
+                            * ((bk.transpose() * &Lambda * dB.column(j))[(0, 0)]
+                                + (dB.column(k).transpose() * &Lambda * bj)[(0, 0)]);
                     }
                 }
             }

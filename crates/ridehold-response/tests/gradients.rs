@@ -32,14 +32,21 @@ fn check<V: VehicleModel>(car: &V, ex: &RoadExcitation) {
             let v = car.parameter(name).unwrap();
             let scale = g.value / v.max(1e3);
             let err = (exact - numeric).abs() / scale;
-            assert!(err < 1e-6, "{} {index:?} d/d{name}: exact {exact:e}, fd {numeric:e}, rel {err:e}", car.model_name());
+            assert!(
+                err < 1e-6,
+                "{} {index:?} d/d{name}: exact {exact:e}, fd {numeric:e}, rel {err:e}",
+                car.model_name()
+            );
         }
     }
 }
 
 #[test]
 fn quarter_car_gradients() {
-    check(&qcm(16e3, 1200.0), &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated));
+    check(
+        &qcm(16e3, 1200.0),
+        &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated),
+    );
 }
 
 #[test]

@@ -1,0 +1,375 @@
+//! Single-objective optimisation of springs and dampers: argmin's L-BFGS on transformed
+//! parameters with the exact gradients of `ridehold-response`.
+
+use std::cell::RefCell;
+
+use argmin::core::{
+    CostFunction, Error as ArgminError, Executor, Gradient, State, TerminationReason,
+    TerminationStatus,
+};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+use ridehold_response::{evaluate, index_gradient, Index, RoadExcitation};
+use ridehold_vehicle::VehicleModel;
+use serde::Serialize;
+
+use crate::qcm::qcm_optimum;
+use crate::OptimError;
+
+/// Bounds on one varied parameter [SI]; `None` means none (the lower bound is then 0: rates are
+/// positive).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Bounds {
+    /// Lower bound.
+    pub min: Option<f64>,
+    /// Upper bound.
+    pub max: Option<f64>,
+}
+
+/// What to optimise and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The index to minimise.
+    pub index: Index,
+    /// Parameters to vary; `None` for the default: every spring and damper for road holding,
+    /// the dampers for comfort (the comfort-optimal spring is zero, Eqs. 3.29, 4.27).
+    pub vary: Option<Vec<String>>,
+    /// Bounds by parameter name.
+    pub bounds: Vec<(String, Bounds)>,
+    /// Iteration limit of L-BFGS.
+    pub max_iterations: u64,
+    /// Start point; `None` starts from the QCM closed-form optimum of every axle.
+    pub start: Option<Vec<f64>>,
+}
+
+impl Options {
+    /// Defaults for an index: default parameters, no bounds, 200 iterations, QCM start.
+    pub fn new(index: Index) -> Self {
+        Options {
+            index,
+            vary: None,
+            bounds: Vec::new(),
+            max_iterations: 200,
+            start: None,
+        }
+    }
+}
+
+/// The QCM baseline carried by every result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QcmBaseline {
+    /// The per-axle QCM optimum of each varied parameter (Eqs. 3.30, 3.34, 3.35 with 5.22-5.23).
+    pub parameters: Vec<(String, f64)>,
+    /// The index of *this* model at the QCM values.
+    pub j: f64,
+    /// Optimum over QCM value, per parameter.
+    pub ratios: Vec<(String, f64)>,
+    /// $J(\text{QCM values})/J^* - 1$: what using the QCM costs on this model.
+    pub penalty: f64,
+}
+
+/// An optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Optimum<V> {
+    /// The index minimised.
+    pub index: Index,
+    /// Its optimal value $J^*$.
+    pub j: f64,
+    /// Optimal value of each varied parameter.
+    pub parameters: Vec<(String, f64)>,
+    /// The vehicle at the optimum.
+    #[serde(skip)]
+    pub vehicle: V,
+    /// L-BFGS iterations.
+    pub iterations: u64,
+    /// Evaluations of $J$ and its gradient (one Lyapunov solve and one adjoint each).
+    pub evaluations: u64,
+    /// Norm of the gradient of $J^*/J_0$ with respect to the transformed parameters at the end.
+    pub gradient_norm: f64,
+    /// Whether L-BFGS reported convergence (gradient or cost tolerance reached).
+    pub converged: bool,
+    /// Why it stopped.
+    pub termination: String,
+    /// Parameters that ended within 0.1 % of a bound (a lower bound of 0 included).
+    pub on_bound: Vec<String>,
+    /// The QCM baseline.
+    pub qcm: QcmBaseline,
+}
+
+/// Maps an unconstrained $x$ to a parameter in its bounds: $\theta = l + e^x$ with only a lower
+/// bound $l \ge 0$ (log-parameters for $l = 0$), $\theta = l + (u - l)/(1 + e^{-x})$ with both.
+#[derive(Debug, Clone, Copy)]
+struct Transform {
+    lo: f64,
+    hi: Option<f64>,
+}
+
+impl Transform {
+    fn to_param(&self, x: f64) -> (f64, f64) {
+        match self.hi {
+            None => {
+                let e = x.exp();
+                (self.lo + e, e)
+            }
+            Some(hi) => {
+                let s = 1.0 / (1.0 + (-x).exp());
+                (self.lo + (hi - self.lo) * s, (hi - self.lo) * s * (1.0 - s))
+            }
+        }
+    }
+
+    fn from_param(&self, theta: f64) -> f64 {
+        match self.hi {
+            None => (theta - self.lo).max(1e-9 * theta.abs().max(1.0)).ln(),
+            Some(hi) => {
+                let s = ((theta - self.lo) / (hi - self.lo)).clamp(1e-9, 1.0 - 1e-9);
+                (s / (1.0 - s)).ln()
+            }
+        }
+    }
+}
+
+struct Problem<'a, V: VehicleModel> {
+    vehicle: &'a V,
+    excitation: &'a RoadExcitation,
+    index: Index,
+    names: Vec<String>,
+    transforms: Vec<Transform>,
+    scale: f64,
+    cache: RefCell<Option<(Vec<f64>, f64, Vec<f64>)>>,
+    evaluations: RefCell<u64>,
+}
+
+impl<V: VehicleModel> Problem<'_, V> {
+    fn vehicle_at(&self, x: &[f64]) -> Result<(V, Vec<f64>), OptimError> {
+        let mut v = self.vehicle.clone();
+        let mut dtheta = Vec::with_capacity(x.len());
+        for ((name, t), &xi) in self.names.iter().zip(&self.transforms).zip(x) {
+            let (theta, d) = t.to_param(xi);
+            v = v.with_parameter(name, theta)?;
+            dtheta.push(d);
+        }
+        Ok((v, dtheta))
+    }
+
+    fn eval(&self, x: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
+        if let Some((cx, c, g)) = self.cache.borrow().as_ref() {
+            if cx.as_slice() == x {
+                return Ok((*c, g.clone()));
+            }
+        }
+        let (v, dtheta) = self.vehicle_at(x)?;
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let ig = index_gradient(&v, self.excitation, self.index, &names)?;
+        *self.evaluations.borrow_mut() += 1;
+        let f = ig.value / self.scale;
+        let g: Vec<f64> = ig
+            .gradient
+            .iter()
+            .zip(&dtheta)
+            .map(|(g, d)| g * d / self.scale)
+            .collect();
+        *self.cache.borrow_mut() = Some((x.to_vec(), f, g.clone()));
+        Ok((f, g))
+    }
+}
+
+impl<V: VehicleModel> CostFunction for Problem<'_, V> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
+        Ok(self.eval(x).map_err(|e| ArgminError::msg(e.to_string()))?.0)
+    }
+}
+
+impl<V: VehicleModel> Gradient for Problem<'_, V> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
+        Ok(self.eval(x).map_err(|e| ArgminError::msg(e.to_string()))?.1)
+    }
+}
+
+/// The default parameters to vary for an index (see [`Options::vary`]).
+pub fn default_parameters<V: VehicleModel>(v: &V, index: Index) -> Vec<String> {
+    v.design_parameters()
+        .iter()
+        .filter(|n| match index {
+            Index::RoadHolding => n.ends_with("spring_stiffness") || n.ends_with("damping"),
+            Index::Comfort => n.ends_with("damping"),
+        })
+        .map(|n| n.to_string())
+        .collect()
+}
+
+/// Minimises $J_1$ or $J_2$ over the chosen springs and dampers.
+///
+/// # Errors
+/// [`OptimError::NotADesignParameter`], [`OptimError::BadBounds`],
+/// [`OptimError::BoundOnFixedParameter`], [`OptimError::NothingToVary`], or the response's errors.
+pub fn optimise<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+) -> Result<Optimum<V>, OptimError> {
+    let names = match &options.vary {
+        Some(v) => v.clone(),
+        None => default_parameters(vehicle, options.index),
+    };
+    if names.is_empty() {
+        return Err(OptimError::NothingToVary);
+    }
+    for n in &names {
+        if !vehicle.design_parameters().contains(&n.as_str()) {
+            return Err(OptimError::NotADesignParameter {
+                name: n.clone(),
+                model: vehicle.model_name(),
+                known: vehicle.design_parameters().join(", "),
+            });
+        }
+    }
+    for (n, _) in &options.bounds {
+        if !names.contains(n) {
+            return Err(OptimError::BoundOnFixedParameter { name: n.clone() });
+        }
+    }
+    let mut transforms = Vec::with_capacity(names.len());
+    for n in &names {
+        let b = options
+            .bounds
+            .iter()
+            .find(|(m, _)| m == n)
+            .map(|(_, b)| *b)
+            .unwrap_or_default();
+        let lo = b.min.unwrap_or(0.0);
+        let bad = |reason: &str| OptimError::BadBounds {
+            name: n.clone(),
+            reason: reason.into(),
+        };
+        if !(lo.is_finite() && lo >= 0.0) {
+            return Err(bad("the lower bound must be finite and >= 0"));
+        }
+        if let Some(hi) = b.max {
+            if !hi.is_finite() {
+                return Err(bad("the upper bound must be finite"));
+            }
+            if hi <= lo {
+                return Err(bad(&format!("min {lo} is not below max {hi}")));
+            }
+        }
+        transforms.push(Transform { lo, hi: b.max });
+    }
+    let qcm_values = qcm_optimum(vehicle, options.index, &names)?;
+    let start = match &options.start {
+        Some(s) => s.clone(),
+        None => qcm_values.clone(),
+    };
+    // keep the start strictly inside the bounds
+    let x0: Vec<f64> = start
+        .iter()
+        .zip(&transforms)
+        .map(|(&s, t)| {
+            let hi = t.hi.unwrap_or(f64::INFINITY);
+            let span = if hi.is_finite() {
+                hi - t.lo
+            } else {
+                s.abs().max(1.0)
+            };
+            let inside = s.clamp(
+                t.lo + 1e-3 * span,
+                if hi.is_finite() {
+                    hi - 1e-3 * span
+                } else {
+                    f64::INFINITY
+                },
+            );
+            t.from_param(inside)
+        })
+        .collect();
+    let mut qcm_vehicle = vehicle.clone();
+    for (n, &v) in names.iter().zip(&qcm_values) {
+        let lo = transforms[names.iter().position(|m| m == n).unwrap_or(0)].lo;
+        qcm_vehicle = qcm_vehicle.with_parameter(n, v.max(lo).max(f64::MIN_POSITIVE))?;
+    }
+    let j_qcm = options.index.of(&evaluate(&qcm_vehicle, excitation)?);
+
+    let mut problem = Problem {
+        vehicle,
+        excitation,
+        index: options.index,
+        names: names.clone(),
+        transforms: transforms.clone(),
+        scale: 1.0,
+        cache: RefCell::new(None),
+        evaluations: RefCell::new(0),
+    };
+    let (f0, _) = problem.eval(&x0)?;
+    problem.scale = f0;
+    *problem.cache.borrow_mut() = None;
+
+    let linesearch = MoreThuenteLineSearch::new();
+    let solver = LBFGS::new(linesearch, 8)
+        .with_tolerance_grad(1e-10)
+        .map_err(|e| OptimError::Solver(e.to_string()))?
+        .with_tolerance_cost(1e-15)
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let result = Executor::new(problem, solver)
+        .configure(|state| state.param(x0.clone()).max_iters(options.max_iterations))
+        .run()
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let state = result.state();
+    let x = state.get_best_param().cloned().unwrap_or(x0);
+    let iterations = state.get_iter();
+    let termination = state.get_termination_status().clone();
+    let problem = result
+        .problem
+        .problem
+        .as_ref()
+        .ok_or_else(|| OptimError::Solver("problem lost".into()))?;
+    let (_, g) = problem.eval(&x)?;
+    let evaluations = *problem.evaluations.borrow();
+    let (best, _) = problem.vehicle_at(&x)?;
+    let j = options.index.of(&evaluate(&best, excitation)?);
+    let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let converged = matches!(
+        termination,
+        TerminationStatus::Terminated(TerminationReason::SolverConverged)
+    ) || gradient_norm < 1e-7;
+    let parameters: Vec<(String, f64)> = names
+        .iter()
+        .map(|n| Ok((n.clone(), best.parameter(n)?)))
+        .collect::<Result<_, OptimError>>()?;
+    let on_bound = parameters
+        .iter()
+        .zip(&transforms)
+        .filter(|((_, v), t)| {
+            let near_lo = (*v - t.lo) <= 1e-3 * v.abs().max(t.lo.abs()).max(1e-12);
+            let near_hi = t.hi.is_some_and(|hi| (hi - *v) <= 1e-3 * hi.abs());
+            near_lo || near_hi
+        })
+        .map(|((n, _), _)| n.clone())
+        .collect();
+    let ratios = parameters
+        .iter()
+        .zip(&qcm_values)
+        .map(|((n, v), q)| (n.clone(), v / q))
+        .collect();
+    Ok(Optimum {
+        index: options.index,
+        j,
+        parameters,
+        vehicle: best,
+        iterations,
+        evaluations,
+        gradient_norm,
+        converged,
+        termination: format!("{termination}"),
+        on_bound,
+        qcm: QcmBaseline {
+            parameters: names.iter().cloned().zip(qcm_values).collect(),
+            j: j_qcm,
+            ratios,
+            penalty: j_qcm / j - 1.0,
+        },
+    })
+}

@@ -1,0 +1,297 @@
+//! The optimiser against the closed-form optima of the QCM and the roll half car, the QCM
+//! optima of the in-phase pitch cases, first-order conditions, bounds and errors.
+
+use ridehold_optim::{optimise, Bounds, OptimError, Options};
+use ridehold_response::{index_gradient, Correlation, Index, RoadExcitation};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
+use ridehold_vehicle::*;
+
+fn road(class: Iso8608Class, v: f64, c: Correlation) -> RoadExcitation {
+    RoadExcitation::new(Road::from_class(class), v, c).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+#[test]
+fn qcm_reaches_closed_form_optima() {
+    let car = QuarterCar::new(QuarterCarParameters {
+        sprung_mass: 250.0,
+        unsprung_mass: 35.0,
+        tyre_stiffness: 150e3,
+        spring_stiffness: 30e3,
+        damping: 600.0,
+    })
+    .unwrap();
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let q = ex.intensity();
+    // road holding from a poor start
+    let mut o = Options::new(Index::RoadHolding);
+    o.start = Some(vec![30e3, 600.0]);
+    let best = optimise(&car, &ex, &o).unwrap();
+    let (k, c) = (
+        qc::road_holding_optimal_stiffness(250.0, 35.0, 150e3),
+        qc::road_holding_optimal_damping(250.0, 35.0, 150e3),
+    );
+    let j_cf = qc::road_holding_index(
+        &QuarterCarParameters {
+            spring_stiffness: k,
+            damping: c,
+            ..*car.parameters()
+        },
+        q,
+    );
+    assert!(best.converged, "{}", best.termination);
+    assert!(rel(best.j, j_cf) < 1e-6, "J {} vs {}", best.j, j_cf);
+    assert!(rel(best.parameters[0].1, k) < 1e-3 && rel(best.parameters[1].1, c) < 1e-3);
+    // the QCM baseline of a QCM is the optimum itself
+    assert!(best.qcm.penalty.abs() < 1e-6);
+    // comfort: dampers only, spring held at 30 kN/m -> Eq. (3.30)
+    let mut o = Options::new(Index::Comfort);
+    o.start = Some(vec![3000.0]);
+    let best = optimise(&car, &ex, &o).unwrap();
+    let c1 = qc::comfort_optimal_damping(250.0, 35.0, 150e3, 30e3);
+    assert_eq!(best.parameters.len(), 1);
+    assert!(rel(best.parameters[0].1, c1) < 1e-3);
+    let j1 = qc::comfort_index(
+        &QuarterCarParameters {
+            damping: c1,
+            ..*car.parameters()
+        },
+        q,
+    );
+    assert!(rel(best.j, j1) < 1e-6);
+}
+
+fn table_4_1(kr: f64) -> RollHalfCar {
+    RollHalfCar::new(RollHalfCarParameters {
+        sprung_mass: 600.0,
+        roll_inertia: 1050.0,
+        unsprung_mass: 40.0,
+        tyre_stiffness: 110e3,
+        half_track: 1.25,
+        head_height: 0.6,
+        spring_stiffness: 10e3,
+        damping: 1000.0,
+        anti_roll_bar_stiffness: kr,
+    })
+    .unwrap()
+}
+
+#[test]
+fn roll_car_reaches_closed_form_optima() {
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    for kr in [0.0, 7500.0] {
+        let car = table_4_1(kr);
+        let p = *car.parameters();
+        let best = optimise(&car, &ex, &Options::new(Index::RoadHolding)).unwrap();
+        let (k, c) = (
+            rc::road_holding_optimal_stiffness(&p),
+            rc::road_holding_optimal_damping(&p),
+        );
+        let j = rc::road_holding_index(
+            &RollHalfCarParameters {
+                spring_stiffness: k,
+                damping: c,
+                ..p
+            },
+            ex.intensity(),
+        );
+        assert!(rel(best.j, j) < 1e-6, "kr {kr}: {} vs {}", best.j, j);
+        assert!(
+            rel(best.parameters[0].1, k) < 1e-3 && rel(best.parameters[1].1, c) < 1e-3,
+            "{:?} vs {k} {c}",
+            best.parameters
+        );
+        let best = optimise(&car, &ex, &Options::new(Index::Comfort)).unwrap();
+        let c1 = rc::comfort_optimal_damping(&p);
+        assert!(rel(best.parameters[0].1, c1) < 1e-3);
+        assert!(
+            rel(
+                best.j,
+                rc::comfort_index(&RollHalfCarParameters { damping: c1, ..p }, ex.intensity())
+            ) < 1e-6
+        );
+        // with a bar the QCM comfort damping costs something (section 4.4.1)
+        if kr > 0.0 {
+            assert!(best.qcm.penalty > 0.01);
+        }
+    }
+}
+
+/// Above the critical bar (Eq. 4.33) the optimal spring is not positive: it ends on its bound.
+#[test]
+fn roll_car_above_critical_bar_ends_on_the_spring_bound() {
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let kcrit = rc::critical_anti_roll_bar_stiffness(table_4_1(0.0).parameters());
+    let car = table_4_1(1.5 * kcrit);
+    let mut o = Options::new(Index::RoadHolding);
+    o.bounds = vec![(
+        "spring_stiffness".into(),
+        Bounds {
+            min: Some(500.0),
+            max: None,
+        },
+    )];
+    let best = optimise(&car, &ex, &o).unwrap();
+    assert!(
+        best.on_bound.contains(&"spring_stiffness".to_string()),
+        "{:?}",
+        best.parameters
+    );
+    assert!(best.parameters[0].1 < 510.0);
+}
+
+fn pitch(b1: f64, b2: f64, front: AxleParameters, rear: AxleParameters) -> PitchHalfCar {
+    PitchHalfCar::new(PitchHalfCarParameters {
+        sprung_mass: 600.0,
+        pitch_inertia: 1100.0,
+        cg_to_front_axle: b2,
+        cg_to_rear_axle: b1,
+        head_height: 0.6,
+        front,
+        rear,
+    })
+    .unwrap()
+}
+
+/// Sections 5.2.1 and 5.2.2: with in-phase inputs, the symmetric and the proportionally
+/// asymmetric (60/40) vehicles have the QCM optima.
+#[test]
+fn in_phase_cases_land_on_the_qcm_optima() {
+    let ex = road(Iso8608Class::B, 25.0, Correlation::InPhase);
+    let axle = |mu: f64, kt: f64, k: f64| AxleParameters {
+        unsprung_mass: mu,
+        tyre_stiffness: kt,
+        spring_stiffness: k,
+        damping: 1000.0,
+    };
+    let pi2 = std::f64::consts::PI.powi(2);
+    let cases = [
+        pitch(
+            1.25,
+            1.25,
+            axle(40.0, 110e3, pi2 * 300.0),
+            axle(40.0, 110e3, pi2 * 300.0),
+        ),
+        pitch(
+            1.5,
+            1.0,
+            axle(48.0, 132e3, pi2 * 360.0),
+            axle(32.0, 88e3, pi2 * 240.0),
+        ),
+    ];
+    for car in cases {
+        for index in [Index::RoadHolding, Index::Comfort] {
+            let best = optimise(&car, &ex, &Options::new(index)).unwrap();
+            // the QCM values are optimal to within the optimiser's tolerance
+            assert!(
+                best.qcm.penalty.abs() < 1e-6,
+                "{index:?}: penalty {:e}, {:?} vs {:?}",
+                best.qcm.penalty,
+                best.parameters,
+                best.qcm.parameters
+            );
+            for (_, r) in &best.qcm.ratios {
+                assert!((r - 1.0).abs() < 2e-3, "{index:?}: ratio {r}");
+            }
+        }
+    }
+}
+
+/// Table 5.2 vehicle with delayed input: converges with few evaluations and satisfies the
+/// first-order conditions; the optimum differs from the QCM by a few per cent (Table 5.2).
+#[test]
+fn table_5_2_road_holding_delayed() {
+    let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let ax = |mu: f64, kt: f64| AxleParameters {
+        unsprung_mass: mu,
+        tyre_stiffness: kt,
+        spring_stiffness: 10e3,
+        damping: 1500.0,
+    };
+    let car = pitch(1.062, 1.538, ax(26.0, 105e3), ax(56.0, 121e3));
+    let best = optimise(&car, &ex, &Options::new(Index::RoadHolding)).unwrap();
+    assert!(best.converged, "{}", best.termination);
+    assert!(best.evaluations <= 40, "{} evaluations", best.evaluations);
+    let names: Vec<&str> = best.parameters.iter().map(|(n, _)| n.as_str()).collect();
+    let g = index_gradient(&best.vehicle, &ex, Index::RoadHolding, &names).unwrap();
+    for ((n, v), d) in best.parameters.iter().zip(&g.gradient) {
+        // relative sensitivity dJ/dlog(theta) / J
+        assert!((d * v / g.value).abs() < 1e-6, "{n}: {}", d * v / g.value);
+    }
+    assert!(best.qcm.penalty > 0.0 && best.qcm.penalty < 0.01);
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let car = table_4_1(0.0);
+    let mut o = Options::new(Index::RoadHolding);
+    o.vary = Some(vec!["sprung_mass".into()]);
+    assert!(matches!(
+        optimise(&car, &ex, &o),
+        Err(OptimError::NotADesignParameter { .. })
+    ));
+    let mut o = Options::new(Index::RoadHolding);
+    o.bounds = vec![(
+        "damping".into(),
+        Bounds {
+            min: Some(2000.0),
+            max: Some(1000.0),
+        },
+    )];
+    assert!(matches!(
+        optimise(&car, &ex, &o),
+        Err(OptimError::BadBounds { .. })
+    ));
+    let mut o = Options::new(Index::Comfort);
+    o.bounds = vec![(
+        "spring_stiffness".into(),
+        Bounds {
+            min: Some(1.0),
+            max: None,
+        },
+    )];
+    assert!(matches!(
+        optimise(&car, &ex, &o),
+        Err(OptimError::BoundOnFixedParameter { .. })
+    ));
+    let mut o = Options::new(Index::Comfort);
+    o.vary = Some(vec![]);
+    assert!(matches!(
+        optimise(&car, &ex, &o),
+        Err(OptimError::NothingToVary)
+    ));
+}
+
+#[test]
+#[ignore]
+fn print_table_5_2() {
+    let ax = |mu: f64, kt: f64| AxleParameters {
+        unsprung_mass: mu,
+        tyre_stiffness: kt,
+        spring_stiffness: 2420.0,
+        damping: 1500.0,
+    };
+    let mut car = pitch(1.062, 1.538, ax(26.0, 105e3), ax(56.0, 121e3));
+    car = car.with_parameter("rear.spring_stiffness", 3502.0).unwrap();
+    let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    for index in [Index::Comfort, Index::RoadHolding] {
+        let t = std::time::Instant::now();
+        let b = optimise(&car, &ex, &Options::new(index)).unwrap();
+        println!(
+            "{index:?} {:?} qcm {:?} evals {} iters {} |g| {:e} {} pen {:e} {:?}",
+            b.parameters,
+            b.qcm.parameters,
+            b.evaluations,
+            b.iterations,
+            b.gradient_norm,
+            b.termination,
+            b.qcm.penalty,
+            t.elapsed()
+        );
+    }
+}
