@@ -4,6 +4,7 @@
 //! ridehold eval examples/vehicles/table-5-2.toml --speed 25 --road B --json
 //! ```
 
+mod design;
 mod scenario;
 
 use std::path::PathBuf;
@@ -31,6 +32,89 @@ struct Cli {
 enum Command {
     /// Comfort and road-holding indices of a vehicle file, with per-wheel RMS values.
     Eval(EvalArgs),
+    /// Optimal springs and dampers for comfort or road holding, with the QCM baseline.
+    #[command(alias = "optimize")]
+    Optimise(OptimiseArgs),
+    /// The optimum at each speed of a range, warm-started from its neighbour.
+    Sweep(SweepArgs),
+    /// An index over a grid of two parameters.
+    Grid(GridArgs),
+}
+
+#[derive(Args)]
+struct DesignArgs {
+    /// comfort (J1) or road-holding (J2).
+    #[arg(long, value_name = "OBJECTIVE")]
+    objective: String,
+    /// Parameters to vary, comma separated (default: springs and dampers for road holding, the
+    /// dampers for comfort).
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    vary: Option<Vec<String>>,
+    /// Lower bound, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    min: Vec<String>,
+    /// Upper bound, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    max: Vec<String>,
+}
+
+#[derive(Args)]
+struct OptimiseArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    #[command(flatten)]
+    design: DesignArgs,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    #[command(flatten)]
+    design: DesignArgs,
+    /// Speeds START:STOP:STEP [m/s].
+    #[arg(long, value_name = "START:STOP:STEP")]
+    speeds: String,
+    /// ISO 8608 road class A-H; overrides the file's road.
+    #[arg(long, value_name = "CLASS", conflicts_with = "gd_n0")]
+    road: Option<String>,
+    /// Displacement PSD level Gd(n0) [m^3]; overrides the file's road.
+    #[arg(long = "gd-n0", value_name = "M3", allow_negative_numbers = true)]
+    gd_n0: Option<f64>,
+    /// CSV output (the default).
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct GridArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    /// comfort (J1) or road-holding (J2).
+    #[arg(long, value_name = "OBJECTIVE")]
+    objective: String,
+    /// First parameter and its values, NAME=START:STOP:COUNT.
+    #[arg(long, value_name = "NAME=START:STOP:COUNT")]
+    x: String,
+    /// Second parameter and its values, NAME=START:STOP:COUNT.
+    #[arg(long, value_name = "NAME=START:STOP:COUNT")]
+    y: String,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// CSV output, one line per point: x,y,j (the default).
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -61,6 +145,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Eval(args) => eval(args),
+        Command::Optimise(args) => design::optimise_cmd(args),
+        Command::Sweep(args) => design::sweep_cmd(args),
+        Command::Grid(args) => design::grid_cmd(args),
     };
     match result {
         Ok(text) => {

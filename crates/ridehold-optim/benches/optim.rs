@@ -1,1 +1,77 @@
-fn main() {}
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+//! Optimiser benchmarks: the 4-parameter road-holding optimum of the Table 5.2 vehicle with
+//! delayed input, and the comfort speed sweep of Fig. 5.8 (1 to 70 m/s), against a baseline
+//! measured in the same run (one evaluation with gradient).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use ridehold_optim::studies::speed_sweep;
+use ridehold_optim::{optimise, Options};
+use ridehold_response::{index_gradient, Correlation, Index, RoadExcitation};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::{AxleParameters, PitchHalfCar, PitchHalfCarParameters};
+
+fn car(b1: f64, b2: f64, f: (f64, f64, f64), r: (f64, f64, f64)) -> PitchHalfCar {
+    let ax = |(mu, kt, k): (f64, f64, f64)| AxleParameters {
+        unsprung_mass: mu,
+        tyre_stiffness: kt,
+        spring_stiffness: k,
+        damping: 1500.0,
+    };
+    PitchHalfCar::new(PitchHalfCarParameters {
+        sprung_mass: 600.0,
+        pitch_inertia: 1100.0,
+        cg_to_front_axle: b2,
+        cg_to_rear_axle: b1,
+        head_height: 0.6,
+        front: ax(f),
+        rear: ax(r),
+    })
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let t52 = car(1.062, 1.538, (26.0, 105e3, 10e3), (56.0, 121e3, 10e3));
+    let ex = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let names = [
+        "front.spring_stiffness",
+        "front.damping",
+        "rear.spring_stiffness",
+        "rear.damping",
+    ];
+    let mut g = c.benchmark_group("optimiser");
+    g.bench_function(
+        "baseline: one J2 evaluation with its 4-parameter gradient",
+        |b| b.iter(|| index_gradient(black_box(&t52), &ex, Index::RoadHolding, &names).unwrap()),
+    );
+    g.bench_function(
+        "Table 5.2 road-holding optimum, delayed, 4 parameters",
+        |b| b.iter(|| optimise(black_box(&t52), &ex, &Options::new(Index::RoadHolding)).unwrap()),
+    );
+    let pi2 = std::f64::consts::PI.powi(2);
+    let sym = car(
+        1.25,
+        1.25,
+        (40.0, 110e3, pi2 * 300.0),
+        (40.0, 110e3, pi2 * 300.0),
+    );
+    let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
+    g.sample_size(10);
+    g.bench_function("Fig. 5.8 comfort sweep, 1 to 70 m/s", |b| {
+        b.iter(|| {
+            speed_sweep(black_box(&sym), &ex, &Options::new(Index::Comfort), &speeds).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(3));
+    targets = bench
+}
+criterion_main!(benches);

@@ -30,6 +30,7 @@
 mod error;
 mod optimise;
 pub mod qcm;
+pub mod studies;
 
 pub use error::OptimError;
 pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};

@@ -105,7 +105,7 @@ struct Transform {
 }
 
 impl Transform {
-    fn to_param(&self, x: f64) -> (f64, f64) {
+    fn parameter(self, x: f64) -> (f64, f64) {
         match self.hi {
             None => {
                 let e = x.exp();
@@ -118,7 +118,7 @@ impl Transform {
         }
     }
 
-    fn from_param(&self, theta: f64) -> f64 {
+    fn unconstrained(self, theta: f64) -> f64 {
         match self.hi {
             None => (theta - self.lo).max(1e-9 * theta.abs().max(1.0)).ln(),
             Some(hi) => {
@@ -129,6 +129,9 @@ impl Transform {
     }
 }
 
+/// The last point evaluated: (x, f, gradient).
+type Cached = (Vec<f64>, f64, Vec<f64>);
+
 struct Problem<'a, V: VehicleModel> {
     vehicle: &'a V,
     excitation: &'a RoadExcitation,
@@ -136,7 +139,7 @@ struct Problem<'a, V: VehicleModel> {
     names: Vec<String>,
     transforms: Vec<Transform>,
     scale: f64,
-    cache: RefCell<Option<(Vec<f64>, f64, Vec<f64>)>>,
+    cache: RefCell<Option<Cached>>,
     evaluations: RefCell<u64>,
 }
 
@@ -145,7 +148,7 @@ impl<V: VehicleModel> Problem<'_, V> {
         let mut v = self.vehicle.clone();
         let mut dtheta = Vec::with_capacity(x.len());
         for ((name, t), &xi) in self.names.iter().zip(&self.transforms).zip(x) {
-            let (theta, d) = t.to_param(xi);
+            let (theta, d) = t.parameter(xi);
             v = v.with_parameter(name, theta)?;
             dtheta.push(d);
         }
@@ -283,7 +286,7 @@ pub fn optimise<V: VehicleModel>(
                     f64::INFINITY
                 },
             );
-            t.from_param(inside)
+            t.unconstrained(inside)
         })
         .collect();
     let mut qcm_vehicle = vehicle.clone();

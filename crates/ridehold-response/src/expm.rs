@@ -173,6 +173,54 @@ fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>
     (to_d(&u), to_d(&v))
 }
 
+/// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the
+/// block matrices of Fréchet derivatives in the gradients).
+///
+/// # Errors
+/// [`ResponseError::Singular`] for non-finite input.
+pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+    let n = a.nrows();
+    let (mut m, d) = balance(a);
+    let norm1 = (0..n).map(|j| m.column(j).abs().sum()).fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return Err(ResponseError::Singular);
+    }
+    let s = if norm1 > THETA_13 {
+        (norm1 / THETA_13).log2().ceil() as i32
+    } else {
+        0
+    };
+    if s > 0 {
+        m /= 2f64.powi(s);
+    }
+    let (u, v) = pade13(&m);
+    let num = &v + &u;
+    let den = v - u;
+    let mut lu: Vec<f64> = (0..n * n).map(|k| den[(k / n, k % n)]).collect();
+    let piv = lu_factor(&mut lu, n)?;
+    let mut r = num;
+    let mut col = vec![0.0; n];
+    for c in 0..n {
+        col.copy_from_slice(r.column(c).as_slice());
+        lu_solve(&lu, &piv, n, &mut col);
+        r.column_mut(c).copy_from_slice(&col);
+    }
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    // undo the balancing: e^A = D e^B D^{-1}
+    for i in 0..n {
+        for j in 0..n {
+            r[(i, j)] *= d[i] / d[j];
+        }
+    }
+    if r.iter().all(|x| x.is_finite()) {
+        Ok(r)
+    } else {
+        Err(ResponseError::Singular)
+    }
+}
+
 /// $e^{At}v$ for a square `a`, time `t >= 0` and vector `v`.
 ///
 /// # Errors
@@ -267,6 +315,25 @@ mod tests {
             let err = (&ours - &reference).norm() / reference.norm().max(1e-300);
             assert!(err < 1e-12, "t = {t}: relative error {err:e}");
         }
+    }
+
+    #[test]
+    fn expm_matches_nalgebra_on_a_block_matrix() {
+        #[rustfmt::skip]
+        let a = DMatrix::from_row_slice(4, 4, &[
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            -4000.0, 60.0, -50.0, 40.0,
+            25.0, -30.0, 3.0, -4.0,
+        ]) * 0.1;
+        let mut big = DMatrix::zeros(8, 8);
+        big.view_mut((0, 0), (4, 4)).copy_from(&a);
+        big.view_mut((4, 4), (4, 4)).copy_from(&a);
+        big.view_mut((0, 4), (4, 4))
+            .copy_from(&DMatrix::from_fn(4, 4, |i, j| (i as f64 - j as f64) * 0.3));
+        let ours = expm(&big).unwrap();
+        let reference = big.exp();
+        assert!((&ours - &reference).norm() < 1e-12 * reference.norm());
     }
 
     #[test]

@@ -18,6 +18,7 @@
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
+use crate::expm::expm;
 use crate::input::noise_term;
 use crate::lyapunov::{bartels_stewart, second_order};
 use crate::response::{stationary_covariance, RideResponse, Solver};
@@ -78,7 +79,7 @@ pub fn index_gradient<V: VehicleModel>(
     let wheel_names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
     let response = RideResponse::from_covariance(&state, &P, &wheel_names, q);
     let value = index.of(&response);
-    if !(value > 0.0) {
+    if value.is_nan() || value <= 0.0 {
         return Err(ResponseError::Singular);
     }
     let n = state.dof();
@@ -122,7 +123,6 @@ pub fn index_gradient<V: VehicleModel>(
         j: usize,
         k: usize,
         delta: f64,
-        phi_bj: DVector<f64>,
         lambda_v: DVector<f64>,
         phit_u: DVector<f64>,
         g: DMatrix<f64>,
@@ -141,7 +141,7 @@ pub fn index_gradient<V: VehicleModel>(
                     big.view_mut((s2, s2), (s2, s2)).copy_from(&x);
                     big.view_mut((0, s2), (s2, s2))
                         .copy_from(&(&bj * u.transpose()));
-                    let e = big.exp();
+                    let e = expm(&big)?;
                     let phi = e.view((0, 0), (s2, s2)).into_owned();
                     let g = e.view((0, s2), (s2, s2)).into_owned();
                     let phi_bj = &phi * &bj;
@@ -151,7 +151,6 @@ pub fn index_gradient<V: VehicleModel>(
                         delta,
                         lambda_v: &Lambda * &phi_bj,
                         phit_u: phi.transpose() * &u,
-                        phi_bj,
                         g,
                     });
                 }
@@ -195,7 +194,7 @@ pub fn index_gradient<V: VehicleModel>(
         for track in &tracks {
             for &(j, tj) in track {
                 for &(k, tk) in track {
-                    if tk == tj {
+                    if tk - tj == 0.0 {
                         let bj = state.b.column(j);
                         let bk = state.b.column(k);
                         g3 += q
@@ -211,7 +210,6 @@ pub fn index_gradient<V: VehicleModel>(
             let t2 = (p.phit_u.transpose() * dB.column(p.j))[(0, 0)];
             let t3 = p.delta * dA.component_mul(&p.g.transpose()).sum();
             g3 += 2.0 * q * (t1 + t2 + t3);
-            let _ = &p.phi_bj;
         }
         gradient.push(g1 + g2 + g3);
     }

@@ -1,0 +1,250 @@
+//! `ridehold optimise | sweep | grid`: argument parsing and printing around `ridehold-optim`.
+
+use ridehold_optim::studies::{counted_range, grid, speed_sweep, stepped_range};
+use ridehold_optim::{optimise, Bounds, OptimError, Optimum, Options};
+use ridehold_response::Index;
+use ridehold_vehicle::{Vehicle, VehicleModel};
+use serde_json::{json, Map, Value};
+
+use crate::scenario::{load, Overrides};
+use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, SweepArgs};
+
+fn index(name: &str) -> Result<Index, String> {
+    match name {
+        "comfort" => Ok(Index::Comfort),
+        "road-holding" => Ok(Index::RoadHolding),
+        other => Err(format!(
+            "--objective: unknown objective {other:?}: expected \"comfort\" or \"road-holding\""
+        )),
+    }
+}
+
+fn index_name(i: Index) -> &'static str {
+    match i {
+        Index::Comfort => "comfort",
+        Index::RoadHolding => "road-holding",
+    }
+}
+
+fn name_value(flag: &str, text: &str) -> Result<(String, f64), String> {
+    let (n, v) = text
+        .split_once('=')
+        .ok_or_else(|| format!("{flag}: expected NAME=VALUE, got {text:?}"))?;
+    let v: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("{flag}: {v:?} is not a number (in {text:?})"))?;
+    Ok((n.trim().to_string(), v))
+}
+
+fn options(d: &DesignArgs) -> Result<Options, String> {
+    let mut o = Options::new(index(&d.objective)?);
+    o.vary = d.vary.clone();
+    let mut bounds: Vec<(String, Bounds)> = Vec::new();
+    for (flag, list, is_min) in [("--min", &d.min, true), ("--max", &d.max, false)] {
+        for t in list {
+            let (n, v) = name_value(flag, t)?;
+            let entry = match bounds.iter_mut().find(|(m, _)| *m == n) {
+                Some(e) => e,
+                None => {
+                    bounds.push((n.clone(), Bounds::default()));
+                    bounds.last_mut().expect("just pushed")
+                }
+            };
+            if is_min {
+                entry.1.min = Some(v);
+            } else {
+                entry.1.max = Some(v);
+            }
+        }
+    }
+    o.bounds = bounds;
+    Ok(o)
+}
+
+fn optim_message(e: OptimError) -> String {
+    match e {
+        OptimError::NotADesignParameter { name, model, known } => {
+            format!(
+                "--vary: {name:?} is not a design parameter of the {model} model (known: {known})"
+            )
+        }
+        OptimError::BoundOnFixedParameter { name } => {
+            format!("--min/--max: {name:?} is not varied")
+        }
+        OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
+        OptimError::BadRange { what, reason } => format!("{what}: {reason}"),
+        other => other.to_string(),
+    }
+}
+
+fn object(pairs: &[(String, f64)]) -> Value {
+    let mut m = Map::new();
+    for (n, v) in pairs {
+        m.insert(n.clone(), json!(v));
+    }
+    Value::Object(m)
+}
+
+fn optimum_json(o: &Optimum<Vehicle>) -> Value {
+    json!({
+        "objective": index_name(o.index),
+        "j": o.j,
+        "unit": match o.index { Index::Comfort => "m/s^2", Index::RoadHolding => "N" },
+        "parameters": object(&o.parameters),
+        "evaluations": o.evaluations,
+        "iterations": o.iterations,
+        "converged": o.converged,
+        "gradient_norm": o.gradient_norm,
+        "termination": o.termination,
+        "on_bound": o.on_bound,
+        "qcm": {
+            "parameters": object(&o.qcm.parameters),
+            "j": o.qcm.j,
+            "ratios": object(&o.qcm.ratios),
+            "penalty": o.qcm.penalty,
+        },
+    })
+}
+
+pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
+    let s = load(&a.file, &overrides(&a.road))?;
+    let ex = s.excitation()?;
+    let opts = options(&a.design)?;
+    let o = optimise(&s.vehicle, &ex, &opts).map_err(optim_message)?;
+    if a.json {
+        return Ok(serde_json::to_string_pretty(&optimum_json(&o)).expect("plain JSON"));
+    }
+    let unit = match o.index {
+        Index::Comfort => "m/s^2",
+        Index::RoadHolding => "N",
+    };
+    let mut out = format!(
+        "{} optimum of {} at {} m/s: J = {:.6} {unit} ({} iterations, {} evaluations, {})\n",
+        index_name(o.index),
+        s.vehicle.model_name(),
+        s.speed,
+        o.j,
+        o.iterations,
+        o.evaluations,
+        if o.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        }
+    );
+    out += "  parameter                  optimum          QCM   optimum/QCM\n";
+    for ((n, v), ((_, q), (_, r))) in o
+        .parameters
+        .iter()
+        .zip(o.qcm.parameters.iter().zip(&o.qcm.ratios))
+    {
+        out += &format!("  {n:<24} {v:>10.2} {q:>12.2} {r:>13.4}\n");
+    }
+    out += &format!(
+        "  J with the QCM values: {:.6} {unit} (+{:.4} %)",
+        o.qcm.j,
+        100.0 * o.qcm.penalty
+    );
+    if !o.on_bound.is_empty() {
+        out += &format!("\n  on a bound: {}", o.on_bound.join(", "));
+    }
+    Ok(out)
+}
+
+pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
+    let ov = Overrides {
+        speed: None,
+        class: a.road.clone(),
+        gd_n0: a.gd_n0,
+    };
+    let s = load(&a.file, &ov)?;
+    let speeds = stepped_range("--speeds", &a.speeds).map_err(optim_message)?;
+    if speeds[0] <= 0.0 {
+        return Err("--speeds: speeds must be positive".into());
+    }
+    let ex = s.excitation()?;
+    let opts = options(&a.design)?;
+    let points = speed_sweep(&s.vehicle, &ex, &opts, &speeds).map_err(optim_message)?;
+    if a.json {
+        let v: Vec<Value> = points
+            .iter()
+            .map(|p| {
+                let mut o = optimum_json(&p.optimum);
+                o["speed"] = json!(p.speed);
+                o
+            })
+            .collect();
+        return Ok(serde_json::to_string_pretty(&v).expect("plain JSON"));
+    }
+    let names: Vec<&str> = points[0]
+        .optimum
+        .parameters
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let mut out = format!("speed,j,{},qcm_j,qcm_penalty,converged\n", names.join(","));
+    for p in &points {
+        let vals: Vec<String> = p
+            .optimum
+            .parameters
+            .iter()
+            .map(|(_, v)| format!("{v}"))
+            .collect();
+        out += &format!(
+            "{},{},{},{},{},{}\n",
+            p.speed,
+            p.optimum.j,
+            vals.join(","),
+            p.optimum.qcm.j,
+            p.optimum.qcm.penalty,
+            p.optimum.converged
+        );
+    }
+    out.pop();
+    Ok(out)
+}
+
+fn axis(flag: &str, text: &str) -> Result<(String, Vec<f64>), String> {
+    let (n, r) = text
+        .split_once('=')
+        .ok_or_else(|| format!("{flag}: expected NAME=START:STOP:COUNT, got {text:?}"))?;
+    let values = counted_range(flag, r).map_err(optim_message)?;
+    Ok((n.trim().to_string(), values))
+}
+
+pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
+    let s = load(&a.file, &overrides(&a.road))?;
+    let ex = s.excitation()?;
+    let idx = index(&a.objective)?;
+    let (xn, xs) = axis("--x", &a.x)?;
+    let (yn, ys) = axis("--y", &a.y)?;
+    for (flag, n) in [("--x", &xn), ("--y", &yn)] {
+        if !s.vehicle.parameter_names().contains(&n.as_str()) {
+            return Err(format!(
+                "{flag}: unknown parameter {n:?} for the {} model (known: {})",
+                s.vehicle.model_name(),
+                s.vehicle.parameter_names().join(", ")
+            ));
+        }
+    }
+    let j = grid(&s.vehicle, &ex, idx, (&xn, &xs), (&yn, &ys)).map_err(|e| match e {
+        OptimError::Vehicle(v) => format!("--x/--y: {v}"),
+        other => optim_message(other),
+    })?;
+    if a.json {
+        return Ok(serde_json::to_string(&json!({
+            "objective": index_name(idx), "x": {"name": xn, "values": xs}, "y": {"name": yn, "values": ys},
+            "j": j, "layout": "j[iy * len(x) + ix]",
+        }))
+        .expect("plain JSON"));
+    }
+    let mut out = String::from("x,y,j\n");
+    for (iy, yv) in ys.iter().enumerate() {
+        for (ix, xv) in xs.iter().enumerate() {
+            out += &format!("{xv},{yv},{}\n", j[iy * xs.len() + ix]);
+        }
+    }
+    out.pop();
+    Ok(out)
+}

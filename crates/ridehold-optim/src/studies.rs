@@ -1,0 +1,126 @@
+//! Studies built on [`crate::optimise`]: speed sweeps of the optima (Figs. 5.8, 5.10) and 2-D
+//! grids of an index over two parameters (Figs. 3.3, 3.5, 5.2-5.9).
+
+use rayon::prelude::*;
+use ridehold_response::{evaluate, Index, RoadExcitation};
+use ridehold_vehicle::VehicleModel;
+
+use crate::{optimise, OptimError, Optimum, Options};
+
+/// An evenly spaced range `start, start + step, ..., <= stop` (sweeps) parsed from `START:STOP:STEP`.
+///
+/// # Errors
+/// [`OptimError::BadRange`] for a malformed or empty range.
+pub fn stepped_range(what: &str, text: &str) -> Result<Vec<f64>, OptimError> {
+    let bad = |reason: &str| OptimError::BadRange {
+        what: what.into(),
+        reason: reason.into(),
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 3 {
+        return Err(bad(&format!("expected START:STOP:STEP, got {text:?}")));
+    }
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(&format!("{s:?} is not a number")))
+    };
+    let (a, b, h) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+    if !(a.is_finite() && b.is_finite() && h.is_finite()) || h <= 0.0 || b < a {
+        return Err(bad("needs finite START <= STOP and STEP > 0"));
+    }
+    let n = ((b - a) / h + 1e-9).floor() as usize + 1;
+    if n > 100_000 {
+        return Err(bad("more than 100000 points"));
+    }
+    Ok((0..n).map(|i| a + i as f64 * h).collect())
+}
+
+/// `count` evenly spaced values from `start` to `stop` inclusive, parsed from `START:STOP:COUNT`.
+///
+/// # Errors
+/// [`OptimError::BadRange`] for a malformed range or a count below 2.
+pub fn counted_range(what: &str, text: &str) -> Result<Vec<f64>, OptimError> {
+    let bad = |reason: &str| OptimError::BadRange {
+        what: what.into(),
+        reason: reason.into(),
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 3 {
+        return Err(bad(&format!("expected START:STOP:COUNT, got {text:?}")));
+    }
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(&format!("{s:?} is not a number")))
+    };
+    let (a, b) = (num(parts[0])?, num(parts[1])?);
+    let n: usize = parts[2]
+        .trim()
+        .parse()
+        .map_err(|_| bad(&format!("{:?} is not a whole number", parts[2])))?;
+    if !(a.is_finite() && b.is_finite()) || b <= a || !(2..=100_000).contains(&n) {
+        return Err(bad("needs finite START < STOP and 2 <= COUNT <= 100000"));
+    }
+    Ok((0..n)
+        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .collect())
+}
+
+/// One point of a speed sweep.
+#[derive(Debug, Clone)]
+pub struct SweepPoint<V> {
+    /// Speed [m/s].
+    pub speed: f64,
+    /// The optimum at that speed.
+    pub optimum: Optimum<V>,
+}
+
+/// The optimum at each speed, each step warm-started from its neighbour's optimum.
+///
+/// # Errors
+/// The errors of [`optimise`].
+pub fn speed_sweep<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    speeds: &[f64],
+) -> Result<Vec<SweepPoint<V>>, OptimError> {
+    let mut out: Vec<SweepPoint<V>> = Vec::with_capacity(speeds.len());
+    let mut opts = options.clone();
+    for &speed in speeds {
+        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?;
+        let optimum = optimise(vehicle, &ex, &opts)?;
+        opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
+        opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
+        out.push(SweepPoint { speed, optimum });
+    }
+    Ok(out)
+}
+
+/// $J$ over the grid `xs` x `ys` of two named parameters, in parallel (rayon); row-major in `ys`
+/// then `xs`: element `[iy * xs.len() + ix]`.
+///
+/// # Errors
+/// [`OptimError::Vehicle`] for an unknown name or a value the model rejects; the response's errors.
+pub fn grid<V: VehicleModel + Sync>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    index: Index,
+    x: (&str, &[f64]),
+    y: (&str, &[f64]),
+) -> Result<Vec<f64>, OptimError> {
+    vehicle.parameter(x.0)?;
+    vehicle.parameter(y.0)?;
+    let points: Vec<(f64, f64)> =
+        y.1.iter()
+            .flat_map(|&yv| x.1.iter().map(move |&xv| (xv, yv)))
+            .collect();
+    points
+        .par_iter()
+        .map(|&(xv, yv)| {
+            let v = vehicle.with_parameter(x.0, xv)?.with_parameter(y.0, yv)?;
+            Ok(index.of(&evaluate(&v, excitation)?))
+        })
+        .collect()
+}
