@@ -6,7 +6,8 @@
 //! - [`road`]: ISO 8608 spectra and the white-noise intensity of the road velocity;
 //! - [`vehicle`]: the quarter car, the roll half car with anti-roll bar, the pitch half car,
 //!   and the closed forms of chapters 3 and 4;
-//! - [`response`]: Lyapunov solvers, delayed inputs, $J_1$ and $J_2$.
+//! - [`response`]: Lyapunov solvers, delayed inputs, $J_1$ and $J_2$ and their gradients;
+//! - [`optim`]: optimal springs and dampers with argmin's L-BFGS.
 //!
 //! ```
 //! use ridehold::response::{evaluate, Correlation, RoadExcitation};
@@ -23,6 +24,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub use ridehold_optim as optim;
 pub use ridehold_response as response;
 pub use ridehold_road as road;
 pub use ridehold_vehicle as vehicle;
