@@ -1,6 +1,7 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 //! Optimiser benchmarks: the 4-parameter road-holding optimum of the Table 5.2 vehicle with
-//! delayed input, and the comfort speed sweep of Fig. 5.8 (1 to 70 m/s), against a baseline
+//! delayed input, the comfort speed sweep of Fig. 5.8 (1 to 70 m/s) and a 300 x 300 grid of J2,
+//! against a baseline
 //! measured in the same run (one evaluation with gradient).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -64,6 +65,20 @@ fn bench(c: &mut Criterion) {
     g.bench_function("Fig. 5.8 comfort sweep, 1 to 70 m/s", |b| {
         b.iter(|| {
             speed_sweep(black_box(&sym), &ex, &Options::new(Index::Comfort), &speeds).unwrap()
+        })
+    });
+    let ks: Vec<f64> = (0..300).map(|i| 5e3 + 50.0 * i as f64).collect();
+    let cs: Vec<f64> = (0..300).map(|i| 500.0 + 10.0 * i as f64).collect();
+    g.bench_function("300 x 300 grid of J2, Table 5.2, delayed (rayon)", |b| {
+        b.iter(|| {
+            ridehold_optim::studies::grid(
+                black_box(&t52),
+                &ex,
+                Index::RoadHolding,
+                ("front.spring_stiffness", &ks),
+                ("front.damping", &cs),
+            )
+            .unwrap()
         })
     });
     g.finish();
