@@ -266,32 +266,3 @@ fn bad_options_are_errors() {
         Err(OptimError::NothingToVary)
     ));
 }
-
-#[test]
-#[ignore]
-fn print_table_5_2() {
-    let ax = |mu: f64, kt: f64| AxleParameters {
-        unsprung_mass: mu,
-        tyre_stiffness: kt,
-        spring_stiffness: 2420.0,
-        damping: 1500.0,
-    };
-    let mut car = pitch(1.062, 1.538, ax(26.0, 105e3), ax(56.0, 121e3));
-    car = car.with_parameter("rear.spring_stiffness", 3502.0).unwrap();
-    let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
-    for index in [Index::Comfort, Index::RoadHolding] {
-        let t = std::time::Instant::now();
-        let b = optimise(&car, &ex, &Options::new(index)).unwrap();
-        println!(
-            "{index:?} {:?} qcm {:?} evals {} iters {} |g| {:e} {} pen {:e} {:?}",
-            b.parameters,
-            b.qcm.parameters,
-            b.evaluations,
-            b.iterations,
-            b.gradient_norm,
-            b.termination,
-            b.qcm.penalty,
-            t.elapsed()
-        );
-    }
-}
