@@ -173,14 +173,20 @@ fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>
     (to_d(&u), to_d(&v))
 }
 
-/// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the
-/// block matrices of Fréchet derivatives in the gradients).
-///
-/// # Errors
-/// [`ResponseError::Singular`] for non-finite input.
-pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+/// The pieces shared by [`expm`] and [`expm_action`]: for $B = D^{-1}(At)D$ balanced and scaled
+/// by $2^{-s}$, the Padé numerator $V + U$ and the LU factor of the denominator $V - U$.
+struct ScaledPade {
+    num: DMatrix<f64>,
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    s: i32,
+    d: DVector<f64>,
+}
+
+fn scaled_pade(a: &DMatrix<f64>, t: f64) -> Result<ScaledPade, ResponseError> {
     let n = a.nrows();
-    let (mut m, d) = balance(a);
+    let (bal, d) = balance(a);
+    let mut m = bal * t;
     let norm1 = (0..n).map(|j| m.column(j).abs().sum()).fold(0.0, f64::max);
     if !norm1.is_finite() {
         return Err(ResponseError::Singular);
@@ -196,8 +202,20 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
     let (u, v) = pade13(&m);
     let num = &v + &u;
     let den = v - u;
+    // LU of the Pade denominator, row-major.
     let mut lu: Vec<f64> = (0..n * n).map(|k| den[(k / n, k % n)]).collect();
     let piv = lu_factor(&mut lu, n)?;
+    Ok(ScaledPade { num, lu, piv, s, d })
+}
+
+/// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the
+/// block matrices of Fréchet derivatives in the gradients).
+///
+/// # Errors
+/// [`ResponseError::Singular`] for non-finite input.
+pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+    let n = a.nrows();
+    let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, 1.0)?;
     let mut r = num;
     let mut col = vec![0.0; n];
     for c in 0..n {
@@ -238,26 +256,7 @@ pub fn expm_action(
     if t == 0.0 {
         return Ok(v.clone());
     }
-    let (bal, d) = balance(a);
-    let mut m = bal * t;
-    let norm1 = (0..n).map(|j| m.column(j).abs().sum()).fold(0.0, f64::max);
-    if !norm1.is_finite() {
-        return Err(ResponseError::Singular);
-    }
-    let s = if norm1 > THETA_13 {
-        (norm1 / THETA_13).log2().ceil() as i32
-    } else {
-        0
-    };
-    if s > 0 {
-        m /= 2f64.powi(s);
-    }
-    let (u, v_mat) = pade13(&m);
-    let num = &v_mat + &u;
-    let den = v_mat - u;
-    // LU of the Pade denominator, row-major.
-    let mut lu: Vec<f64> = (0..n * n).map(|k| den[(k / n, k % n)]).collect();
-    let piv = lu_factor(&mut lu, n)?;
+    let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, t)?;
     // y = D^{-1} v, then r^(2^s) y with r = den^{-1} num, then D y
     let mut y = v.component_div(&d);
     let apps = 1usize << s.max(0);
