@@ -36,23 +36,24 @@ const THETA_13: f64 = 5.371920351148152;
 /// to 20 sweeps. Returns $B$ and the diagonal of $D$.
 pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
-    let mut b = a.clone();
-    let mut d = DVector::from_element(n, 1.0);
+    let mut m: Vec<f64> = a.as_slice().to_vec();
+    let d = balance_in_place(&mut m, n);
+    (DMatrix::from_vec(n, n, m), DVector::from_vec(d))
+}
+
+/// [`balance`] on a column-major slice, in place; returns the diagonal of $D$.
+fn balance_in_place(m: &mut [f64], n: usize) -> Vec<f64> {
+    let mut d = vec![1.0; n];
     for _ in 0..20 {
         let mut converged = true;
         for i in 0..n {
-            let mut c = 0.0;
-            let mut r = 0.0;
-            for j in 0..n {
-                if j != i {
-                    c += b[(j, i)].abs();
-                    r += b[(i, j)].abs();
-                }
-            }
+            // column i is m[i*n..(i+1)*n]; row i is m[i], m[n+i], ...
+            let c: f64 = m[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>() - m[i * n + i].abs();
+            let r: f64 = (0..n).map(|j| m[j * n + i].abs()).sum::<f64>() - m[i * n + i].abs();
             if c == 0.0 || r == 0.0 {
                 continue;
             }
-            let s = c + r;
+            let total = c + r;
             let mut f = 1.0;
             let (mut c2, mut r2) = (c, r);
             while c2 < r2 / 2.0 {
@@ -65,13 +66,14 @@ pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, DVector<f64>) {
                 r2 *= 2.0;
                 f /= 2.0;
             }
-            if c2 + r2 < 0.95 * s {
+            if c2 + r2 < 0.95 * total {
                 converged = false;
                 d[i] *= f;
-                // column i times f, row i divided by f
+                for v in &mut m[i * n..(i + 1) * n] {
+                    *v *= f;
+                }
                 for j in 0..n {
-                    b[(j, i)] *= f;
-                    b[(i, j)] /= f;
+                    m[j * n + i] /= f;
                 }
             }
         }
@@ -79,12 +81,12 @@ pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, DVector<f64>) {
             break;
         }
     }
-    (b, d)
+    d
 }
 
 /// $U$ and $V$ of the degree-13 Padé approximant $r_{13}(M) = (V - U)^{-1}(V + U)$; the six
 /// matrix products run on stack matrices for the state sizes of the bundled models.
-fn pade13(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+fn pade13(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
     macro_rules! fixed {
         ($($s:literal),*) => {
             match m.nrows() {
@@ -110,7 +112,9 @@ fn pade13(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         + &m4 * B13[4]
         + &m2 * B13[2]
         + &id * B13[0];
-    (u, v)
+    let num = (0..n * n).map(|k| v[(k / n, k % n)] + u[(k / n, k % n)]).collect();
+    let den = (0..n * n).map(|k| v[(k / n, k % n)] - u[(k / n, k % n)]).collect();
+    (num, den)
 }
 
 /// Column-major `S x S` matrix on the stack: `m[j][i]` is row `i`, column `j`.
@@ -155,7 +159,7 @@ fn add<const S: usize>(a: &Cols<S>, b: &Cols<S>) -> Cols<S> {
     c
 }
 
-fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
     let mut a: Cols<S> = [[0.0; S]; S];
     for (j, col) in a.iter_mut().enumerate() {
         col.copy_from_slice(m.column(j).as_slice());
@@ -169,14 +173,23 @@ fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>
     let inner_v = combo([(&m6, B13[12]), (&m4, B13[10]), (&m2, B13[8])], 0.0);
     let outer_v = combo([(&m6, B13[6]), (&m4, B13[4]), (&m2, B13[2])], B13[0]);
     let v = add(&mul(&m6, &inner_v), &outer_v);
-    let to_d = |x: &Cols<S>| DMatrix::from_fn(S, S, |i, j| x[j][i]);
-    (to_d(&u), to_d(&v))
+    // row-major V + U and V - U
+    let mut num = vec![0.0; S * S];
+    let mut den = vec![0.0; S * S];
+    for j in 0..S {
+        for i in 0..S {
+            num[i * S + j] = v[j][i] + u[j][i];
+            den[i * S + j] = v[j][i] - u[j][i];
+        }
+    }
+    (num, den)
 }
 
 /// The pieces shared by [`expm`] and [`expm_action`]: for $B = D^{-1}(At)D$ balanced and scaled
 /// by $2^{-s}$, the Padé numerator $V + U$ and the LU factor of the denominator $V - U$.
 struct ScaledPade {
-    num: DMatrix<f64>,
+    /// $V + U$, row-major.
+    num: Vec<f64>,
     lu: Vec<f64>,
     piv: Vec<usize>,
     s: i32,
@@ -199,13 +212,23 @@ fn scaled_pade(a: &DMatrix<f64>, t: f64) -> Result<ScaledPade, ResponseError> {
     if s > 0 {
         m /= 2f64.powi(s);
     }
-    let (u, v) = pade13(&m);
-    let num = &v + &u;
-    let den = v - u;
-    // LU of the Pade denominator, row-major.
-    let mut lu: Vec<f64> = (0..n * n).map(|k| den[(k / n, k % n)]).collect();
+    let (num, mut lu) = pade13(&m);
     let piv = lu_factor(&mut lu, n)?;
     Ok(ScaledPade { num, lu, piv, s, d })
+}
+
+/// $r = (V - U)^{-1}(V + U)$ as a matrix, column by column.
+fn ratio(num: &[f64], lu: &[f64], piv: &[usize], n: usize) -> DMatrix<f64> {
+    let mut r = DMatrix::<f64>::zeros(n, n);
+    let mut col = vec![0.0; n];
+    for c in 0..n {
+        for (i, x) in col.iter_mut().enumerate() {
+            *x = num[i * n + c];
+        }
+        lu_solve(lu, piv, n, &mut col);
+        r.column_mut(c).copy_from_slice(&col);
+    }
+    r
 }
 
 /// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the
@@ -216,13 +239,7 @@ fn scaled_pade(a: &DMatrix<f64>, t: f64) -> Result<ScaledPade, ResponseError> {
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
     let n = a.nrows();
     let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, 1.0)?;
-    let mut r = num;
-    let mut col = vec![0.0; n];
-    for c in 0..n {
-        col.copy_from_slice(r.column(c).as_slice());
-        lu_solve(&lu, &piv, n, &mut col);
-        r.column_mut(c).copy_from_slice(&col);
-    }
+    let mut r = ratio(&num, &lu, &piv, n);
     for _ in 0..s {
         r = &r * &r;
     }
@@ -258,39 +275,34 @@ pub fn expm_action(
     }
     let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, t)?;
     // y = D^{-1} v, then r^(2^s) y with r = den^{-1} num, then D y
-    let mut y = v.component_div(&d);
+    let mut y: Vec<f64> = v.iter().zip(d.iter()).map(|(x, di)| x / di).collect();
     let apps = 1usize << s.max(0);
-    let mut r_mat: Option<DMatrix<f64>> = None;
+    let mut buf = vec![0.0; n];
     if apps > 16 {
         // square r first: s - 4 squarings, then 16 applications
-        let mut r = num.clone();
-        for c in 0..n {
-            let mut col: Vec<f64> = r.column(c).iter().copied().collect();
-            lu_solve(&lu, &piv, n, &mut col);
-            r.column_mut(c).copy_from_slice(&col);
-        }
+        let mut r = ratio(&num, &lu, &piv, n);
         for _ in 0..(s - 4) {
             r = &r * &r;
         }
-        r_mat = Some(r);
-    }
-    let steps = apps.min(16);
-    let mut buf = vec![0.0; n];
-    for _ in 0..steps {
-        match &r_mat {
-            Some(r) => y = r * &y,
-            None => {
-                let t = &num * &y;
-                buf.copy_from_slice(t.as_slice());
-                lu_solve(&lu, &piv, n, &mut buf);
-                y.copy_from_slice(&buf);
+        for _ in 0..16 {
+            for (i, b) in buf.iter_mut().enumerate() {
+                *b = (0..n).map(|j| r[(i, j)] * y[j]).sum();
             }
+            y.copy_from_slice(&buf);
+        }
+    } else {
+        for _ in 0..apps {
+            for (i, b) in buf.iter_mut().enumerate() {
+                *b = num[i * n..(i + 1) * n].iter().zip(&y).map(|(a, x)| a * x).sum();
+            }
+            lu_solve(&lu, &piv, n, &mut buf);
+            y.copy_from_slice(&buf);
         }
     }
     if !y.iter().all(|x| x.is_finite()) {
         return Err(ResponseError::Singular);
     }
-    Ok(y.component_mul(&d))
+    Ok(DVector::from_iterator(n, y.iter().zip(d.iter()).map(|(x, di)| x * di)))
 }
 
 #[cfg(test)]

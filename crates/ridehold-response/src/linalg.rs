@@ -29,12 +29,13 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseE
         let pivot = a[k * n + k];
         let (top, bottom) = a.split_at_mut((k + 1) * n);
         let prow = &top[k * n..(k + 1) * n];
+        let prow_tail = &prow[k + 1..];
         for row in bottom.chunks_exact_mut(n) {
             let factor = row[k] / pivot;
             row[k] = factor;
             if factor != 0.0 {
-                for c in (k + 1)..n {
-                    row[c] -= factor * prow[c];
+                for (r, p) in row[k + 1..].iter_mut().zip(prow_tail) {
+                    *r -= factor * p;
                 }
             }
         }
@@ -48,18 +49,15 @@ pub(crate) fn lu_solve(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     for (k, &p) in piv.iter().enumerate() {
         b.swap(k, p);
     }
-    for k in 0..n {
-        let bk = b[k];
-        for r in (k + 1)..n {
-            b[r] -= lu[r * n + k] * bk;
-        }
+    for r in 1..n {
+        let row = &lu[r * n..r * n + r];
+        let s: f64 = row.iter().zip(&b[..r]).map(|(l, x)| l * x).sum();
+        b[r] -= s;
     }
     for k in (0..n).rev() {
-        let mut s = b[k];
-        for c in (k + 1)..n {
-            s -= lu[k * n + c] * b[c];
-        }
-        b[k] = s / lu[k * n + k];
+        let row = &lu[k * n..(k + 1) * n];
+        let s: f64 = row[k + 1..].iter().zip(&b[k + 1..]).map(|(u, x)| u * x).sum();
+        b[k] = (b[k] - s) / row[k];
     }
 }
 

@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive};
-use crate::system::{add_element, unit};
+use crate::system::{add_element, add_grounded, unit};
 use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, VehicleModel};
 
 /// One axle of the pitch half car (per side of the vehicle). All SI.
@@ -108,8 +108,8 @@ impl PitchHalfCar {
 
     /// Spring deflections $d_f = z_f - z_s + b_2\theta$ and $d_r = z_r - z_s - b_1\theta$.
     fn deflections(&self) -> (DVector<f64>, DVector<f64>) {
-        let front = unit(4, 0) - unit(4, 2) + unit(4, 3) * self.p.cg_to_front_axle;
-        let rear = unit(4, 1) - unit(4, 2) - unit(4, 3) * self.p.cg_to_rear_axle;
+        let front = DVector::from_column_slice(&[1.0, 0.0, -1.0, self.p.cg_to_front_axle]);
+        let rear = DVector::from_column_slice(&[0.0, 1.0, -1.0, -self.p.cg_to_rear_axle]);
         (front, rear)
     }
 
@@ -155,8 +155,8 @@ impl VehicleModel for PitchHalfCar {
         let mut stiffness = DMatrix::zeros(4, 4);
         add_element(&mut stiffness, p.front.spring_stiffness, &front);
         add_element(&mut stiffness, p.rear.spring_stiffness, &rear);
-        add_element(&mut stiffness, p.front.tyre_stiffness, &unit(4, 0));
-        add_element(&mut stiffness, p.rear.tyre_stiffness, &unit(4, 1));
+        add_grounded(&mut stiffness, p.front.tyre_stiffness, 0);
+        add_grounded(&mut stiffness, p.rear.tyre_stiffness, 1);
         let mut road_input = DMatrix::zeros(4, 2);
         road_input[(0, 0)] = p.front.tyre_stiffness;
         road_input[(1, 1)] = p.rear.tyre_stiffness;

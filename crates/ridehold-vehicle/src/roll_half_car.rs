@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive};
-use crate::system::{add_element, unit};
+use crate::system::{add_element, add_grounded, unit};
 use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, VehicleModel};
 
 /// Lumped parameters of the single-axle half car (Fig. 4.1, Table 4.1), per wheel where they
@@ -82,8 +82,8 @@ impl RollHalfCar {
     /// Spring deflections $d_r = z_{u,r} - z_s + a\theta$, $d_l = z_{u,l} - z_s - a\theta$.
     fn deflections(&self) -> (DVector<f64>, DVector<f64>) {
         let a = self.p.half_track;
-        let right = unit(4, 0) - unit(4, 2) + unit(4, 3) * a;
-        let left = unit(4, 1) - unit(4, 2) - unit(4, 3) * a;
+        let right = DVector::from_column_slice(&[1.0, 0.0, -1.0, a]);
+        let left = DVector::from_column_slice(&[0.0, 1.0, -1.0, -a]);
         (right, left)
     }
 }
@@ -111,8 +111,8 @@ impl VehicleModel for RollHalfCar {
         add_element(&mut stiffness, p.spring_stiffness, &right);
         add_element(&mut stiffness, p.spring_stiffness, &left);
         add_element(&mut stiffness, p.anti_roll_bar_stiffness, &(&right - &left));
-        add_element(&mut stiffness, p.tyre_stiffness, &unit(4, 0));
-        add_element(&mut stiffness, p.tyre_stiffness, &unit(4, 1));
+        add_grounded(&mut stiffness, p.tyre_stiffness, 0);
+        add_grounded(&mut stiffness, p.tyre_stiffness, 1);
         let mut road_input = DMatrix::zeros(4, 2);
         road_input[(0, 0)] = p.tyre_stiffness;
         road_input[(1, 1)] = p.tyre_stiffness;

@@ -92,6 +92,11 @@ pub(crate) fn add_element(matrix: &mut DMatrix<f64>, rate: f64, deflection: &DVe
     matrix.ger(rate, deflection, deflection, 1.0);
 }
 
+/// Adds a grounded element (a tyre) of rate `rate` on coordinate `i`: $K_{ii} \mathrel{+}= k$.
+pub(crate) fn add_grounded(matrix: &mut DMatrix<f64>, rate: f64, i: usize) {
+    matrix[(i, i)] += rate;
+}
+
 /// Unit vector $e_i$ of length $n$.
 pub(crate) fn unit(n: usize, i: usize) -> DVector<f64> {
     let mut v = DVector::zeros(n);

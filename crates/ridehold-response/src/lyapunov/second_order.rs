@@ -43,14 +43,52 @@ pub fn second_order(
             ),
         });
     }
-    let Q11 = q.view((0, 0), (n, n));
-    let Q12 = q.view((0, n), (n, n));
-    let Q22 = q.view((n, n), (n, n));
-    let Ht = h.transpose();
-    let Ft = f.transpose();
-    let HQ12 = h * Q12;
-    let sym_rhs = Q22 + (f * Q11 + Q11 * &Ft) * 0.5 + h * Q11 * &Ht + &HQ12 + HQ12.transpose();
-    let skew_rhs = Q12 - Q12.transpose() + (Q11 * &Ht - h * Q11) * 0.5;
+    // Row-major blocks; every small product below is a plain loop (no allocation per product).
+    let fr: Vec<f64> = (0..n * n).map(|k| f[(k / n, k % n)]).collect();
+    let hr: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
+    let q11: Vec<f64> = (0..n * n).map(|k| q[(k / n, k % n)]).collect();
+    let q12: Vec<f64> = (0..n * n).map(|k| q[(k / n, n + k % n)]).collect();
+    let q22: Vec<f64> = (0..n * n).map(|k| q[(n + k / n, n + k % n)]).collect();
+    let mul = |a: &[f64], b: &[f64]| -> Vec<f64> {
+        let mut c = vec![0.0; n * n];
+        for i in 0..n {
+            for m in 0..n {
+                let aim = a[i * n + m];
+                if aim != 0.0 {
+                    for j in 0..n {
+                        c[i * n + j] += aim * b[m * n + j];
+                    }
+                }
+            }
+        }
+        c
+    };
+    let hq11 = mul(&hr, &q11);
+    let fq11 = mul(&fr, &q11);
+    let hq12 = mul(&hr, &q12);
+    // (H Q11) H^T
+    let mut hq11ht = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            let mut acc = 0.0;
+            for m in 0..n {
+                acc += hq11[i * n + m] * hr[j * n + m];
+            }
+            hq11ht[i * n + j] = acc;
+        }
+    }
+    // sym: Q22 + (F Q11 + Q11 F^T)/2 + H Q11 H^T + H Q12 + Q12^T H^T; (Q11 F^T)_kl = (F Q11)_lk
+    let sym_rhs = |k: usize, l: usize| {
+        q22[k * n + l]
+            + 0.5 * (fq11[k * n + l] + fq11[l * n + k])
+            + hq11ht[k * n + l]
+            + hq12[k * n + l]
+            + hq12[l * n + k]
+    };
+    // skew: Q12 - Q12^T + (Q11 H^T - H Q11)/2; (Q11 H^T)_kl = (H Q11)_lk
+    let skew_rhs = |k: usize, l: usize| {
+        q12[k * n + l] - q12[l * n + k] + 0.5 * (hq11[l * n + k] - hq11[k * n + l])
+    };
 
     let n_sym = n * (n + 1) / 2;
     let m = n * n;
@@ -66,9 +104,6 @@ pub fn second_order(
             pairs.push((i, j));
         }
     }
-    // Row-major copies: the coefficient loops below are the hot path.
-    let fr: Vec<f64> = (0..n * n).map(|k| f[(k / n, k % n)]).collect();
-    let hr: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
     let fv = |r: usize, c: usize| fr[r * n + c];
     let hv = |r: usize, c: usize| hr[r * n + c];
     let mut L = vec![0.0; m * m];
@@ -76,7 +111,7 @@ pub fn second_order(
     for (row, &(k, l)) in pairs.iter().enumerate() {
         let out = &mut L[row * m..(row + 1) * m];
         if row < n_sym {
-            rhs[row] = sym_rhs[(k, l)];
+            rhs[row] = sym_rhs(k, l);
             // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
             for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
                 let mut c = hv(k, i) * fv(l, j) + fv(k, i) * hv(l, j);
@@ -104,7 +139,7 @@ pub fn second_order(
                 out[n_sym + c0] = c;
             }
         } else {
-            rhs[row] = skew_rhs[(k, l)];
+            rhs[row] = skew_rhs(k, l);
             // p_ij: (E F^T - F E)_kl
             for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
                 let mut c = 0.0;
@@ -149,25 +184,32 @@ pub fn second_order(
         return Err(ResponseError::Singular);
     }
     let x = rhs;
-    let pairs_sym = &pairs[..n_sym];
-    let pairs_skew = &pairs[n_sym..];
-    let mut P11 = DMatrix::<f64>::zeros(n, n);
-    for (idx, &(i, j)) in pairs_sym.iter().enumerate() {
-        P11[(i, j)] = x[idx];
-        P11[(j, i)] = x[idx];
+    // P11 (symmetric) and P12 = -Q11/2 + S, row-major
+    let mut p11 = vec![0.0; n * n];
+    for (idx, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+        p11[i * n + j] = x[idx];
+        p11[j * n + i] = x[idx];
     }
-    let mut P12 = Q11 * -0.5;
-    for (idx, &(i, j)) in pairs_skew.iter().enumerate() {
+    let mut p12: Vec<f64> = q11.iter().map(|v| -0.5 * v).collect();
+    for (idx, &(i, j)) in pairs[n_sym..].iter().enumerate() {
         let s = x[n_sym + idx];
-        P12[(i, j)] += s;
-        P12[(j, i)] -= s;
+        p12[i * n + j] += s;
+        p12[j * n + i] -= s;
     }
-    let P22 = &P11 * Ft + &P12 * Ht - Q12;
+    // P22 = P11 F^T + P12 H^T - Q12
     let mut P = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    P.view_mut((0, 0), (n, n)).copy_from(&P11);
-    P.view_mut((0, n), (n, n)).copy_from(&P12);
-    P.view_mut((n, 0), (n, n)).copy_from(&P12.transpose());
-    P.view_mut((n, n), (n, n)).copy_from(&P22);
+    for i in 0..n {
+        for j in 0..n {
+            let mut acc = -q12[i * n + j];
+            for m in 0..n {
+                acc += p11[i * n + m] * fr[j * n + m] + p12[i * n + m] * hr[j * n + m];
+            }
+            P[(n + i, n + j)] = acc;
+            P[(i, j)] = p11[i * n + j];
+            P[(i, n + j)] = p12[i * n + j];
+            P[(n + j, i)] = p12[i * n + j];
+        }
+    }
     symmetrize(&mut P);
     Ok(P)
 }
