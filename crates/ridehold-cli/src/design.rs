@@ -1,13 +1,28 @@
 //! `ridehold optimise | sweep | grid`: argument parsing and printing around `ridehold-optim`.
 
-use ridehold_optim::studies::{counted_range, grid, speed_sweep, stepped_range};
-use ridehold_optim::{optimise, Bounds, OptimError, Optimum, Options};
+use indicatif::{ProgressBar, ProgressStyle};
+use ridehold_optim::studies::{
+    counted_range, grid_with_progress, speed_sweep_with_progress, stepped_range,
+};
+use ridehold_optim::{optimise, pareto_front, Bounds, OptimError, Optimum, Options};
 use ridehold_response::Index;
 use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
 use crate::scenario::{load, Overrides};
-use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, SweepArgs};
+use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs, SweepArgs};
+
+/// A progress bar on stderr; indicatif draws nothing when stderr is not a terminal, and the
+/// first draw waits a moment, so quick runs show nothing.
+fn progress_bar(len: u64, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) =
+        ProgressStyle::with_template(&format!("{{bar:40}} {{pos}}/{{len}} {what} ({{elapsed}})"))
+    {
+        bar.set_style(style);
+    }
+    bar
+}
 
 fn index(name: &str) -> Result<Index, String> {
     match name {
@@ -165,7 +180,11 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
     }
     let ex = s.excitation()?;
     let opts = options(&a.design)?;
-    let points = speed_sweep(&s.vehicle, &ex, &opts, &speeds).map_err(optim_message)?;
+    let bar = progress_bar(speeds.len() as u64, "speeds");
+    let tick = || bar.inc(1);
+    let points =
+        speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick).map_err(optim_message)?;
+    bar.finish_and_clear();
     if a.json {
         let v: Vec<Value> = points
             .iter()
@@ -228,10 +247,15 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
             ));
         }
     }
-    let j = grid(&s.vehicle, &ex, idx, (&xn, &xs), (&yn, &ys)).map_err(|e| match e {
-        OptimError::Vehicle(v) => format!("--x/--y: {v}"),
-        other => optim_message(other),
-    })?;
+    let bar = progress_bar(ys.len() as u64, "grid rows");
+    let tick = || bar.inc(1);
+    let j = grid_with_progress(&s.vehicle, &ex, idx, (&xn, &xs), (&yn, &ys), &tick).map_err(
+        |e| match e {
+            OptimError::Vehicle(v) => format!("--x/--y: {v}"),
+            other => optim_message(other),
+        },
+    )?;
+    bar.finish_and_clear();
     if a.json {
         return Ok(serde_json::to_string(&json!({
             "objective": index_name(idx), "x": {"name": xn, "values": xs}, "y": {"name": yn, "values": ys},
@@ -244,6 +268,45 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
         for (ix, xv) in xs.iter().enumerate() {
             out += &format!("{xv},{yv},{}\n", j[iy * xs.len() + ix]);
         }
+    }
+    out.pop();
+    Ok(out)
+}
+
+pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
+    let s = load(&a.file, &overrides(&a.road))?;
+    let ex = s.excitation()?;
+    let design = DesignArgs {
+        objective: "road-holding".into(),
+        vary: a.vary.clone(),
+        min: a.min.clone(),
+        max: a.max.clone(),
+    };
+    let opts = options(&design)?;
+    let front = pareto_front(&s.vehicle, &ex, &opts, a.points).map_err(optim_message)?;
+    if a.json {
+        let v: Vec<Value> = front
+            .iter()
+            .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged}))
+            .collect();
+        return Ok(serde_json::to_string_pretty(&v).expect("plain JSON"));
+    }
+    let names: Vec<&str> = front[0]
+        .parameters
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let mut out = format!("weight,j1,j2,{},converged\n", names.join(","));
+    for p in &front {
+        let vals: Vec<String> = p.parameters.iter().map(|(_, v)| format!("{v}")).collect();
+        out += &format!(
+            "{},{},{},{},{}\n",
+            p.weight,
+            p.j1,
+            p.j2,
+            vals.join(","),
+            p.converged
+        );
     }
     out.pop();
     Ok(out)

@@ -39,6 +39,34 @@ enum Command {
     Sweep(SweepArgs),
     /// An index over a grid of two parameters.
     Grid(GridArgs),
+    /// The J1-J2 Pareto front (weighted sum of the normalised indices).
+    Pareto(ParetoArgs),
+}
+
+#[derive(Args)]
+struct ParetoArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    /// Number of points on the front.
+    #[arg(long, default_value_t = 20)]
+    points: usize,
+    /// Parameters to vary, comma separated (default: every spring and damper).
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    vary: Option<Vec<String>>,
+    /// Lower bound, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    min: Vec<String>,
+    /// Upper bound, NAME=VALUE (repeatable).
+    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    max: Vec<String>,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// CSV output, one line per point (the default).
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -148,6 +176,7 @@ fn main() -> ExitCode {
         Command::Optimise(args) => design::optimise_cmd(args),
         Command::Sweep(args) => design::sweep_cmd(args),
         Command::Grid(args) => design::grid_cmd(args),
+        Command::Pareto(args) => design::pareto_cmd(args),
     };
     match result {
         Ok(text) => {

@@ -163,6 +163,39 @@ fn sweep_and_grid() {
 }
 
 #[test]
+fn pareto_front_of_every_bundled_vehicle() {
+    for p in examples() {
+        let f = p.to_str().unwrap();
+        let v = json(run(&["pareto", f, "--points", "4", "--json"]));
+        let pts = v.as_array().unwrap();
+        assert_eq!(pts.len(), 4, "{f}");
+        for w in pts.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            assert!(
+                b["j1"].as_f64().unwrap() <= a["j1"].as_f64().unwrap() * (1.0 + 1e-9),
+                "{f}"
+            );
+            assert!(
+                b["j2"].as_f64().unwrap() >= a["j2"].as_f64().unwrap() * (1.0 - 1e-9),
+                "{f}"
+            );
+        }
+    }
+    let f = examples()
+        .into_iter()
+        .find(|p| p.to_str().unwrap().contains("qcm"))
+        .unwrap();
+    let out = run(&["pareto", f.to_str().unwrap(), "--points", "3", "--csv"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("weight,j1,j2,spring_stiffness,damping,converged"));
+    assert_eq!(text.lines().count(), 4);
+    fails(
+        run(&["pareto", f.to_str().unwrap(), "--points", "1"]),
+        "--points",
+    );
+}
+
+#[test]
 fn bad_design_arguments() {
     let f = examples()
         .into_iter()

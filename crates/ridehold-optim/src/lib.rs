@@ -33,4 +33,6 @@ pub mod qcm;
 pub mod studies;
 
 pub use error::OptimError;
-pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};
+pub use optimise::{
+    default_parameters, optimise, pareto_front, Bounds, Optimum, Options, ParetoPoint, QcmBaseline,
+};

@@ -1,7 +1,7 @@
 //! Single-objective optimisation of springs and dampers: argmin's L-BFGS on transformed
 //! parameters with the exact gradients of `ridehold-response`.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 use argmin::core::{
     CostFunction, Error as ArgminError, Executor, Gradient, State, TerminationReason,
@@ -136,23 +136,35 @@ struct Problem<'a, V: VehicleModel> {
     vehicle: &'a V,
     excitation: &'a RoadExcitation,
     index: Index,
+    /// `Some((w, r1, r2))`: minimise $wJ_1/r_1 + (1 - w)J_2/r_2$ instead of `index`.
+    weighted: Option<(f64, f64, f64)>,
     names: Vec<String>,
     transforms: Vec<Transform>,
     scale: f64,
     cache: RefCell<Option<Cached>>,
-    evaluations: RefCell<u64>,
+    evaluations: &'a Cell<u64>,
+}
+
+/// The vehicle at transformed parameters `x`, and $d\theta/dx$.
+fn vehicle_at<V: VehicleModel>(
+    vehicle: &V,
+    names: &[String],
+    transforms: &[Transform],
+    x: &[f64],
+) -> Result<(V, Vec<f64>), OptimError> {
+    let mut v = vehicle.clone();
+    let mut dtheta = Vec::with_capacity(x.len());
+    for ((name, t), &xi) in names.iter().zip(transforms).zip(x) {
+        let (theta, d) = t.parameter(xi);
+        v = v.with_parameter(name, theta)?;
+        dtheta.push(d);
+    }
+    Ok((v, dtheta))
 }
 
 impl<V: VehicleModel> Problem<'_, V> {
     fn vehicle_at(&self, x: &[f64]) -> Result<(V, Vec<f64>), OptimError> {
-        let mut v = self.vehicle.clone();
-        let mut dtheta = Vec::with_capacity(x.len());
-        for ((name, t), &xi) in self.names.iter().zip(&self.transforms).zip(x) {
-            let (theta, d) = t.parameter(xi);
-            v = v.with_parameter(name, theta)?;
-            dtheta.push(d);
-        }
-        Ok((v, dtheta))
+        vehicle_at(self.vehicle, &self.names, &self.transforms, x)
     }
 
     fn eval(&self, x: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
@@ -163,11 +175,26 @@ impl<V: VehicleModel> Problem<'_, V> {
         }
         let (v, dtheta) = self.vehicle_at(x)?;
         let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
-        let ig = index_gradient(&v, self.excitation, self.index, &names)?;
-        *self.evaluations.borrow_mut() += 1;
-        let f = ig.value / self.scale;
-        let g: Vec<f64> = ig
-            .gradient
+        let (value, gradient) = match self.weighted {
+            None => {
+                let ig = index_gradient(&v, self.excitation, self.index, &names)?;
+                (ig.value, ig.gradient)
+            }
+            Some((w, r1, r2)) => {
+                let g1 = index_gradient(&v, self.excitation, Index::Comfort, &names)?;
+                let g2 = index_gradient(&v, self.excitation, Index::RoadHolding, &names)?;
+                let grad = g1
+                    .gradient
+                    .iter()
+                    .zip(&g2.gradient)
+                    .map(|(a, b)| w * a / r1 + (1.0 - w) * b / r2)
+                    .collect();
+                (w * g1.value / r1 + (1.0 - w) * g2.value / r2, grad)
+            }
+        };
+        self.evaluations.set(self.evaluations.get() + 1);
+        let f = value / self.scale;
+        let g: Vec<f64> = gradient
             .iter()
             .zip(&dtheta)
             .map(|(g, d)| g * d / self.scale)
@@ -296,15 +323,17 @@ pub fn optimise<V: VehicleModel>(
     }
     let j_qcm = options.index.of(&evaluate(&qcm_vehicle, excitation)?);
 
+    let counter = Cell::new(0);
     let mut problem = Problem {
         vehicle,
         excitation,
         index: options.index,
+        weighted: None,
         names: names.clone(),
         transforms: transforms.clone(),
         scale: 1.0,
         cache: RefCell::new(None),
-        evaluations: RefCell::new(0),
+        evaluations: &counter,
     };
     let (f0, _) = problem.eval(&x0)?;
     problem.scale = f0;
@@ -324,14 +353,22 @@ pub fn optimise<V: VehicleModel>(
     let x = state.get_best_param().cloned().unwrap_or(x0);
     let iterations = state.get_iter();
     let termination = state.get_termination_status().clone();
-    let problem = result
-        .problem
-        .problem
-        .as_ref()
-        .ok_or_else(|| OptimError::Solver("problem lost".into()))?;
-    let (_, g) = problem.eval(&x)?;
-    let evaluations = *problem.evaluations.borrow();
-    let (best, _) = problem.vehicle_at(&x)?;
+    let evaluations = counter.get();
+    // The final gradient for the report, outside argmin (which may keep its problem).
+    let report_counter = Cell::new(0);
+    let report = Problem {
+        vehicle,
+        excitation,
+        index: options.index,
+        weighted: None,
+        names: names.clone(),
+        transforms: transforms.clone(),
+        scale: f0,
+        cache: RefCell::new(None),
+        evaluations: &report_counter,
+    };
+    let (_, g) = report.eval(&x)?;
+    let (best, _) = report.vehicle_at(&x)?;
     let j = options.index.of(&evaluate(&best, excitation)?);
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     let converged = matches!(
@@ -375,4 +412,112 @@ pub fn optimise<V: VehicleModel>(
             penalty: j_qcm / j - 1.0,
         },
     })
+}
+
+/// One point of a Pareto front.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParetoPoint {
+    /// Weight $w$ of the comfort term in $wJ_1/r_1 + (1 - w)J_2/r_2$.
+    pub weight: f64,
+    /// $J_1$ [m/s$^2$] at the point.
+    pub j1: f64,
+    /// $J_2$ [N] at the point.
+    pub j2: f64,
+    /// The varied parameters at the point.
+    pub parameters: Vec<(String, f64)>,
+    /// Whether L-BFGS reported convergence.
+    pub converged: bool,
+}
+
+/// The $J_1$-$J_2$ Pareto front (Fig. 3.6) by the weighted-sum method on normalised indices:
+/// for $w = 0, 1/N, \dots, (N-1)/N$ minimise $wJ_1/r_1 + (1 - w)J_2/r_2$, with $r_1$, $r_2$ the
+/// indices at the road-holding optimum (the front's $w = 0$ end), each point warm-started from
+/// its neighbour. `options.index` is ignored; `options.vary` defaults to the road-holding set.
+///
+/// # Errors
+/// Those of [`optimise`]; [`OptimError::BadRange`] for fewer than 2 points.
+pub fn pareto_front<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    points: usize,
+) -> Result<Vec<ParetoPoint>, OptimError> {
+    if !(2..=10_000).contains(&points) {
+        return Err(OptimError::BadRange {
+            what: "--points".into(),
+            reason: format!("needs 2 <= N <= 10000, got {points}"),
+        });
+    }
+    let mut rh = options.clone();
+    rh.index = Index::RoadHolding;
+    let anchor = optimise(vehicle, excitation, &rh)?;
+    let r = evaluate(&anchor.vehicle, excitation)?;
+    let (r1, r2) = (r.j1, r.j2);
+    let names: Vec<String> = anchor.parameters.iter().map(|(n, _)| n.clone()).collect();
+    let transforms: Vec<Transform> = names
+        .iter()
+        .map(|n| {
+            let b = options
+                .bounds
+                .iter()
+                .find(|(m, _)| m == n)
+                .map(|(_, b)| *b)
+                .unwrap_or_default();
+            Transform {
+                lo: b.min.unwrap_or(0.0),
+                hi: b.max,
+            }
+        })
+        .collect();
+    let mut x: Vec<f64> = anchor
+        .parameters
+        .iter()
+        .zip(&transforms)
+        .map(|((_, v), t)| t.unconstrained(*v))
+        .collect();
+    let mut out = Vec::with_capacity(points);
+    let pareto_counter = Cell::new(0);
+    for i in 0..points {
+        let w = i as f64 / points as f64;
+        let problem = Problem {
+            vehicle,
+            excitation,
+            index: Index::RoadHolding,
+            weighted: Some((w, r1, r2)),
+            names: names.clone(),
+            transforms: transforms.clone(),
+            scale: 1.0,
+            cache: RefCell::new(None),
+            evaluations: &pareto_counter,
+        };
+        let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
+            .with_tolerance_grad(1e-10)
+            .map_err(|e| OptimError::Solver(e.to_string()))?
+            .with_tolerance_cost(1e-15)
+            .map_err(|e| OptimError::Solver(e.to_string()))?;
+        let result = Executor::new(problem, solver)
+            .configure(|state| state.param(x.clone()).max_iters(options.max_iterations))
+            .run()
+            .map_err(|e| OptimError::Solver(e.to_string()))?;
+        let state = result.state();
+        x = state.get_best_param().cloned().unwrap_or(x);
+        let converged = matches!(
+            state.get_termination_status(),
+            TerminationStatus::Terminated(TerminationReason::SolverConverged)
+        );
+        let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
+        let rr = evaluate(&v, excitation)?;
+        let parameters = names
+            .iter()
+            .map(|n| Ok((n.clone(), v.parameter(n)?)))
+            .collect::<Result<_, OptimError>>()?;
+        out.push(ParetoPoint {
+            weight: w,
+            j1: rr.j1,
+            j2: rr.j2,
+            parameters,
+            converged,
+        });
+    }
+    Ok(out)
 }

@@ -86,6 +86,20 @@ pub fn speed_sweep<V: VehicleModel>(
     options: &Options,
     speeds: &[f64],
 ) -> Result<Vec<SweepPoint<V>>, OptimError> {
+    speed_sweep_with_progress(vehicle, excitation, options, speeds, &|| {})
+}
+
+/// [`speed_sweep`] calling `progress` after each speed (for a progress bar).
+///
+/// # Errors
+/// The errors of [`optimise`].
+pub fn speed_sweep_with_progress<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    speeds: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SweepPoint<V>>, OptimError> {
     let mut out: Vec<SweepPoint<V>> = Vec::with_capacity(speeds.len());
     let mut opts = options.clone();
     for &speed in speeds {
@@ -94,6 +108,7 @@ pub fn speed_sweep<V: VehicleModel>(
         opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
         opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
         out.push(SweepPoint { speed, optimum });
+        progress();
     }
     Ok(out)
 }
@@ -110,17 +125,39 @@ pub fn grid<V: VehicleModel + Sync>(
     x: (&str, &[f64]),
     y: (&str, &[f64]),
 ) -> Result<Vec<f64>, OptimError> {
+    grid_with_progress(vehicle, excitation, index, x, y, &|| {})
+}
+
+/// [`grid`] calling `progress` after each row of `x` values (from any rayon thread).
+///
+/// # Errors
+/// As [`grid`].
+pub fn grid_with_progress<V: VehicleModel + Sync>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    index: Index,
+    x: (&str, &[f64]),
+    y: (&str, &[f64]),
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<f64>, OptimError> {
     vehicle.parameter(x.0)?;
     vehicle.parameter(y.0)?;
-    let points: Vec<(f64, f64)> =
-        y.1.iter()
-            .flat_map(|&yv| x.1.iter().map(move |&xv| (xv, yv)))
-            .collect();
-    points
+    let rows: Vec<Result<Vec<f64>, OptimError>> = y
+        .1
         .par_iter()
-        .map(|&(xv, yv)| {
-            let v = vehicle.with_parameter(x.0, xv)?.with_parameter(y.0, yv)?;
-            Ok(index.of(&evaluate(&v, excitation)?))
+        .map(|&yv| {
+            let base = vehicle.with_parameter(y.0, yv)?;
+            let row =
+                x.1.iter()
+                    .map(|&xv| Ok(index.of(&evaluate(&base.with_parameter(x.0, xv)?, excitation)?)))
+                    .collect::<Result<Vec<f64>, OptimError>>();
+            progress();
+            row
         })
-        .collect()
+        .collect();
+    let mut out = Vec::with_capacity(x.1.len() * y.1.len());
+    for r in rows {
+        out.extend(r?);
+    }
+    Ok(out)
 }

@@ -266,3 +266,79 @@ fn bad_options_are_errors() {
         Err(OptimError::NothingToVary)
     ));
 }
+
+/// Fig. 3.6: the weighted-sum front of the QCM is monotone, starts at the road-holding optimum,
+/// and no sampled (k, c) dominates any of its points.
+#[test]
+fn qcm_pareto_front_is_monotone_and_not_dominated() {
+    use ridehold_optim::pareto_front;
+    use ridehold_response::evaluate;
+    let car = QuarterCar::new(QuarterCarParameters {
+        sprung_mass: 250.0,
+        unsprung_mass: 35.0,
+        tyre_stiffness: 150e3,
+        spring_stiffness: 16e3,
+        damping: 1200.0,
+    })
+    .unwrap();
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let mut o = Options::new(Index::RoadHolding);
+    o.bounds = vec![
+        (
+            "spring_stiffness".into(),
+            Bounds {
+                min: Some(1000.0),
+                max: None,
+            },
+        ),
+        (
+            "damping".into(),
+            Bounds {
+                min: Some(50.0),
+                max: None,
+            },
+        ),
+    ];
+    let front = pareto_front(&car, &ex, &o, 12).unwrap();
+    assert_eq!(front.len(), 12);
+    let (k, c) = (
+        qc::road_holding_optimal_stiffness(250.0, 35.0, 150e3),
+        qc::road_holding_optimal_damping(250.0, 35.0, 150e3),
+    );
+    let j2_star = qc::road_holding_index(
+        &QuarterCarParameters {
+            spring_stiffness: k,
+            damping: c,
+            ..*car.parameters()
+        },
+        ex.intensity(),
+    );
+    assert!(rel(front[0].j2, j2_star) < 1e-6);
+    for w in front.windows(2) {
+        assert!(
+            w[1].j1 <= w[0].j1 * (1.0 + 1e-9),
+            "J1 must fall as the comfort weight grows"
+        );
+        assert!(w[1].j2 >= w[0].j2 * (1.0 - 1e-9), "J2 must rise");
+    }
+    for ks in [2e3, 5e3, 1e4, 2e4, 4e4] {
+        for cs in [100.0, 300.0, 700.0, 1500.0, 3000.0] {
+            let r = evaluate(
+                &car.with_parameter("spring_stiffness", ks)
+                    .unwrap()
+                    .with_parameter("damping", cs)
+                    .unwrap(),
+                &ex,
+            )
+            .unwrap();
+            for p in &front {
+                let dominates = r.j1 < p.j1 * (1.0 - 1e-6) && r.j2 < p.j2 * (1.0 - 1e-6);
+                assert!(
+                    !dominates,
+                    "({ks}, {cs}) dominates the front point at w = {}",
+                    p.weight
+                );
+            }
+        }
+    }
+}

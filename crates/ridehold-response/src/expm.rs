@@ -48,7 +48,8 @@ fn balance_in_place(m: &mut [f64], n: usize) -> Vec<f64> {
         let mut converged = true;
         for i in 0..n {
             // column i is m[i*n..(i+1)*n]; row i is m[i], m[n+i], ...
-            let c: f64 = m[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>() - m[i * n + i].abs();
+            let c: f64 =
+                m[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>() - m[i * n + i].abs();
             let r: f64 = (0..n).map(|j| m[j * n + i].abs()).sum::<f64>() - m[i * n + i].abs();
             if c == 0.0 || r == 0.0 {
                 continue;
@@ -112,8 +113,12 @@ fn pade13(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
         + &m4 * B13[4]
         + &m2 * B13[2]
         + &id * B13[0];
-    let num = (0..n * n).map(|k| v[(k / n, k % n)] + u[(k / n, k % n)]).collect();
-    let den = (0..n * n).map(|k| v[(k / n, k % n)] - u[(k / n, k % n)]).collect();
+    let num = (0..n * n)
+        .map(|k| v[(k / n, k % n)] + u[(k / n, k % n)])
+        .collect();
+    let den = (0..n * n)
+        .map(|k| v[(k / n, k % n)] - u[(k / n, k % n)])
+        .collect();
     (num, den)
 }
 
@@ -293,7 +298,11 @@ pub fn expm_action(
     } else {
         for _ in 0..apps {
             for (i, b) in buf.iter_mut().enumerate() {
-                *b = num[i * n..(i + 1) * n].iter().zip(&y).map(|(a, x)| a * x).sum();
+                *b = num[i * n..(i + 1) * n]
+                    .iter()
+                    .zip(&y)
+                    .map(|(a, x)| a * x)
+                    .sum();
             }
             lu_solve(&lu, &piv, n, &mut buf);
             y.copy_from_slice(&buf);
@@ -302,7 +311,10 @@ pub fn expm_action(
     if !y.iter().all(|x| x.is_finite()) {
         return Err(ResponseError::Singular);
     }
-    Ok(DVector::from_iterator(n, y.iter().zip(d.iter()).map(|(x, di)| x * di)))
+    Ok(DVector::from_iterator(
+        n,
+        y.iter().zip(d.iter()).map(|(x, di)| x * di),
+    ))
 }
 
 #[cfg(test)]

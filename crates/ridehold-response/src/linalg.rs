@@ -56,7 +56,11 @@ pub(crate) fn lu_solve(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     }
     for k in (0..n).rev() {
         let row = &lu[k * n..(k + 1) * n];
-        let s: f64 = row[k + 1..].iter().zip(&b[k + 1..]).map(|(u, x)| u * x).sum();
+        let s: f64 = row[k + 1..]
+            .iter()
+            .zip(&b[k + 1..])
+            .map(|(u, x)| u * x)
+            .sum();
         b[k] = (b[k] - s) / row[k];
     }
 }
