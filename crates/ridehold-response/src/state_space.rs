@@ -9,7 +9,7 @@ use crate::ResponseError;
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateOutput {
     /// The output's name.
-    pub name: String,
+    pub name: &'static str,
     /// Its role in $J_1$, $J_2$.
     pub role: Role,
     /// The row $c$ ($2n$).
@@ -95,14 +95,14 @@ impl StateSpace {
         for out in outputs {
             let row = match &out.quantity {
                 Quantity::Kinematic { coordinates, road } => {
-                    check_len(&out.name, coordinates.len(), n)?;
-                    check_len(&out.name, road.len(), m)?;
+                    check_len(out.name, coordinates.len(), n)?;
+                    check_len(out.name, road.len(), m)?;
                     // y = c_q^T (e + S r) + c_r^T r: stationary only if S^T c_q + c_r = 0.
                     let leak = static_response.transpose() * coordinates + road;
                     let scale = coordinates.norm() * static_response.norm() + road.norm();
                     if leak.norm() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
                         return Err(ResponseError::NonStationaryOutput {
-                            name: out.name.clone(),
+                            name: out.name.to_string(),
                         });
                     }
                     let mut r = DVector::zeros(2 * n);
@@ -110,13 +110,13 @@ impl StateSpace {
                     r
                 }
                 Quantity::Velocity(c) => {
-                    check_len(&out.name, c.len(), n)?;
+                    check_len(out.name, c.len(), n)?;
                     let mut r = DVector::zeros(2 * n);
                     r.rows_mut(n, n).copy_from(c);
                     r
                 }
                 Quantity::Acceleration(c) => {
-                    check_len(&out.name, c.len(), n)?;
+                    check_len(out.name, c.len(), n)?;
                     // qdd = -F e - H v
                     let mut r = DVector::zeros(2 * n);
                     r.rows_mut(0, n).copy_from(&(-f.transpose() * c));
@@ -125,7 +125,7 @@ impl StateSpace {
                 }
             };
             rows.push(StateOutput {
-                name: out.name.clone(),
+                name: out.name,
                 role: out.role,
                 row,
             });

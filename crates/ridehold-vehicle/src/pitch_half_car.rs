@@ -180,27 +180,27 @@ impl VehicleModel for PitchHalfCar {
         };
         vec![
             Output {
-                name: "vertical_acceleration".into(),
+                name: "vertical_acceleration",
                 role: Role::ComfortVertical,
                 quantity: Quantity::Acceleration(unit(4, 2)),
             },
             Output {
-                name: "pitch_acceleration_at_head".into(),
+                name: "pitch_acceleration_at_head",
                 role: Role::ComfortAngular,
                 quantity: Quantity::Acceleration(unit(4, 3) * p.head_height),
             },
             Output {
-                name: "tyre_load.front".into(),
+                name: "tyre_load.front",
                 role: Role::TyreLoad(0),
                 quantity: tyre(0, p.front.tyre_stiffness),
             },
             Output {
-                name: "tyre_load.rear".into(),
+                name: "tyre_load.rear",
                 role: Role::TyreLoad(1),
                 quantity: tyre(1, p.rear.tyre_stiffness),
             },
             Output {
-                name: "suspension_deflection.front".into(),
+                name: "suspension_deflection.front",
                 role: Role::SuspensionDeflection(0),
                 quantity: Quantity::Kinematic {
                     coordinates: -front,
@@ -208,7 +208,7 @@ impl VehicleModel for PitchHalfCar {
                 },
             },
             Output {
-                name: "suspension_deflection.rear".into(),
+                name: "suspension_deflection.rear",
                 role: Role::SuspensionDeflection(1),
                 quantity: Quantity::Kinematic {
                     coordinates: -rear,

@@ -95,12 +95,12 @@ impl VehicleModel for QuarterCar {
         let kt = self.p.tyre_stiffness;
         vec![
             Output {
-                name: "body_acceleration".into(),
+                name: "body_acceleration",
                 role: Role::ComfortVertical,
                 quantity: Quantity::Acceleration(unit(2, 0)),
             },
             Output {
-                name: "tyre_load".into(),
+                name: "tyre_load",
                 role: Role::TyreLoad(0),
                 quantity: Quantity::Kinematic {
                     coordinates: DVector::from_vec(vec![0.0, -kt]),
@@ -108,7 +108,7 @@ impl VehicleModel for QuarterCar {
                 },
             },
             Output {
-                name: "suspension_deflection".into(),
+                name: "suspension_deflection",
                 role: Role::SuspensionDeflection(0),
                 quantity: Quantity::Kinematic {
                     coordinates: unit(2, 0) - unit(2, 1),

@@ -137,27 +137,27 @@ impl VehicleModel for RollHalfCar {
         };
         vec![
             Output {
-                name: "vertical_acceleration".into(),
+                name: "vertical_acceleration",
                 role: Role::ComfortVertical,
                 quantity: Quantity::Acceleration(unit(4, 2)),
             },
             Output {
-                name: "roll_acceleration_at_head".into(),
+                name: "roll_acceleration_at_head",
                 role: Role::ComfortAngular,
                 quantity: Quantity::Acceleration(unit(4, 3) * p.head_height),
             },
             Output {
-                name: "tyre_load.right".into(),
+                name: "tyre_load.right",
                 role: Role::TyreLoad(0),
                 quantity: tyre(0),
             },
             Output {
-                name: "tyre_load.left".into(),
+                name: "tyre_load.left",
                 role: Role::TyreLoad(1),
                 quantity: tyre(1),
             },
             Output {
-                name: "suspension_deflection.right".into(),
+                name: "suspension_deflection.right",
                 role: Role::SuspensionDeflection(0),
                 quantity: Quantity::Kinematic {
                     coordinates: -right,
@@ -165,7 +165,7 @@ impl VehicleModel for RollHalfCar {
                 },
             },
             Output {
-                name: "suspension_deflection.left".into(),
+                name: "suspension_deflection.left",
                 role: Role::SuspensionDeflection(1),
                 quantity: Quantity::Kinematic {
                     coordinates: -left,

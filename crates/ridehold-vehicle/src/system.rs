@@ -67,7 +67,7 @@ pub enum Role {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Output {
     /// Name, for reports (`tyre_load.front`, ...).
-    pub name: String,
+    pub name: &'static str,
     /// Its role in $J_1$ and $J_2$.
     pub role: Role,
     /// Its definition.
