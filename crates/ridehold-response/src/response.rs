@@ -105,7 +105,7 @@ impl RideResponse {
             })
             .collect();
         for out in &state.outputs {
-            let var = (out.row.transpose() * p * &out.row)[(0, 0)].max(0.0);
+            let var = quadratic_form(p, &out.row).max(0.0);
             match out.role {
                 Role::ComfortVertical => vertical += var,
                 Role::ComfortAngular => angular += var,
@@ -130,6 +130,21 @@ impl RideResponse {
             intensity,
         }
     }
+}
+
+/// $c^TPc$ without temporaries.
+fn quadratic_form(p: &DMatrix<f64>, c: &nalgebra::DVector<f64>) -> f64 {
+    let n = c.len();
+    let mut acc = 0.0;
+    for j in 0..n {
+        let cj = c[j];
+        if cj != 0.0 {
+            let col = p.column(j);
+            let s: f64 = col.iter().zip(c.iter()).map(|(a, b)| a * b).sum();
+            acc += cj * s;
+        }
+    }
+    acc
 }
 
 /// The state space, noise term and covariance of a vehicle on a road, kept for inspection.
@@ -197,11 +212,15 @@ pub fn evaluate_with<V: VehicleModel>(
     excitation: &RoadExcitation,
     solver: Solver,
 ) -> Result<RideResponse, ResponseError> {
-    let cov = covariance(vehicle, excitation, solver)?;
-    let names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
+    let contacts = vehicle.contacts();
+    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let tracks = excitation.tracks(&contacts);
+    let noise = noise_term(&state.a, &state.b, excitation.intensity(), &tracks)?;
+    let p = stationary_covariance(&state, &noise, solver)?;
+    let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
     Ok(RideResponse::from_covariance(
-        &cov.state,
-        &cov.p,
+        &state,
+        &p,
         &names,
         excitation.intensity(),
     ))
