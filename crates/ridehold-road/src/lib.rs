@@ -30,7 +30,9 @@
 mod class;
 mod error;
 mod spectrum;
+mod synthesis;
 
 pub use class::Iso8608Class;
 pub use error::RoadError;
 pub use spectrum::{Road, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
+pub use synthesis::{synthesize, RoadProfile};
