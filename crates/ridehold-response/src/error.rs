@@ -51,6 +51,12 @@ pub enum ResponseError {
         /// The value given.
         value: f64,
     },
+    /// A simulation that cannot be run as asked.
+    #[error("simulation: {what}")]
+    BadSimulation {
+        /// What is wrong.
+        what: String,
+    },
     /// A vehicle error.
     #[error(transparent)]
     Vehicle(#[from] VehicleError),

@@ -35,6 +35,7 @@ mod input;
 mod linalg;
 pub mod lyapunov;
 mod response;
+mod simulate;
 mod state_space;
 
 pub use error::ResponseError;
@@ -44,4 +45,5 @@ pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,
     WheelResponse,
 };
+pub use simulate::{simulate, Simulation, SimulationOptions};
 pub use state_space::{StateOutput, StateSpace};

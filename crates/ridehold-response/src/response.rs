@@ -94,6 +94,21 @@ impl RideResponse {
         wheel_names: &[&str],
         intensity: f64,
     ) -> Self {
+        let variances: Vec<f64> = state
+            .outputs
+            .iter()
+            .map(|o| quadratic_form(p, &o.row))
+            .collect();
+        Self::from_variances(state, &variances, wheel_names, intensity)
+    }
+
+    /// Assembles the indices from the variance of each output of `state` (in order).
+    pub fn from_variances(
+        state: &StateSpace,
+        variances: &[f64],
+        wheel_names: &[&str],
+        intensity: f64,
+    ) -> Self {
         let mut vertical = 0.0;
         let mut angular = 0.0;
         let mut wheels: Vec<WheelResponse> = wheel_names
@@ -104,8 +119,8 @@ impl RideResponse {
                 suspension_deflection_rms: 0.0,
             })
             .collect();
-        for out in &state.outputs {
-            let var = quadratic_form(p, &out.row).max(0.0);
+        for (out, &v) in state.outputs.iter().zip(variances) {
+            let var = v.max(0.0);
             match out.role {
                 Role::ComfortVertical => vertical += var,
                 Role::ComfortAngular => angular += var,

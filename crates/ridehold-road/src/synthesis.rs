@@ -50,7 +50,13 @@ impl RoadProfile {
 /// # Errors
 /// [`RoadError::NotPositive`] for a non-positive length, spacing or band end;
 /// [`RoadError::EmptyBand`] when the band holds no grid frequency.
-pub fn synthesize(road: &Road, length: f64, dx: f64, band: (f64, f64), seed: u64) -> Result<RoadProfile, RoadError> {
+pub fn synthesize(
+    road: &Road,
+    length: f64,
+    dx: f64,
+    band: (f64, f64),
+    seed: u64,
+) -> Result<RoadProfile, RoadError> {
     positive("length", length)?;
     positive("dx", dx)?;
     positive("n_min", band.0)?;
@@ -62,7 +68,10 @@ pub fn synthesize(road: &Road, length: f64, dx: f64, band: (f64, f64), seed: u64
     let k_lo = (band.0 / dn).ceil().max(1.0) as usize;
     let k_hi = (hi / dn).floor() as usize;
     if k_lo > k_hi {
-        return Err(RoadError::EmptyBand { low: band.0, high: hi });
+        return Err(RoadError::EmptyBand {
+            low: band.0,
+            high: hi,
+        });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut spectrum = vec![Complex::new(0.0, 0.0); n];
@@ -93,7 +102,11 @@ mod tests {
         let p = synthesize(&road, 20_000.0, 0.05, (0.05, 5.0), 7).unwrap();
         let integral = road.displacement_variance(p.band.0, p.band.1).unwrap();
         // Riemann sum against the integral of n^-2 with dn = 1/(N dx) ~ 3e-5 << n_min: 0.1 %.
-        assert!((p.mean_square() / integral - 1.0).abs() < 1e-3, "{} vs {integral}", p.mean_square());
+        assert!(
+            (p.mean_square() / integral - 1.0).abs() < 1e-3,
+            "{} vs {integral}",
+            p.mean_square()
+        );
     }
 
     #[test]
@@ -106,7 +119,10 @@ mod tests {
         assert_ne!(a.heights, c.heights);
         // pinned values: ChaCha8 is portable and the FFT differs across SIMD paths only by
         // rounding, so these hold on every machine to 1e-9
-        for (got, pinned) in [(a.heights[0], -1.1730757945842007e-2), (a.heights[777], 1.2910650106777355e-2)] {
+        for (got, pinned) in [
+            (a.heights[0], -1.1730757945842007e-2),
+            (a.heights[777], 1.2910650106777355e-2),
+        ] {
             assert!((got / pinned - 1.0).abs() < 1e-9, "{got:e} vs {pinned:e}");
         }
     }
@@ -124,7 +140,10 @@ mod tests {
         let segments = p.heights.len() / seg;
         let mut psd = vec![0.0; seg / 2];
         for s in 0..segments {
-            let mut buf: Vec<Complex<f64>> = p.heights[s * seg..(s + 1) * seg].iter().map(|&h| Complex::new(h, 0.0)).collect();
+            let mut buf: Vec<Complex<f64>> = p.heights[s * seg..(s + 1) * seg]
+                .iter()
+                .map(|&h| Complex::new(h, 0.0))
+                .collect();
             fft.process(&mut buf);
             for (k, v) in psd.iter_mut().enumerate() {
                 // one-sided: 2 |X_k|^2 dx / seg
@@ -133,7 +152,9 @@ mod tests {
         }
         let dn = 1.0 / (seg as f64 * dx);
         for (lo, hi) in [(0.1, 0.2), (0.4, 0.8), (1.0, 2.0), (2.0, 4.0)] {
-            let ks: Vec<usize> = (0..seg / 2).filter(|&k| (k as f64 * dn) >= lo && (k as f64 * dn) < hi).collect();
+            let ks: Vec<usize> = (0..seg / 2)
+                .filter(|&k| (k as f64 * dn) >= lo && (k as f64 * dn) < hi)
+                .collect();
             let est: f64 = ks.iter().map(|&k| psd[k]).sum::<f64>() * dn;
             let exact = road.displacement_variance(lo, hi).unwrap();
             let rel = (est / exact - 1.0).abs();
@@ -147,6 +168,9 @@ mod tests {
         let road = Road::from_class(Iso8608Class::A);
         assert!(synthesize(&road, -1.0, 0.1, (0.01, 1.0), 0).is_err());
         assert!(synthesize(&road, 100.0, 0.0, (0.01, 1.0), 0).is_err());
-        assert!(matches!(synthesize(&road, 100.0, 0.1, (2.0, 1.0), 0), Err(RoadError::EmptyBand { .. })));
+        assert!(matches!(
+            synthesize(&road, 100.0, 0.1, (2.0, 1.0), 0),
+            Err(RoadError::EmptyBand { .. })
+        ));
     }
 }

@@ -1,0 +1,224 @@
+//! Time-domain simulation on a synthesised ISO 8608 road: the independent check of the
+//! covariance analysis and of the white-noise intensity (errata E1).
+//!
+//! The road of each track is synthesised (`ridehold_road::synthesize`) at spacing
+//! $\Delta x = V\Delta t$ and read by each wheel with its delay, so that between samples the road
+//! is linear and $\dot r$ is constant. The state space $\dot x = Ax + B\dot r$ is then
+//! discretised *exactly*: $x_{k+1} = \Phi x_k + \Gamma\dot r_k$ with
+//! $\begin{bmatrix}\Phi & \Gamma\\ 0 & I\end{bmatrix} = \exp\left(\begin{bmatrix}A & B\\ 0 & 0\end{bmatrix}\Delta t\right)$,
+//! so the step size does not appear in the RMS values; what remains is the band limit of the
+//! synthesised road and the finite record.
+
+use nalgebra::DMatrix;
+use ridehold_road::synthesize;
+use ridehold_vehicle::VehicleModel;
+
+use crate::expm::expm;
+use crate::lyapunov::RealSchur;
+use crate::response::{stationary_covariance, RideResponse, Solver};
+use crate::{noise_term, ResponseError, RoadExcitation, StateSpace};
+
+/// What to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// Length of the record that is kept [s].
+    pub duration: f64,
+    /// Start-up transient that is discarded [s].
+    pub transient: f64,
+    /// Seed of the road generator (track `i` uses `seed + i`).
+    pub seed: u64,
+    /// Spatial band [cycle/m]; `None` chooses one that contains the dynamics: from a tenth of the
+    /// lowest natural frequency to forty times the highest, at the given speed.
+    pub band: Option<(f64, f64)>,
+    /// Keep every `k`-th sample of every output (0: keep none).
+    pub history_every: usize,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            duration: 1200.0,
+            transient: 20.0,
+            seed: 1,
+            band: None,
+            history_every: 0,
+        }
+    }
+}
+
+/// A simulation and the covariance values it checks.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// RMS values measured on the time histories.
+    pub simulated: RideResponse,
+    /// The covariance analysis of the same vehicle and road.
+    pub covariance: RideResponse,
+    /// The spatial band synthesised [cycle/m].
+    pub band: (f64, f64),
+    /// The time step [s].
+    pub dt: f64,
+    /// Steps kept.
+    pub steps: usize,
+    /// Output names, in the order of `histories`' columns.
+    pub output_names: Vec<&'static str>,
+    /// Sampled histories: `(t, outputs)` every `history_every` steps.
+    pub histories: Vec<(f64, Vec<f64>)>,
+}
+
+/// Simulates `vehicle` on a synthesised realisation of `excitation`'s road.
+///
+/// # Errors
+/// [`ResponseError::BadSimulation`] for a non-positive duration, a negative transient, or a band
+/// that does not contain the dynamics; the errors of the covariance analysis and the road.
+#[allow(non_snake_case)]
+pub fn simulate<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &SimulationOptions,
+) -> Result<Simulation, ResponseError> {
+    let bad = |what: String| Err(ResponseError::BadSimulation { what });
+    if !(options.duration.is_finite() && options.duration > 0.0) {
+        return bad(format!(
+            "duration must be positive, got {}",
+            options.duration
+        ));
+    }
+    if !(options.transient.is_finite() && options.transient >= 0.0) {
+        return bad(format!("transient must be >= 0, got {}", options.transient));
+    }
+    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let contacts = vehicle.contacts();
+    let tracks = excitation.tracks(&contacts);
+    let speed = excitation.speed();
+    let q = excitation.intensity();
+    let noise = noise_term(&state.a, &state.b, q, &tracks)?;
+    let p = stationary_covariance(&state, &noise, Solver::SecondOrder)?;
+    let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
+    let covariance = RideResponse::from_covariance(&state, &p, &names, q);
+
+    // natural frequencies [Hz] from the eigenvalues
+    let eig = RealSchur::new(&state.a)?.eigenvalues();
+    let f_low =
+        eig.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min) / (2.0 * std::f64::consts::PI);
+    let f_high = eig.iter().map(|z| z.norm()).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
+    let band = match options.band {
+        Some((lo, hi)) => {
+            if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
+                return bad(format!("band [{lo}, {hi}] must satisfy 0 < n_min < n_max"));
+            }
+            if lo * speed > f_low / 2.0 || hi * speed < 5.0 * f_high {
+                return bad(format!(
+                    "band [{lo}, {hi}] cycle/m is [{:.3}, {:.1}] Hz at {speed} m/s and does not contain the dynamics ({:.3} to {:.1} Hz): it needs n_min <= {:.4} and n_max >= {:.2} cycle/m",
+                    lo * speed, hi * speed, f_low, f_high, f_low / 2.0 / speed, 5.0 * f_high / speed
+                ));
+            }
+            (lo, hi)
+        }
+        None => (f_low / 10.0 / speed, 40.0 * f_high / speed),
+    };
+    // time step: four samples per period at the band's top, adjusted so that every delay is a
+    // whole number of steps
+    let mut dt = 1.0 / (4.0 * band.1 * speed);
+    let max_delay = tracks.iter().flatten().map(|&(_, d)| d).fold(0.0, f64::max);
+    if max_delay > 0.0 {
+        let m = (max_delay / dt).ceil();
+        dt = max_delay / m;
+    }
+    let dx = speed * dt;
+    let n = state.a.nrows();
+    let m = state.inputs();
+    // exact discretisation with the input held constant over a step
+    let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(&state.a * dt));
+    aug.view_mut((0, n), (n, m)).copy_from(&(&state.b * dt));
+    let e = expm(&aug)?;
+    let phi: Vec<f64> = (0..n * n).map(|k| e[(k / n, k % n)]).collect();
+    let gamma: Vec<f64> = (0..n * m).map(|k| e[(k / m, n + k % m)]).collect();
+
+    let transient = (options.transient / dt).ceil() as usize;
+    let steps = (options.duration / dt).ceil() as usize;
+    let total = transient + steps;
+    // per input: its track's profile and its sample offset
+    let mut input_track = vec![0usize; m];
+    let mut input_offset = vec![0usize; m];
+    let mut max_offset = 0usize;
+    for (ti, track) in tracks.iter().enumerate() {
+        for &(j, delay) in track {
+            input_track[j] = ti;
+            let off = (delay / dt).round() as usize;
+            input_offset[j] = off;
+            max_offset = max_offset.max(off);
+        }
+    }
+    let length = (total + max_offset + 2) as f64 * dx;
+    let mut profiles = Vec::with_capacity(tracks.len());
+    for ti in 0..tracks.len() {
+        profiles.push(synthesize(
+            excitation.road(),
+            length,
+            dx,
+            band,
+            options.seed.wrapping_add(ti as u64),
+        )?);
+    }
+    let synthesised = profiles[0].band;
+    // road index read by input j at step k: the lead wheel is max_offset samples ahead
+    let height =
+        |j: usize, k: usize| profiles[input_track[j]].heights[k + max_offset - input_offset[j]];
+
+    let rows: Vec<Vec<f64>> = state
+        .outputs
+        .iter()
+        .map(|o| o.row.iter().copied().collect())
+        .collect();
+    let mut sums = vec![0.0; rows.len()];
+    let mut x = vec![0.0; n];
+    let mut next = vec![0.0; n];
+    let mut u = vec![0.0; m];
+    let mut histories = Vec::new();
+    for k in 0..total {
+        if k >= transient {
+            let kept = k - transient;
+            let take = options.history_every > 0 && kept % options.history_every == 0;
+            let mut sample = Vec::new();
+            for (r, s) in rows.iter().zip(sums.iter_mut()) {
+                let y: f64 = r.iter().zip(&x).map(|(a, b)| a * b).sum();
+                *s += y * y;
+                if take {
+                    sample.push(y);
+                }
+            }
+            if take {
+                histories.push((kept as f64 * dt, sample));
+            }
+        }
+        for (j, uj) in u.iter_mut().enumerate() {
+            *uj = (height(j, k + 1) - height(j, k)) / dt;
+        }
+        for i in 0..n {
+            let mut acc: f64 = phi[i * n..(i + 1) * n]
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| a * b)
+                .sum();
+            acc += gamma[i * m..(i + 1) * m]
+                .iter()
+                .zip(&u)
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+            next[i] = acc;
+        }
+        std::mem::swap(&mut x, &mut next);
+    }
+    let variances: Vec<f64> = sums.iter().map(|s| s / steps as f64).collect();
+    let simulated = RideResponse::from_variances(&state, &variances, &names, q);
+    Ok(Simulation {
+        simulated,
+        covariance,
+        band: synthesised,
+        dt,
+        steps,
+        output_names: state.outputs.iter().map(|o| o.name).collect(),
+        histories,
+    })
+}

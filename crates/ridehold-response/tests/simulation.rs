@@ -1,0 +1,120 @@
+//! Time-domain simulation on synthesised ISO 8608 roads against the covariance analysis: the test
+//! that settles the white-noise intensity (errata E1). If it fails, the convention is wrong.
+
+mod common;
+
+use common::*;
+use ridehold_response::{simulate, Correlation, SimulationOptions};
+use ridehold_road::Iso8608Class;
+use ridehold_vehicle::VehicleModel;
+
+fn check<V: VehicleModel>(car: &V, class_: Iso8608Class, speed: f64, corr: Correlation, seed: u64) {
+    let ex = class(class_, speed, corr);
+    let opts = SimulationOptions {
+        duration: 1200.0,
+        transient: 20.0,
+        seed,
+        band: None,
+        history_every: 0,
+    };
+    let s = simulate(car, &ex, &opts).unwrap();
+    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    let (c, m) = (&s.covariance, &s.simulated);
+    println!(
+        "{} {corr:?} {speed} m/s: J1 sim {:.5} cov {:.5} ({:+.2} %), J2 sim {:.3} cov {:.3} ({:+.2} %), dt {:.2e}, band {:?}",
+        car.model_name(), m.j1, c.j1, 100.0 * (m.j1 / c.j1 - 1.0), m.j2, c.j2, 100.0 * (m.j2 / c.j2 - 1.0), s.dt, s.band
+    );
+    // 1200 s records: statistical error about 1 %, band truncation below 0.5 %; 2 % allowed.
+    assert!(
+        rel(m.j1, c.j1) < 0.02,
+        "J1: simulated {} covariance {}",
+        m.j1,
+        c.j1
+    );
+    assert!(
+        rel(m.j2, c.j2) < 0.02,
+        "J2: simulated {} covariance {}",
+        m.j2,
+        c.j2
+    );
+    for (ws, wc) in m.wheels.iter().zip(&c.wheels) {
+        assert!(
+            rel(ws.tyre_load_rms, wc.tyre_load_rms) < 0.03,
+            "{} tyre load",
+            wc.wheel
+        );
+        assert!(
+            rel(ws.suspension_deflection_rms, wc.suspension_deflection_rms) < 0.03,
+            "{} deflection",
+            wc.wheel
+        );
+    }
+}
+
+#[test]
+fn quarter_car_simulation_matches_covariance() {
+    check(
+        &qcm(16e3, 1200.0),
+        Iso8608Class::C,
+        25.0,
+        Correlation::Uncorrelated,
+        11,
+    );
+}
+
+#[test]
+fn roll_car_with_bar_simulation_matches_covariance() {
+    check(
+        &roll(10e3, 770.0, 7500.0),
+        Iso8608Class::C,
+        25.0,
+        Correlation::Uncorrelated,
+        12,
+    );
+}
+
+#[test]
+fn pitch_car_delayed_simulation_matches_covariance() {
+    check(
+        &pitch_table_5_2(),
+        Iso8608Class::B,
+        25.0,
+        Correlation::Delayed,
+        13,
+    );
+    check(
+        &pitch_table_5_2(),
+        Iso8608Class::B,
+        8.0,
+        Correlation::Delayed,
+        14,
+    );
+}
+
+#[test]
+fn pitch_car_in_phase_simulation_matches_covariance() {
+    check(
+        &pitch_table_5_2(),
+        Iso8608Class::B,
+        25.0,
+        Correlation::InPhase,
+        15,
+    );
+}
+
+#[test]
+fn bad_simulations_are_errors() {
+    let ex = class(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let car = qcm(16e3, 1200.0);
+    let mut o = SimulationOptions {
+        duration: -1.0,
+        ..Default::default()
+    };
+    assert!(simulate(&car, &ex, &o).is_err());
+    o.duration = 10.0;
+    o.band = Some((0.5, 1.0)); // 12.5 to 25 Hz: misses the body mode and the tyre-load tail
+    assert!(matches!(
+        simulate(&car, &ex, &o),
+        Err(ridehold_response::ResponseError::BadSimulation { .. })
+    ));
+}
