@@ -6,6 +6,7 @@
 
 mod design;
 mod scenario;
+mod time_domain;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,6 +42,77 @@ enum Command {
     Grid(GridArgs),
     /// The J1-J2 Pareto front (weighted sum of the normalised indices).
     Pareto(ParetoArgs),
+    /// A random ISO 8608 road profile, as CSV x,r (x,r1,r2 with two tracks).
+    Road(RoadProfileArgs),
+    /// Time-domain simulation on a synthesised road, against the covariance analysis.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Args)]
+struct RoadProfileArgs {
+    /// ISO 8608 road class A-H.
+    #[arg(
+        long,
+        value_name = "CLASS",
+        conflicts_with = "gd_n0",
+        required_unless_present = "gd_n0"
+    )]
+    class: Option<String>,
+    /// Displacement PSD level Gd(n0) [m^3] instead of a class.
+    #[arg(long = "gd-n0", value_name = "M3", allow_negative_numbers = true)]
+    gd_n0: Option<f64>,
+    /// Length of the profile [m].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    length: f64,
+    /// Sample spacing [m].
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
+    dx: f64,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Lowest spatial frequency [cycle/m] (default: ISO's 0.011).
+    #[arg(long = "n-min", allow_negative_numbers = true)]
+    n_min: Option<f64>,
+    /// Highest spatial frequency [cycle/m] (default: ISO's 2.83, at most 1/(2 dx)).
+    #[arg(long = "n-max", allow_negative_numbers = true)]
+    n_max: Option<f64>,
+    /// Number of independent tracks (1 or 2).
+    #[arg(long, default_value_t = 1)]
+    tracks: usize,
+    /// CSV output (the only format; accepted for symmetry with the other commands).
+    #[arg(long)]
+    csv: bool,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    /// Length of the record [s].
+    #[arg(long, default_value_t = 1200.0, allow_negative_numbers = true)]
+    duration: f64,
+    /// Seed of the road generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Lowest spatial frequency [cycle/m] (default: chosen from the dynamics).
+    #[arg(long = "n-min", allow_negative_numbers = true, requires = "n_max")]
+    n_min: Option<f64>,
+    /// Highest spatial frequency [cycle/m] (default: chosen from the dynamics).
+    #[arg(long = "n-max", allow_negative_numbers = true, requires = "n_min")]
+    n_max: Option<f64>,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Write the output time histories to this CSV file (every 10th step).
+    #[arg(long, value_name = "OUT.csv")]
+    histories: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -177,6 +249,8 @@ fn main() -> ExitCode {
         Command::Sweep(args) => design::sweep_cmd(args),
         Command::Grid(args) => design::grid_cmd(args),
         Command::Pareto(args) => design::pareto_cmd(args),
+        Command::Road(args) => time_domain::road_cmd(args),
+        Command::Simulate(args) => time_domain::simulate_cmd(args),
     };
     match result {
         Ok(text) => {

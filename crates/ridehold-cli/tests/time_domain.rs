@@ -1,0 +1,138 @@
+//! `ridehold road` and `ridehold simulate` end to end.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridehold"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn examples() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn fails(out: Output, needle: &str) {
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "expected failure");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{err:?} should contain {needle:?}");
+}
+
+#[test]
+fn road_profile_csv_is_deterministic_and_has_the_class_variance() {
+    // 32768 samples of 0.1 m: exactly one period of the synthesised profile, over which its mean
+    // square is the band sum of G_d (over a shorter record the lowest harmonics make it fluctuate).
+    let a = run(&[
+        "road", "--class", "C", "--length", "3276.8", "--dx", "0.1", "--seed", "5", "--csv",
+    ]);
+    let b = run(&[
+        "road", "--class", "C", "--length", "3276.8", "--dx", "0.1", "--seed", "5",
+    ]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout, "same seed, same profile");
+    let text = String::from_utf8(a.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,r"));
+    let r: Vec<f64> = lines
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(r.len(), 32_768);
+    let ms = r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64;
+    // ISO band [0.011, 2.83]: variance Gd(n0) n0^2 (1/0.011 - 1/2.83) for class C; the Riemann sum
+    // with dn = 1/3276.8 cycle/m differs from the integral by about dn/(2 n_min) = 1.4 %.
+    let expected = 256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
+    assert!((ms / expected - 1.0).abs() < 0.03, "{ms} vs {expected}");
+    let two = String::from_utf8(
+        run(&["road", "--class", "B", "--length", "100", "--tracks", "2"]).stdout,
+    )
+    .unwrap();
+    assert!(two.starts_with("x,r1,r2\n"));
+}
+
+#[test]
+fn simulate_every_bundled_vehicle_agrees_with_the_covariance() {
+    let dir = std::env::temp_dir().join(format!("ridehold-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for p in examples() {
+        let hist = dir.join("h.csv");
+        let out = run(&[
+            "simulate",
+            p.to_str().unwrap(),
+            "--duration",
+            "300",
+            "--seed",
+            "2",
+            "--json",
+            "--histories",
+            hist.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        for key in ["j1", "j2"] {
+            for sub in ["simulated", "covariance", "relative_error"] {
+                assert!(v[key][sub].is_number(), "{p:?} {key}.{sub}");
+            }
+            // 300 s: statistical error about 2 %; 5 % allowed here (the library tests use 1200 s and 2 %).
+            assert!(
+                v[key]["relative_error"].as_f64().unwrap().abs() < 0.05,
+                "{p:?} {key}: {}",
+                v[key]
+            );
+        }
+        assert!(v["wheels"][0]["tyre_load"]["simulated"].is_number());
+        let h = std::fs::read_to_string(&hist).unwrap();
+        assert!(h.starts_with("t,"));
+        assert!(h.lines().count() > 1000);
+    }
+}
+
+#[test]
+fn bad_time_domain_arguments() {
+    let f = examples()
+        .into_iter()
+        .find(|p| p.to_str().unwrap().contains("qcm"))
+        .unwrap();
+    let f = f.to_str().unwrap();
+    fails(run(&["simulate", f, "--duration", "-5"]), "--duration");
+    fails(
+        run(&[
+            "simulate",
+            f,
+            "--duration",
+            "10",
+            "--n-min",
+            "0.5",
+            "--n-max",
+            "1",
+        ]),
+        "does not contain the dynamics",
+    );
+    fails(run(&["road", "--class", "Q", "--length", "10"]), "--class");
+    fails(
+        run(&["road", "--class", "C", "--length", "-10"]),
+        "--length",
+    );
+    fails(
+        run(&["road", "--class", "C", "--length", "10", "--dx", "0"]),
+        "--dx",
+    );
+    fails(run(&["road", "--gd-n0", "-1", "--length", "10"]), "--gd-n0");
+    fails(
+        run(&["road", "--class", "C", "--length", "10", "--tracks", "3"]),
+        "--tracks",
+    );
+}
