@@ -4,6 +4,7 @@
 //! With `--check` it writes into a temporary folder and fails on any difference from what is
 //! committed, so CI catches stale results.
 
+mod figures;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -42,7 +43,8 @@ fn root() -> PathBuf {
 
 fn reproduce(check: bool) -> Result<()> {
     let start = Instant::now();
-    let artifacts = report::all()?;
+    let mut artifacts = report::all()?;
+    artifacts.extend(figures::all().context("while drawing the figures")?);
     let results = root().join("docs/results");
     if check {
         let tmp = std::env::temp_dir().join(format!("ridehold-reproduce-{}", std::process::id()));

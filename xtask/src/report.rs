@@ -287,6 +287,19 @@ fn readme() -> String {
     s += "| [table-2-1.md](table-2-1.md) ([csv](table-2-1.csv)) | Table 2.1 | ISO 8608 class levels and RMS, thesis against computed |\n";
     s += "| [chapter-3.md](chapter-3.md) ([csv](chapter-3.csv)) | Eqs. 3.16, 3.17, 3.30, 3.34, 3.35 | QCM optima and indices of section 3.5, covariance against closed form |\n";
     s += "| [chapter-4.md](chapter-4.md) ([csv](chapter-4.csv)) | Eqs. 4.28-4.33, sections 4.4.1-4.4.2 | Table 4.1 vehicle: optima with and without the bar, k_r,crit and the quoted penalties |\n";
-    s += "\nThe figures of chapters 2-5, Table 5.2 and the chapter 5 claims are not generated yet: they need the optimiser and the time-domain simulation (open issues).\n";
+    s += "\n## Figures\n\n";
+    for (file, what) in [
+        ("fig-2-1.svg", "Fig. 2.1: a synthesised ISO 8608 class B profile (seed 1, band 0.011-2.83 cycle/m)."),
+        ("fig-2-2.svg", "Fig. 2.2: displacement PSD of classes A-H (geometric means, Eq. 2.5 with the corrected exponent, errata E4)."),
+        ("fig-2-3.svg", "Fig. 2.3: PSD of the road slope, flat for every class: the road velocity is white (Eq. 2.7)."),
+        ("fig-4-4.svg", "Fig. 4.4: J1 of the Table 4.1 car against k_r, with the damping of Eq. (4.28) and with the QCM damping of Eq. (3.30); the thesis's ~5 % penalty at 7.5 kN/m is 2.64 % here (errata E12)."),
+        ("fig-4-7.svg", "Fig. 4.7: J2 against k_r below k_r,crit, with the optima of Eqs. (4.31), (4.32) and with the QCM values."),
+        ("fig-5-8.svg", "Fig. 5.8: comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value."),
+        ("fig-5-10.svg", "Fig. 5.10: road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values."),
+        ("fig-sim-j2.svg", "Time-domain simulation (dots, 300 s records, labelled with their deviation) against the covariance J2 of the Table 5.2 car over speed (issue 4)."),
+    ] {
+        s += &format!("- [{file}]({file}): {what}\n");
+    }
+    s += "\nNot generated yet: Figs. 3.2-3.6, 4.3, 4.5, 4.6, 5.2-5.7, 5.9, 5.11-5.15, B0.1, B0.2, Table 5.2 as CSV and the chapter 5 claims.\n";
     s
 }

@@ -1,0 +1,593 @@
+//! The thesis's figures as SVG, drawn with plotters from library results. Text uses the embedded
+//! DejaVu Sans (via ab_glyph), so the files are identical on every machine.
+
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use ridehold_optim::studies::speed_sweep;
+use ridehold_optim::Options;
+use ridehold_response::{
+    evaluate, simulate, Correlation, Index, RoadExcitation, SimulationOptions,
+};
+use ridehold_road::{synthesize, Iso8608Class, Road};
+use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
+use ridehold_vehicle::{
+    AxleParameters, PitchHalfCar, PitchHalfCarParameters, RollHalfCarParameters,
+};
+
+use crate::Artifact;
+
+const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+const SIZE: (u32, u32) = (800, 520);
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(80, 80, 80),
+];
+
+fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("plotting: {e:?}")
+}
+
+/// One line of a figure: label, points, dashed.
+struct Line {
+    label: String,
+    points: Vec<(f64, f64)>,
+    dashed: bool,
+}
+
+/// A line chart with labelled axes, optional log axes and a legend.
+fn chart(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[Line],
+    markers: &[(String, (f64, f64))],
+    log_x: bool,
+    log_y: bool,
+) -> Result<String> {
+    let all: Vec<(f64, f64)> = lines
+        .iter()
+        .flat_map(|l| l.points.iter().copied())
+        .chain(markers.iter().map(|m| m.1))
+        .collect();
+    let (mut x0, mut x1) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let (mut y0, mut y1) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    if !log_y {
+        let pad = 0.05 * (y1 - y0).max(1e-12);
+        y0 -= pad;
+        y1 += pad;
+    }
+    if !log_x && x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    if log_x {
+        x0 = x0.max(1e-300);
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        macro_rules! draw {
+            ($xr:expr, $yr:expr) => {{
+                let mut c = ChartBuilder::on(&root)
+                    .caption(title, ("sans-serif", 20))
+                    .margin(12)
+                    .x_label_area_size(45)
+                    .y_label_area_size(70)
+                    .build_cartesian_2d($xr, $yr)
+                    .map_err(err)?;
+                c.configure_mesh()
+                    .x_desc(x_label)
+                    .y_desc(y_label)
+                    .label_style(("sans-serif", 13))
+                    .axis_desc_style(("sans-serif", 15))
+                    .draw()
+                    .map_err(err)?;
+                for (i, l) in lines.iter().enumerate() {
+                    let colour = COLOURS[i % COLOURS.len()];
+                    let style = ShapeStyle::from(&colour).stroke_width(2);
+                    if l.dashed {
+                        c.draw_series(DashedLineSeries::new(l.points.iter().copied(), 8, 5, style))
+                            .map_err(err)?
+                            .label(l.label.as_str())
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], colour)
+                            });
+                    } else {
+                        c.draw_series(LineSeries::new(l.points.iter().copied(), style))
+                            .map_err(err)?
+                            .label(l.label.as_str())
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], colour)
+                            });
+                    }
+                }
+                for (label, p) in markers {
+                    let marker = EmptyElement::at(*p)
+                        + Circle::new((0, 0), 5, BLACK.filled())
+                        + Text::new(label.clone(), (9, -14), ("sans-serif", 12));
+                    c.draw_series(std::iter::once(marker)).map_err(err)?;
+                }
+                if lines.iter().any(|l| !l.label.is_empty()) {
+                    c.configure_series_labels()
+                        .background_style(WHITE.mix(0.85))
+                        .border_style(BLACK)
+                        .label_font(("sans-serif", 13))
+                        .draw()
+                        .map_err(err)?;
+                }
+            }};
+        }
+        match (log_x, log_y) {
+            (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
+            (true, false) => draw!((x0..x1).log_scale(), y0..y1),
+            (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
+            (false, false) => draw!(x0..x1, y0..y1),
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+fn svg(name: &str, contents: String) -> Artifact {
+    Artifact {
+        name: name.to_string(),
+        contents,
+    }
+}
+
+fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+/// Every figure, in a fixed order, with a progress line for each.
+pub fn all() -> Result<Vec<Artifact>> {
+    register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| anyhow!("the embedded font is invalid"))?;
+    let mut out = Vec::new();
+    let mut push = |a: Artifact| {
+        println!("  figure {}", a.name);
+        out.push(a);
+    };
+
+    // Fig. 2.1: a class B profile, 100 m.
+    let road_b = Road::from_class(Iso8608Class::B);
+    let p = synthesize(&road_b, 100.0, 0.05, (0.011, 2.83), 1)?;
+    let pts: Vec<(f64, f64)> = p
+        .heights
+        .iter()
+        .enumerate()
+        .take(2001)
+        .map(|(j, h)| (j as f64 * p.dx, 1e3 * h))
+        .collect();
+    push(svg(
+        "fig-2-1.svg",
+        chart(
+            "Fig. 2.1: ISO 8608 class B road profile (seed 1)",
+            "distance x [m]",
+            "height r [mm]",
+            &[Line {
+                label: String::new(),
+                points: pts,
+                dashed: false,
+            }],
+            &[],
+            false,
+            false,
+        )?,
+    ));
+
+    // Fig. 2.2 and 2.3: class PSDs of displacement and of its slope.
+    let ns = log_grid(0.01, 10.0, 60);
+    let disp: Vec<Line> = Iso8608Class::ALL
+        .iter()
+        .map(|&c| {
+            let r = Road::from_class(c);
+            Line {
+                label: format!("class {c}"),
+                points: ns.iter().map(|&n| (n, r.displacement_psd(n))).collect(),
+                dashed: false,
+            }
+        })
+        .collect();
+    push(svg(
+        "fig-2-2.svg",
+        chart(
+            "Fig. 2.2: ISO 8608 displacement PSD by class (geometric means)",
+            "spatial frequency n [cycle/m]",
+            "G_d(n) [m^3]",
+            &disp,
+            &[],
+            true,
+            true,
+        )?,
+    ));
+    let slope: Vec<Line> = Iso8608Class::ALL
+        .iter()
+        .map(|&c| {
+            let r = Road::from_class(c);
+            Line {
+                label: format!("class {c}"),
+                points: ns
+                    .iter()
+                    .map(|&n| {
+                        (
+                            n,
+                            (2.0 * std::f64::consts::PI * n).powi(2) * r.displacement_psd(n),
+                        )
+                    })
+                    .collect(),
+                dashed: false,
+            }
+        })
+        .collect();
+    push(svg(
+        "fig-2-3.svg",
+        chart(
+            "Fig. 2.3: PSD of the road slope (flat: white road velocity)",
+            "spatial frequency n [cycle/m]",
+            "(2 pi n)^2 G_d(n) [m]",
+            &slope,
+            &[],
+            true,
+            true,
+        )?,
+    ));
+
+    // Figs. 4.4 and 4.7: the Table 4.1 vehicle against the bar stiffness.
+    let base = RollHalfCarParameters {
+        sprung_mass: 600.0,
+        roll_inertia: 1050.0,
+        unsprung_mass: 40.0,
+        tyre_stiffness: 110e3,
+        half_track: 1.25,
+        head_height: 0.6,
+        spring_stiffness: 10e3,
+        damping: 1000.0,
+        anti_roll_bar_stiffness: 0.0,
+    };
+    let ex_c = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )?;
+    let q = ex_c.intensity();
+    let j1_min = rc::comfort_index(
+        &RollHalfCarParameters {
+            damping: rc::comfort_optimal_damping(&base),
+            ..base
+        },
+        q,
+    );
+    let c_qcm1 = qc::comfort_optimal_damping(300.0, 40.0, 110e3, 10e3);
+    let krs: Vec<f64> = (0..=60).map(|i| 250.0 * i as f64).collect();
+    let hcm: Vec<(f64, f64)> = krs
+        .iter()
+        .map(|&kr| {
+            let p = RollHalfCarParameters {
+                anti_roll_bar_stiffness: kr,
+                ..base
+            };
+            (
+                kr / 1e3,
+                rc::comfort_index(
+                    &RollHalfCarParameters {
+                        damping: rc::comfort_optimal_damping(&p),
+                        ..p
+                    },
+                    q,
+                ) / j1_min,
+            )
+        })
+        .collect();
+    let qcm: Vec<(f64, f64)> = krs
+        .iter()
+        .map(|&kr| {
+            (
+                kr / 1e3,
+                rc::comfort_index(
+                    &RollHalfCarParameters {
+                        anti_roll_bar_stiffness: kr,
+                        damping: c_qcm1,
+                        ..base
+                    },
+                    q,
+                ) / j1_min,
+            )
+        })
+        .collect();
+    push(svg(
+        "fig-4-4.svg",
+        chart(
+            "Fig. 4.4: comfort against the anti-roll bar (k_s = 10 kN/m)",
+            "anti-roll bar stiffness k_r [kN/m]",
+            "J1 / J1,min",
+            &[
+                Line {
+                    label: "optimal damping of this model, Eq. (4.28)".into(),
+                    points: hcm,
+                    dashed: false,
+                },
+                Line {
+                    label: "QCM damping, Eq. (3.30)".into(),
+                    points: qcm,
+                    dashed: true,
+                },
+            ],
+            &[],
+            false,
+            false,
+        )?,
+    ));
+    let kcrit = rc::critical_anti_roll_bar_stiffness(&base);
+    let (k_q, c_q) = (
+        qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3),
+        qc::road_holding_optimal_damping(300.0, 40.0, 110e3),
+    );
+    let j2_min = {
+        let (k, c) = (
+            rc::road_holding_optimal_stiffness(&base),
+            rc::road_holding_optimal_damping(&base),
+        );
+        rc::road_holding_index(
+            &RollHalfCarParameters {
+                spring_stiffness: k,
+                damping: c,
+                ..base
+            },
+            q,
+        )
+    };
+    let krs2: Vec<f64> = krs.iter().copied().filter(|&k| k < 0.98 * kcrit).collect();
+    let hcm2: Vec<(f64, f64)> = krs2
+        .iter()
+        .map(|&kr| {
+            let p = RollHalfCarParameters {
+                anti_roll_bar_stiffness: kr,
+                ..base
+            };
+            let (k, c) = (
+                rc::road_holding_optimal_stiffness(&p),
+                rc::road_holding_optimal_damping(&p),
+            );
+            (
+                kr / 1e3,
+                rc::road_holding_index(
+                    &RollHalfCarParameters {
+                        spring_stiffness: k,
+                        damping: c,
+                        ..p
+                    },
+                    q,
+                ) / j2_min,
+            )
+        })
+        .collect();
+    let qcm2: Vec<(f64, f64)> = krs2
+        .iter()
+        .map(|&kr| {
+            (
+                kr / 1e3,
+                rc::road_holding_index(
+                    &RollHalfCarParameters {
+                        anti_roll_bar_stiffness: kr,
+                        spring_stiffness: k_q,
+                        damping: c_q,
+                        ..base
+                    },
+                    q,
+                ) / j2_min,
+            )
+        })
+        .collect();
+    push(svg(
+        "fig-4-7.svg",
+        chart(
+            &format!(
+                "Fig. 4.7: road holding against the bar (k_r,crit = {:.0} N/m)",
+                kcrit
+            ),
+            "anti-roll bar stiffness k_r [kN/m]",
+            "J2 / J2,min(k_r = 0)",
+            &[
+                Line {
+                    label: "optimal k_s, c_s of this model, Eqs. (4.31), (4.32)".into(),
+                    points: hcm2,
+                    dashed: false,
+                },
+                Line {
+                    label: "QCM k_s, c_s, Eqs. (3.34), (3.35)".into(),
+                    points: qcm2,
+                    dashed: true,
+                },
+            ],
+            &[],
+            false,
+            false,
+        )?,
+    ));
+
+    // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
+    let pi2 = std::f64::consts::PI.powi(2);
+    let axle = AxleParameters {
+        unsprung_mass: 40.0,
+        tyre_stiffness: 110e3,
+        spring_stiffness: pi2 * 300.0,
+        damping: 500.0,
+    };
+    let sym = PitchHalfCar::new(PitchHalfCarParameters {
+        sprung_mass: 600.0,
+        pitch_inertia: 1100.0,
+        cg_to_front_axle: 1.25,
+        cg_to_rear_axle: 1.25,
+        head_height: 0.6,
+        front: axle,
+        rear: axle,
+    })?;
+    let ex_b = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )?;
+    let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
+    let sweep = speed_sweep(&sym, &ex_b, &Options::new(Index::Comfort), &speeds)?;
+    let c_ref = qc::comfort_optimal_damping(300.0, 40.0, 110e3, pi2 * 300.0);
+    let series = |k: usize| -> Vec<(f64, f64)> {
+        sweep
+            .iter()
+            .map(|p| (p.speed, p.optimum.parameters[k].1 / c_ref))
+            .collect()
+    };
+    push(svg(
+        "fig-5-8.svg",
+        chart(
+            "Fig. 5.8: comfort-optimal damping against speed (Table 5.1, delayed)",
+            "speed V [m/s]",
+            "c* / c*_QCM",
+            &[
+                Line {
+                    label: "front c_f".into(),
+                    points: series(0),
+                    dashed: false,
+                },
+                Line {
+                    label: "rear c_r".into(),
+                    points: series(1),
+                    dashed: true,
+                },
+            ],
+            &[],
+            false,
+            false,
+        )?,
+    ));
+    let axle_rh = AxleParameters {
+        spring_stiffness: qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3),
+        damping: qc::road_holding_optimal_damping(300.0, 40.0, 110e3),
+        ..axle
+    };
+    let sym_rh = PitchHalfCar::new(PitchHalfCarParameters {
+        front: axle_rh,
+        rear: axle_rh,
+        ..*sym.parameters()
+    })?;
+    let sweep2 = speed_sweep(&sym_rh, &ex_b, &Options::new(Index::RoadHolding), &speeds)?;
+    let (kq, cq) = (axle_rh.spring_stiffness, axle_rh.damping);
+    let s2 = |k: usize, r: f64| -> Vec<(f64, f64)> {
+        sweep2
+            .iter()
+            .map(|p| (p.speed, p.optimum.parameters[k].1 / r))
+            .collect()
+    };
+    push(svg(
+        "fig-5-10.svg",
+        chart(
+            "Fig. 5.10: road-holding optima against speed (Table 5.1, delayed)",
+            "speed V [m/s]",
+            "optimum / QCM optimum",
+            &[
+                Line {
+                    label: "front k_f".into(),
+                    points: s2(0, kq),
+                    dashed: false,
+                },
+                Line {
+                    label: "rear k_r".into(),
+                    points: s2(2, kq),
+                    dashed: false,
+                },
+                Line {
+                    label: "front c_f".into(),
+                    points: s2(1, cq),
+                    dashed: true,
+                },
+                Line {
+                    label: "rear c_r".into(),
+                    points: s2(3, cq),
+                    dashed: true,
+                },
+            ],
+            &[],
+            false,
+            false,
+        )?,
+    ));
+
+    // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
+    let t52 = {
+        let ax = |mu: f64, kt: f64, k: f64, c: f64| AxleParameters {
+            unsprung_mass: mu,
+            tyre_stiffness: kt,
+            spring_stiffness: k,
+            damping: c,
+        };
+        PitchHalfCar::new(PitchHalfCarParameters {
+            sprung_mass: 600.0,
+            pitch_inertia: 1100.0,
+            cg_to_front_axle: 1.538,
+            cg_to_rear_axle: 1.062,
+            head_height: 0.6,
+            front: ax(26.0, 105e3, 8497.0, 1440.0),
+            rear: ax(56.0, 121e3, 14944.0, 2125.0),
+        })?
+    };
+    let mut simd = Vec::new();
+    for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
+        let ex = RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)?;
+        let s = simulate(
+            &t52,
+            &ex,
+            &SimulationOptions {
+                duration: 300.0,
+                seed: 100 + i as u64,
+                ..Default::default()
+            },
+        )?;
+        simd.push((
+            format!("{:+.1} %", 100.0 * (s.simulated.j2 / s.covariance.j2 - 1.0)),
+            (v, s.simulated.j2 / v.sqrt()),
+        ));
+    }
+    let cov_line: Vec<(f64, f64)> = (2..=70)
+        .map(|v| {
+            let v = f64::from(v);
+            let ex =
+                RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)
+                    .expect("valid speed");
+            (v, evaluate(&t52, &ex).expect("stable").j2 / v.sqrt())
+        })
+        .collect();
+    push(svg(
+        "fig-sim-j2.svg",
+        chart(
+            "Simulated (dots, 300 s) against covariance J2, Table 5.2, class B, delayed",
+            "speed V [m/s]",
+            "J2 / sqrt(V) [N s^0.5 m^-0.5]",
+            &[Line {
+                label: "covariance analysis".into(),
+                points: cov_line,
+                dashed: false,
+            }],
+            &simd,
+            false,
+            false,
+        )?,
+    ));
+    Ok(out)
+}
