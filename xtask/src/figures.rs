@@ -7,12 +7,14 @@ use plotters::style::{register_font, FontStyle};
 use ridehold_optim::studies::speed_sweep;
 use ridehold_optim::Options;
 use ridehold_response::{
-    evaluate, simulate, Correlation, Index, RoadExcitation, SimulationOptions,
+    evaluate, output_psd, simulate, Correlation, Index, RoadExcitation, SimulationOptions,
+    StateSpace,
 };
-use ridehold_road::{synthesize, Iso8608Class, Road};
+use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, RollHalfCarParameters,
+    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
+    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
 };
 
 use crate::Artifact;
@@ -244,6 +246,52 @@ pub fn all() -> Result<Vec<Artifact>> {
             "spatial frequency n [cycle/m]",
             "(2 pi n)^2 G_d(n) [m]",
             &slope,
+            &[],
+            true,
+            true,
+        )?,
+    ));
+
+    // Issue 4: the estimated PSD of a long synthesised class B profile on the class lines.
+    let long = synthesize(&road_b, 50_000.0, 0.05, (0.011, 10.0), 2)?;
+    let est: Vec<(f64, f64)> = welch_psd(&long.heights, long.dx, 8192)
+        .into_iter()
+        .filter(|(n, _)| *n >= 0.011 && *n <= 10.0)
+        .collect();
+    let class_line = |gd: f64| -> Vec<(f64, f64)> {
+        ns.iter()
+            .filter(|&&n| n >= 0.011)
+            .map(|&n| (n, gd * (n / 0.1).powi(-2)))
+            .collect()
+    };
+    push(svg(
+        "fig-2-1-psd.svg",
+        chart(
+            "Welch estimate of a synthesised class B profile (50 km) on the class lines",
+            "spatial frequency n [cycle/m]",
+            "G_d(n) [m^3]",
+            &[
+                Line {
+                    label: "estimate (Hann, 8192 samples, 50 % overlap)".into(),
+                    points: est,
+                    dashed: false,
+                },
+                Line {
+                    label: "class B, G_d(n0) = 64e-6 m^3".into(),
+                    points: class_line(64e-6),
+                    dashed: false,
+                },
+                Line {
+                    label: "class bounds A/B and B/C".into(),
+                    points: class_line(32e-6),
+                    dashed: true,
+                },
+                Line {
+                    label: String::new(),
+                    points: class_line(128e-6),
+                    dashed: true,
+                },
+            ],
             &[],
             true,
             true,
@@ -526,6 +574,128 @@ pub fn all() -> Result<Vec<Artifact>> {
             &[],
             false,
             false,
+        )?,
+    ));
+
+    // Issue 4: every model, simulated against covariance, over speed.
+    let qcm_car = QuarterCar::new(QuarterCarParameters {
+        sprung_mass: 250.0,
+        unsprung_mass: 35.0,
+        tyre_stiffness: 150e3,
+        spring_stiffness: 16e3,
+        damping: 1200.0,
+    })?;
+    let roll_car = RollHalfCar::new(RollHalfCarParameters {
+        damping: 770.0,
+        anti_roll_bar_stiffness: 7500.0,
+        ..base
+    })?;
+    let models: Vec<(&str, Vehicle, Correlation)> = vec![
+        ("QCM", qcm_car.into(), Correlation::Uncorrelated),
+        ("roll half car", roll_car.into(), Correlation::Uncorrelated),
+        (
+            "pitch half car (delayed)",
+            sym_rh.into(),
+            Correlation::Delayed,
+        ),
+    ];
+    let mut dev = Vec::new();
+    for (mi, (name, car, corr)) in models.iter().enumerate() {
+        let mut d1 = Vec::new();
+        let mut d2 = Vec::new();
+        for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
+            let ex = RoadExcitation::new(Road::from_class(Iso8608Class::C), v, *corr)?;
+            let s = simulate(
+                car,
+                &ex,
+                &SimulationOptions {
+                    duration: 300.0,
+                    seed: 200 + 10 * mi as u64 + i as u64,
+                    ..Default::default()
+                },
+            )?;
+            d1.push((v, 100.0 * (s.simulated.j1 / s.covariance.j1 - 1.0)));
+            d2.push((v, 100.0 * (s.simulated.j2 / s.covariance.j2 - 1.0)));
+        }
+        dev.push(Line {
+            label: format!("{name}: J1"),
+            points: d1,
+            dashed: false,
+        });
+        dev.push(Line {
+            label: format!("{name}: J2"),
+            points: d2,
+            dashed: true,
+        });
+    }
+    push(svg(
+        "fig-sim-rms.svg",
+        chart(
+            "Simulated (300 s) minus covariance RMS, class C, every model",
+            "speed V [m/s]",
+            "simulated / covariance - 1 [%]",
+            &dev,
+            &[],
+            false,
+            false,
+        )?,
+    ));
+
+    // Issue 4: PSD of the QCM body acceleration, simulated against |H|^2 S.
+    let qcm2 = QuarterCar::new(QuarterCarParameters {
+        sprung_mass: 250.0,
+        unsprung_mass: 35.0,
+        tyre_stiffness: 150e3,
+        spring_stiffness: 16e3,
+        damping: 1200.0,
+    })?;
+    let ex25 = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )?;
+    let s = simulate(
+        &qcm2,
+        &ex25,
+        &SimulationOptions {
+            duration: 600.0,
+            seed: 5,
+            history_every: 1,
+            ..Default::default()
+        },
+    )?;
+    let acc: Vec<f64> = s.histories.iter().map(|(_, y)| y[0]).collect();
+    let est: Vec<(f64, f64)> = welch_psd(&acc, s.dt, 16384)
+        .into_iter()
+        .filter(|(f, _)| *f >= 0.2 && *f <= 100.0)
+        .collect();
+    let state = StateSpace::new(&qcm2.system(), &qcm2.outputs())?;
+    let tracks = ex25.tracks(&qcm2.contacts());
+    let model: Vec<(f64, f64)> = log_grid(0.2, 100.0, 300)
+        .into_iter()
+        .map(|f| Ok((f, output_psd(&state, &tracks, ex25.intensity(), 0, f)?)))
+        .collect::<Result<_>>()?;
+    push(svg(
+        "fig-sim-psd.svg",
+        chart(
+            "QCM body acceleration PSD: simulation (600 s) against |H(i w)|^2 S",
+            "frequency f [Hz]",
+            "PSD of body acceleration [(m/s^2)^2/Hz]",
+            &[
+                Line {
+                    label: "simulation, Welch estimate".into(),
+                    points: est,
+                    dashed: false,
+                },
+                Line {
+                    label: "covariance model |H|^2 2q".into(),
+                    points: model,
+                    dashed: true,
+                },
+            ],
+            &[],
+            true,
+            true,
         )?,
     ));
 

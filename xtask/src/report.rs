@@ -296,6 +296,9 @@ fn readme() -> String {
         ("fig-4-7.svg", "Fig. 4.7: J2 against k_r below k_r,crit, with the optima of Eqs. (4.31), (4.32) and with the QCM values."),
         ("fig-5-8.svg", "Fig. 5.8: comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value."),
         ("fig-5-10.svg", "Fig. 5.10: road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values."),
+        ("fig-2-1-psd.svg", "Welch estimate of a 50 km synthesised class B profile on the class B line and the A/B, B/C bounds (issue 4)."),
+        ("fig-sim-rms.svg", "Simulated minus covariance J1 and J2 of every model over speed, 300 s records, class C (issue 4)."),
+        ("fig-sim-psd.svg", "PSD of the QCM body acceleration from a 600 s simulation on top of |H(i w)|^2 times the road-velocity PSD 2q (issue 4)."),
         ("fig-sim-j2.svg", "Time-domain simulation (dots, 300 s records, labelled with their deviation) against the covariance J2 of the Table 5.2 car over speed (issue 4)."),
     ] {
         s += &format!("- [{file}]({file}): {what}\n");

@@ -36,6 +36,7 @@ mod linalg;
 pub mod lyapunov;
 mod response;
 mod simulate;
+mod spectra;
 mod state_space;
 
 pub use error::ResponseError;
@@ -46,4 +47,5 @@ pub use response::{
     WheelResponse,
 };
 pub use simulate::{simulate, Simulation, SimulationOptions};
+pub use spectra::output_psd;
 pub use state_space::{StateOutput, StateSpace};

@@ -162,3 +162,44 @@ fn uncorrelated_matches_frequency_domain_integral_for_the_roll_car() {
     }
     let _ = car.contacts();
 }
+
+/// `output_psd` integrates to the covariance variance (delayed pitch car, every output).
+#[test]
+fn output_psd_integrates_to_the_variance() {
+    let car = pitch_table_5_2();
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let cov = covariance(&car, &ex, Solver::SecondOrder).unwrap();
+    let tracks = ex.tracks(&car.contacts());
+    for (k, out) in cov.state.outputs.iter().enumerate() {
+        // f = f_s tan(theta), Simpson in theta; the end point by its limit just below pi/2
+        let (fs, m) = (6.0, 20_000usize);
+        let h = std::f64::consts::FRAC_PI_2 / m as f64;
+        let mut acc = 0.0;
+        for i in 1..=m {
+            let th = if i == m {
+                (i as f64 - 1e-6) * h
+            } else {
+                i as f64 * h
+            };
+            let f = fs * th.tan();
+            let wgt = if i == m {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            acc += wgt
+                * ridehold_response::output_psd(&cov.state, &tracks, ex.intensity(), k, f).unwrap()
+                * fs
+                / th.cos().powi(2);
+        }
+        let integral = acc * h / 3.0;
+        let var = (out.row.transpose() * &cov.p * &out.row)[(0, 0)];
+        assert!(
+            (integral / var - 1.0).abs() < 1e-5,
+            "{}: {integral} vs {var}",
+            out.name
+        );
+    }
+}

@@ -31,8 +31,10 @@ mod class;
 mod error;
 mod spectrum;
 mod synthesis;
+mod welch;
 
 pub use class::Iso8608Class;
 pub use error::RoadError;
 pub use spectrum::{Road, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
 pub use synthesis::{synthesize, RoadProfile};
+pub use welch::welch_psd;

@@ -1,0 +1,68 @@
+//! Spectral estimation: Welch's averaged, Hann-windowed periodogram, for checking synthesised
+//! profiles (spatial) and simulated responses (temporal) against their model spectra.
+
+use std::f64::consts::PI;
+
+use rustfft::num_complex::Complex;
+use rustfft::FftPlanner;
+
+/// One-sided PSD estimate of `samples` taken every `step` (m or s), with segments of `segment`
+/// samples overlapping by half and a Hann window: $\hat G(f_k) = \frac{2\,\Delta}{\sum w^2}
+/// \overline{|X_k|^2}$ at $f_k = k/(L\Delta)$, $0 < k < L/2$. Returns `(frequency, psd)` pairs;
+/// empty when there are fewer samples than one segment.
+pub fn welch_psd(samples: &[f64], step: f64, segment: usize) -> Vec<(f64, f64)> {
+    if segment < 4 || samples.len() < segment {
+        return Vec::new();
+    }
+    let window: Vec<f64> = (0..segment)
+        .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / segment as f64).cos())
+        .collect();
+    let power: f64 = window.iter().map(|w| w * w).sum();
+    let mut planner = FftPlanner::new();
+    let fft = planner.plan_fft_forward(segment);
+    let mut acc = vec![0.0; segment / 2];
+    let mut count = 0usize;
+    let mut start = 0usize;
+    let mut buf = vec![Complex::new(0.0, 0.0); segment];
+    while start + segment <= samples.len() {
+        let seg = &samples[start..start + segment];
+        let mean = seg.iter().sum::<f64>() / segment as f64;
+        for ((b, &x), &w) in buf.iter_mut().zip(seg).zip(&window) {
+            *b = Complex::new((x - mean) * w, 0.0);
+        }
+        fft.process(&mut buf);
+        for (a, b) in acc.iter_mut().zip(&buf) {
+            *a += b.norm_sqr();
+        }
+        count += 1;
+        start += segment / 2;
+    }
+    let df = 1.0 / (segment as f64 * step);
+    (1..segment / 2)
+        .map(|k| (k as f64 * df, 2.0 * step * acc[k] / (power * count as f64)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{synthesize, Iso8608Class, Road};
+
+    #[test]
+    fn welch_recovers_the_class_spectrum() {
+        let road = Road::from_class(Iso8608Class::C);
+        let p = synthesize(&road, 60_000.0, 0.05, (0.01, 10.0), 9).unwrap();
+        let est = welch_psd(&p.heights, p.dx, 8192);
+        // average the estimate over octaves and compare with the model: a few per cent
+        for (lo, hi) in [(0.05, 0.1), (0.2, 0.4), (1.0, 2.0), (3.0, 6.0)] {
+            let sel: Vec<&(f64, f64)> = est.iter().filter(|(n, _)| *n >= lo && *n < hi).collect();
+            let ratio = sel
+                .iter()
+                .map(|(n, g)| g / road.displacement_psd(*n))
+                .sum::<f64>()
+                / sel.len() as f64;
+            assert!((ratio - 1.0).abs() < 0.1, "[{lo}, {hi}): ratio {ratio}");
+        }
+        assert!(welch_psd(&[1.0, 2.0], 1.0, 8).is_empty());
+    }
+}
