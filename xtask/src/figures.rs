@@ -92,7 +92,11 @@ fn chart(
                     .y_label_area_size(70)
                     .build_cartesian_2d($xr, $yr)
                     .map_err(err)?;
+                let y_fmt = |v: &f64| tick_label(*v, log_y);
+                let x_fmt = |v: &f64| tick_label(*v, log_x);
                 c.configure_mesh()
+                    .y_label_formatter(&y_fmt)
+                    .x_label_formatter(&x_fmt)
                     .x_desc(x_label)
                     .y_desc(y_label)
                     .label_style(("sans-serif", 13))
@@ -143,6 +147,24 @@ fn chart(
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// Tick labels: powers of ten as `1e-5` on log axes, up to four significant digits otherwise.
+fn tick_label(v: f64, log: bool) -> String {
+    if log {
+        let e = v.log10().round();
+        if (v / 10f64.powf(e) - 1.0).abs() < 1e-6 {
+            return format!("1e{e}");
+        }
+        return format!("{v:.1e}");
+    }
+    let t = format!("{v:.4}");
+    let t = t.trim_end_matches('0').trim_end_matches('.').to_string();
+    if t == "-0" {
+        "0".into()
+    } else {
+        t
+    }
 }
 
 fn svg(name: &str, contents: String) -> Artifact {
@@ -641,63 +663,61 @@ pub fn all() -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    // Issue 4: PSD of the QCM body acceleration, simulated against |H|^2 S.
-    let qcm2 = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })?;
-    let ex25 = RoadExcitation::new(
-        Road::from_class(Iso8608Class::C),
-        25.0,
-        Correlation::Uncorrelated,
-    )?;
-    let s = simulate(
-        &qcm2,
-        &ex25,
-        &SimulationOptions {
-            duration: 600.0,
-            seed: 5,
-            history_every: 1,
-            ..Default::default()
-        },
-    )?;
-    let acc: Vec<f64> = s.histories.iter().map(|(_, y)| y[0]).collect();
-    let est: Vec<(f64, f64)> = welch_psd(&acc, s.dt, 16384)
-        .into_iter()
-        .filter(|(f, _)| *f >= 0.2 && *f <= 100.0)
-        .collect();
-    let state = StateSpace::new(&qcm2.system(), &qcm2.outputs())?;
-    let tracks = ex25.tracks(&qcm2.contacts());
-    let model: Vec<(f64, f64)> = log_grid(0.2, 100.0, 300)
-        .into_iter()
-        .map(|f| Ok((f, output_psd(&state, &tracks, ex25.intensity(), 0, f)?)))
-        .collect::<Result<_>>()?;
-    push(svg(
-        "fig-sim-psd.svg",
-        chart(
-            "QCM body acceleration PSD: simulation (600 s) against |H(i w)|^2 S",
-            "frequency f [Hz]",
-            "PSD of body acceleration [(m/s^2)^2/Hz]",
-            &[
-                Line {
-                    label: "simulation, Welch estimate".into(),
-                    points: est,
-                    dashed: false,
-                },
-                Line {
-                    label: "covariance model |H|^2 2q".into(),
-                    points: model,
-                    dashed: true,
-                },
-            ],
-            &[],
-            true,
-            true,
-        )?,
-    ));
+    // Issue 4: PSD of the body acceleration of every model, simulated against |H|^2 S.
+    for (mi, (name, car, corr)) in models.iter().enumerate() {
+        let ex25 = RoadExcitation::new(Road::from_class(Iso8608Class::C), 25.0, *corr)?;
+        let s = simulate(
+            car,
+            &ex25,
+            &SimulationOptions {
+                duration: 600.0,
+                seed: 5 + mi as u64,
+                history_every: 1,
+                ..Default::default()
+            },
+        )?;
+        let acc: Vec<f64> = s.histories.iter().map(|(_, y)| y[0]).collect();
+        let est: Vec<(f64, f64)> = welch_psd(&acc, s.dt, 16384)
+            .into_iter()
+            .filter(|(f, _)| *f >= 0.2 && *f <= 100.0)
+            .collect();
+        let state = StateSpace::new(&car.system(), &car.outputs())?;
+        let tracks = ex25.tracks(&car.contacts());
+        let model: Vec<(f64, f64)> = log_grid(0.2, 100.0, 300)
+            .into_iter()
+            .map(|f| Ok((f, output_psd(&state, &tracks, ex25.intensity(), 0, f)?)))
+            .collect::<Result<_>>()?;
+        let file = [
+            "fig-sim-psd-qcm.svg",
+            "fig-sim-psd-roll.svg",
+            "fig-sim-psd-pitch.svg",
+        ][mi];
+        push(svg(
+            file,
+            chart(
+                &format!(
+                    "{name}: vertical acceleration PSD, simulation (600 s) against |H(i w)|^2 S"
+                ),
+                "frequency f [Hz]",
+                "PSD of vertical acceleration [(m/s^2)^2/Hz]",
+                &[
+                    Line {
+                        label: "simulation, Welch estimate".into(),
+                        points: est,
+                        dashed: false,
+                    },
+                    Line {
+                        label: "covariance model |H|^2 2q".into(),
+                        points: model,
+                        dashed: true,
+                    },
+                ],
+                &[],
+                true,
+                true,
+            )?,
+        ));
+    }
 
     // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
     let t52 = {

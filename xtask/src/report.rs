@@ -298,7 +298,9 @@ fn readme() -> String {
         ("fig-5-10.svg", "Fig. 5.10: road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values."),
         ("fig-2-1-psd.svg", "Welch estimate of a 50 km synthesised class B profile on the class B line and the A/B, B/C bounds (issue 4)."),
         ("fig-sim-rms.svg", "Simulated minus covariance J1 and J2 of every model over speed, 300 s records, class C (issue 4)."),
-        ("fig-sim-psd.svg", "PSD of the QCM body acceleration from a 600 s simulation on top of |H(i w)|^2 times the road-velocity PSD 2q (issue 4)."),
+        ("fig-sim-psd-qcm.svg", "PSD of the QCM body acceleration from a 600 s simulation on top of |H(i w)|^2 times the road-velocity PSD 2q (issue 4)."),
+        ("fig-sim-psd-roll.svg", "The same for the roll half car with the 7.5 kN/m bar, uncorrelated tracks."),
+        ("fig-sim-psd-pitch.svg", "The same for the symmetric pitch half car with the wheelbase delay: the notches of the delay are reproduced."),
         ("fig-sim-j2.svg", "Time-domain simulation (dots, 300 s records, labelled with their deviation) against the covariance J2 of the Table 5.2 car over speed (issue 4)."),
     ] {
         s += &format!("- [{file}]({file}): {what}\n");
