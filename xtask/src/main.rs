@@ -4,6 +4,7 @@
 //! With `--check` it writes into a temporary folder and fails on any difference from what is
 //! committed, so CI catches stale results.
 
+mod chapter5;
 mod figures;
 mod report;
 

@@ -24,6 +24,11 @@ pub fn all() -> Result<Vec<Artifact>> {
     let (csv, md) = chapter_4().context("while computing the chapter 4 claims")?;
     out.push(artifact("chapter-4.csv", csv));
     out.push(artifact("chapter-4.md", md));
+    for (name, contents) in
+        crate::chapter5::all().context("while computing Table 5.2 and the chapter 5 claims")?
+    {
+        out.push(artifact(&name, contents));
+    }
     out.push(artifact("README.md", readme()));
     Ok(out)
 }
@@ -287,6 +292,8 @@ fn readme() -> String {
     s += "| [table-2-1.md](table-2-1.md) ([csv](table-2-1.csv)) | Table 2.1 | ISO 8608 class levels and RMS, thesis against computed |\n";
     s += "| [chapter-3.md](chapter-3.md) ([csv](chapter-3.csv)) | Eqs. 3.16, 3.17, 3.30, 3.34, 3.35 | QCM optima and indices of section 3.5, covariance against closed form |\n";
     s += "| [chapter-4.md](chapter-4.md) ([csv](chapter-4.csv)) | Eqs. 4.28-4.33, sections 4.4.1-4.4.2 | Table 4.1 vehicle: optima with and without the bar, k_r,crit and the quoted penalties |\n";
+    s += "| [table-5-2.md](table-5-2.md) ([csv](table-5-2.csv)) | Table 5.2 | QCM and HCM optima of the asymmetric car, thesis against computed |\n";
+    s += "| [chapter-5.md](chapter-5.md) ([csv](chapter-5.csv)) | sections 5.2-5.3, 6 | the numbers chapter 5 quotes, against computation |\n";
     s += "\n## Figures\n\n";
     for (file, what) in [
         ("fig-2-1.svg", "Fig. 2.1: a synthesised ISO 8608 class B profile (seed 1, band 0.011-2.83 cycle/m)."),
@@ -305,6 +312,6 @@ fn readme() -> String {
     ] {
         s += &format!("- [{file}]({file}): {what}\n");
     }
-    s += "\nNot generated yet: Figs. 3.2-3.6, 4.3, 4.5, 4.6, 5.2-5.7, 5.9, 5.11-5.15, B0.1, B0.2, Table 5.2 as CSV and the chapter 5 claims.\n";
+    s += "\nNot generated yet: Figs. 3.2-3.6, 4.3, 4.5, 4.6, 5.2-5.7, 5.9, 5.11-5.15, B0.1, B0.2, PNG copies.\n";
     s
 }
