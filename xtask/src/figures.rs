@@ -493,6 +493,268 @@ pub fn all() -> Result<Vec<Artifact>> {
         )?,
     ));
 
+    // Figs. 4.3, 4.5, 4.6: the Table 4.1 car against one rate, without and with the bar; dots at
+    // this model's optimum, labelled "QCM" markers at the QCM value.
+    {
+        let ex = ex_c;
+        let j = |p: RollHalfCarParameters| -> Result<(f64, f64)> {
+            let r = evaluate(&RollHalfCar::new(p)?, &ex)?;
+            Ok((r.j1, r.j2))
+        };
+        let cs_grid: Vec<f64> = (0..=80).map(|i| 200.0 + 25.0 * i as f64).collect();
+        let mut lines43 = Vec::new();
+        let mut marks43 = Vec::new();
+        let mut lines46 = Vec::new();
+        let mut marks46 = Vec::new();
+        let mut lines45 = Vec::new();
+        let mut marks45 = Vec::new();
+        let ks_grid: Vec<f64> = (0..=80).map(|i| 500.0 + 250.0 * i as f64).collect();
+        for (kr, tag) in [(0.0, "without bar"), (7500.0, "with k_r = 7.5 kN/m")] {
+            let p = RollHalfCarParameters {
+                anti_roll_bar_stiffness: kr,
+                ..base
+            };
+            // Fig. 4.3: J1 against c_s at k_s = 10 kN/m
+            let c1 = rc::comfort_optimal_damping(&p);
+            let j1min = j(RollHalfCarParameters { damping: c1, ..p })?.0;
+            let mut pts = Vec::new();
+            for &c in &cs_grid {
+                pts.push((c, j(RollHalfCarParameters { damping: c, ..p })?.0 / j1min));
+            }
+            lines43.push(Line {
+                label: tag.into(),
+                points: pts,
+                dashed: kr > 0.0,
+            });
+            marks43.push(("HCM".to_string(), (c1, 1.0)));
+            marks43.push((
+                "QCM".to_string(),
+                (
+                    c_qcm1,
+                    j(RollHalfCarParameters {
+                        damping: c_qcm1,
+                        ..p
+                    })?
+                    .0 / j1min,
+                ),
+            ));
+            // Figs. 4.5, 4.6: J2 against k_s (at the HCM damping) and against c_s (at the HCM spring)
+            let (k2, c2) = (
+                rc::road_holding_optimal_stiffness(&p),
+                rc::road_holding_optimal_damping(&p),
+            );
+            let j2min = j(RollHalfCarParameters {
+                spring_stiffness: k2,
+                damping: c2,
+                ..p
+            })?
+            .1;
+            let mut pk = Vec::new();
+            for &k in &ks_grid {
+                pk.push((
+                    k / 1e3,
+                    j(RollHalfCarParameters {
+                        spring_stiffness: k,
+                        damping: c2,
+                        ..p
+                    })?
+                    .1 / j2_min,
+                ));
+            }
+            lines45.push(Line {
+                label: tag.into(),
+                points: pk,
+                dashed: kr > 0.0,
+            });
+            marks45.push(("HCM".to_string(), (k2 / 1e3, j2min / j2_min)));
+            marks45.push((
+                "QCM".to_string(),
+                (
+                    k_q / 1e3,
+                    j(RollHalfCarParameters {
+                        spring_stiffness: k_q,
+                        damping: c2,
+                        ..p
+                    })?
+                    .1 / j2_min,
+                ),
+            ));
+            let mut pc = Vec::new();
+            for &c in cs_grid.iter().filter(|&&c| c >= 800.0) {
+                pc.push((
+                    c,
+                    j(RollHalfCarParameters {
+                        spring_stiffness: k2,
+                        damping: c,
+                        ..p
+                    })?
+                    .1 / j2_min,
+                ));
+            }
+            lines46.push(Line {
+                label: tag.into(),
+                points: pc,
+                dashed: kr > 0.0,
+            });
+            marks46.push(("HCM".to_string(), (c2, j2min / j2_min)));
+            marks46.push((
+                "QCM".to_string(),
+                (
+                    c_q,
+                    j(RollHalfCarParameters {
+                        spring_stiffness: k2,
+                        damping: c_q,
+                        ..p
+                    })?
+                    .1 / j2_min,
+                ),
+            ));
+        }
+        push(svg(
+            "fig-4-3.svg",
+            chart(
+                "Fig. 4.3: comfort against damping, Table 4.1, k_s = 10 kN/m",
+                "damping c_s [N s/m]",
+                "J1 / J1,min",
+                &lines43,
+                &marks43,
+                false,
+                false,
+            )?,
+        ));
+        push(svg(
+            "fig-4-5.svg",
+            chart(
+                "Fig. 4.5: road holding against stiffness (at this model's optimal damping)",
+                "spring stiffness k_s [kN/m]",
+                "J2 / J2,min(k_r = 0)",
+                &lines45,
+                &marks45,
+                false,
+                false,
+            )?,
+        ));
+        push(svg(
+            "fig-4-6.svg",
+            chart(
+                "Fig. 4.6: road holding against damping (at this model's optimal spring)",
+                "damping c_s [N s/m]",
+                "J2 / J2,min(k_r = 0)",
+                &lines46,
+                &marks46,
+                false,
+                false,
+            )?,
+        ));
+    }
+
+    // Figs. 3.4 and 3.6: the QCM of section 3.5.
+    {
+        let (ms, mu, kt) = (250.0, 35.0, 150e3);
+        let ks: Vec<f64> = (1..=60).map(|i| 1000.0 * i as f64).collect();
+        let opt: Vec<(f64, f64)> = ks
+            .iter()
+            .map(|&k| (k / 1e3, qc::comfort_optimal_damping(ms, mu, kt, k)))
+            .collect();
+        push(svg(
+            "fig-3-4.svg",
+            chart(
+                "Fig. 3.4: comfort-optimal damping against stiffness, Eq. (3.30)",
+                "spring stiffness k_s [kN/m]",
+                "c*_s,J1 [N s/m]",
+                &[Line {
+                    label: String::new(),
+                    points: opt,
+                    dashed: false,
+                }],
+                &[],
+                false,
+                false,
+            )?,
+        ));
+        let q = ex_c.intensity();
+        let (k2, c2) = (
+            qc::road_holding_optimal_stiffness(ms, mu, kt),
+            qc::road_holding_optimal_damping(ms, mu, kt),
+        );
+        let p = |k: f64, c: f64| QuarterCarParameters {
+            sprung_mass: ms,
+            unsprung_mass: mu,
+            tyre_stiffness: kt,
+            spring_stiffness: k,
+            damping: c,
+        };
+        let j2min = qc::road_holding_index(&p(k2, c2), q);
+        // J1 normalised by its optimum at the road-holding spring (J1's global minimum is 0, Eq. 3.29)
+        let j1ref = qc::comfort_index(&p(k2, qc::comfort_optimal_damping(ms, mu, kt, k2)), q);
+        let mut lines = Vec::new();
+        for (k, tag) in [
+            (0.5 * k2, "k_s = 0.5 k*_J2"),
+            (k2, "k_s = k*_J2"),
+            (2.0 * k2, "k_s = 2 k*_J2"),
+        ] {
+            let pts: Vec<(f64, f64)> = log_grid(150.0, 8000.0, 120)
+                .into_iter()
+                .map(|c| {
+                    (
+                        qc::comfort_index(&p(k, c), q) / j1ref,
+                        qc::road_holding_index(&p(k, c), q) / j2min,
+                    )
+                })
+                .collect();
+            lines.push(Line {
+                label: format!("{tag}, c_s from 150 to 8000 N s/m"),
+                points: pts,
+                dashed: true,
+            });
+        }
+        // the front over (k, c): minimise J2 for each J1 level via the optimal damping envelope
+        let mut front = Vec::new();
+        for k in log_grid(1000.0, 2.0 * k2, 80) {
+            // for a given k, the Pareto-optimal c lies between c*_J1(k) and c*_J2
+            for c in log_grid(
+                qc::comfort_optimal_damping(ms, mu, kt, k).min(c2),
+                qc::comfort_optimal_damping(ms, mu, kt, k).max(c2),
+                40,
+            ) {
+                front.push((
+                    qc::comfort_index(&p(k, c), q) / j1ref,
+                    qc::road_holding_index(&p(k, c), q) / j2min,
+                ));
+            }
+        }
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut envelope: Vec<(f64, f64)> = Vec::new();
+        let mut best = f64::INFINITY;
+        for (x, y) in front.into_iter().rev() {
+            if y < best {
+                best = y;
+                envelope.push((x, y));
+            }
+        }
+        envelope.reverse();
+        lines.insert(
+            0,
+            Line {
+                label: "Pareto front (non-dominated designs)".into(),
+                points: envelope,
+                dashed: false,
+            },
+        );
+        push(svg(
+            "fig-3-6.svg",
+            chart(
+                "Fig. 3.6: comfort / road-holding front of the section 3.5 QCM",
+                "J1 / J1*(k*_J2)",
+                "J2 / J2,min",
+                &lines,
+                &[("(1, 1)".to_string(), (1.0, 1.0))],
+                false,
+                false,
+            )?,
+        ));
+    }
+
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
     let pi2 = std::f64::consts::PI.powi(2);
     let axle = AxleParameters {

@@ -299,6 +299,11 @@ fn readme() -> String {
         ("fig-2-1.svg", "Fig. 2.1: a synthesised ISO 8608 class B profile (seed 1, band 0.011-2.83 cycle/m)."),
         ("fig-2-2.svg", "Fig. 2.2: displacement PSD of classes A-H (geometric means, Eq. 2.5 with the corrected exponent, errata E4)."),
         ("fig-2-3.svg", "Fig. 2.3: PSD of the road slope, flat for every class: the road velocity is white (Eq. 2.7)."),
+        ("fig-3-4.svg", "Fig. 3.4: comfort-optimal damping of the section 3.5 QCM against stiffness, Eq. (3.30): a straight line."),
+        ("fig-3-6.svg", "Fig. 3.6: the J1-J2 front of the section 3.5 QCM (envelope of non-dominated designs) with three constant-stiffness curves; J1 is normalised by its optimum at the road-holding spring, because J1's global minimum over (k, c) is zero (Eq. 3.29)."),
+        ("fig-4-3.svg", "Fig. 4.3: J1 against damping for k_s = 10 kN/m, without and with the 7.5 kN/m bar; HCM optimum (4.28) and QCM damping (3.30) marked."),
+        ("fig-4-5.svg", "Fig. 4.5: J2 against k_s at this model's optimal damping, without and with the bar; HCM (4.31) and QCM (3.34) springs marked."),
+        ("fig-4-6.svg", "Fig. 4.6: J2 against c_s at this model's optimal spring; HCM (4.32) and QCM (3.35) dampers marked."),
         ("fig-4-4.svg", "Fig. 4.4: J1 of the Table 4.1 car against k_r, with the damping of Eq. (4.28) and with the QCM damping of Eq. (3.30); the thesis's ~5 % penalty at 7.5 kN/m is 2.64 % here (errata E12)."),
         ("fig-4-7.svg", "Fig. 4.7: J2 against k_r below k_r,crit, with the optima of Eqs. (4.31), (4.32) and with the QCM values."),
         ("fig-5-8.svg", "Fig. 5.8: comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value."),
@@ -312,6 +317,6 @@ fn readme() -> String {
     ] {
         s += &format!("- [{file}]({file}): {what}\n");
     }
-    s += "\nNot generated yet: Figs. 3.2-3.6, 4.3, 4.5, 4.6, 5.2-5.7, 5.9, 5.11-5.15, B0.1, B0.2, PNG copies.\n";
+    s += "\nNot generated yet: Figs. 3.2, 3.3, 3.5 (contours), 5.2-5.7, 5.9, 5.11-5.15, B0.1, B0.2, PNG copies.\n";
     s
 }
