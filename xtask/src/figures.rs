@@ -13,10 +13,12 @@ use ridehold_response::{
 use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
+    QuarterCar, QuarterCarParameters, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
 };
 
+use crate::vehicles::{
+    table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding, table_5_2,
+};
 use crate::Artifact;
 
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -756,22 +758,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     }
 
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
-    let pi2 = std::f64::consts::PI.powi(2);
-    let axle = AxleParameters {
-        unsprung_mass: 40.0,
-        tyre_stiffness: 110e3,
-        spring_stiffness: pi2 * 300.0,
-        damping: 500.0,
-    };
-    let sym = PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: 1.25,
-        cg_to_rear_axle: 1.25,
-        head_height: 0.6,
-        front: axle,
-        rear: axle,
-    })?;
+    let sym = table_5_1_comfort()?;
     let ex_b = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
         25.0,
@@ -779,7 +766,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     )?;
     let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
     let sweep = speed_sweep(&sym, &ex_b, &Options::new(Index::Comfort), &speeds)?;
-    let c_ref = qc::comfort_optimal_damping(300.0, 40.0, 110e3, pi2 * 300.0);
+    let c_ref = table_5_1_qcm_comfort_damping();
     let series = |k: usize| -> Vec<(f64, f64)> {
         sweep
             .iter()
@@ -809,16 +796,8 @@ pub fn all() -> Result<Vec<Artifact>> {
             false,
         )?,
     ));
-    let axle_rh = AxleParameters {
-        spring_stiffness: qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3),
-        damping: qc::road_holding_optimal_damping(300.0, 40.0, 110e3),
-        ..axle
-    };
-    let sym_rh = PitchHalfCar::new(PitchHalfCarParameters {
-        front: axle_rh,
-        rear: axle_rh,
-        ..*sym.parameters()
-    })?;
+    let sym_rh = table_5_1_road_holding()?;
+    let axle_rh = sym_rh.parameters().front;
     let sweep2 = speed_sweep(&sym_rh, &ex_b, &Options::new(Index::RoadHolding), &speeds)?;
     let (kq, cq) = (axle_rh.spring_stiffness, axle_rh.damping);
     let s2 = |k: usize, r: f64| -> Vec<(f64, f64)> {
@@ -982,23 +961,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     }
 
     // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
-    let t52 = {
-        let ax = |mu: f64, kt: f64, k: f64, c: f64| AxleParameters {
-            unsprung_mass: mu,
-            tyre_stiffness: kt,
-            spring_stiffness: k,
-            damping: c,
-        };
-        PitchHalfCar::new(PitchHalfCarParameters {
-            sprung_mass: 600.0,
-            pitch_inertia: 1100.0,
-            cg_to_front_axle: 1.538,
-            cg_to_rear_axle: 1.062,
-            head_height: 0.6,
-            front: ax(26.0, 105e3, 8497.0, 1440.0),
-            rear: ax(56.0, 121e3, 14944.0, 2125.0),
-        })?
-    };
+    let t52 = table_5_2(8497.0, 1440.0, 14944.0, 2125.0)?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
         let ex = RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)?;

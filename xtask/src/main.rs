@@ -7,6 +7,7 @@
 mod chapter5;
 mod figures;
 mod report;
+mod vehicles;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
