@@ -11,7 +11,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::{lu_factor, lu_solve};
+use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
 use crate::ResponseError;
 
 const B13: [f64; 14] = [
@@ -36,21 +36,27 @@ const THETA_13: f64 = 5.371920351148152;
 /// to 20 sweeps. Returns $B$ and the diagonal of $D$.
 pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
-    let mut m: Vec<f64> = a.as_slice().to_vec();
-    let d = balance_in_place(&mut m, n);
-    (DMatrix::from_vec(n, n, m), DVector::from_vec(d))
+    let mut m = row_major(a);
+    let mut d = vec![1.0; n];
+    balance_rows(&mut m, n, &mut d);
+    (DMatrix::from_row_slice(n, n, &m), DVector::from_vec(d))
 }
 
-/// [`balance`] on a column-major slice, in place; returns the diagonal of $D$.
-fn balance_in_place(m: &mut [f64], n: usize) -> Vec<f64> {
-    let mut d = vec![1.0; n];
+fn row_major(a: &DMatrix<f64>) -> Vec<f64> {
+    let n = a.ncols();
+    (0..a.nrows() * n).map(|k| a[(k / n, k % n)]).collect()
+}
+
+/// [`balance`] on a row-major slice, in place; writes the diagonal of $D$ into `d`.
+fn balance_rows(m: &mut [f64], n: usize, d: &mut [f64]) {
+    d.fill(1.0);
     for _ in 0..20 {
         let mut converged = true;
         for i in 0..n {
-            // column i is m[i*n..(i+1)*n]; row i is m[i], m[n+i], ...
-            let c: f64 =
+            // row i is m[i*n..(i+1)*n]; column i is m[i], m[n+i], ...
+            let r: f64 =
                 m[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum::<f64>() - m[i * n + i].abs();
-            let r: f64 = (0..n).map(|j| m[j * n + i].abs()).sum::<f64>() - m[i * n + i].abs();
+            let c: f64 = (0..n).map(|j| m[j * n + i].abs()).sum::<f64>() - m[i * n + i].abs();
             if c == 0.0 || r == 0.0 {
                 continue;
             }
@@ -70,11 +76,12 @@ fn balance_in_place(m: &mut [f64], n: usize) -> Vec<f64> {
             if c2 + r2 < 0.95 * total {
                 converged = false;
                 d[i] *= f;
-                for v in &mut m[i * n..(i + 1) * n] {
-                    *v *= f;
-                }
+                // B = D^{-1} A D: column i times f, row i divided by f
                 for j in 0..n {
-                    m[j * n + i] /= f;
+                    m[j * n + i] *= f;
+                }
+                for v in &mut m[i * n..(i + 1) * n] {
+                    *v /= f;
                 }
             }
         }
@@ -82,158 +89,217 @@ fn balance_in_place(m: &mut [f64], n: usize) -> Vec<f64> {
             break;
         }
     }
-    d
 }
 
-/// $U$ and $V$ of the degree-13 Padé approximant $r_{13}(M) = (V - U)^{-1}(V + U)$; the six
-/// matrix products run on stack matrices for the state sizes of the bundled models.
-fn pade13(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-    macro_rules! fixed {
-        ($($s:literal),*) => {
-            match m.nrows() {
-                $($s => return pade13_fixed::<$s>(m),)*
-                _ => {}
-            }
-        };
-    }
-    fixed!(2, 4, 6, 8, 10, 12, 14, 16);
-    let n = m.nrows();
-    let id = DMatrix::<f64>::identity(n, n);
-    let m2 = m * m;
-    let m4 = &m2 * &m2;
-    let m6 = &m4 * &m2;
-    let u = m
-        * (&m6 * (&m6 * B13[13] + &m4 * B13[11] + &m2 * B13[9])
-            + &m6 * B13[7]
-            + &m4 * B13[5]
-            + &m2 * B13[3]
-            + &id * B13[1]);
-    let v = &m6 * (&m6 * B13[12] + &m4 * B13[10] + &m2 * B13[8])
-        + &m6 * B13[6]
-        + &m4 * B13[4]
-        + &m2 * B13[2]
-        + &id * B13[0];
-    let num = (0..n * n)
-        .map(|k| v[(k / n, k % n)] + u[(k / n, k % n)])
-        .collect();
-    let den = (0..n * n)
-        .map(|k| v[(k / n, k % n)] - u[(k / n, k % n)])
-        .collect();
-    (num, den)
-}
-
-/// Column-major `S x S` matrix on the stack: `m[j][i]` is row `i`, column `j`.
-type Cols<const S: usize> = [[f64; S]; S];
-
-/// $C = AB$ column by column: $C_{:,j} = \sum_k A_{:,k}B_{kj}$, contiguous axpys that the
-/// compiler vectorises for a constant `S`.
-fn mul<const S: usize>(a: &Cols<S>, b: &Cols<S>) -> Cols<S> {
-    let mut c = [[0.0; S]; S];
-    for j in 0..S {
-        let cj = &mut c[j];
-        for k in 0..S {
-            let bkj = b[j][k];
-            let ak = &a[k];
-            for i in 0..S {
-                cj[i] += ak[i] * bkj;
-            }
-        }
-    }
-    c
-}
-
-/// $\alpha_1X_1 + \alpha_2X_2 + \alpha_3X_3 + \alpha_0 I$.
-fn combo<const S: usize>(x: [(&Cols<S>, f64); 3], identity: f64) -> Cols<S> {
-    let mut c = [[0.0; S]; S];
-    for j in 0..S {
-        for i in 0..S {
-            c[j][i] = x[0].1 * x[0].0[j][i] + x[1].1 * x[1].0[j][i] + x[2].1 * x[2].0[j][i];
-        }
-        c[j][j] += identity;
-    }
-    c
-}
-
-fn add<const S: usize>(a: &Cols<S>, b: &Cols<S>) -> Cols<S> {
-    let mut c = *a;
-    for j in 0..S {
-        for i in 0..S {
-            c[j][i] += b[j][i];
-        }
-    }
-    c
-}
-
-fn pade13_fixed<const S: usize>(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-    let mut a: Cols<S> = [[0.0; S]; S];
-    for (j, col) in a.iter_mut().enumerate() {
-        col.copy_from_slice(m.column(j).as_slice());
-    }
-    let m2 = mul(&a, &a);
-    let m4 = mul(&m2, &m2);
-    let m6 = mul(&m4, &m2);
-    let inner_u = combo([(&m6, B13[13]), (&m4, B13[11]), (&m2, B13[9])], 0.0);
-    let outer_u = combo([(&m6, B13[7]), (&m4, B13[5]), (&m2, B13[3])], B13[1]);
-    let u = mul(&a, &add(&mul(&m6, &inner_u), &outer_u));
-    let inner_v = combo([(&m6, B13[12]), (&m4, B13[10]), (&m2, B13[8])], 0.0);
-    let outer_v = combo([(&m6, B13[6]), (&m4, B13[4]), (&m2, B13[2])], B13[0]);
-    let v = add(&mul(&m6, &inner_v), &outer_v);
-    // row-major V + U and V - U
-    let mut num = vec![0.0; S * S];
-    let mut den = vec![0.0; S * S];
-    for j in 0..S {
-        for i in 0..S {
-            num[i * S + j] = v[j][i] + u[j][i];
-            den[i * S + j] = v[j][i] - u[j][i];
-        }
-    }
-    (num, den)
-}
-
-/// The pieces shared by [`expm`] and [`expm_action`]: for $B = D^{-1}(At)D$ balanced and scaled
-/// by $2^{-s}$, the Padé numerator $V + U$ and the LU factor of the denominator $V - U$.
-struct ScaledPade {
-    /// $V + U$, row-major.
+/// Reusable buffers for $e^{At}v$ on row-major $n\times n$ matrices: [`ExpmWork::prepare`] forms
+/// the balanced, scaled degree-13 Padé factor of $At$ once, [`ExpmWork::apply`] then costs a few
+/// triangular solves per vector. No allocation after [`ExpmWork::new`].
+#[derive(Debug, Clone)]
+pub(crate) struct ExpmWork {
+    n: usize,
+    m: Vec<f64>,
+    m2: Vec<f64>,
+    m4: Vec<f64>,
+    m6: Vec<f64>,
+    t1: Vec<f64>,
+    t2: Vec<f64>,
+    u: Vec<f64>,
+    /// $V + U$, row-major (or the squared ratio $r^{2^{s-4}}$ when `squared`).
     num: Vec<f64>,
+    /// LU factor of $V - U$.
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// Balancing diagonal $D$.
+    d: Vec<f64>,
+    y: Vec<f64>,
+    buf: Vec<f64>,
     s: i32,
-    d: DVector<f64>,
+    squared: bool,
 }
 
-fn scaled_pade(a: &DMatrix<f64>, t: f64) -> Result<ScaledPade, ResponseError> {
-    let n = a.nrows();
-    let (bal, d) = balance(a);
-    let mut m = bal * t;
-    let norm1 = (0..n).map(|j| m.column(j).abs().sum()).fold(0.0, f64::max);
-    if !norm1.is_finite() {
-        return Err(ResponseError::Singular);
-    }
-    let s = if norm1 > THETA_13 {
-        (norm1 / THETA_13).log2().ceil() as i32
-    } else {
-        0
-    };
-    if s > 0 {
-        m /= 2f64.powi(s);
-    }
-    let (num, mut lu) = pade13(&m);
-    let piv = lu_factor(&mut lu, n)?;
-    Ok(ScaledPade { num, lu, piv, s, d })
-}
-
-/// $r = (V - U)^{-1}(V + U)$ as a matrix, column by column.
-fn ratio(num: &[f64], lu: &[f64], piv: &[usize], n: usize) -> DMatrix<f64> {
-    let mut r = DMatrix::<f64>::zeros(n, n);
-    let mut col = vec![0.0; n];
-    for c in 0..n {
-        for (i, x) in col.iter_mut().enumerate() {
-            *x = num[i * n + c];
+impl ExpmWork {
+    pub(crate) fn new(n: usize) -> Self {
+        let z = vec![0.0; n * n];
+        ExpmWork {
+            n,
+            m: z.clone(),
+            m2: z.clone(),
+            m4: z.clone(),
+            m6: z.clone(),
+            t1: z.clone(),
+            t2: z.clone(),
+            u: z.clone(),
+            num: z.clone(),
+            lu: z,
+            piv: vec![0; n],
+            d: vec![1.0; n],
+            y: vec![0.0; n],
+            buf: vec![0.0; n],
+            s: 0,
+            squared: false,
         }
-        lu_solve(lu, piv, n, &mut col);
-        r.column_mut(c).copy_from_slice(&col);
     }
-    r
+
+    /// Forms the factor of $e^{At}$ for the row-major `a` and `t > 0`.
+    pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
+        let n = self.n;
+        self.m.copy_from_slice(&a[..n * n]);
+        balance_rows(&mut self.m, n, &mut self.d);
+        for v in &mut self.m {
+            *v *= t;
+        }
+        let norm1 = (0..n)
+            .map(|j| (0..n).map(|i| self.m[i * n + j].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        if !norm1.is_finite() {
+            return Err(ResponseError::Singular);
+        }
+        let s = if norm1 > THETA_13 {
+            (norm1 / THETA_13).log2().ceil() as i32
+        } else {
+            0
+        };
+        if s > 0 {
+            let scale = 2f64.powi(-s);
+            for v in &mut self.m {
+                *v *= scale;
+            }
+        }
+        self.s = s;
+        self.pade13();
+        lu_factor_into(&mut self.lu, n, &mut self.piv)?;
+        self.squared = s > 4;
+        if self.squared {
+            // r = (V - U)^{-1}(V + U) column by column, then s - 4 squarings: 16 products remain.
+            for c in 0..n {
+                for i in 0..n {
+                    self.y[i] = self.num[i * n + c];
+                }
+                lu_solve(&self.lu, &self.piv, n, &mut self.y);
+                for i in 0..n {
+                    self.t1[i * n + c] = self.y[i];
+                }
+            }
+            for _ in 0..(s - 4) {
+                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
+                std::mem::swap(&mut self.t1, &mut self.t2);
+            }
+            self.num.copy_from_slice(&self.t1);
+        }
+        Ok(())
+    }
+
+    /// $U$ and $V$ of the degree-13 Padé approximant $r_{13}(M) = (V - U)^{-1}(V + U)$ of the
+    /// prepared `m`: `num` $= V + U$ and `lu` $= V - U$ (before factorisation).
+    fn pade13(&mut self) {
+        let n = self.n;
+        matmul_into(&self.m, &self.m, &mut self.m2, n);
+        matmul_into(&self.m2, &self.m2, &mut self.m4, n);
+        matmul_into(&self.m4, &self.m2, &mut self.m6, n);
+        let combo = |out: &mut [f64], c: [f64; 3], m6: &[f64], m4: &[f64], m2: &[f64]| {
+            for k in 0..n * n {
+                out[k] = c[0] * m6[k] + c[1] * m4[k] + c[2] * m2[k];
+            }
+        };
+        // U = M [M6 (b13 M6 + b11 M4 + b9 M2) + b7 M6 + b5 M4 + b3 M2 + b1 I]
+        combo(
+            &mut self.t1,
+            [B13[13], B13[11], B13[9]],
+            &self.m6,
+            &self.m4,
+            &self.m2,
+        );
+        matmul_into(&self.m6, &self.t1, &mut self.t2, n);
+        for k in 0..n * n {
+            self.t2[k] += B13[7] * self.m6[k] + B13[5] * self.m4[k] + B13[3] * self.m2[k];
+        }
+        for i in 0..n {
+            self.t2[i * n + i] += B13[1];
+        }
+        matmul_into(&self.m, &self.t2, &mut self.u, n);
+        // V = M6 (b12 M6 + b10 M4 + b8 M2) + b6 M6 + b4 M4 + b2 M2 + b0 I
+        combo(
+            &mut self.t1,
+            [B13[12], B13[10], B13[8]],
+            &self.m6,
+            &self.m4,
+            &self.m2,
+        );
+        matmul_into(&self.m6, &self.t1, &mut self.t2, n);
+        for k in 0..n * n {
+            self.t2[k] += B13[6] * self.m6[k] + B13[4] * self.m4[k] + B13[2] * self.m2[k];
+        }
+        for i in 0..n {
+            self.t2[i * n + i] += B13[0];
+        }
+        for k in 0..n * n {
+            self.num[k] = self.t2[k] + self.u[k];
+            self.lu[k] = self.t2[k] - self.u[k];
+        }
+    }
+
+    /// `out` $= e^{At}v$ with the factor of the last [`ExpmWork::prepare`].
+    pub(crate) fn apply(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
+        let n = self.n;
+        // y = D^{-1} v, then r^(2^s) y with r = den^{-1} num, then D y
+        for i in 0..n {
+            self.y[i] = v[i] / self.d[i];
+        }
+        let apps = if self.squared {
+            16
+        } else {
+            1usize << self.s.max(0)
+        };
+        for _ in 0..apps {
+            for (b, row) in self.buf.iter_mut().zip(self.num.chunks_exact(n)) {
+                *b = row.iter().zip(&self.y).map(|(a, x)| a * x).sum();
+            }
+            if !self.squared {
+                lu_solve(&self.lu, &self.piv, n, &mut self.buf);
+            }
+            std::mem::swap(&mut self.y, &mut self.buf);
+        }
+        if !self.y.iter().all(|x| x.is_finite()) {
+            return Err(ResponseError::Singular);
+        }
+        for i in 0..n {
+            out[i] = self.y[i] * self.d[i];
+        }
+        Ok(())
+    }
+
+    /// The full $e^{At}$ (row-major, into `out`) with the factor of the last prepare.
+    fn matrix(&mut self, out: &mut [f64]) {
+        let n = self.n;
+        if self.squared {
+            // num holds r^(2^(s-4)); four more squarings
+            self.t1.copy_from_slice(&self.num);
+            for _ in 0..4 {
+                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
+                std::mem::swap(&mut self.t1, &mut self.t2);
+            }
+        } else {
+            for c in 0..n {
+                for i in 0..n {
+                    self.y[i] = self.num[i * n + c];
+                }
+                lu_solve(&self.lu, &self.piv, n, &mut self.y);
+                for i in 0..n {
+                    self.t1[i * n + c] = self.y[i];
+                }
+            }
+            for _ in 0..self.s.max(0) {
+                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
+                std::mem::swap(&mut self.t1, &mut self.t2);
+            }
+        }
+        // undo the balancing: e^A = D e^B D^{-1}
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] = self.t1[i * n + j] * self.d[i] / self.d[j];
+            }
+        }
+    }
 }
 
 /// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the
@@ -243,19 +309,12 @@ fn ratio(num: &[f64], lu: &[f64], piv: &[usize], n: usize) -> DMatrix<f64> {
 /// [`ResponseError::Singular`] for non-finite input.
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
     let n = a.nrows();
-    let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, 1.0)?;
-    let mut r = ratio(&num, &lu, &piv, n);
-    for _ in 0..s {
-        r = &r * &r;
-    }
-    // undo the balancing: e^A = D e^B D^{-1}
-    for i in 0..n {
-        for j in 0..n {
-            r[(i, j)] *= d[i] / d[j];
-        }
-    }
-    if r.iter().all(|x| x.is_finite()) {
-        Ok(r)
+    let mut work = ExpmWork::new(n);
+    work.prepare(&row_major(a), 1.0)?;
+    let mut out = vec![0.0; n * n];
+    work.matrix(&mut out);
+    if out.iter().all(|x| x.is_finite()) {
+        Ok(DMatrix::from_row_slice(n, n, &out))
     } else {
         Err(ResponseError::Singular)
     }
@@ -274,47 +333,15 @@ pub fn expm_action(
     if !(t.is_finite() && t >= 0.0) {
         return Err(ResponseError::BadDelay { value: t });
     }
-    let n = a.nrows();
     if t == 0.0 {
         return Ok(v.clone());
     }
-    let ScaledPade { num, lu, piv, s, d } = scaled_pade(a, t)?;
-    // y = D^{-1} v, then r^(2^s) y with r = den^{-1} num, then D y
-    let mut y: Vec<f64> = v.iter().zip(d.iter()).map(|(x, di)| x / di).collect();
-    let apps = 1usize << s.max(0);
-    let mut buf = vec![0.0; n];
-    if apps > 16 {
-        // square r first: s - 4 squarings, then 16 applications
-        let mut r = ratio(&num, &lu, &piv, n);
-        for _ in 0..(s - 4) {
-            r = &r * &r;
-        }
-        for _ in 0..16 {
-            for (i, b) in buf.iter_mut().enumerate() {
-                *b = (0..n).map(|j| r[(i, j)] * y[j]).sum();
-            }
-            y.copy_from_slice(&buf);
-        }
-    } else {
-        for _ in 0..apps {
-            for (i, b) in buf.iter_mut().enumerate() {
-                *b = num[i * n..(i + 1) * n]
-                    .iter()
-                    .zip(&y)
-                    .map(|(a, x)| a * x)
-                    .sum();
-            }
-            lu_solve(&lu, &piv, n, &mut buf);
-            y.copy_from_slice(&buf);
-        }
-    }
-    if !y.iter().all(|x| x.is_finite()) {
-        return Err(ResponseError::Singular);
-    }
-    Ok(DVector::from_iterator(
-        n,
-        y.iter().zip(d.iter()).map(|(x, di)| x * di),
-    ))
+    let n = a.nrows();
+    let mut work = ExpmWork::new(n);
+    work.prepare(&row_major(a), t)?;
+    let mut out = vec![0.0; n];
+    work.apply(v.as_slice(), &mut out)?;
+    Ok(DVector::from_vec(out))
 }
 
 #[cfg(test)]

@@ -5,8 +5,19 @@ use crate::ResponseError;
 
 /// LU factorisation with partial pivoting of a row-major $n\times n$ matrix, in place; returns
 /// the pivot rows.
+#[cfg(test)]
 pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseError> {
-    let mut piv = Vec::with_capacity(n);
+    let mut piv = vec![0; n];
+    lu_factor_into(a, n, &mut piv)?;
+    Ok(piv)
+}
+
+/// [`lu_factor`] writing the pivot rows into `piv` (length $n$): no allocation.
+pub(crate) fn lu_factor_into(
+    a: &mut [f64],
+    n: usize,
+    piv: &mut [usize],
+) -> Result<(), ResponseError> {
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -20,14 +31,14 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseE
         if best == 0.0 || !best.is_finite() {
             return Err(ResponseError::Singular);
         }
-        piv.push(p);
+        piv[k] = p;
         if p != k {
             for c in 0..n {
                 a.swap(k * n + c, p * n + c);
             }
         }
         let pivot = a[k * n + k];
-        let (top, bottom) = a.split_at_mut((k + 1) * n);
+        let (top, bottom) = a[..n * n].split_at_mut((k + 1) * n);
         let prow = &top[k * n..(k + 1) * n];
         let prow_tail = &prow[k + 1..];
         for row in bottom.chunks_exact_mut(n) {
@@ -40,7 +51,68 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseE
             }
         }
     }
-    Ok(piv)
+    Ok(())
+}
+
+/// $C = AB$ for row-major $n\times n$ matrices, into `c`: rows of $C$ as contiguous axpys of rows
+/// of $B$, which the compiler vectorises.
+pub(crate) fn matmul_into(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    match n {
+        4 => return matmul_fixed::<4>(a, b, c),
+        8 => return matmul_fixed::<8>(a, b, c),
+        16 => return matmul_fixed::<16>(a, b, c),
+        _ => {}
+    }
+    for (ci, ai) in c[..n * n].chunks_exact_mut(n).zip(a.chunks_exact(n)) {
+        ci.fill(0.0);
+        for (&aik, bk) in ai.iter().zip(b.chunks_exact(n)) {
+            if aik != 0.0 {
+                for (c, b) in ci.iter_mut().zip(bk) {
+                    *c += aik * b;
+                }
+            }
+        }
+    }
+}
+
+/// [`matmul_into`] for a size known at compile time: the row loop unrolls into full-width
+/// vector operations (the state sizes of the bundled models and their block matrices).
+fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
+    let (a, b) = (&a[..S * S], &b[..S * S]);
+    for (i, ci) in c[..S * S].chunks_exact_mut(S).enumerate() {
+        let mut row = [0.0; S];
+        for k in 0..S {
+            let aik = a[i * S + k];
+            for j in 0..S {
+                row[j] += aik * b[k * S + j];
+            }
+        }
+        ci.copy_from_slice(&row);
+    }
+}
+
+/// Cholesky factorisation $P = LL^T$ of a symmetric row-major $n\times n$ matrix, in place (the
+/// lower triangle is overwritten by $L$). Returns whether $P$ is positive definite.
+pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in (j + 1)..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
 }
 
 /// Solves with a factor from [`lu_factor`], in place.
@@ -88,5 +160,48 @@ mod tests {
         }
         let mut singular = [1.0, 2.0, 2.0, 4.0];
         assert!(lu_factor(&mut singular, 2).is_err());
+    }
+
+    #[test]
+    fn matmul_and_cholesky() {
+        let a = [1.0, 2.0, 0.0, -1.0, 3.0, 1.0, 2.0, 0.5, 4.0];
+        let b = [0.5, 1.0, -2.0, 0.0, 1.0, 3.0, 1.0, -1.0, 2.0];
+        let mut c = [0.0; 9];
+        matmul_into(&a, &b, &mut c, 3);
+        // the fixed-size kernel agrees with the general one
+        let a4: Vec<f64> = (0..16).map(|k| (k as f64 * 0.7).sin()).collect();
+        let b4: Vec<f64> = (0..16).map(|k| (k as f64 * 1.3).cos()).collect();
+        let mut c4 = [0.0; 16];
+        matmul_into(&a4, &b4, &mut c4, 4);
+        for i in 0..4 {
+            for j in 0..4 {
+                let want: f64 = (0..4).map(|k| a4[i * 4 + k] * b4[k * 4 + j]).sum();
+                assert!((c4[i * 4 + j] - want).abs() < 1e-14);
+            }
+        }
+        for i in 0..3 {
+            for j in 0..3 {
+                let want: f64 = (0..3).map(|k| a[i * 3 + k] * b[k * 3 + j]).sum();
+                assert!((c[i * 3 + j] - want).abs() < 1e-14);
+            }
+        }
+        // P = A A^T + I is positive definite; L L^T reproduces it.
+        let mut p = [0.0; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                p[i * 3 + j] = (0..3).map(|k| a[i * 3 + k] * a[j * 3 + k]).sum::<f64>()
+                    + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let mut l = p;
+        assert!(cholesky_in_place(&mut l, 3));
+        for i in 0..3 {
+            for j in 0..=i {
+                let llt: f64 = (0..=j).map(|k| l[i * 3 + k] * l[j * 3 + k]).sum();
+                assert!((llt - p[i * 3 + j]).abs() < 1e-12 * p[i * 3 + i]);
+            }
+        }
+        let mut indefinite = [1.0, 2.0, 2.0, 1.0];
+        assert!(!cholesky_in_place(&mut indefinite, 2));
     }
 }

@@ -71,11 +71,11 @@ const DESIGN: &[&str] = &[
     "rear.damping",
 ];
 
-fn check_axle(prefix: &str, a: &AxleParameters) -> Result<(), VehicleError> {
-    positive(&format!("{prefix}.unsprung_mass"), a.unsprung_mass)?;
-    positive(&format!("{prefix}.tyre_stiffness"), a.tyre_stiffness)?;
-    positive(&format!("{prefix}.spring_stiffness"), a.spring_stiffness)?;
-    positive(&format!("{prefix}.damping"), a.damping)?;
+fn check_axle(names: [&str; 4], a: &AxleParameters) -> Result<(), VehicleError> {
+    positive(names[0], a.unsprung_mass)?;
+    positive(names[1], a.tyre_stiffness)?;
+    positive(names[2], a.spring_stiffness)?;
+    positive(names[3], a.damping)?;
     Ok(())
 }
 
@@ -91,8 +91,24 @@ impl PitchHalfCar {
         positive("cg_to_front_axle", p.cg_to_front_axle)?;
         positive("cg_to_rear_axle", p.cg_to_rear_axle)?;
         non_negative("head_height", p.head_height)?;
-        check_axle("front", &p.front)?;
-        check_axle("rear", &p.rear)?;
+        check_axle(
+            [
+                "front.unsprung_mass",
+                "front.tyre_stiffness",
+                "front.spring_stiffness",
+                "front.damping",
+            ],
+            &p.front,
+        )?;
+        check_axle(
+            [
+                "rear.unsprung_mass",
+                "rear.tyre_stiffness",
+                "rear.spring_stiffness",
+                "rear.damping",
+            ],
+            &p.rear,
+        )?;
         Ok(PitchHalfCar { p })
     }
 

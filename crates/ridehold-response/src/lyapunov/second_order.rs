@@ -1,8 +1,7 @@
 #![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 use nalgebra::DMatrix;
 
-use super::bartels_stewart::symmetrize;
-use crate::linalg::{lu_factor, lu_solve};
+use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
 use crate::ResponseError;
 
 /// Solves $AP + PA^T + Q = 0$ for the state matrix of a mechanical system with $n$ degrees of
@@ -26,7 +25,6 @@ use crate::ResponseError;
 /// # Errors
 /// [`ResponseError::Dimension`] when the sizes do not fit, [`ResponseError::Singular`] when the
 /// reduced system is singular (an eigenvalue pair with $\lambda_i + \lambda_j = 0$).
-#[allow(non_snake_case)]
 pub fn second_order(
     f: &DMatrix<f64>,
     h: &DMatrix<f64>,
@@ -43,173 +41,233 @@ pub fn second_order(
             ),
         });
     }
-    // Row-major blocks; every small product below is a plain loop (no allocation per product).
-    let fr: Vec<f64> = (0..n * n).map(|k| f[(k / n, k % n)]).collect();
-    let hr: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
-    let q11: Vec<f64> = (0..n * n).map(|k| q[(k / n, k % n)]).collect();
-    let q12: Vec<f64> = (0..n * n).map(|k| q[(k / n, n + k % n)]).collect();
-    let q22: Vec<f64> = (0..n * n).map(|k| q[(n + k / n, n + k % n)]).collect();
-    let mul = |a: &[f64], b: &[f64]| -> Vec<f64> {
-        let mut c = vec![0.0; n * n];
-        for i in 0..n {
-            for m in 0..n {
-                let aim = a[i * n + m];
-                if aim != 0.0 {
-                    for j in 0..n {
-                        c[i * n + j] += aim * b[m * n + j];
-                    }
-                }
-            }
-        }
-        c
+    let rows = |m: &DMatrix<f64>| -> Vec<f64> {
+        let c = m.ncols();
+        (0..m.nrows() * c).map(|k| m[(k / c, k % c)]).collect()
     };
-    let hq11 = mul(&hr, &q11);
-    let fq11 = mul(&fr, &q11);
-    let hq12 = mul(&hr, &q12);
-    // (H Q11) H^T
-    let mut hq11ht = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..n {
-            let mut acc = 0.0;
-            for m in 0..n {
-                acc += hq11[i * n + m] * hr[j * n + m];
-            }
-            hq11ht[i * n + j] = acc;
-        }
-    }
-    // sym: Q22 + (F Q11 + Q11 F^T)/2 + H Q11 H^T + H Q12 + Q12^T H^T; (Q11 F^T)_kl = (F Q11)_lk
-    let sym_rhs = |k: usize, l: usize| {
-        q22[k * n + l]
-            + 0.5 * (fq11[k * n + l] + fq11[l * n + k])
-            + hq11ht[k * n + l]
-            + hq12[k * n + l]
-            + hq12[l * n + k]
-    };
-    // skew: Q12 - Q12^T + (Q11 H^T - H Q11)/2; (Q11 H^T)_kl = (H Q11)_lk
-    let skew_rhs = |k: usize, l: usize| {
-        q12[k * n + l] - q12[l * n + k] + 0.5 * (hq11[l * n + k] - hq11[k * n + l])
-    };
+    let mut work = SecondOrderWork::new(n);
+    let mut p = vec![0.0; 4 * n * n];
+    work.solve(&rows(f), &rows(h), &rows(q), &mut p)?;
+    Ok(DMatrix::from_row_slice(2 * n, 2 * n, &p))
+}
 
-    let n_sym = n * (n + 1) / 2;
-    let m = n * n;
-    // Unknowns: p_ij (i <= j) first, then s_ij (i < j). Equations: symmetric (k <= l), then skew (k < l).
-    let mut pairs = Vec::with_capacity(m);
-    for i in 0..n {
-        for j in i..n {
-            pairs.push((i, j));
+/// The buffers of [`second_order`] for $n$ degrees of freedom, reused between solves: the
+/// evaluator's hot path allocates nothing.
+#[derive(Debug, Clone)]
+pub(crate) struct SecondOrderWork {
+    n: usize,
+    /// Unknowns: $p_{ij}$ ($i \le j$) first, then $s_{ij}$ ($i < j$); equations in the same order.
+    pairs: Vec<(usize, usize)>,
+    q11: Vec<f64>,
+    q12: Vec<f64>,
+    hq11: Vec<f64>,
+    fq11: Vec<f64>,
+    hq12: Vec<f64>,
+    hq11ht: Vec<f64>,
+    p11: Vec<f64>,
+    p12: Vec<f64>,
+    lhs: Vec<f64>,
+    rhs: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl SecondOrderWork {
+    pub(crate) fn new(n: usize) -> Self {
+        let mut pairs = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in i..n {
+                pairs.push((i, j));
+            }
+        }
+        for i in 0..n {
+            for j in (i + 1)..n {
+                pairs.push((i, j));
+            }
+        }
+        let z = vec![0.0; n * n];
+        SecondOrderWork {
+            n,
+            pairs,
+            q11: z.clone(),
+            q12: z.clone(),
+            hq11: z.clone(),
+            fq11: z.clone(),
+            hq12: z.clone(),
+            hq11ht: z.clone(),
+            p11: z.clone(),
+            p12: z,
+            lhs: vec![0.0; n * n * n * n],
+            rhs: vec![0.0; n * n],
+            piv: vec![0; n * n],
         }
     }
-    for i in 0..n {
-        for j in (i + 1)..n {
-            pairs.push((i, j));
+
+    /// Solves for the row-major $n\times n$ `f` $= F$ and `h` $= H$ and the row-major
+    /// $2n\times 2n$ `q`, writing the row-major $P$ into `p` (symmetrised).
+    #[allow(non_snake_case)]
+    pub(crate) fn solve(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        let w = 2 * n;
+        for i in 0..n {
+            for j in 0..n {
+                self.q11[i * n + j] = q[i * w + j];
+                self.q12[i * n + j] = q[i * w + n + j];
+            }
         }
-    }
-    let fv = |r: usize, c: usize| fr[r * n + c];
-    let hv = |r: usize, c: usize| hr[r * n + c];
-    let mut L = vec![0.0; m * m];
-    let mut rhs = vec![0.0; m];
-    for (row, &(k, l)) in pairs.iter().enumerate() {
-        let out = &mut L[row * m..(row + 1) * m];
-        if row < n_sym {
-            rhs[row] = sym_rhs(k, l);
-            // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
-            for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
-                let mut c = hv(k, i) * fv(l, j) + fv(k, i) * hv(l, j);
-                if i != j {
-                    c += hv(k, j) * fv(l, i) + fv(k, j) * hv(l, i);
+        matmul_into(hr, &self.q11, &mut self.hq11, n);
+        matmul_into(fr, &self.q11, &mut self.fq11, n);
+        matmul_into(hr, &self.q12, &mut self.hq12, n);
+        // (H Q11) H^T
+        for i in 0..n {
+            for j in 0..n {
+                let mut acc = 0.0;
+                for m in 0..n {
+                    acc += self.hq11[i * n + m] * hr[j * n + m];
                 }
-                out[col] = c;
+                self.hq11ht[i * n + j] = acc;
             }
-            // s_ij, E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl, nonzero only for l in {i, j}
-            // or k in {i, j}.
-            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
-                let mut c = 0.0;
-                if l == j {
-                    c += fv(k, i);
+        }
+        let (q12, hq11, fq11, hq12, hq11ht) =
+            (&self.q12, &self.hq11, &self.fq11, &self.hq12, &self.hq11ht);
+        // sym: Q22 + (F Q11 + Q11 F^T)/2 + H Q11 H^T + H Q12 + Q12^T H^T; (Q11 F^T)_kl = (F Q11)_lk
+        let sym_rhs = |k: usize, l: usize| {
+            q[(n + k) * w + n + l]
+                + 0.5 * (fq11[k * n + l] + fq11[l * n + k])
+                + hq11ht[k * n + l]
+                + hq12[k * n + l]
+                + hq12[l * n + k]
+        };
+        // skew: Q12 - Q12^T + (Q11 H^T - H Q11)/2; (Q11 H^T)_kl = (H Q11)_lk
+        let skew_rhs = |k: usize, l: usize| {
+            q12[k * n + l] - q12[l * n + k] + 0.5 * (hq11[l * n + k] - hq11[k * n + l])
+        };
+
+        let n_sym = n * (n + 1) / 2;
+        let m = n * n;
+        let pairs = &self.pairs;
+        let fv = |r: usize, c: usize| fr[r * n + c];
+        let hv = |r: usize, c: usize| hr[r * n + c];
+        let L = &mut self.lhs;
+        let rhs = &mut self.rhs;
+        for (row, &(k, l)) in pairs.iter().enumerate() {
+            let out = &mut L[row * m..(row + 1) * m];
+            if row < n_sym {
+                rhs[row] = sym_rhs(k, l);
+                // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
+                for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+                    let mut c = hv(k, i) * fv(l, j) + fv(k, i) * hv(l, j);
+                    if i != j {
+                        c += hv(k, j) * fv(l, i) + fv(k, j) * hv(l, i);
+                    }
+                    out[col] = c;
                 }
-                if k == i {
-                    c -= fv(l, j);
-                }
-                if l == i {
-                    c -= fv(k, j);
-                }
-                if k == j {
-                    c += fv(l, i);
-                }
-                out[n_sym + c0] = c;
-            }
-        } else {
-            rhs[row] = skew_rhs(k, l);
-            // p_ij: (E F^T - F E)_kl
-            for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
-                let mut c = 0.0;
-                if k == i {
-                    c += fv(l, j);
-                }
-                if l == j {
-                    c -= fv(k, i);
-                }
-                if i != j {
-                    if k == j {
-                        c += fv(l, i);
+                // s_ij, E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl, nonzero only for l in {i, j}
+                // or k in {i, j}.
+                for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                    let mut c = 0.0;
+                    if l == j {
+                        c += fv(k, i);
+                    }
+                    if k == i {
+                        c -= fv(l, j);
                     }
                     if l == i {
                         c -= fv(k, j);
                     }
+                    if k == j {
+                        c += fv(l, i);
+                    }
+                    out[n_sym + c0] = c;
                 }
-                out[col] = c;
-            }
-            // s_ij: (E H^T + H E)_kl
-            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
-                let mut c = 0.0;
-                if k == i {
-                    c += hv(l, j);
+            } else {
+                rhs[row] = skew_rhs(k, l);
+                // p_ij: (E F^T - F E)_kl
+                for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+                    let mut c = 0.0;
+                    if k == i {
+                        c += fv(l, j);
+                    }
+                    if l == j {
+                        c -= fv(k, i);
+                    }
+                    if i != j {
+                        if k == j {
+                            c += fv(l, i);
+                        }
+                        if l == i {
+                            c -= fv(k, j);
+                        }
+                    }
+                    out[col] = c;
                 }
-                if l == j {
-                    c += hv(k, i);
+                // s_ij: (E H^T + H E)_kl
+                for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                    let mut c = 0.0;
+                    if k == i {
+                        c += hv(l, j);
+                    }
+                    if l == j {
+                        c += hv(k, i);
+                    }
+                    if k == j {
+                        c -= hv(l, i);
+                    }
+                    if l == i {
+                        c -= hv(k, j);
+                    }
+                    out[n_sym + c0] = c;
                 }
-                if k == j {
-                    c -= hv(l, i);
-                }
-                if l == i {
-                    c -= hv(k, j);
-                }
-                out[n_sym + c0] = c;
             }
         }
-    }
-    let piv = lu_factor(&mut L, m)?;
-    lu_solve(&L, &piv, m, &mut rhs);
-    if !rhs.iter().all(|v| v.is_finite()) {
-        return Err(ResponseError::Singular);
-    }
-    let x = rhs;
-    // P11 (symmetric) and P12 = -Q11/2 + S, row-major
-    let mut p11 = vec![0.0; n * n];
-    for (idx, &(i, j)) in pairs[..n_sym].iter().enumerate() {
-        p11[i * n + j] = x[idx];
-        p11[j * n + i] = x[idx];
-    }
-    let mut p12: Vec<f64> = q11.iter().map(|v| -0.5 * v).collect();
-    for (idx, &(i, j)) in pairs[n_sym..].iter().enumerate() {
-        let s = x[n_sym + idx];
-        p12[i * n + j] += s;
-        p12[j * n + i] -= s;
-    }
-    // P22 = P11 F^T + P12 H^T - Q12
-    let mut P = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        for j in 0..n {
-            let mut acc = -q12[i * n + j];
-            for m in 0..n {
-                acc += p11[i * n + m] * fr[j * n + m] + p12[i * n + m] * hr[j * n + m];
-            }
-            P[(n + i, n + j)] = acc;
-            P[(i, j)] = p11[i * n + j];
-            P[(i, n + j)] = p12[i * n + j];
-            P[(n + j, i)] = p12[i * n + j];
+        lu_factor_into(L, m, &mut self.piv)?;
+        lu_solve(L, &self.piv, m, rhs);
+        if !rhs.iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::Singular);
         }
+        let x = &*rhs;
+        // P11 (symmetric) and P12 = -Q11/2 + S, row-major
+        let (p11, p12) = (&mut self.p11, &mut self.p12);
+        for (idx, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+            p11[i * n + j] = x[idx];
+            p11[j * n + i] = x[idx];
+        }
+        for (d, v) in p12.iter_mut().zip(&self.q11) {
+            *d = -0.5 * v;
+        }
+        for (idx, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+            let s = x[n_sym + idx];
+            p12[i * n + j] += s;
+            p12[j * n + i] -= s;
+        }
+        // P22 = P11 F^T + P12 H^T - Q12
+        for i in 0..n {
+            for j in 0..n {
+                let mut acc = -q12[i * n + j];
+                for m in 0..n {
+                    acc += p11[i * n + m] * fr[j * n + m] + p12[i * n + m] * hr[j * n + m];
+                }
+                p[(n + i) * w + n + j] = acc;
+                p[i * w + j] = p11[i * n + j];
+                p[i * w + n + j] = p12[i * n + j];
+                p[(n + j) * w + i] = p12[i * n + j];
+            }
+        }
+        // symmetrise P22 (the other blocks are symmetric by construction)
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let a = (n + i) * w + n + j;
+                let b = (n + j) * w + n + i;
+                let v = 0.5 * (p[a] + p[b]);
+                p[a] = v;
+                p[b] = v;
+            }
+        }
+        Ok(())
     }
-    symmetrize(&mut P);
-    Ok(P)
 }
