@@ -7,7 +7,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridehold_response::lyapunov::{bartels_stewart, RealSchur};
 use ridehold_response::{
-    evaluate_with, noise_term, Correlation, RoadExcitation, Solver, StateSpace,
+    evaluate_with, noise_term, Correlation, Evaluator, RoadExcitation, Solver, StateSpace,
 };
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{
@@ -49,6 +49,12 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("pitch half car, delayed input: J1 and J2 from parameters");
     g.bench_function("default (second-order solver)", |b| {
         b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::SecondOrder).unwrap())
+    });
+    let names = car.design_parameters();
+    let values: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+    let mut prepared = Evaluator::new(&car, &delayed, names).unwrap();
+    g.bench_function("prepared evaluator, 4 design parameters", |b| {
+        b.iter(|| prepared.evaluate(black_box(&values)).unwrap())
     });
     g.bench_function("baseline: Bartels-Stewart on nalgebra Schur", |b| {
         b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::BartelsStewart).unwrap())

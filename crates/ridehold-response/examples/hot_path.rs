@@ -1,9 +1,9 @@
-//! Runs the default evaluation of the Table 5.2 pitch car in a loop, for profilers
+//! Runs the default evaluation and the prepared evaluator of the Table 5.2 pitch car in a loop, for profilers
 //! (`perf record --call-graph dwarf target/release/examples/hot_path`).
 
-use ridehold_response::{evaluate, Correlation, RoadExcitation};
+use ridehold_response::{evaluate, Correlation, Evaluator, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
-use ridehold_vehicle::{AxleParameters, PitchHalfCar, PitchHalfCarParameters};
+use ridehold_vehicle::{AxleParameters, PitchHalfCar, PitchHalfCarParameters, VehicleModel};
 
 fn main() {
     let car = PitchHalfCar::new(PitchHalfCarParameters {
@@ -33,15 +33,38 @@ fn main() {
     )
     .expect("valid road");
     let n = 300_000;
+    // `hot_path prepared` profiles the prepared evaluator alone.
+    let only_prepared = std::env::args().any(|a| a == "prepared");
     let t = std::time::Instant::now();
     let mut s = 0.0;
-    for _ in 0..n {
+    for _ in 0..if only_prepared { 0 } else { n } {
         s += evaluate(std::hint::black_box(&car), &road)
             .expect("stable")
             .j2;
     }
     println!(
-        "{:.3} us per evaluation ({s:.1})",
+        "evaluate: {:.3} us per evaluation ({s:.1})",
+        t.elapsed().as_secs_f64() * 1e6 / n as f64
+    );
+    // The prepared evaluator over the four design parameters, values varied slightly.
+    let names = car.design_parameters();
+    let values: Vec<f64> = names
+        .iter()
+        .map(|p| car.parameter(p).expect("known"))
+        .collect();
+    let mut prepared = Evaluator::new(&car, &road, names).expect("valid");
+    let t = std::time::Instant::now();
+    let mut s = 0.0;
+    let mut v = values.clone();
+    for i in 0..n {
+        v[0] = values[0] * (1.0 + 1e-6 * (i % 7) as f64);
+        s += prepared
+            .evaluate(std::hint::black_box(&v))
+            .expect("stable")
+            .j2;
+    }
+    println!(
+        "prepared evaluator: {:.3} us per evaluation ({s:.1})",
         t.elapsed().as_secs_f64() * 1e6 / n as f64
     );
 }

@@ -57,6 +57,16 @@ pub enum ResponseError {
         /// What is wrong.
         what: String,
     },
+    /// A parameter that is not one of the model's design parameters (springs, dampers, bars).
+    #[error("{name:?} is not a design parameter of the {model} model; design parameters: {known}")]
+    NotADesignParameter {
+        /// The name asked for.
+        name: String,
+        /// The model's name.
+        model: &'static str,
+        /// The model's design parameters, comma separated.
+        known: String,
+    },
     /// A vehicle error.
     #[error(transparent)]
     Vehicle(#[from] VehicleError),

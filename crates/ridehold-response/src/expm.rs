@@ -11,7 +11,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
+use crate::linalg::{dot, lu_factor_into, lu_solve_rows, matmul_into};
 use crate::ResponseError;
 
 const B13: [f64; 14] = [
@@ -104,7 +104,8 @@ pub(crate) struct ExpmWork {
     t1: Vec<f64>,
     t2: Vec<f64>,
     u: Vec<f64>,
-    /// $V + U$, row-major (or the squared ratio $r^{2^{s-4}}$ when `squared`).
+    /// $V + U$, row-major; after [`ExpmWork::prepare`] the ratio $r = (V - U)^{-1}(V + U)$,
+    /// squared $s - 4$ times when $s > 4$.
     num: Vec<f64>,
     /// LU factor of $V - U$.
     lu: Vec<f64>,
@@ -114,7 +115,7 @@ pub(crate) struct ExpmWork {
     y: Vec<f64>,
     buf: Vec<f64>,
     s: i32,
-    squared: bool,
+    fixed_balance: bool,
 }
 
 impl ExpmWork {
@@ -136,15 +137,35 @@ impl ExpmWork {
             y: vec![0.0; n],
             buf: vec![0.0; n],
             s: 0,
-            squared: false,
+            fixed_balance: false,
         }
+    }
+
+    /// Balances once, on the row-major `a`, and keeps that $D$ for every later
+    /// [`ExpmWork::prepare`]. $D$ only conditions the problem: the scaling is chosen from the norm
+    /// of the matrix actually balanced, so the Padé error bound holds for any $D$; the masses and
+    /// tyre rates that make $A$ unbalanced do not change with the springs and dampers.
+    pub(crate) fn fix_balance(&mut self, a: &[f64]) {
+        let n = self.n;
+        self.m.copy_from_slice(&a[..n * n]);
+        balance_rows(&mut self.m, n, &mut self.d);
+        self.fixed_balance = true;
     }
 
     /// Forms the factor of $e^{At}$ for the row-major `a` and `t > 0`.
     pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
         let n = self.n;
         self.m.copy_from_slice(&a[..n * n]);
-        balance_rows(&mut self.m, n, &mut self.d);
+        if self.fixed_balance {
+            // B = D^{-1} A D with the fixed D: a similarity, exact in binary floating point
+            for i in 0..n {
+                for j in 0..n {
+                    self.m[i * n + j] *= self.d[j] / self.d[i];
+                }
+            }
+        } else {
+            balance_rows(&mut self.m, n, &mut self.d);
+        }
         for v in &mut self.m {
             *v *= t;
         }
@@ -168,23 +189,12 @@ impl ExpmWork {
         self.s = s;
         self.pade13();
         lu_factor_into(&mut self.lu, n, &mut self.piv)?;
-        self.squared = s > 4;
-        if self.squared {
-            // r = (V - U)^{-1}(V + U) column by column, then s - 4 squarings: 16 products remain.
-            for c in 0..n {
-                for i in 0..n {
-                    self.y[i] = self.num[i * n + c];
-                }
-                lu_solve(&self.lu, &self.piv, n, &mut self.y);
-                for i in 0..n {
-                    self.t1[i * n + c] = self.y[i];
-                }
-            }
-            for _ in 0..(s - 4) {
-                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
-                std::mem::swap(&mut self.t1, &mut self.t2);
-            }
-            self.num.copy_from_slice(&self.t1);
+        // r = (V - U)^{-1}(V + U) as a matrix (one solve with n right-hand sides), then
+        // s - 4 squarings when s > 4: at most 16 products with a vector remain.
+        lu_solve_rows(&self.lu, &self.piv, n, &mut self.num);
+        for _ in 0..(s - 4).max(0) {
+            matmul_into(&self.num, &self.num, &mut self.t2, n);
+            std::mem::swap(&mut self.num, &mut self.t2);
         }
         Ok(())
     }
@@ -241,21 +251,14 @@ impl ExpmWork {
     /// `out` $= e^{At}v$ with the factor of the last [`ExpmWork::prepare`].
     pub(crate) fn apply(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;
-        // y = D^{-1} v, then r^(2^s) y with r = den^{-1} num, then D y
+        // y = D^{-1} v, then r^(2^s) y, then D y
         for i in 0..n {
             self.y[i] = v[i] / self.d[i];
         }
-        let apps = if self.squared {
-            16
-        } else {
-            1usize << self.s.max(0)
-        };
+        let apps = 1usize << self.s.clamp(0, 4);
         for _ in 0..apps {
             for (b, row) in self.buf.iter_mut().zip(self.num.chunks_exact(n)) {
-                *b = row.iter().zip(&self.y).map(|(a, x)| a * x).sum();
-            }
-            if !self.squared {
-                lu_solve(&self.lu, &self.piv, n, &mut self.buf);
+                *b = dot(row, &self.y);
             }
             std::mem::swap(&mut self.y, &mut self.buf);
         }
@@ -271,27 +274,11 @@ impl ExpmWork {
     /// The full $e^{At}$ (row-major, into `out`) with the factor of the last prepare.
     fn matrix(&mut self, out: &mut [f64]) {
         let n = self.n;
-        if self.squared {
-            // num holds r^(2^(s-4)); four more squarings
-            self.t1.copy_from_slice(&self.num);
-            for _ in 0..4 {
-                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
-                std::mem::swap(&mut self.t1, &mut self.t2);
-            }
-        } else {
-            for c in 0..n {
-                for i in 0..n {
-                    self.y[i] = self.num[i * n + c];
-                }
-                lu_solve(&self.lu, &self.piv, n, &mut self.y);
-                for i in 0..n {
-                    self.t1[i * n + c] = self.y[i];
-                }
-            }
-            for _ in 0..self.s.max(0) {
-                matmul_into(&self.t1, &self.t1, &mut self.t2, n);
-                std::mem::swap(&mut self.t1, &mut self.t2);
-            }
+        // `num` holds r^(2^max(s-4, 0)); the remaining squarings
+        self.t1.copy_from_slice(&self.num);
+        for _ in 0..self.s.clamp(0, 4) {
+            matmul_into(&self.t1, &self.t1, &mut self.t2, n);
+            std::mem::swap(&mut self.t1, &mut self.t2);
         }
         // undo the balancing: e^A = D e^B D^{-1}
         for i in 0..n {

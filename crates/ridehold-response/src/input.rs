@@ -119,6 +119,37 @@ pub fn noise_term(
 ) -> Result<DMatrix<f64>, ResponseError> {
     let n = a.nrows();
     let mut q = DMatrix::<f64>::zeros(n, n);
+    for pair in noise_pairs(tracks, b.ncols())? {
+        match pair {
+            NoisePair::Same { j, k } => q.ger(intensity, &b.column(j), &b.column(k), 1.0),
+            NoisePair::Delayed { j, k, delay } => {
+                let phi_bj = expm_action(a, delay, &b.column(j).into_owned())?;
+                let bk = b.column(k);
+                q.ger(intensity, &phi_bj, &bk, 1.0);
+                q.ger(intensity, &bk, &phi_bj, 1.0);
+            }
+        }
+    }
+    Ok(q)
+}
+
+/// One term of the noise sum of [`noise_term`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum NoisePair {
+    /// $q\,b_jb_k^T$: inputs $j$ and $k$ see the road at the same time (for $j = k$, a wheel
+    /// with itself).
+    Same { j: usize, k: usize },
+    /// $q\,(e^{A\tau}b_j b_k^T + b_k b_j^T e^{A^T\tau})$: input $k$ sees input $j$'s road
+    /// `delay` $= \tau > 0$ later.
+    Delayed { j: usize, k: usize, delay: f64 },
+}
+
+/// The terms of the noise sum over `tracks` of `inputs` inputs, delays validated.
+pub(crate) fn noise_pairs(
+    tracks: &[Track],
+    inputs: usize,
+) -> Result<Vec<NoisePair>, ResponseError> {
+    let mut pairs = Vec::new();
     for track in tracks {
         for &(j, tj) in track {
             for &(k, tk) in track {
@@ -127,25 +158,29 @@ pub fn noise_term(
                         return Err(ResponseError::BadDelay { value: t });
                     }
                 }
-                if j >= b.ncols() || k >= b.ncols() {
+                if j >= inputs || k >= inputs {
                     return Err(ResponseError::Dimension {
-                        what: format!("input {} of {}", j.max(k), b.ncols()),
+                        what: format!("input {} of {inputs}", j.max(k)),
                     });
                 }
-                let bj = b.column(j).into_owned();
-                let bk = b.column(k).into_owned();
-                let delta = tk - tj;
-                if delta > 0.0 {
-                    // input k lags input j: e^{A delta} b_j b_k^T, and its transpose from (k, j)
-                    let phi_bj = expm_action(a, delta, &bj)?;
-                    q.ger(intensity, &phi_bj, &bk, 1.0);
-                    q.ger(intensity, &bk, &phi_bj, 1.0);
-                } else if delta == 0.0 {
-                    q.ger(intensity, &bj, &bk, 1.0);
+                let delay = tk - tj;
+                if delay > 0.0 {
+                    // input k lags input j: e^{A delay} b_j b_k^T, and its transpose from (k, j)
+                    pairs.push(NoisePair::Delayed { j, k, delay });
+                } else if delay == 0.0 {
+                    pairs.push(NoisePair::Same { j, k });
                 }
-                // delta < 0: added as the transpose of the (k, j) term above
+                // delay < 0: added as the transpose of the (k, j) term
             }
         }
     }
-    Ok(q)
+    // group equal delays so that one Padé factor serves them all
+    pairs.sort_by(|x, y| {
+        let d = |p: &NoisePair| match p {
+            NoisePair::Same { .. } => 0.0,
+            NoisePair::Delayed { delay, .. } => *delay,
+        };
+        d(x).total_cmp(&d(y))
+    });
+    Ok(pairs)
 }

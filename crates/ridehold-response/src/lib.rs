@@ -29,6 +29,7 @@
 //! ```
 
 mod error;
+mod evaluator;
 pub mod expm;
 mod gradient;
 mod input;
@@ -40,6 +41,7 @@ mod spectra;
 mod state_space;
 
 pub use error::ResponseError;
+pub use evaluator::{Evaluator, Indices};
 pub use gradient::{index_gradient, Index, IndexGradient};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
 pub use response::{

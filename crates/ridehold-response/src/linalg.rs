@@ -12,12 +12,26 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseE
     Ok(piv)
 }
 
-/// [`lu_factor`] writing the pivot rows into `piv` (length $n$): no allocation.
+/// [`lu_factor`] writing the pivot rows into `piv` (length $n$): no allocation. Specialised for
+/// the sizes of the bundled models (4, 8 and 16 unknowns), where the compiler then unrolls the
+/// row operations into full-width vector code.
 pub(crate) fn lu_factor_into(
     a: &mut [f64],
     n: usize,
     piv: &mut [usize],
 ) -> Result<(), ResponseError> {
+    match n {
+        4 => lu_factor_sized(a, 4, piv),
+        8 => lu_factor_sized(a, 8, piv),
+        16 => lu_factor_sized(a, 16, piv),
+        _ => lu_factor_sized(a, n, piv),
+    }
+}
+
+#[inline(always)]
+fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), ResponseError> {
+    let a = &mut a[..n * n];
+    let piv = &mut piv[..n];
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -38,7 +52,7 @@ pub(crate) fn lu_factor_into(
             }
         }
         let pivot = a[k * n + k];
-        let (top, bottom) = a[..n * n].split_at_mut((k + 1) * n);
+        let (top, bottom) = a.split_at_mut((k + 1) * n);
         let prow = &top[k * n..(k + 1) * n];
         let prow_tail = &prow[k + 1..];
         for row in bottom.chunks_exact_mut(n) {
@@ -115,26 +129,96 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// Solves with a factor from [`lu_factor`], in place.
+/// Solves with a factor from [`lu_factor_into`], in place (specialised like it).
 pub(crate) fn lu_solve(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    match n {
+        4 => lu_solve_sized(lu, piv, 4, b),
+        8 => lu_solve_sized(lu, piv, 8, b),
+        16 => lu_solve_sized(lu, piv, 16, b),
+        _ => lu_solve_sized(lu, piv, n, b),
+    }
+}
+
+#[inline(always)]
+fn lu_solve_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    let (lu, piv, b) = (&lu[..n * n], &piv[..n], &mut b[..n]);
     // Rows were swapped whole (multipliers included), so P is applied first.
     for (k, &p) in piv.iter().enumerate() {
         b.swap(k, p);
     }
     for r in 1..n {
-        let row = &lu[r * n..r * n + r];
-        let s: f64 = row.iter().zip(&b[..r]).map(|(l, x)| l * x).sum();
+        let s = dot(&lu[r * n..r * n + r], &b[..r]);
         b[r] -= s;
     }
     for k in (0..n).rev() {
         let row = &lu[k * n..(k + 1) * n];
-        let s: f64 = row[k + 1..]
-            .iter()
-            .zip(&b[k + 1..])
-            .map(|(u, x)| u * x)
-            .sum();
+        let s = dot(&row[k + 1..], &b[k + 1..]);
         b[k] = (b[k] - s) / row[k];
     }
+}
+
+/// Solves $AX = B$ for a row-major $n\times n$ right-hand side `b` with a factor from
+/// [`lu_factor_into`], in place: every step is an axpy across a whole row of $B$, so the solve is
+/// vectorised and free of the dependency chains of one right-hand side at a time.
+pub(crate) fn lu_solve_rows(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    let (lu, piv, b) = (&lu[..n * n], &piv[..n], &mut b[..n * n]);
+    for (k, &p) in piv.iter().enumerate() {
+        if p != k {
+            for c in 0..n {
+                b.swap(k * n + c, p * n + c);
+            }
+        }
+    }
+    for r in 1..n {
+        let (done, rest) = b.split_at_mut(r * n);
+        let br = &mut rest[..n];
+        for k in 0..r {
+            let l = lu[r * n + k];
+            if l != 0.0 {
+                for (x, y) in br.iter_mut().zip(&done[k * n..(k + 1) * n]) {
+                    *x -= l * y;
+                }
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let (head, tail) = b.split_at_mut((k + 1) * n);
+        let bk = &mut head[k * n..];
+        for j in (k + 1)..n {
+            let u = lu[k * n + j];
+            if u != 0.0 {
+                for (x, y) in bk.iter_mut().zip(&tail[(j - k - 1) * n..(j - k) * n]) {
+                    *x -= u * y;
+                }
+            }
+        }
+        let d = lu[k * n + k];
+        for x in bk.iter_mut() {
+            *x /= d;
+        }
+    }
+}
+
+/// $a^Tb$ over the shorter length with four independent partial sums (a fixed order, so the
+/// result is deterministic): a sequential sum waits on every addition's latency, four chains
+/// keep the floating-point units busy and vectorise.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let mut acc = [0.0; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        s += x * y;
+    }
+    s
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::input::{noise_term, RoadExcitation};
 use crate::lyapunov::{bartels_stewart, direct, second_order, RealSchur};
-use crate::{ResponseError, StateSpace};
+use crate::{Evaluator, ResponseError, StateSpace};
 
 /// Which Lyapunov solver to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -109,6 +109,21 @@ impl RideResponse {
         wheel_names: &[&str],
         intensity: f64,
     ) -> Self {
+        Self::assemble(
+            state.outputs.iter().map(|o| o.role),
+            variances,
+            wheel_names,
+            intensity,
+        )
+    }
+
+    /// Assembles the indices from the roles of the outputs and their variances.
+    pub(crate) fn assemble(
+        roles: impl Iterator<Item = Role>,
+        variances: &[f64],
+        wheel_names: &[&str],
+        intensity: f64,
+    ) -> Self {
         let mut vertical = 0.0;
         let mut angular = 0.0;
         let mut wheels: Vec<WheelResponse> = wheel_names
@@ -119,9 +134,9 @@ impl RideResponse {
                 suspension_deflection_rms: 0.0,
             })
             .collect();
-        for (out, &v) in state.outputs.iter().zip(variances) {
+        for (role, &v) in roles.zip(variances) {
             let var = v.max(0.0);
-            match out.role {
+            match role {
                 Role::ComfortVertical => vertical += var,
                 Role::ComfortAngular => angular += var,
                 Role::TyreLoad(i) => {
@@ -227,6 +242,9 @@ pub fn evaluate_with<V: VehicleModel>(
     excitation: &RoadExcitation,
     solver: Solver,
 ) -> Result<RideResponse, ResponseError> {
+    if solver == Solver::SecondOrder {
+        return Evaluator::new(vehicle, excitation, &[])?.response(&[]);
+    }
     let contacts = vehicle.contacts();
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
     let tracks = excitation.tracks(&contacts);

@@ -19,6 +19,7 @@ mod second_order;
 pub use bartels_stewart::{bartels_stewart, RealSchur};
 pub use direct::direct;
 pub use second_order::second_order;
+pub(crate) use second_order::SecondOrderWork;
 
 use nalgebra::DMatrix;
 

@@ -58,6 +58,10 @@ pub(crate) struct SecondOrderWork {
     n: usize,
     /// Unknowns: $p_{ij}$ ($i \le j$) first, then $s_{ij}$ ($i < j$); equations in the same order.
     pairs: Vec<(usize, usize)>,
+    /// The entries of the reduced matrix that are linear in $F$ (resp. $H$):
+    /// `(entry, index into F, sign)`, found once from the structure.
+    f_terms: Vec<(usize, usize, f64)>,
+    h_terms: Vec<(usize, usize, f64)>,
     q11: Vec<f64>,
     q12: Vec<f64>,
     hq11: Vec<f64>,
@@ -84,10 +88,13 @@ impl SecondOrderWork {
                 pairs.push((i, j));
             }
         }
+        let (f_terms, h_terms) = linear_terms(n, &pairs);
         let z = vec![0.0; n * n];
         SecondOrderWork {
             n,
             pairs,
+            f_terms,
+            h_terms,
             q11: z.clone(),
             q12: z.clone(),
             hq11: z.clone(),
@@ -155,10 +162,12 @@ impl SecondOrderWork {
         let hv = |r: usize, c: usize| hr[r * n + c];
         let L = &mut self.lhs;
         let rhs = &mut self.rhs;
+        // The bilinear block (symmetric equations, p unknowns); the linear blocks from the stencil.
+        L.fill(0.0);
         for (row, &(k, l)) in pairs.iter().enumerate() {
-            let out = &mut L[row * m..(row + 1) * m];
             if row < n_sym {
                 rhs[row] = sym_rhs(k, l);
+                let out = &mut L[row * m..row * m + n_sym];
                 // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
                 for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
                     let mut c = hv(k, i) * fv(l, j) + fv(k, i) * hv(l, j);
@@ -167,63 +176,15 @@ impl SecondOrderWork {
                     }
                     out[col] = c;
                 }
-                // s_ij, E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl, nonzero only for l in {i, j}
-                // or k in {i, j}.
-                for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
-                    let mut c = 0.0;
-                    if l == j {
-                        c += fv(k, i);
-                    }
-                    if k == i {
-                        c -= fv(l, j);
-                    }
-                    if l == i {
-                        c -= fv(k, j);
-                    }
-                    if k == j {
-                        c += fv(l, i);
-                    }
-                    out[n_sym + c0] = c;
-                }
             } else {
                 rhs[row] = skew_rhs(k, l);
-                // p_ij: (E F^T - F E)_kl
-                for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
-                    let mut c = 0.0;
-                    if k == i {
-                        c += fv(l, j);
-                    }
-                    if l == j {
-                        c -= fv(k, i);
-                    }
-                    if i != j {
-                        if k == j {
-                            c += fv(l, i);
-                        }
-                        if l == i {
-                            c -= fv(k, j);
-                        }
-                    }
-                    out[col] = c;
-                }
-                // s_ij: (E H^T + H E)_kl
-                for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
-                    let mut c = 0.0;
-                    if k == i {
-                        c += hv(l, j);
-                    }
-                    if l == j {
-                        c += hv(k, i);
-                    }
-                    if k == j {
-                        c -= hv(l, i);
-                    }
-                    if l == i {
-                        c -= hv(k, j);
-                    }
-                    out[n_sym + c0] = c;
-                }
             }
+        }
+        for &(dest, src, sign) in &self.f_terms {
+            L[dest] += sign * fr[src];
+        }
+        for &(dest, src, sign) in &self.h_terms {
+            L[dest] += sign * hr[src];
         }
         lu_factor_into(L, m, &mut self.piv)?;
         lu_solve(L, &self.piv, m, rhs);
@@ -270,4 +231,75 @@ impl SecondOrderWork {
         }
         Ok(())
     }
+}
+
+/// The stencil of the linear blocks of the reduced matrix: which entries of $F$ and $H$, with
+/// which sign, enter each entry. With $E$ the unit basis matrix of an unknown:
+/// symmetric equations in $s_{ij}$: $(FE - EF^T)_{kl}$; skew equations in $p_{ij}$:
+/// $(EF^T - FE)_{kl}$; skew equations in $s_{ij}$: $(EH^T + HE)_{kl}$.
+#[allow(clippy::type_complexity)]
+fn linear_terms(
+    n: usize,
+    pairs: &[(usize, usize)],
+) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+    let n_sym = n * (n + 1) / 2;
+    let m = n * n;
+    let (mut f_terms, mut h_terms) = (Vec::new(), Vec::new());
+    for (row, &(k, l)) in pairs.iter().enumerate() {
+        let base = row * m;
+        if row < n_sym {
+            // s_ij, E = e_i e_j^T - e_j e_i^T: (F E - E F^T)_kl
+            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                let dest = base + n_sym + c0;
+                if l == j {
+                    f_terms.push((dest, k * n + i, 1.0));
+                }
+                if k == i {
+                    f_terms.push((dest, l * n + j, -1.0));
+                }
+                if l == i {
+                    f_terms.push((dest, k * n + j, -1.0));
+                }
+                if k == j {
+                    f_terms.push((dest, l * n + i, 1.0));
+                }
+            }
+        } else {
+            // p_ij: (E F^T - F E)_kl
+            for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
+                let dest = base + col;
+                if k == i {
+                    f_terms.push((dest, l * n + j, 1.0));
+                }
+                if l == j {
+                    f_terms.push((dest, k * n + i, -1.0));
+                }
+                if i != j {
+                    if k == j {
+                        f_terms.push((dest, l * n + i, 1.0));
+                    }
+                    if l == i {
+                        f_terms.push((dest, k * n + j, -1.0));
+                    }
+                }
+            }
+            // s_ij: (E H^T + H E)_kl
+            for (c0, &(i, j)) in pairs[n_sym..].iter().enumerate() {
+                let dest = base + n_sym + c0;
+                if k == i {
+                    h_terms.push((dest, l * n + j, 1.0));
+                }
+                if l == j {
+                    h_terms.push((dest, k * n + i, 1.0));
+                }
+                if k == j {
+                    h_terms.push((dest, l * n + i, -1.0));
+                }
+                if l == i {
+                    h_terms.push((dest, k * n + j, -1.0));
+                }
+            }
+        }
+    }
+    (f_terms, h_terms)
 }

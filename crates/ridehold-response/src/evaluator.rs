@@ -1,0 +1,548 @@
+//! The prepared evaluator: $J_1$, $J_2$ and every output's variance over a model's design
+//! parameters, with no allocation per evaluation. The hot path of `evaluate`, the optimiser's
+//! line searches, the sweeps and the grids.
+#![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
+
+use nalgebra::DMatrix;
+use ridehold_vehicle::{Quantity, Role, VehicleModel};
+
+use crate::expm::ExpmWork;
+use crate::input::{noise_pairs, NoisePair, RoadExcitation};
+use crate::linalg::{cholesky_in_place, dot, lu_factor_into, lu_solve, matmul_into};
+use crate::lyapunov::{RealSchur, SecondOrderWork};
+use crate::{ResponseError, RideResponse};
+
+/// $J_1$ and $J_2$ of one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Indices {
+    /// Comfort index $J_1$ [m/s$^2$] (Eqs. 3.6, 4.7, 5.6).
+    pub j1: f64,
+    /// Road-holding index $J_2$ [N] (Eqs. 3.7, 4.8, 5.7).
+    pub j2: f64,
+}
+
+/// An output prepared once: what does not change with the design parameters.
+#[derive(Debug, Clone)]
+struct PreparedOutput {
+    name: &'static str,
+    role: Role,
+    kind: Kind,
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    /// $y = c_q^Tq + c_r^Tr$: row $[c_q; 0]$, stationary only if $S^Tc_q + c_r = 0$.
+    Kinematic {
+        coordinates: Vec<f64>,
+        road: Vec<f64>,
+    },
+    /// $y = c^T\dot q$: row $[0; c]$.
+    Velocity(Vec<f64>),
+    /// $y = c^T\ddot q$: row $[-F^Tc; -H^Tc]$.
+    Acceleration(Vec<f64>),
+}
+
+/// Buffers of one evaluation, reused.
+#[derive(Debug, Clone)]
+struct Workspace {
+    damping: Vec<f64>,
+    stiffness: Vec<f64>,
+    f: Vec<f64>,
+    h: Vec<f64>,
+    stiffness_lu: Vec<f64>,
+    stiffness_piv: Vec<usize>,
+    /// Static response $S = K^{-1}F_r$, one column per input (`m` blocks of `n`).
+    static_response: Vec<f64>,
+    /// $B = [-S; 0]$, one column per input (`m` blocks of $2n$).
+    b: Vec<f64>,
+    a: Vec<f64>,
+    q: Vec<f64>,
+    phi: Vec<f64>,
+    p: Vec<f64>,
+    chol: Vec<f64>,
+    rows: Vec<f64>,
+    variances: Vec<f64>,
+    expm: ExpmWork,
+    lyapunov: SecondOrderWork,
+}
+
+/// $J_1$, $J_2$ and the variance of every output of one vehicle on one road, as functions of a
+/// chosen set of its design parameters (springs, dampers, bars).
+///
+/// Prepared once from the model: the mass matrix and its inverse, the road-input matrix, the
+/// output definitions, the noise structure of the road, and, because $C$ and $K$ are affine in
+/// every rate, their value and slope in each chosen parameter. Each evaluation then builds
+/// $C$, $K$, $F = M^{-1}K$, $H = M^{-1}C$, $S = K^{-1}F_r$ and $A$ from the parameter values,
+/// forms $e^{At_d}b_1$ for the delayed inputs (Eq. 5.20), solves the Lyapunov equation with the
+/// second-order reduction, certifies stability by a Cholesky factor of $P$ and weights $P$ into
+/// the outputs: the same algorithms as [`crate::evaluate`] (which is built on it), in buffers
+/// allocated once. Every value is validated by the model's own rules
+/// ([`VehicleModel::with_parameter`]).
+///
+/// ```
+/// use ridehold_response::{evaluate, Correlation, Evaluator, RoadExcitation};
+/// use ridehold_road::{Iso8608Class, Road};
+/// use ridehold_vehicle::{QuarterCar, QuarterCarParameters, VehicleModel};
+///
+/// let car = QuarterCar::new(QuarterCarParameters {
+///     sprung_mass: 250.0, unsprung_mass: 35.0, tyre_stiffness: 150e3,
+///     spring_stiffness: 16e3, damping: 1200.0,
+/// })?;
+/// let road = RoadExcitation::new(Road::from_class(Iso8608Class::C), 25.0, Correlation::Uncorrelated)?;
+/// let mut eval = Evaluator::new(&car, &road, &["spring_stiffness", "damping"])?;
+/// let fast = eval.evaluate(&[20e3, 900.0])?;
+/// let slow = evaluate(&car.with_parameter("spring_stiffness", 20e3)?.with_parameter("damping", 900.0)?, &road)?;
+/// assert!((fast.j1 - slow.j1).abs() < 1e-12 * slow.j1);
+/// assert!((fast.j2 - slow.j2).abs() < 1e-12 * slow.j2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Evaluator<V: VehicleModel> {
+    vehicle: V,
+    names: Vec<&'static str>,
+    base_values: Vec<f64>,
+    n: usize,
+    inputs: usize,
+    mass_inverse: Vec<f64>,
+    road_input: Vec<f64>,
+    damping_base: Vec<f64>,
+    stiffness_base: Vec<f64>,
+    /// Non-zero entries `(index, value)` of $\partial C/\partial\theta_i$ and $\partial K/\partial\theta_i$.
+    damping_slopes: Vec<Vec<(usize, f64)>>,
+    stiffness_slopes: Vec<Vec<(usize, f64)>>,
+    /// The diagonal of $M^{-1}$ when $M$ is diagonal (every bundled model): row scalings.
+    mass_inverse_diagonal: Option<Vec<f64>>,
+    outputs: Vec<PreparedOutput>,
+    wheels: Vec<&'static str>,
+    noise: Vec<NoisePair>,
+    needs_state_matrix: bool,
+    intensity: f64,
+    ws: Workspace,
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let c = m.ncols();
+    (0..m.nrows() * c).map(|k| m[(k / c, k % c)]).collect()
+}
+
+impl<V: VehicleModel> Evaluator<V> {
+    /// Prepares `vehicle` on `excitation` with the design parameters `parameters` free.
+    ///
+    /// # Errors
+    /// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's
+    /// [`VehicleModel::design_parameters`]; [`ResponseError::MassNotPositiveDefinite`],
+    /// [`ResponseError::Dimension`], [`ResponseError::BadDelay`].
+    pub fn new(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        parameters: &[&str],
+    ) -> Result<Self, ResponseError> {
+        let mut names = Vec::with_capacity(parameters.len());
+        for p in parameters {
+            match vehicle.design_parameters().iter().find(|d| *d == p) {
+                Some(d) => names.push(*d),
+                None => {
+                    return Err(ResponseError::NotADesignParameter {
+                        name: (*p).to_string(),
+                        model: vehicle.model_name(),
+                        known: vehicle.design_parameters().join(", "),
+                    })
+                }
+            }
+        }
+        let base_values = names
+            .iter()
+            .map(|n| vehicle.parameter(n))
+            .collect::<Result<Vec<f64>, _>>()?;
+        let system = vehicle.system();
+        let n = system.dof();
+        let m = system.inputs();
+        let shapes_fit = system.damping.shape() == (n, n)
+            && system.stiffness.shape() == (n, n)
+            && system.road_input.nrows() == n;
+        if !shapes_fit {
+            return Err(ResponseError::Dimension {
+                what: format!(
+                    "mass {n}x{n}, damping {:?}, stiffness {:?}, road input {:?}",
+                    system.damping.shape(),
+                    system.stiffness.shape(),
+                    system.road_input.shape()
+                ),
+            });
+        }
+        let mass_inverse = system
+            .mass
+            .clone()
+            .cholesky()
+            .ok_or(ResponseError::MassNotPositiveDefinite)?
+            .inverse();
+        let mut damping_slopes = Vec::with_capacity(names.len());
+        let mut stiffness_slopes = Vec::with_capacity(names.len());
+        for name in &names {
+            let (dc, dk) = vehicle.sensitivity(name)?;
+            let sparse = |m: &DMatrix<f64>| -> Vec<(usize, f64)> {
+                row_major(m)
+                    .into_iter()
+                    .enumerate()
+                    .filter(|(_, v)| *v != 0.0)
+                    .collect()
+            };
+            damping_slopes.push(sparse(&dc));
+            stiffness_slopes.push(sparse(&dk));
+        }
+        let check = |name: &'static str, got: usize, want: usize| {
+            if got == want {
+                Ok(())
+            } else {
+                Err(ResponseError::Dimension {
+                    what: format!("output {name:?} has {got} coefficients, expected {want}"),
+                })
+            }
+        };
+        let mut outputs = Vec::new();
+        for out in vehicle.outputs() {
+            let kind = match &out.quantity {
+                Quantity::Kinematic { coordinates, road } => {
+                    check(out.name, coordinates.len(), n)?;
+                    check(out.name, road.len(), m)?;
+                    Kind::Kinematic {
+                        coordinates: coordinates.iter().copied().collect(),
+                        road: road.iter().copied().collect(),
+                    }
+                }
+                Quantity::Velocity(c) => {
+                    check(out.name, c.len(), n)?;
+                    Kind::Velocity(c.iter().copied().collect())
+                }
+                Quantity::Acceleration(c) => {
+                    check(out.name, c.len(), n)?;
+                    Kind::Acceleration(c.iter().copied().collect())
+                }
+            };
+            outputs.push(PreparedOutput {
+                name: out.name,
+                role: out.role,
+                kind,
+            });
+        }
+        let contacts = vehicle.contacts();
+        let noise = noise_pairs(&excitation.tracks(&contacts), m)?;
+        let needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
+        let w = 2 * n;
+        let nn = vec![0.0; n * n];
+        let ww = vec![0.0; w * w];
+        let ws = Workspace {
+            damping: nn.clone(),
+            stiffness: nn.clone(),
+            f: nn.clone(),
+            h: nn.clone(),
+            stiffness_lu: nn,
+            stiffness_piv: vec![0; n],
+            static_response: vec![0.0; n * m],
+            b: vec![0.0; w * m],
+            a: ww.clone(),
+            q: ww.clone(),
+            phi: vec![0.0; w],
+            p: ww.clone(),
+            chol: ww,
+            rows: vec![0.0; w * outputs.len()],
+            variances: vec![0.0; outputs.len()],
+            expm: ExpmWork::new(w),
+            lyapunov: SecondOrderWork::new(n),
+        };
+        let is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || system.mass[(i, j)] == 0.0));
+        let mass_inverse_diagonal =
+            is_diagonal.then(|| (0..n).map(|i| 1.0 / system.mass[(i, i)]).collect());
+        let mut evaluator = Evaluator {
+            vehicle: vehicle.clone(),
+            mass_inverse_diagonal,
+            names,
+            base_values,
+            n,
+            inputs: m,
+            mass_inverse: row_major(&mass_inverse),
+            road_input: row_major(&system.road_input),
+            damping_base: row_major(&system.damping),
+            stiffness_base: row_major(&system.stiffness),
+            damping_slopes,
+            stiffness_slopes,
+            outputs,
+            wheels: contacts.iter().map(|c| c.wheel).collect(),
+            noise,
+            needs_state_matrix,
+            intensity: excitation.intensity(),
+            ws,
+        };
+        if evaluator.needs_state_matrix {
+            // Balance e^{A t_d} once, at the prepared point (deterministic: independent of the
+            // order of later evaluations).
+            let values = evaluator.base_values.clone();
+            evaluator.state_matrix(&values)?;
+            let ws = &mut evaluator.ws;
+            ws.expm.fix_balance(&ws.a);
+        }
+        Ok(evaluator)
+    }
+
+    /// The free parameters, in the order [`Self::evaluate`] takes their values.
+    pub fn parameters(&self) -> &[&'static str] {
+        &self.names
+    }
+
+    /// The vehicle at the values of the last evaluation (as prepared before the first).
+    pub fn vehicle(&self) -> &V {
+        &self.vehicle
+    }
+
+    /// Number of degrees of freedom $n$ (the state has $2n$).
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// $J_1$ and $J_2$ with the free parameters at `values` [SI].
+    ///
+    /// # Errors
+    /// [`ResponseError::Dimension`] for a wrong number of values; the model's validation error
+    /// for a value it rejects; [`ResponseError::StiffnessSingular`],
+    /// [`ResponseError::NonStationaryOutput`]; [`ResponseError::Unstable`] with the offending
+    /// eigenvalue when $A$ is not asymptotically stable (never a NaN).
+    pub fn evaluate(&mut self, values: &[f64]) -> Result<Indices, ResponseError> {
+        self.solve(values)?;
+        let (mut comfort, mut j2) = (0.0, 0.0);
+        for (out, &v) in self.outputs.iter().zip(&self.ws.variances) {
+            match out.role {
+                Role::ComfortVertical | Role::ComfortAngular => comfort += v,
+                Role::TyreLoad(_) => j2 += v.sqrt(),
+                Role::SuspensionDeflection(_) => {}
+            }
+        }
+        Ok(Indices {
+            j1: comfort.sqrt(),
+            j2,
+        })
+    }
+
+    /// The full [`RideResponse`] (per-wheel loads and working spaces) at `values`.
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        self.solve(values)?;
+        Ok(RideResponse::assemble(
+            self.outputs.iter().map(|o| o.role),
+            &self.ws.variances,
+            &self.wheels,
+            self.intensity,
+        ))
+    }
+
+    /// The variance of each output (in the model's order, see [`Self::output_names`]) of the
+    /// last successful evaluation.
+    pub fn variances(&self) -> &[f64] {
+        &self.ws.variances
+    }
+
+    /// The names of the outputs.
+    pub fn output_names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.outputs.iter().map(|o| o.name)
+    }
+
+    /// The state covariance $P$ of the last successful evaluation, row-major $2n\times 2n$, in
+    /// the state $x = [q - Sr;\ \dot q]$ of [`crate::StateSpace`].
+    pub fn covariance(&self) -> &[f64] {
+        &self.ws.p
+    }
+
+    fn solve(&mut self, values: &[f64]) -> Result<(), ResponseError> {
+        self.state_matrix(values)?;
+        self.covariance_and_outputs()
+    }
+
+    /// Validates `values` and builds $C$, $K$, $F$, $H$, $S$, $B$ and (for delays) $A$.
+    fn state_matrix(&mut self, values: &[f64]) -> Result<(), ResponseError> {
+        if values.len() != self.names.len() {
+            return Err(ResponseError::Dimension {
+                what: format!(
+                    "{} values for the {} parameters {}",
+                    values.len(),
+                    self.names.len(),
+                    self.names.join(", ")
+                ),
+            });
+        }
+        for (name, &v) in self.names.iter().zip(values) {
+            self.vehicle = self.vehicle.with_parameter(name, v)?;
+        }
+        let (n, m, w) = (self.n, self.inputs, 2 * self.n);
+        let ws = &mut self.ws;
+        // C and K are affine in every rate: value at the prepared point plus slopes.
+        ws.damping.copy_from_slice(&self.damping_base);
+        ws.stiffness.copy_from_slice(&self.stiffness_base);
+        for (i, &v) in values.iter().enumerate() {
+            let dv = v - self.base_values[i];
+            if dv != 0.0 {
+                for &(e, s) in &self.damping_slopes[i] {
+                    ws.damping[e] += dv * s;
+                }
+                for &(e, s) in &self.stiffness_slopes[i] {
+                    ws.stiffness[e] += dv * s;
+                }
+            }
+        }
+        // F = M^-1 K, H = M^-1 C
+        match &self.mass_inverse_diagonal {
+            Some(d) => {
+                for i in 0..n {
+                    for j in 0..n {
+                        ws.f[i * n + j] = d[i] * ws.stiffness[i * n + j];
+                        ws.h[i * n + j] = d[i] * ws.damping[i * n + j];
+                    }
+                }
+            }
+            None => {
+                matmul_into(&self.mass_inverse, &ws.stiffness, &mut ws.f, n);
+                matmul_into(&self.mass_inverse, &ws.damping, &mut ws.h, n);
+            }
+        }
+        // S = K^-1 F_r and B = [-S; 0]
+        ws.stiffness_lu.copy_from_slice(&ws.stiffness);
+        lu_factor_into(&mut ws.stiffness_lu, n, &mut ws.stiffness_piv)
+            .map_err(|_| ResponseError::StiffnessSingular)?;
+        ws.b.fill(0.0);
+        for j in 0..m {
+            let s = &mut ws.static_response[j * n..(j + 1) * n];
+            for i in 0..n {
+                s[i] = self.road_input[i * m + j];
+            }
+            lu_solve(&ws.stiffness_lu, &ws.stiffness_piv, n, s);
+            for i in 0..n {
+                ws.b[j * w + i] = -s[i];
+            }
+        }
+        if !ws.static_response.iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::StiffnessSingular);
+        }
+        // A = [0 I; -F -H]
+        if self.needs_state_matrix {
+            for i in 0..n {
+                for j in 0..n {
+                    ws.a[i * w + j] = 0.0;
+                    ws.a[i * w + n + j] = if i == j { 1.0 } else { 0.0 };
+                    ws.a[(n + i) * w + j] = -ws.f[i * n + j];
+                    ws.a[(n + i) * w + n + j] = -ws.h[i * n + j];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The noise term, $P$, its certificate and the output variances.
+    fn covariance_and_outputs(&mut self) -> Result<(), ResponseError> {
+        let (n, m, w) = (self.n, self.inputs, 2 * self.n);
+        let ws = &mut self.ws;
+        // The noise term Q (Eq. 5.20), see `noise_term`.
+        ws.q.fill(0.0);
+        let q = self.intensity;
+        let mut prepared_delay = f64::NAN;
+        for pair in &self.noise {
+            match *pair {
+                NoisePair::Same { j, k } => {
+                    let (bj, bk) = (&ws.b[j * w..(j + 1) * w], &ws.b[k * w..(k + 1) * w]);
+                    for r in 0..n {
+                        for c in 0..n {
+                            ws.q[r * w + c] += q * bj[r] * bk[c];
+                        }
+                    }
+                }
+                NoisePair::Delayed { j, k, delay } => {
+                    if delay.to_bits() != prepared_delay.to_bits() {
+                        ws.expm.prepare(&ws.a, delay)?;
+                        prepared_delay = delay;
+                    }
+                    ws.expm.apply(&ws.b[j * w..(j + 1) * w], &mut ws.phi)?;
+                    let bk = &ws.b[k * w..(k + 1) * w];
+                    for r in 0..w {
+                        for c in 0..w {
+                            ws.q[r * w + c] += q * (ws.phi[r] * bk[c] + bk[r] * ws.phi[c]);
+                        }
+                    }
+                }
+            }
+        }
+        match ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p) {
+            Ok(()) => {}
+            Err(ResponseError::Singular) => {
+                // an eigenvalue pair on the imaginary axis, or worse
+                self.check_stable()?;
+                return Err(ResponseError::Singular);
+            }
+            Err(e) => return Err(e),
+        }
+        // Certificate: Q >= 0 and a positive-definite solution of the uniquely solvable equation
+        // imply Re(lambda) < 0 (Lyapunov). Unexcited modes leave P semi-definite: eigenvalues.
+        let ws = &mut self.ws;
+        ws.chol.copy_from_slice(&ws.p);
+        if !cholesky_in_place(&mut ws.chol, w) {
+            self.check_stable()?;
+        }
+        let ws = &mut self.ws;
+        for (o, out) in self.outputs.iter().enumerate() {
+            let row = &mut ws.rows[o * w..(o + 1) * w];
+            row.fill(0.0);
+            match &out.kind {
+                Kind::Kinematic { coordinates, road } => {
+                    // y = c_q^T (e + S r) + c_r^T r: stationary only if S^T c_q + c_r = 0.
+                    let (mut leak, mut scale) = (0.0f64, 0.0f64);
+                    for j in 0..m {
+                        let s = &ws.static_response[j * n..(j + 1) * n];
+                        let v: f64 =
+                            coordinates.iter().zip(s).map(|(c, s)| c * s).sum::<f64>() + road[j];
+                        leak = leak.max(v.abs());
+                        let mag: f64 = coordinates.iter().zip(s).map(|(c, s)| (c * s).abs()).sum();
+                        scale = scale.max(mag + road[j].abs());
+                    }
+                    if leak > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+                        return Err(ResponseError::NonStationaryOutput {
+                            name: out.name.to_string(),
+                        });
+                    }
+                    row[..n].copy_from_slice(coordinates);
+                }
+                Kind::Velocity(c) => row[n..].copy_from_slice(c),
+                Kind::Acceleration(c) => {
+                    // qdd = -F e - H v
+                    for i in 0..n {
+                        if c[i] != 0.0 {
+                            for j in 0..n {
+                                row[j] -= ws.f[i * n + j] * c[i];
+                                row[n + j] -= ws.h[i * n + j] * c[i];
+                            }
+                        }
+                    }
+                }
+            }
+            let mut var = 0.0;
+            for r in 0..w {
+                if row[r] != 0.0 {
+                    var += row[r] * dot(&ws.p[r * w..(r + 1) * w], row);
+                }
+            }
+            ws.variances[o] = var.max(0.0);
+        }
+        Ok(())
+    }
+
+    /// The eigenvalue test of stability (the rare path: the certificate did not apply).
+    fn check_stable(&self) -> Result<(), ResponseError> {
+        let (n, w) = (self.n, 2 * self.n);
+        let mut a = DMatrix::zeros(w, w);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -self.ws.f[i * n + j];
+                a[(n + i, n + j)] = -self.ws.h[i * n + j];
+            }
+        }
+        RealSchur::new(&a)?.check_stable()
+    }
+}

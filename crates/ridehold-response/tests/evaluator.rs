@@ -1,0 +1,141 @@
+//! The prepared evaluator against the independent Bartels-Stewart path, over wide random
+//! parameter ranges, for every model and input correlation; and its errors.
+
+mod common;
+
+use common::*;
+use proptest::prelude::*;
+use ridehold_response::{
+    evaluate_with, Correlation, Evaluator, ResponseError, RoadExcitation, Solver,
+};
+use ridehold_road::Iso8608Class;
+use ridehold_vehicle::{VehicleError, VehicleModel};
+
+/// Every design parameter of `car` set to `values` through the model, evaluated by the
+/// Bartels-Stewart path (nalgebra's Schur form, no shared kernel with the evaluator), against the
+/// evaluator prepared at `car`'s own values. Both are backward stable: agreement to 1e-9 relative
+/// leaves four orders of magnitude for the conditioning of the 8-state problems.
+fn agree<V: VehicleModel>(car: &V, ex: &RoadExcitation, values: &[f64]) {
+    let names = car.design_parameters();
+    let mut moved = car.clone();
+    for (n, &v) in names.iter().zip(values) {
+        moved = moved.with_parameter(n, v).unwrap();
+    }
+    let reference = evaluate_with(&moved, ex, Solver::BartelsStewart).unwrap();
+    let mut eval = Evaluator::new(car, ex, names).unwrap();
+    let fast = eval.evaluate(values).unwrap();
+    let full = eval.response(values).unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+    assert!(
+        rel(fast.j1, reference.j1) < 1e-9,
+        "J1 {} vs {}",
+        fast.j1,
+        reference.j1
+    );
+    assert!(
+        rel(fast.j2, reference.j2) < 1e-9,
+        "J2 {} vs {}",
+        fast.j2,
+        reference.j2
+    );
+    for (w, r) in full.wheels.iter().zip(&reference.wheels) {
+        assert_eq!(w.wheel, r.wheel);
+        assert!(rel(w.tyre_load_rms, r.tyre_load_rms) < 1e-9);
+        assert!(rel(w.suspension_deflection_rms, r.suspension_deflection_rms) < 1e-9);
+    }
+    assert!(
+        rel(
+            full.vertical_acceleration_rms,
+            reference.vertical_acceleration_rms
+        ) < 1e-9
+    );
+    if reference.angular_acceleration_rms > 0.0 {
+        assert!(
+            rel(
+                full.angular_acceleration_rms,
+                reference.angular_acceleration_rms
+            ) < 1e-9
+        );
+    }
+    assert_eq!(eval.vehicle().parameter(names[0]).unwrap(), values[0]);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn quarter_car_matches_bartels_stewart(ks in 1e3f64..1e5, cs in 50.0f64..2e4, v in 1.0f64..70.0) {
+        agree(&qcm(16e3, 1200.0), &class(Iso8608Class::C, v, Correlation::Uncorrelated), &[ks, cs]);
+    }
+
+    #[test]
+    fn roll_car_matches_bartels_stewart(ks in 1e3f64..1e5, cs in 50.0f64..2e4, kr in 0.0f64..1e5, v in 1.0f64..70.0) {
+        agree(&roll(10e3, 1000.0, 7.5e3), &class(Iso8608Class::B, v, Correlation::Uncorrelated), &[ks, cs, kr]);
+    }
+
+    #[test]
+    fn pitch_car_matches_bartels_stewart(
+        kf in 1e3f64..1e5, cf in 50.0f64..2e4, kr in 1e3f64..1e5, cr in 50.0f64..2e4,
+        v in 1.0f64..70.0, delayed in any::<bool>(),
+    ) {
+        let corr = if delayed { Correlation::Delayed } else { Correlation::InPhase };
+        let car = pitch_table_5_2();
+        let names = car.design_parameters();
+        // the model's order of design parameters
+        let values: Vec<f64> = names.iter().map(|n| match *n {
+            "front.spring_stiffness" => kf,
+            "front.damping" => cf,
+            "rear.spring_stiffness" => kr,
+            _ => cr,
+        }).collect();
+        agree(&car, &class(Iso8608Class::B, v, corr), &values);
+    }
+}
+
+#[test]
+fn a_subset_of_parameters_and_repeated_evaluations() {
+    let car = pitch_table_5_2();
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let mut eval = Evaluator::new(&car, &ex, &["rear.damping"]).unwrap();
+    assert_eq!(eval.parameters(), ["rear.damping"]);
+    let first = eval.evaluate(&[3000.0]).unwrap();
+    let _ = eval.evaluate(&[900.0]).unwrap();
+    // buffers are reused: the same values give bit-identical results in any order
+    assert_eq!(eval.evaluate(&[3000.0]).unwrap(), first);
+    let reference = evaluate_with(
+        &car.with_parameter("rear.damping", 3000.0).unwrap(),
+        &ex,
+        Solver::Direct,
+    )
+    .unwrap();
+    assert!((first.j2 - reference.j2).abs() < 1e-9 * reference.j2);
+    assert_eq!(eval.variances().len(), eval.output_names().count());
+    assert_eq!(eval.covariance().len(), 64);
+}
+
+#[test]
+fn bad_parameters_and_values_are_typed_errors() {
+    let car = pitch_table_5_2();
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    assert!(matches!(
+        Evaluator::new(&car, &ex, &["sprung_mass"]),
+        Err(ResponseError::NotADesignParameter { ref name, .. }) if name == "sprung_mass"
+    ));
+    assert!(matches!(
+        Evaluator::new(&car, &ex, &["front.dampng"]),
+        Err(ResponseError::NotADesignParameter { .. })
+    ));
+    let mut eval = Evaluator::new(&car, &ex, &["front.damping", "rear.damping"]).unwrap();
+    assert!(matches!(
+        eval.evaluate(&[1000.0]),
+        Err(ResponseError::Dimension { .. })
+    ));
+    for bad in [-5.0, 0.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            eval.evaluate(&[bad, 1000.0]),
+            Err(ResponseError::Vehicle(VehicleError::NotPositive { ref field, .. })) if field == "front.damping"
+        ));
+    }
+    // a failed evaluation leaves the evaluator usable
+    assert!(eval.evaluate(&[1440.0, 2125.0]).unwrap().j2 > 0.0);
+}
