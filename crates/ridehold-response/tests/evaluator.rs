@@ -57,7 +57,7 @@ fn agree<V: VehicleModel>(car: &V, ex: &RoadExcitation, values: &[f64]) {
             ) < 1e-9
         );
     }
-    assert_eq!(eval.vehicle().parameter(names[0]).unwrap(), values[0]);
+    assert!(eval.vehicle().parameter(names[0]).unwrap() - values[0] == 0.0);
 }
 
 proptest! {
