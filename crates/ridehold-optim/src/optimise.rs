@@ -220,6 +220,13 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
     }
 }
 
+/// Stop when the scaled objective ($J/J_0 \approx 1$) changes by less than this between
+/// iterations: about 450 ulps, above the rounding noise of one evaluation (a few ulps, which
+/// depends on the kernels' summation order) and below any change that moves the optimum in its
+/// seventh significant digit. A tolerance at the noise level makes the line search hunt in the
+/// noise: 37 evaluations instead of 15 for the Table 5.2 optimum.
+const COST_TOLERANCE: f64 = 1e-13;
+
 /// The default parameters to vary for an index (see [`Options::vary`]).
 pub fn default_parameters<V: VehicleModel>(v: &V, index: Index) -> Vec<String> {
     v.design_parameters()
@@ -343,7 +350,7 @@ pub fn optimise<V: VehicleModel>(
     let solver = LBFGS::new(linesearch, 8)
         .with_tolerance_grad(1e-10)
         .map_err(|e| OptimError::Solver(e.to_string()))?
-        .with_tolerance_cost(1e-15)
+        .with_tolerance_cost(COST_TOLERANCE)
         .map_err(|e| OptimError::Solver(e.to_string()))?;
     let result = Executor::new(problem, solver)
         .configure(|state| state.param(x0.clone()).max_iters(options.max_iterations))
@@ -493,7 +500,7 @@ pub fn pareto_front<V: VehicleModel>(
         let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
             .with_tolerance_grad(1e-10)
             .map_err(|e| OptimError::Solver(e.to_string()))?
-            .with_tolerance_cost(1e-15)
+            .with_tolerance_cost(COST_TOLERANCE)
             .map_err(|e| OptimError::Solver(e.to_string()))?;
         let result = Executor::new(problem, solver)
             .configure(|state| state.param(x.clone()).max_iters(options.max_iterations))

@@ -2,7 +2,7 @@
 //! grids of an index over two parameters (Figs. 3.3, 3.5, 5.2-5.9).
 
 use rayon::prelude::*;
-use ridehold_response::{evaluate, Index, RoadExcitation};
+use ridehold_response::{evaluate, Evaluator, Index, ResponseError, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 
 use crate::{optimise, OptimError, Optimum, Options};
@@ -142,19 +142,52 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
 ) -> Result<Vec<f64>, OptimError> {
     vehicle.parameter(x.0)?;
     vehicle.parameter(y.0)?;
-    let rows: Vec<Result<Vec<f64>, OptimError>> = y
-        .1
-        .par_iter()
-        .map(|&yv| {
-            let base = vehicle.with_parameter(y.0, yv)?;
-            let row =
-                x.1.iter()
+    let design = vehicle.design_parameters();
+    let rows: Vec<Result<Vec<f64>, OptimError>> = if design.contains(&x.0)
+        && design.contains(&y.0)
+        && x.0 != y.0
+    {
+        // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
+        // computed from the same prepared state, so the result does not depend on the threads.
+        let prepared = Evaluator::new(vehicle, excitation, &[x.0, y.0])?;
+        y.1.par_iter()
+            .map_init(
+                || prepared.clone(),
+                |eval, &yv| {
+                    let row =
+                        x.1.iter()
+                            .map(|&xv| {
+                                // a value the model rejects is a vehicle error, as on the
+                                // general path
+                                let j = eval.evaluate(&[xv, yv]).map_err(|e| match e {
+                                    ResponseError::Vehicle(v) => OptimError::Vehicle(v),
+                                    e => OptimError::Response(e),
+                                })?;
+                                Ok(match index {
+                                    Index::Comfort => j.j1,
+                                    Index::RoadHolding => j.j2,
+                                })
+                            })
+                            .collect::<Result<Vec<f64>, OptimError>>();
+                    progress();
+                    row
+                },
+            )
+            .collect()
+    } else {
+        y.1.par_iter()
+            .map(|&yv| {
+                let base = vehicle.with_parameter(y.0, yv)?;
+                let row = x
+                    .1
+                    .iter()
                     .map(|&xv| Ok(index.of(&evaluate(&base.with_parameter(x.0, xv)?, excitation)?)))
                     .collect::<Result<Vec<f64>, OptimError>>();
-            progress();
-            row
-        })
-        .collect();
+                progress();
+                row
+            })
+            .collect()
+    };
     let mut out = Vec::with_capacity(x.1.len() * y.1.len());
     for r in rows {
         out.extend(r?);

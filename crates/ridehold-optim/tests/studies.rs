@@ -1,0 +1,79 @@
+//! The grid and the sweeps against point-by-point evaluation.
+
+use ridehold_optim::studies::grid;
+use ridehold_optim::OptimError;
+use ridehold_response::{evaluate_with, Correlation, Index, RoadExcitation, Solver};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::*;
+
+fn table_5_2() -> PitchHalfCar {
+    let axle = |m, kt, k, c| AxleParameters {
+        unsprung_mass: m,
+        tyre_stiffness: kt,
+        spring_stiffness: k,
+        damping: c,
+    };
+    PitchHalfCar::new(PitchHalfCarParameters {
+        sprung_mass: 600.0,
+        pitch_inertia: 1100.0,
+        cg_to_front_axle: 1.538,
+        cg_to_rear_axle: 1.062,
+        head_height: 0.6,
+        front: axle(26.0, 105e3, 8497.0, 1440.0),
+        rear: axle(56.0, 121e3, 14944.0, 2125.0),
+    })
+    .unwrap()
+}
+
+/// The prepared-evaluator grid (design parameters) and the general grid (a mass) agree with
+/// Bartels-Stewart point by point; the layout is row-major in y then x.
+#[test]
+fn grids_match_pointwise_evaluation() {
+    let car = table_5_2();
+    let ex = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let xs = [4e3, 9e3, 30e3];
+    let ys = [500.0, 1500.0];
+    for (index, (xname, yname)) in [
+        (
+            Index::RoadHolding,
+            ("front.spring_stiffness", "front.damping"),
+        ),
+        (Index::Comfort, ("rear.damping", "sprung_mass")),
+    ] {
+        let ys: Vec<f64> = if yname == "sprung_mass" {
+            vec![450.0, 700.0]
+        } else {
+            ys.to_vec()
+        };
+        let g = grid(&car, &ex, index, (xname, &xs), (yname, &ys)).unwrap();
+        assert_eq!(g.len(), 6);
+        for (iy, &y) in ys.iter().enumerate() {
+            for (ix, &x) in xs.iter().enumerate() {
+                let v = car
+                    .with_parameter(yname, y)
+                    .unwrap()
+                    .with_parameter(xname, x)
+                    .unwrap();
+                let want = index.of(&evaluate_with(&v, &ex, Solver::BartelsStewart).unwrap());
+                let got = g[iy * xs.len() + ix];
+                assert!((got - want).abs() < 1e-9 * want, "{xname}={x}, {yname}={y}");
+            }
+        }
+    }
+    // a value the model rejects is the model's error on both paths
+    for (x, y) in [
+        ("front.damping", "rear.damping"),
+        ("front.damping", "sprung_mass"),
+    ] {
+        let e = grid(&car, &ex, Index::Comfort, (x, &[-1.0]), (y, &[600.0])).unwrap_err();
+        assert!(
+            matches!(e, OptimError::Vehicle(VehicleError::NotPositive { ref field, .. }) if field == "front.damping"),
+            "{e:?}"
+        );
+    }
+}
