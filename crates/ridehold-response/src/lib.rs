@@ -49,5 +49,5 @@ pub use response::{
     WheelResponse,
 };
 pub use simulate::{simulate, Simulation, SimulationOptions};
-pub use spectra::output_psd;
+pub use spectra::{frequency_response, output_psd};
 pub use state_space::{StateOutput, StateSpace};

@@ -7,19 +7,20 @@ use num_complex::Complex;
 
 use crate::{ResponseError, StateSpace, Track};
 
-/// One-sided PSD [unit$^2$/Hz] of output `output` of `state` at frequency `f` [Hz] under white
-/// road velocities of intensity `intensity` grouped in `tracks`.
+/// The frequency response of output `output` of `state` to each track's road *velocity* at
+/// frequency `f` [Hz]: $H_t(i\omega) = c^T(i\omega I - A)^{-1}\sum_{j\in t} b_je^{-i\omega\tau_j}$,
+/// one complex value per track. For the quarter car these are Eqs. (3.22) and (3.23)
+/// ($\ddot z_s/\dot r$, and $k_t$ times $(r - z_u)/\dot r$ for the tyre load).
 ///
 /// # Errors
 /// [`ResponseError::Dimension`] for an output index out of range, [`ResponseError::Singular`] at
 /// an eigenfrequency of an undamped system.
-pub fn output_psd(
+pub fn frequency_response(
     state: &StateSpace,
     tracks: &[Track],
-    intensity: f64,
     output: usize,
     f: f64,
-) -> Result<f64, ResponseError> {
+) -> Result<Vec<Complex<f64>>, ResponseError> {
     let row = &state
         .outputs
         .get(output)
@@ -34,18 +35,41 @@ pub fn output_psd(
         m[(k, k)] += Complex::new(0.0, w);
     }
     let lu = m.lu();
-    let mut total = 0.0;
+    let mut out = Vec::with_capacity(tracks.len());
     for track in tracks {
         let mut u = DVector::<Complex<f64>>::zeros(n);
         for &(j, tau) in track {
+            if j >= state.b.ncols() {
+                return Err(ResponseError::Dimension {
+                    what: format!("input {j} of {}", state.b.ncols()),
+                });
+            }
             let phase = Complex::from_polar(1.0, -w * tau);
             for k in 0..n {
                 u[k] += phase * state.b[(k, j)];
             }
         }
         let x = lu.solve(&u).ok_or(ResponseError::Singular)?;
-        let y: Complex<f64> = row.iter().zip(x.iter()).map(|(c, xi)| xi * *c).sum();
-        total += 2.0 * intensity * y.norm_sqr();
+        out.push(row.iter().zip(x.iter()).map(|(c, xi)| xi * *c).sum());
     }
-    Ok(total)
+    Ok(out)
+}
+
+/// One-sided PSD [unit$^2$/Hz] of output `output` of `state` at frequency `f` [Hz] under white
+/// road velocities of intensity `intensity` grouped in `tracks`:
+/// $2q\sum_t|H_t(i\omega)|^2$ with [`frequency_response`].
+///
+/// # Errors
+/// As [`frequency_response`].
+pub fn output_psd(
+    state: &StateSpace,
+    tracks: &[Track],
+    intensity: f64,
+    output: usize,
+    f: f64,
+) -> Result<f64, ResponseError> {
+    Ok(frequency_response(state, tracks, output, f)?
+        .iter()
+        .map(|h| 2.0 * intensity * h.norm_sqr())
+        .sum())
 }

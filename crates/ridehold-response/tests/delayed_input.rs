@@ -203,3 +203,41 @@ fn output_psd_integrates_to_the_variance() {
         );
     }
 }
+
+/// `frequency_response` of the QCM against the transfer functions of Eqs. (3.22), (3.23):
+/// $\ddot z_s/\dot r = s(c_ss + k_s)k_t/D(s)$ and, for the tyre load $k_t(r - z_u)$,
+/// $k_t s[m_sm_us^2 + c_s(m_s + m_u)s + k_s(m_s + m_u)]/D(s)$ with $D$ of Eq. (3.21). (Eq. 3.23 as
+/// printed labels this $(z_u - r)/\dot r$ but carries the factor $k_t$: errata E17.)
+#[test]
+fn qcm_frequency_response_matches_eqs_3_22_3_23() {
+    use num_complex::Complex;
+    use ridehold_response::{frequency_response, StateSpace};
+    let (ms, mu, kt, ks, cs) = (250.0, 35.0, 150e3, 16e3, 1200.0);
+    let car = qcm(ks, cs);
+    let ex = class(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let state = StateSpace::new(&car.system(), &car.outputs()).unwrap();
+    let tracks = ex.tracks(&car.contacts());
+    let index = |name: &str| state.outputs.iter().position(|o| o.name == name).unwrap();
+    let (acc, load) = (index("body_acceleration"), index("tyre_load"));
+    for f in [0.1, 0.7, 1.3, 4.0, 9.5, 30.0] {
+        let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+        let d = ms * mu * s.powi(4)
+            + cs * (ms + mu) * s.powi(3)
+            + ((ks + kt) * ms + ks * mu) * s.powi(2)
+            + cs * kt * s
+            + kt * ks;
+        let h1 = s * (cs * s + ks) * kt / d;
+        let h2 = kt * s * (ms * mu * s * s + cs * (ms + mu) * s + ks * (ms + mu)) / d;
+        let got1 = frequency_response(&state, &tracks, acc, f).unwrap()[0];
+        let got2 = frequency_response(&state, &tracks, load, f).unwrap()[0];
+        assert!(
+            (got1 - h1).norm() < 1e-10 * h1.norm(),
+            "f = {f}: {got1} vs {h1}"
+        );
+        assert!(
+            (got2 - h2).norm() < 1e-10 * h2.norm(),
+            "f = {f}: {got2} vs {h2}"
+        );
+    }
+    assert!(frequency_response(&state, &tracks, 99, 1.0).is_err());
+}
