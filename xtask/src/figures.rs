@@ -22,7 +22,7 @@ use crate::vehicles::{
 use crate::Artifact;
 
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
-const SIZE: (u32, u32) = (800, 520);
+pub(crate) const SIZE: (u32, u32) = (800, 520);
 const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -34,19 +34,19 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(80, 80, 80),
 ];
 
-fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+pub(crate) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("plotting: {e:?}")
 }
 
 /// One line of a figure: label, points, dashed.
-struct Line {
-    label: String,
-    points: Vec<(f64, f64)>,
-    dashed: bool,
+pub(crate) struct Line {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub dashed: bool,
 }
 
 /// A line chart with labelled axes, optional log axes and a legend.
-fn chart(
+pub(crate) fn chart(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -182,10 +182,15 @@ fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Registers the embedded font as plotters' "sans-serif" (idempotent).
+pub(crate) fn register_fonts() -> Result<()> {
+    register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| anyhow!("the embedded font is invalid"))
+}
+
 /// Every figure, in a fixed order, with a progress line for each.
 pub fn all() -> Result<Vec<Artifact>> {
-    register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| anyhow!("the embedded font is invalid"))?;
+    register_fonts()?;
     let mut out = Vec::new();
     let mut push = |a: Artifact| {
         println!("  figure {}", a.name);

@@ -6,6 +6,7 @@
 
 mod chapter5;
 mod figures;
+mod maps;
 mod report;
 mod vehicles;
 
@@ -45,8 +46,11 @@ fn root() -> PathBuf {
 
 fn reproduce(check: bool) -> Result<()> {
     let start = Instant::now();
-    let mut artifacts = report::all()?;
+    println!("reproduce: maps and speed studies");
+    let (maps, notes) = maps::all().context("while drawing the maps")?;
+    let mut artifacts = report::all(&maps::report(&notes))?;
     artifacts.extend(figures::all().context("while drawing the figures")?);
+    artifacts.extend(maps);
     let results = root().join("docs/results");
     if check {
         let tmp = std::env::temp_dir().join(format!("ridehold-reproduce-{}", std::process::id()));
