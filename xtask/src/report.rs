@@ -295,27 +295,27 @@ fn readme(maps: &str) -> String {
     s += "| [table-5-2.md](table-5-2.md) ([csv](table-5-2.csv)) | Table 5.2 | QCM and HCM optima of the asymmetric car, thesis against computed |\n";
     s += "| [chapter-5.md](chapter-5.md) ([csv](chapter-5.csv)) | sections 5.2-5.3, 6 | the numbers chapter 5 quotes, against computation |\n";
     s += "\n## Figures\n\n";
-    for (file, what) in [
-        ("fig-2-1.svg", "Fig. 2.1: a synthesised ISO 8608 class B profile (seed 1, band 0.011-2.83 cycle/m)."),
-        ("fig-2-2.svg", "Fig. 2.2: displacement PSD of classes A-H (geometric means, Eq. 2.5 with the corrected exponent, errata E4)."),
-        ("fig-2-3.svg", "Fig. 2.3: PSD of the road slope, flat for every class: the road velocity is white (Eq. 2.7)."),
-        ("fig-3-4.svg", "Fig. 3.4: comfort-optimal damping of the section 3.5 QCM against stiffness, Eq. (3.30): a straight line."),
-        ("fig-3-6.svg", "Fig. 3.6: the J1-J2 front of the section 3.5 QCM (envelope of non-dominated designs) with three constant-stiffness curves; J1 is normalised by its optimum at the road-holding spring, because J1's global minimum over (k, c) is zero (Eq. 3.29)."),
-        ("fig-4-3.svg", "Fig. 4.3: J1 against damping for k_s = 10 kN/m, without and with the 7.5 kN/m bar; HCM optimum (4.28) and QCM damping (3.30) marked."),
-        ("fig-4-5.svg", "Fig. 4.5: J2 against k_s at this model's optimal damping, without and with the bar; HCM (4.31) and QCM (3.34) springs marked."),
-        ("fig-4-6.svg", "Fig. 4.6: J2 against c_s at this model's optimal spring; HCM (4.32) and QCM (3.35) dampers marked."),
-        ("fig-4-4.svg", "Fig. 4.4: J1 of the Table 4.1 car against k_r, with the damping of Eq. (4.28) and with the QCM damping of Eq. (3.30); the thesis's ~5 % penalty at 7.5 kN/m is 2.64 % here (errata E12)."),
-        ("fig-4-7.svg", "Fig. 4.7: J2 against k_r below k_r,crit, with the optima of Eqs. (4.31), (4.32) and with the QCM values."),
-        ("fig-5-8.svg", "Fig. 5.8: comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value."),
-        ("fig-5-10.svg", "Fig. 5.10: road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values."),
-        ("fig-2-1-psd.svg", "Welch estimate of a 50 km synthesised class B profile on the class B line and the A/B, B/C bounds (issue 4)."),
-        ("fig-sim-rms.svg", "Simulated minus covariance J1 and J2 of every model over speed, 300 s records, class C (issue 4)."),
-        ("fig-sim-psd-qcm.svg", "PSD of the QCM body acceleration from a 600 s simulation on top of |H(i w)|^2 times the road-velocity PSD 2q (issue 4)."),
-        ("fig-sim-psd-roll.svg", "The same for the roll half car with the 7.5 kN/m bar, uncorrelated tracks."),
-        ("fig-sim-psd-pitch.svg", "The same for the symmetric pitch half car with the wheelbase delay: the notches of the delay are reproduced."),
-        ("fig-sim-j2.svg", "Time-domain simulation (dots, 300 s records, labelled with their deviation) against the covariance J2 of the Table 5.2 car over speed (issue 4)."),
+    for (file, figure, thesis, what) in [
+        ("fig-2-1.svg", "Fig. 2.1", "A random class B profile (ISO 8608).", "a synthesised ISO 8608 class B profile (seed 1, band 0.011-2.83 cycle/m, random-phase harmonics on the FFT grid)."),
+        ("fig-2-2.svg", "Fig. 2.2", "Displacement PSD class limits A to G.", "displacement PSD of classes A-H (geometric means, Eq. 2.5 with the corrected exponent, errata E4)."),
+        ("fig-2-3.svg", "Fig. 2.3", "PSD of the rate of change of the profile.", "PSD of the road slope, flat for every class: the road velocity is white (Eq. 2.7); its level is pi G_vv V in the time domain (errata E1)."),
+        ("fig-3-4.svg", "Fig. 3.4", "Optimal damping against stiffness.", "comfort-optimal damping of the section 3.5 QCM against stiffness, Eq. (3.30): a straight line through the origin."),
+        ("fig-3-6.svg", "Fig. 3.6", "The J1-J2 frontier with constant-stiffness curves.", "the J1-J2 front of the section 3.5 QCM (envelope of non-dominated designs) with three constant-stiffness curves; J1 is normalised by its optimum at the road-holding spring, because J1's global minimum over (k, c) is zero (Eq. 3.29)."),
+        ("fig-4-3.svg", "Fig. 4.3", "J1/J1,min against c_s at k_s = 10 kN/m without and with the 7.5 kN/m bar; HCM optima as dots, QCM optima as asterisks.", "the same curves; HCM optimum (Eq. 4.28) and QCM damping (Eq. 3.30) marked; the bar moves the optimum damping, see chapter-4.md."),
+        ("fig-4-5.svg", "Fig. 4.5", "J2 against k_s with and without the bar; HCM and QCM springs marked.", "J2 against k_s at this model's optimal damping; HCM (Eq. 4.31) and QCM (Eq. 3.34) springs marked."),
+        ("fig-4-6.svg", "Fig. 4.6", "J2 against c_s with and without the bar.", "J2 against c_s at this model's optimal spring; HCM (Eq. 4.32) and QCM (Eq. 3.35) dampers marked."),
+        ("fig-4-4.svg", "Fig. 4.4", "J1 against k_r with the HCM optimum (solid) and the QCM values (dashed); section 4.4.1 quotes a ~5 % penalty.", "J1 of the Table 4.1 car against k_r, with the damping of Eq. (4.28) and with the QCM damping of Eq. (3.30); the penalty at 7.5 kN/m is 2.64 % here (errata E12)."),
+        ("fig-4-7.svg", "Fig. 4.7", "J2 against k_r: the bar always raises J2; the HCM needs a slightly softer spring and more damping.", "J2 against k_r below k_r,crit (Eq. 4.33), with the optima of Eqs. (4.31), (4.32) and with the QCM values: the same conclusions."),
+        ("fig-5-8.svg", "Fig. 5.8", "Comfort-optimal c_f, c_r against speed; c_f slightly above c_r at most speeds; section 6 quotes deviations up to 40 %.", "comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value; up to 80 % below 12 m/s (chapter-5.md, errata E16)."),
+        ("fig-5-10.svg", "Fig. 5.10", "Road-holding optima against speed; rear slightly above front; deviations around 5 %.", "road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values; 9.6 % at most over 10-70 m/s (errata E16)."),
+        ("fig-2-1-psd.svg", "Issue 4: road PSD", "(not in the thesis)", "Welch estimate of a 50 km synthesised class B profile on the class B line and the A/B, B/C bounds."),
+        ("fig-sim-rms.svg", "Issue 4: simulation against covariance", "(not in the thesis)", "simulated minus covariance J1 and J2 of every model over speed, 300 s records, class C: within 1.4 %."),
+        ("fig-sim-psd-qcm.svg", "Issue 4: QCM PSD", "(not in the thesis)", "PSD of the QCM body acceleration from a 600 s simulation on top of |H(i w)|^2 times the road-velocity PSD 2q."),
+        ("fig-sim-psd-roll.svg", "Issue 4: roll car PSD", "(not in the thesis)", "the same for the roll half car with the 7.5 kN/m bar, uncorrelated tracks."),
+        ("fig-sim-psd-pitch.svg", "Issue 4: pitch car PSD", "(not in the thesis)", "the same for the symmetric pitch half car with the wheelbase delay: the notches of the delay are reproduced."),
+        ("fig-sim-j2.svg", "Issue 4: simulated J2", "(not in the thesis)", "time-domain simulation (dots, 300 s records, labelled with their deviation) against the covariance J2 of the Table 5.2 car over speed."),
     ] {
-        s += &format!("- [{file}]({file}): {what}\n");
+        s += &format!("### {figure}\n\n![{figure}]({file})\n\n- **Thesis.** {thesis}\n- **ridehold.** {what}\n\n");
     }
     s += "\n## Maps, frequency responses and speed studies\n\nMaps: grey levels of J/J_min (darkest at the minimum), contour lines of J/J_min, the optimum of `optimise` over the two mapped rates as a dot, and the location the thesis prints as a red cross.\n\n";
     s += maps;
