@@ -407,6 +407,17 @@ fn pitch_map(m: PitchMap) -> Result<(Artifact, Note)> {
     ))
 }
 
+/// One case of chapter 5: name, vehicle, road, the three figures, the thesis's statements, and
+/// the minima the thesis prints.
+type Case<'a> = (
+    &'a str,
+    PitchHalfCar,
+    RoadExcitation,
+    [&'a str; 3],
+    [&'a str; 3],
+    [Option<(f64, f64)>; 3],
+);
+
 /// The 60/40 vehicle of section 5.2.2 (case 2): Table 5.1 with the front axle 20 % heavier and
 /// stiffer-tyred, the rear 20 % lighter and softer, b1 = 1.5 m, b2 = 1.0 m.
 fn case_2() -> Result<PitchHalfCar> {
@@ -613,184 +624,107 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
             },
         ));
     }
-    let maps = [
-        PitchMap {
-            file: "fig-5-3.svg",
-            figure: "Fig. 5.3",
-            case: "case 1 (symmetric, in phase)",
-            car: sym,
-            excitation: in_phase,
-            index: Index::Comfort,
-            springs: false,
-            reference: r1.comfort_damper,
-            range: (0.3, 2.5),
-            thesis_minimum: Some((1.0, 1.0)),
-            thesis: "J1 over the dampers normalised by the QCM comfort optimum; minimum at (1.000, 1.000).",
-        },
-        PitchMap {
-            file: "fig-5-4a.svg",
-            figure: "Fig. 5.4a",
-            case: "case 1 (symmetric, in phase)",
-            car: with_rates(&sym, r1.road_spring, r1.road_damper)?,
-            excitation: in_phase,
-            index: Index::RoadHolding,
-            springs: true,
-            reference: r1.road_spring,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the springs normalised by the QCM road-holding optimum, dampers at the QCM optimum; darkest point at the global minimum (near (1, 1)).",
-        },
-        PitchMap {
-            file: "fig-5-4b.svg",
-            figure: "Fig. 5.4b",
-            case: "case 1 (symmetric, in phase)",
-            car: with_rates(&sym, r1.road_spring, r1.road_damper)?,
-            excitation: in_phase,
-            index: Index::RoadHolding,
-            springs: false,
-            reference: r1.road_damper,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the dampers, springs at the QCM optimum.",
-        },
-    ];
-    for m in maps {
-        push(pitch_map(m)?);
-    }
-    // Case 2: the 60/40 car, in phase.
+    // Cases 1-3 of section 5.2 and Appendix B: for each, J1 over the dampers at the comfort
+    // springs, J2 over the springs at the QCM dampers and over the dampers at the QCM springs.
     let c2 = case_2()?;
-    let r2 = references(&c2);
-    let c2_comfort = with_rates(&c2, r2.comfort_spring, r2.comfort_damper)?;
-    let c2_road = with_rates(&c2, r2.road_spring, r2.road_damper)?;
-    // Case 3: Table 5.1, delayed, 25 m/s.
-    let sym_comfort = with_rates(&sym, r1.comfort_spring, r1.comfort_damper)?;
-    let sym_road = with_rates(&sym, r1.road_spring, r1.road_damper)?;
-    // Appendix B: the Table 5.2 car, delayed, 25 m/s.
     let t52 = table_5_2(1.0, 1.0, 1.0, 1.0)?;
-    let rb = references(&t52);
-    let t52_comfort = with_rates(&t52, rb.comfort_spring, rb.comfort_damper)?;
-    let t52_road = with_rates(&t52, rb.road_spring, rb.road_damper)?;
-    let maps = [
-        PitchMap {
-            file: "fig-5-5.svg",
-            figure: "Fig. 5.5",
-            case: "case 2 (60/40, in phase)",
-            car: c2_comfort,
-            excitation: in_phase,
-            index: Index::Comfort,
-            springs: false,
-            reference: r2.comfort_damper,
-            range: (0.3, 2.5),
-            thesis_minimum: Some((1.0, 1.0)),
-            thesis: "J1 over the dampers of the 60/40 car, springs at 0.5 Hz per axle (Eq. 5.24); minimum at (1.000, 1.000): the QCM optimum.",
-        },
-        PitchMap {
-            file: "fig-5-6a.svg",
-            figure: "Fig. 5.6a",
-            case: "case 2 (60/40, in phase)",
-            car: c2_road,
-            excitation: in_phase,
-            index: Index::RoadHolding,
-            springs: true,
-            reference: r2.road_spring,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the springs of the 60/40 car, dampers at the QCM optimum.",
-        },
-        PitchMap {
-            file: "fig-5-6b.svg",
-            figure: "Fig. 5.6b",
-            case: "case 2 (60/40, in phase)",
-            car: c2_road,
-            excitation: in_phase,
-            index: Index::RoadHolding,
-            springs: false,
-            reference: r2.road_damper,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the dampers of the 60/40 car, springs at the QCM optimum.",
-        },
-        PitchMap {
-            file: "fig-5-7.svg",
-            figure: "Fig. 5.7",
-            case: "case 3 (symmetric, delayed, 25 m/s)",
-            car: sym_comfort,
-            excitation: delayed,
-            index: Index::Comfort,
-            springs: false,
-            reference: r1.comfort_damper,
-            range: (0.3, 2.5),
-            thesis_minimum: Some((1.197, 1.097)),
-            thesis: "J1 over the dampers with the wheelbase delay t_d = L/V = 0.1 s; minimum at (1.197, 1.097).",
-        },
-        PitchMap {
-            file: "fig-5-9a.svg",
-            figure: "Fig. 5.9a",
-            case: "case 3 (symmetric, delayed, 25 m/s)",
-            car: sym_road,
-            excitation: delayed,
-            index: Index::RoadHolding,
-            springs: true,
-            reference: r1.road_spring,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the springs with the delay (the caption says zero lag: errata E14).",
-        },
-        PitchMap {
-            file: "fig-5-9b.svg",
-            figure: "Fig. 5.9b",
-            case: "case 3 (symmetric, delayed, 25 m/s)",
-            car: sym_road,
-            excitation: delayed,
-            index: Index::RoadHolding,
-            springs: false,
-            reference: r1.road_damper,
-            range: (0.3, 2.0),
-            thesis_minimum: None,
-            thesis: "J2 over the dampers with the delay.",
-        },
-        PitchMap {
-            file: "fig-b0-1.svg",
-            figure: "Fig. B0.1",
-            case: "Table 5.2, delayed, 25 m/s",
-            car: t52_comfort,
-            excitation: delayed,
-            index: Index::Comfort,
-            springs: false,
-            reference: rb.comfort_damper,
-            range: (0.3, 2.5),
-            thesis_minimum: Some((182.2 / 123.3, 207.5 / 204.4)),
-            thesis: "J1 of the Table 5.2 car over the dampers at 25 m/s (the caption, copied from Fig. 5.8, says 'against speed'); Table 5.2 puts the optimum at c_f = 182.2, c_r = 207.5 N s/m against the QCM's 123.3, 204.4.",
-        },
-        PitchMap {
-            file: "fig-b0-2a.svg",
-            figure: "Fig. B0.2a",
-            case: "Table 5.2, delayed, 25 m/s",
-            car: t52_road,
-            excitation: delayed,
-            index: Index::RoadHolding,
-            springs: true,
-            reference: rb.road_spring,
-            range: (0.3, 2.0),
-            thesis_minimum: Some((8497.0 / 9058.0, 14944.0 / 14246.0)),
-            thesis: "J2 of the Table 5.2 car over the springs; Table 5.2: k_f = 8497, k_r = 14944 N/m against the QCM's 9058, 14246.",
-        },
-        PitchMap {
-            file: "fig-b0-2b.svg",
-            figure: "Fig. B0.2b",
-            case: "Table 5.2, delayed, 25 m/s",
-            car: t52_road,
-            excitation: delayed,
-            index: Index::RoadHolding,
-            springs: false,
-            reference: rb.road_damper,
-            range: (0.3, 2.0),
-            thesis_minimum: Some((1440.0 / 1417.0, 2125.0 / 2089.0)),
-            thesis: "J2 of the Table 5.2 car over the dampers; Table 5.2: c_f = 1440, c_r = 2125 N s/m against the QCM's 1417, 2089.",
-        },
+    let cases: [Case; 4] = [
+        (
+            "case 1 (symmetric, in phase)",
+            sym,
+            in_phase,
+            ["Fig. 5.3", "Fig. 5.4a", "Fig. 5.4b"],
+            [
+                "J1 over the dampers normalised by the QCM comfort optimum; minimum at (1.000, 1.000).",
+                "J2 over the springs normalised by the QCM road-holding optimum, dampers at the QCM optimum; darkest point at the global minimum.",
+                "J2 over the dampers, springs at the QCM optimum.",
+            ],
+            [Some((1.0, 1.0)), None, None],
+        ),
+        (
+            "case 2 (60/40, in phase)",
+            c2,
+            in_phase,
+            ["Fig. 5.5", "Fig. 5.6a", "Fig. 5.6b"],
+            [
+                "J1 over the dampers of the 60/40 car, springs at 0.5 Hz per axle (Eq. 5.24); minimum at (1.000, 1.000): the QCM optimum.",
+                "J2 over the springs of the 60/40 car, dampers at the QCM optimum.",
+                "J2 over the dampers of the 60/40 car, springs at the QCM optimum.",
+            ],
+            [Some((1.0, 1.0)), None, None],
+        ),
+        (
+            "case 3 (symmetric, delayed, 25 m/s)",
+            sym,
+            delayed,
+            ["Fig. 5.7", "Fig. 5.9a", "Fig. 5.9b"],
+            [
+                "J1 over the dampers with the wheelbase delay t_d = L/V = 0.1 s; minimum at (1.197, 1.097).",
+                "J2 over the springs with the delay (the caption says zero lag: errata E14).",
+                "J2 over the dampers with the delay.",
+            ],
+            [Some((1.197, 1.097)), None, None],
+        ),
+        (
+            "Table 5.2, delayed, 25 m/s",
+            t52,
+            delayed,
+            ["Fig. B0.1", "Fig. B0.2a", "Fig. B0.2b"],
+            [
+                "J1 of the Table 5.2 car over the dampers at 25 m/s (the caption says 'against speed', errata E18); Table 5.2 puts the optimum at c_f = 182.2, c_r = 207.5 N s/m against the QCM's 123.3, 204.4.",
+                "J2 of the Table 5.2 car over the springs; Table 5.2: k_f = 8497, k_r = 14944 N/m against the QCM's 9058, 14246.",
+                "J2 of the Table 5.2 car over the dampers; Table 5.2: c_f = 1440, c_r = 2125 N s/m against the QCM's 1417, 2089.",
+            ],
+            [
+                Some((182.2 / 123.3, 207.5 / 204.4)),
+                Some((8497.0 / 9058.0, 14944.0 / 14246.0)),
+                Some((1440.0 / 1417.0, 2125.0 / 2089.0)),
+            ],
+        ),
     ];
-    for m in maps {
-        push(pitch_map(m)?);
+    for (case, car, excitation, figures, thesis, marks) in cases {
+        let r = references(&car);
+        let comfort = with_rates(&car, r.comfort_spring, r.comfort_damper)?;
+        let road_holding = with_rates(&car, r.road_spring, r.road_damper)?;
+        let setups = [
+            (comfort, Index::Comfort, false, r.comfort_damper, (0.3, 2.5)),
+            (
+                road_holding,
+                Index::RoadHolding,
+                true,
+                r.road_spring,
+                (0.3, 2.0),
+            ),
+            (
+                road_holding,
+                Index::RoadHolding,
+                false,
+                r.road_damper,
+                (0.3, 2.0),
+            ),
+        ];
+        for (i, (car, index, springs, reference, range)) in setups.into_iter().enumerate() {
+            let file = format!(
+                "fig-{}.svg",
+                figures[i]
+                    .trim_start_matches("Fig. ")
+                    .replace('.', "-")
+                    .to_lowercase()
+            );
+            push(pitch_map(PitchMap {
+                file: &file,
+                figure: figures[i],
+                case,
+                car,
+                excitation,
+                index,
+                springs,
+                reference,
+                range,
+                thesis_minimum: marks[i],
+                thesis: thesis[i],
+            })?);
+        }
     }
     let (a, n) = frequency_responses()?;
     for x in a {
