@@ -756,6 +756,13 @@ fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
         25.0,
         Correlation::Uncorrelated,
     )?;
+    let p = car.parameters();
+    let (ms, mu, kt, ks) = (
+        p.sprung_mass,
+        p.unsprung_mass,
+        p.tyre_stiffness,
+        p.spring_stiffness,
+    );
     let state = StateSpace::new(&car.system(), &car.outputs())?;
     let tracks = ex.tracks(&car.contacts());
     let freqs: Vec<f64> = (0..=400)
@@ -820,8 +827,8 @@ fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
             computed: format!(
                 "Eq. ({eq}) from the state space (`frequency_response`, tested against the printed transfer functions, errata E17): peak {peak:.4e} at {:.2} Hz; body mode sqrt(k_s k_t/((k_s + k_t) m_s))/(2 pi) = {:.2} Hz, wheel-hop mode sqrt((k_s + k_t)/m_u)/(2 pi) = {:.2} Hz.",
                 freqs[at],
-                (16e3f64 * 150e3 / ((166e3) * 250.0)).sqrt() / (2.0 * std::f64::consts::PI),
-                (166e3f64 / 35.0).sqrt() / (2.0 * std::f64::consts::PI),
+                (ks * kt / ((ks + kt) * ms)).sqrt() / (2.0 * std::f64::consts::PI),
+                ((ks + kt) / mu).sqrt() / (2.0 * std::f64::consts::PI),
             ),
         });
     }
