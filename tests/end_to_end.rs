@@ -5,19 +5,12 @@ use ridehold::response::{evaluate, evaluate_with, Correlation, RoadExcitation, S
 use ridehold::road::{Iso8608Class, Road};
 use ridehold::vehicle::closed_form::quarter_car as qc;
 use ridehold::vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    RollHalfCar, RollHalfCarParameters, VehicleModel,
+    thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
+    VehicleModel,
 };
 
 fn qcm() -> QuarterCar {
-    QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })
-    .unwrap()
+    thesis::section_3_5(16e3, 1200.0).unwrap()
 }
 
 #[test]
@@ -51,18 +44,7 @@ fn rms_scales_with_the_square_root_of_roughness_times_speed() {
 /// half the variance because the two sides' inputs are uncorrelated (section 4.4, P77).
 #[test]
 fn roll_car_heave_is_half_a_quarter_car_variance() {
-    let p = RollHalfCarParameters {
-        sprung_mass: 600.0,
-        roll_inertia: 1050.0,
-        unsprung_mass: 40.0,
-        tyre_stiffness: 110e3,
-        half_track: 1.25,
-        head_height: 0.6,
-        spring_stiffness: 20e3,
-        damping: 1500.0,
-        anti_roll_bar_stiffness: 0.0,
-    };
-    let car = RollHalfCar::new(p).unwrap();
+    let car = thesis::table_4_1(20e3, 1500.0, 0.0).unwrap();
     let ex = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
         20.0,

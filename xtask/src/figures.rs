@@ -13,12 +13,10 @@ use ridehold_response::{
 use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{
-    QuarterCar, QuarterCarParameters, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
+    thesis, QuarterCarParameters, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
 };
 
-use crate::vehicles::{
-    table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding, table_5_2,
-};
+use crate::vehicles::{table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding};
 use crate::Artifact;
 
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -328,17 +326,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     ));
 
     // Figs. 4.4 and 4.7: the Table 4.1 vehicle against the bar stiffness.
-    let base = RollHalfCarParameters {
-        sprung_mass: 600.0,
-        roll_inertia: 1050.0,
-        unsprung_mass: 40.0,
-        tyre_stiffness: 110e3,
-        half_track: 1.25,
-        head_height: 0.6,
-        spring_stiffness: 10e3,
-        damping: 1000.0,
-        anti_roll_bar_stiffness: 0.0,
-    };
+    let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();
     let ex_c = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
         25.0,
@@ -846,13 +834,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     ));
 
     // Issue 4: every model, simulated against covariance, over speed.
-    let qcm_car = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })?;
+    let qcm_car = thesis::section_3_5(16e3, 1200.0)?;
     let roll_car = RollHalfCar::new(RollHalfCarParameters {
         damping: 770.0,
         anti_roll_bar_stiffness: 7500.0,
@@ -966,7 +948,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     }
 
     // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
-    let t52 = table_5_2(8497.0, 1440.0, 14944.0, 2125.0)?;
+    let t52 = thesis::table_5_2(8497.0, 1440.0, 14944.0, 2125.0)?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
         let ex = RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)?;

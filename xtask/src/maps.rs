@@ -18,12 +18,11 @@ use ridehold_response::{
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    VehicleModel,
+    thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters, VehicleModel,
 };
 
 use crate::figures::{chart, err, Line, SIZE};
-use crate::vehicles::{table_5_1_comfort, table_5_2};
+use crate::vehicles::table_5_1_comfort;
 use crate::Artifact;
 
 /// Grid points per axis of every map.
@@ -418,28 +417,6 @@ type Case<'a> = (
     [Option<(f64, f64)>; 3],
 );
 
-/// The 60/40 vehicle of section 5.2.2 (case 2): Table 5.1 with the front axle 20 % heavier and
-/// stiffer-tyred, the rear 20 % lighter and softer, b1 = 1.5 m, b2 = 1.0 m.
-fn case_2() -> Result<PitchHalfCar> {
-    let base = table_5_1_comfort()?;
-    let p = base.parameters();
-    Ok(PitchHalfCar::new(PitchHalfCarParameters {
-        cg_to_front_axle: 1.0,
-        cg_to_rear_axle: 1.5,
-        front: AxleParameters {
-            unsprung_mass: 48.0,
-            tyre_stiffness: 132e3,
-            ..p.front
-        },
-        rear: AxleParameters {
-            unsprung_mass: 32.0,
-            tyre_stiffness: 88e3,
-            ..p.rear
-        },
-        ..*p
-    })?)
-}
-
 /// Every map, and the notes for the report.
 pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
     crate::figures::register_fonts()?;
@@ -457,13 +434,7 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
         25.0,
         Correlation::Uncorrelated,
     )?;
-    let qcm = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })?;
+    let qcm = thesis::section_3_5(16e3, 1200.0)?;
     let ks = linspace(2e3, 60e3, POINTS);
     let cs = linspace(200.0, 6000.0, POINTS);
     for (file, figure, index, thesis) in [
@@ -626,8 +597,8 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
     }
     // Cases 1-3 of section 5.2 and Appendix B: for each, J1 over the dampers at the comfort
     // springs, J2 over the springs at the QCM dampers and over the dampers at the QCM springs.
-    let c2 = case_2()?;
-    let t52 = table_5_2(1.0, 1.0, 1.0, 1.0)?;
+    let c2 = thesis::section_5_2_2(1.0, 1.0, 1.0, 1.0)?;
+    let t52 = thesis::table_5_2(1.0, 1.0, 1.0, 1.0)?;
     let cases: [Case; 4] = [
         (
             "case 1 (symmetric, in phase)",
@@ -744,13 +715,7 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
 /// Fig. 3.2: the QCM's frequency responses to the road velocity (Eqs. 3.22, 3.23), normalised
 /// by their peaks, for the section 3.5 QCM.
 fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
-    let car = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })?;
+    let car = thesis::section_3_5(16e3, 1200.0)?;
     let ex = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
         25.0,
@@ -838,7 +803,7 @@ fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
 /// Figs. 5.11-5.15: the Table 5.2 car over speed with the HCM optima of 25 m/s against the QCM
 /// values, and the sensitivity to a 40 kg lighter body and 15 % softer tyres.
 fn speed_studies() -> Result<(Vec<Artifact>, Vec<Note>)> {
-    let t52 = table_5_2(1.0, 1.0, 1.0, 1.0)?;
+    let t52 = thesis::table_5_2(1.0, 1.0, 1.0, 1.0)?;
     let r = references(&t52);
     let at25 = road(25.0, Correlation::Delayed)?;
     let qcm_comfort = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use ridehold_response::{evaluate, Correlation, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road, ISO_BAND};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
-use ridehold_vehicle::{QuarterCar, QuarterCarParameters, RollHalfCar, RollHalfCarParameters};
+use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters};
 
 use crate::Artifact;
 
@@ -76,16 +76,6 @@ fn table_2_1() -> Result<(String, String)> {
     Ok((csv, md))
 }
 
-fn qcm_3_5(ks: f64, cs: f64) -> QuarterCarParameters {
-    QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: ks,
-        damping: cs,
-    }
-}
-
 fn chapter_3() -> Result<(String, String)> {
     let (ms, mu, kt) = (250.0, 35.0, 150e3);
     let k2 = qc::road_holding_optimal_stiffness(ms, mu, kt);
@@ -111,7 +101,7 @@ fn chapter_3() -> Result<(String, String)> {
     );
     row("k_s* road holding", k2, "N/m", "Eq. 3.34");
     row("c_s* road holding", c2, "N s/m", "Eq. 3.35");
-    let car = QuarterCar::new(qcm_3_5(k2, c2))?;
+    let car = thesis::section_3_5(k2, c2)?;
     let r = evaluate(&car, &ex)?;
     row("J2 at the optimum (covariance)", r.j2, "N", "Lyapunov");
     row(
@@ -122,7 +112,7 @@ fn chapter_3() -> Result<(String, String)> {
     );
     for ks in [10e3, 16e3, 25e3] {
         let c1 = qc::comfort_optimal_damping(ms, mu, kt, ks);
-        let car = QuarterCar::new(qcm_3_5(ks, c1))?;
+        let car = thesis::section_3_5(ks, c1)?;
         let r = evaluate(&car, &ex)?;
         row(
             &format!("c_s* comfort at k_s = {ks:.0} N/m"),
@@ -146,18 +136,9 @@ fn chapter_3() -> Result<(String, String)> {
     Ok((csv, md))
 }
 
-fn table_4_1(ks: f64, cs: f64, kr: f64) -> RollHalfCarParameters {
-    RollHalfCarParameters {
-        sprung_mass: 600.0,
-        roll_inertia: 1050.0,
-        unsprung_mass: 40.0,
-        tyre_stiffness: 110e3,
-        half_track: 1.25,
-        head_height: 0.6,
-        spring_stiffness: ks,
-        damping: cs,
-        anti_roll_bar_stiffness: kr,
-    }
+/// The Table 4.1 parameters with the given spring, damper and bar.
+fn table_4_1(ks: f64, cs: f64, kr: f64) -> Result<RollHalfCarParameters> {
+    Ok(*thesis::table_4_1(ks, cs, kr)?.parameters())
 }
 
 fn chapter_4() -> Result<(String, String)> {
@@ -178,7 +159,7 @@ fn chapter_4() -> Result<(String, String)> {
         let _ = writeln!(csv, "{name},{thesis},{v:.6},{unit},{src}");
         let _ = writeln!(md, "| {name} | {thesis} | {v:.4} | {unit} | {src} |");
     };
-    let base = table_4_1(10e3, 1000.0, 0.0);
+    let base = table_4_1(10e3, 1000.0, 0.0)?;
     row(
         "k_r,crit",
         "-",
@@ -189,7 +170,7 @@ fn chapter_4() -> Result<(String, String)> {
     // Comfort, section 4.4.1, Fig. 4.3: k_s = 10 kN/m.
     let qcm_c1 = qc::comfort_optimal_damping(300.0, 40.0, 110e3, 10e3);
     for kr in [0.0, 7500.0] {
-        let c_hcm = rc::comfort_optimal_damping(&table_4_1(10e3, 1.0, kr));
+        let c_hcm = rc::comfort_optimal_damping(&table_4_1(10e3, 1.0, kr)?);
         row(
             &format!("c_s* comfort, k_r = {kr:.0}"),
             "-",
@@ -197,8 +178,8 @@ fn chapter_4() -> Result<(String, String)> {
             "N s/m",
             "Eq. 4.28",
         );
-        let j_opt = j(table_4_1(10e3, c_hcm, kr))?.0;
-        let j_qcm = j(table_4_1(10e3, qcm_c1, kr))?.0;
+        let j_opt = j(table_4_1(10e3, c_hcm, kr)?)?.0;
+        let j_qcm = j(table_4_1(10e3, qcm_c1, kr)?)?.0;
         let thesis = if kr > 0.0 { "~5 %" } else { "-" };
         row(
             &format!("J1 penalty of the QCM damping (Eq. 3.30, m_s/2), k_r = {kr:.0}"),
@@ -233,7 +214,7 @@ fn chapter_4() -> Result<(String, String)> {
         "Eq. 3.35",
     );
     for kr in [0.0, 7500.0] {
-        let p = table_4_1(1.0, 1.0, kr);
+        let p = table_4_1(1.0, 1.0, kr)?;
         let (k, c) = (
             rc::road_holding_optimal_stiffness(&p),
             rc::road_holding_optimal_damping(&p),
@@ -252,7 +233,7 @@ fn chapter_4() -> Result<(String, String)> {
             "N s/m",
             "Eq. 4.32",
         );
-        let j_opt = j(table_4_1(k, c, kr))?.1;
+        let j_opt = j(table_4_1(k, c, kr)?)?.1;
         let (t_k, t_c) = if kr > 0.0 {
             ("~2 %", "< 1 %")
         } else {
@@ -261,21 +242,21 @@ fn chapter_4() -> Result<(String, String)> {
         row(
             &format!("J2 penalty of the QCM stiffness (HCM damping), k_r = {kr:.0}"),
             t_k,
-            100.0 * (j(table_4_1(k_qcm, c, kr))?.1 / j_opt - 1.0),
+            100.0 * (j(table_4_1(k_qcm, c, kr)?)?.1 / j_opt - 1.0),
             "%",
             "section 4.4.2, Fig. 4.5",
         );
         row(
             &format!("J2 penalty of the QCM damping (HCM stiffness), k_r = {kr:.0}"),
             t_c,
-            100.0 * (j(table_4_1(k, c_qcm, kr))?.1 / j_opt - 1.0),
+            100.0 * (j(table_4_1(k, c_qcm, kr)?)?.1 / j_opt - 1.0),
             "%",
             "section 4.4.2, Fig. 4.6",
         );
         row(
             &format!("J2 penalty of both QCM values, k_r = {kr:.0}"),
             "-",
-            100.0 * (j(table_4_1(k_qcm, c_qcm, kr))?.1 / j_opt - 1.0),
+            100.0 * (j(table_4_1(k_qcm, c_qcm, kr)?)?.1 / j_opt - 1.0),
             "%",
             "section 4.4.2",
         );

@@ -126,6 +126,59 @@ fn every_bundled_vehicle_evaluates() {
     assert_eq!(n, 5, "five bundled vehicles");
 }
 
+/// The bundled files hold the thesis's vehicles exactly as `ridehold_vehicle::thesis` defines
+/// them (same masses, tyres, geometry and head height; the files' own rates and roads): the
+/// indices the binary prints equal the library's for the `thesis` vehicle to 1e-12.
+#[test]
+fn bundled_files_are_the_thesis_vehicles() {
+    use ridehold_response::{evaluate, Correlation, RoadExcitation};
+    use ridehold_road::{Iso8608Class, Road};
+    use ridehold_vehicle::{thesis, Vehicle};
+    let road = |class: Iso8608Class, c: Correlation| {
+        RoadExcitation::new(Road::from_class(class), 25.0, c).unwrap()
+    };
+    let (b, c) = (Iso8608Class::B, Iso8608Class::C);
+    let cases: [(&str, Vehicle, RoadExcitation); 5] = [
+        (
+            "qcm-section-3-5.toml",
+            Vehicle::QuarterCar(thesis::section_3_5(16e3, 1200.0).unwrap()),
+            road(c, Correlation::Uncorrelated),
+        ),
+        (
+            "table-4-1-roll.toml",
+            Vehicle::RollHalfCar(thesis::table_4_1(10e3, 770.0, 7500.0).unwrap()),
+            road(c, Correlation::Uncorrelated),
+        ),
+        (
+            "table-5-1-pitch.toml",
+            Vehicle::PitchHalfCar(thesis::table_5_1(11418.7, 1738.6).unwrap()),
+            road(b, Correlation::Delayed),
+        ),
+        (
+            "section-5-2-2-60-40.toml",
+            Vehicle::PitchHalfCar(thesis::section_5_2_2(13702.4, 2086.3, 9134.9, 1390.8).unwrap()),
+            road(b, Correlation::InPhase),
+        ),
+        (
+            "table-5-2-pitch.toml",
+            Vehicle::PitchHalfCar(thesis::table_5_2_road_holding().unwrap()),
+            road(b, Correlation::Delayed),
+        ),
+    ];
+    for (file, vehicle, ex) in cases {
+        let p = examples().join(file);
+        let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
+        let r = evaluate(&vehicle, &ex).unwrap();
+        for (key, want) in [("j1", r.j1), ("j2", r.j2)] {
+            let got = v[key].as_f64().unwrap();
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "{file}: {key} {got} vs {want}"
+            );
+        }
+    }
+}
+
 #[test]
 fn json_matches_the_closed_form_and_flags_override() {
     let p = file("qcm.toml", QCM);

@@ -9,29 +9,10 @@ use ridehold_optim::studies::speed_sweep;
 use ridehold_optim::{optimise, Options};
 use ridehold_response::{index_gradient, Correlation, Index, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
-use ridehold_vehicle::{AxleParameters, PitchHalfCar, PitchHalfCarParameters};
-
-fn car(b1: f64, b2: f64, f: (f64, f64, f64), r: (f64, f64, f64)) -> PitchHalfCar {
-    let ax = |(mu, kt, k): (f64, f64, f64)| AxleParameters {
-        unsprung_mass: mu,
-        tyre_stiffness: kt,
-        spring_stiffness: k,
-        damping: 1500.0,
-    };
-    PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: b2,
-        cg_to_rear_axle: b1,
-        head_height: 0.6,
-        front: ax(f),
-        rear: ax(r),
-    })
-    .unwrap()
-}
+use ridehold_vehicle::thesis;
 
 fn bench(c: &mut Criterion) {
-    let t52 = car(1.062, 1.538, (26.0, 105e3, 10e3), (56.0, 121e3, 10e3));
+    let t52 = thesis::table_5_2(10e3, 1500.0, 10e3, 1500.0).unwrap();
     let ex = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
         25.0,
@@ -54,12 +35,7 @@ fn bench(c: &mut Criterion) {
         |b| b.iter(|| optimise(black_box(&t52), &ex, &Options::new(Index::RoadHolding)).unwrap()),
     );
     let pi2 = std::f64::consts::PI.powi(2);
-    let sym = car(
-        1.25,
-        1.25,
-        (40.0, 110e3, pi2 * 300.0),
-        (40.0, 110e3, pi2 * 300.0),
-    );
+    let sym = thesis::table_5_1(pi2 * 300.0, 1500.0).unwrap();
     let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
     g.sample_size(10);
     g.bench_function("Fig. 5.8 comfort sweep, 1 to 70 m/s", |b| {

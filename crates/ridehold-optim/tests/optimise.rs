@@ -17,14 +17,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn qcm_reaches_closed_form_optima() {
-    let car = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 30e3,
-        damping: 600.0,
-    })
-    .unwrap();
+    let car = thesis::section_3_5(30e3, 600.0).unwrap();
     let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
     let q = ex.intensity();
     // road holding from a poor start
@@ -66,18 +59,7 @@ fn qcm_reaches_closed_form_optima() {
 }
 
 fn table_4_1(kr: f64) -> RollHalfCar {
-    RollHalfCar::new(RollHalfCarParameters {
-        sprung_mass: 600.0,
-        roll_inertia: 1050.0,
-        unsprung_mass: 40.0,
-        tyre_stiffness: 110e3,
-        half_track: 1.25,
-        head_height: 0.6,
-        spring_stiffness: 10e3,
-        damping: 1000.0,
-        anti_roll_bar_stiffness: kr,
-    })
-    .unwrap()
+    thesis::table_4_1(10e3, 1000.0, kr).unwrap()
 }
 
 #[test]
@@ -144,44 +126,15 @@ fn roll_car_above_critical_bar_ends_on_the_spring_bound() {
     assert!(best.parameters[0].1 < 510.0);
 }
 
-fn pitch(b1: f64, b2: f64, front: AxleParameters, rear: AxleParameters) -> PitchHalfCar {
-    PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: b2,
-        cg_to_rear_axle: b1,
-        head_height: 0.6,
-        front,
-        rear,
-    })
-    .unwrap()
-}
-
 /// Sections 5.2.1 and 5.2.2: with in-phase inputs, the symmetric and the proportionally
 /// asymmetric (60/40) vehicles have the QCM optima.
 #[test]
 fn in_phase_cases_land_on_the_qcm_optima() {
     let ex = road(Iso8608Class::B, 25.0, Correlation::InPhase);
-    let axle = |mu: f64, kt: f64, k: f64| AxleParameters {
-        unsprung_mass: mu,
-        tyre_stiffness: kt,
-        spring_stiffness: k,
-        damping: 1000.0,
-    };
     let pi2 = std::f64::consts::PI.powi(2);
     let cases = [
-        pitch(
-            1.25,
-            1.25,
-            axle(40.0, 110e3, pi2 * 300.0),
-            axle(40.0, 110e3, pi2 * 300.0),
-        ),
-        pitch(
-            1.5,
-            1.0,
-            axle(48.0, 132e3, pi2 * 360.0),
-            axle(32.0, 88e3, pi2 * 240.0),
-        ),
+        thesis::table_5_1(pi2 * 300.0, 1000.0).unwrap(),
+        thesis::section_5_2_2(pi2 * 360.0, 1000.0, pi2 * 240.0, 1000.0).unwrap(),
     ];
     for car in cases {
         for index in [Index::RoadHolding, Index::Comfort] {
@@ -206,13 +159,7 @@ fn in_phase_cases_land_on_the_qcm_optima() {
 #[test]
 fn table_5_2_road_holding_delayed() {
     let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
-    let ax = |mu: f64, kt: f64| AxleParameters {
-        unsprung_mass: mu,
-        tyre_stiffness: kt,
-        spring_stiffness: 10e3,
-        damping: 1500.0,
-    };
-    let car = pitch(1.062, 1.538, ax(26.0, 105e3), ax(56.0, 121e3));
+    let car = thesis::table_5_2(10e3, 1500.0, 10e3, 1500.0).unwrap();
     let best = optimise(&car, &ex, &Options::new(Index::RoadHolding)).unwrap();
     assert!(best.converged, "{}", best.termination);
     assert!(best.evaluations <= 40, "{} evaluations", best.evaluations);
@@ -273,14 +220,7 @@ fn bad_options_are_errors() {
 fn qcm_pareto_front_is_monotone_and_not_dominated() {
     use ridehold_optim::pareto_front;
     use ridehold_response::evaluate;
-    let car = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })
-    .unwrap();
+    let car = thesis::section_3_5(16e3, 1200.0).unwrap();
     let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
     let mut o = Options::new(Index::RoadHolding);
     o.bounds = vec![

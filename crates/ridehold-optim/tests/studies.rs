@@ -6,30 +6,11 @@ use ridehold_response::{evaluate_with, Correlation, Index, RoadExcitation, Solve
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::*;
 
-fn table_5_2() -> PitchHalfCar {
-    let axle = |m, kt, k, c| AxleParameters {
-        unsprung_mass: m,
-        tyre_stiffness: kt,
-        spring_stiffness: k,
-        damping: c,
-    };
-    PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: 1.538,
-        cg_to_rear_axle: 1.062,
-        head_height: 0.6,
-        front: axle(26.0, 105e3, 8497.0, 1440.0),
-        rear: axle(56.0, 121e3, 14944.0, 2125.0),
-    })
-    .unwrap()
-}
-
 /// The prepared-evaluator grid (design parameters) and the general grid (a mass) agree with
 /// Bartels-Stewart point by point; the layout is row-major in y then x.
 #[test]
 fn grids_match_pointwise_evaluation() {
-    let car = table_5_2();
+    let car = thesis::table_5_2_road_holding().unwrap();
     let ex = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
         25.0,

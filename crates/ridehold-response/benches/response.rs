@@ -10,36 +10,10 @@ use ridehold_response::{
     evaluate_with, noise_term, Correlation, Evaluator, RoadExcitation, Solver, StateSpace,
 };
 use ridehold_road::{Iso8608Class, Road};
-use ridehold_vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    VehicleModel,
-};
-
-fn table_5_2() -> PitchHalfCar {
-    PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: 1.538,
-        cg_to_rear_axle: 1.062,
-        head_height: 0.6,
-        front: AxleParameters {
-            unsprung_mass: 26.0,
-            tyre_stiffness: 105e3,
-            spring_stiffness: 8497.0,
-            damping: 1440.0,
-        },
-        rear: AxleParameters {
-            unsprung_mass: 56.0,
-            tyre_stiffness: 121e3,
-            spring_stiffness: 14944.0,
-            damping: 2125.0,
-        },
-    })
-    .unwrap()
-}
+use ridehold_vehicle::{thesis, VehicleModel};
 
 fn bench(c: &mut Criterion) {
-    let car = table_5_2();
+    let car = thesis::table_5_2_road_holding().unwrap();
     let delayed = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
         25.0,
@@ -101,14 +75,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    let qcm = QuarterCar::new(QuarterCarParameters {
-        sprung_mass: 250.0,
-        unsprung_mass: 35.0,
-        tyre_stiffness: 150e3,
-        spring_stiffness: 16e3,
-        damping: 1200.0,
-    })
-    .unwrap();
+    let qcm = thesis::section_3_5(16e3, 1200.0).unwrap();
     let road = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
         25.0,

@@ -3,29 +3,10 @@
 
 use ridehold_response::{evaluate, Correlation, Evaluator, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
-use ridehold_vehicle::{AxleParameters, PitchHalfCar, PitchHalfCarParameters, VehicleModel};
+use ridehold_vehicle::{thesis, VehicleModel};
 
 fn main() {
-    let car = PitchHalfCar::new(PitchHalfCarParameters {
-        sprung_mass: 600.0,
-        pitch_inertia: 1100.0,
-        cg_to_front_axle: 1.538,
-        cg_to_rear_axle: 1.062,
-        head_height: 0.6,
-        front: AxleParameters {
-            unsprung_mass: 26.0,
-            tyre_stiffness: 105e3,
-            spring_stiffness: 8497.0,
-            damping: 1440.0,
-        },
-        rear: AxleParameters {
-            unsprung_mass: 56.0,
-            tyre_stiffness: 121e3,
-            spring_stiffness: 14944.0,
-            damping: 2125.0,
-        },
-    })
-    .expect("valid vehicle");
+    let car = thesis::table_5_2_road_holding().expect("valid vehicle");
     let road = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
         25.0,

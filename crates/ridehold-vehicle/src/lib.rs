@@ -10,7 +10,7 @@
 //! The matrices are assembled element by element ($K = \sum_e k_e d_e d_e^T$ over springs,
 //! bar and tyres acting on deflections $d_e^T q$), so they are symmetric by construction and
 //! their derivatives with respect to a rate are the element matrices. The closed forms of
-//! chapters 3 and 4 are in [`closed_form`].
+//! chapters 3 and 4 are in [`closed_form`], the thesis's reference vehicles in [`thesis`].
 //!
 //! ```
 //! use ridehold_vehicle::{QuarterCar, QuarterCarParameters, VehicleModel};
@@ -32,6 +32,7 @@ mod pitch_half_car;
 mod quarter_car;
 mod roll_half_car;
 mod system;
+pub mod thesis;
 mod vehicle;
 
 pub use error::VehicleError;

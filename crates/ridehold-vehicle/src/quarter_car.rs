@@ -165,15 +165,9 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    pub(crate) fn section_3_5() -> QuarterCar {
-        QuarterCar::new(QuarterCarParameters {
-            sprung_mass: 250.0,
-            unsprung_mass: 35.0,
-            tyre_stiffness: 150e3,
-            spring_stiffness: 16e3,
-            damping: 1200.0,
-        })
-        .unwrap()
+    /// The section 3.5 QCM with k_s = 16 kN/m, c_s = 1200 N s/m.
+    fn section_3_5() -> QuarterCar {
+        crate::thesis::section_3_5(16e3, 1200.0).unwrap()
     }
 
     #[test]

@@ -257,19 +257,9 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    pub(crate) fn table_4_1(kr: f64) -> RollHalfCar {
-        RollHalfCar::new(RollHalfCarParameters {
-            sprung_mass: 600.0,
-            roll_inertia: 1050.0,
-            unsprung_mass: 40.0,
-            tyre_stiffness: 110e3,
-            half_track: 1.25,
-            head_height: 0.6,
-            spring_stiffness: 10e3,
-            damping: 1000.0,
-            anti_roll_bar_stiffness: kr,
-        })
-        .unwrap()
+    /// Table 4.1 with k_s = 10 kN/m, c_s = 1000 N s/m and the bar `kr`.
+    fn table_4_1(kr: f64) -> RollHalfCar {
+        crate::thesis::table_4_1(10e3, 1000.0, kr).unwrap()
     }
 
     #[test]

@@ -76,13 +76,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn car(ks: f64, cs: f64) -> QuarterCarParameters {
-        QuarterCarParameters {
-            sprung_mass: 250.0,
-            unsprung_mass: 35.0,
-            tyre_stiffness: 150e3,
-            spring_stiffness: ks,
-            damping: cs,
-        }
+        *crate::thesis::section_3_5(ks, cs).unwrap().parameters()
     }
 
     #[test]
