@@ -387,7 +387,8 @@ fn pitch_map(m: PitchMap) -> Result<(Artifact, Note)> {
         m.reference[0],
         m.reference[1],
         best.j,
-        100.0 * (1.0 - best.j / j_ref),
+        // the optimum is never above the reference but for rounding: no "-0.0000 %"
+        (100.0 * (1.0 - best.j / j_ref)).max(0.0),
         best.evaluations,
         m.range.0,
         m.range.1,
