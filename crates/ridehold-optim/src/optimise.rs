@@ -227,6 +227,30 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
 /// noise: 37 evaluations instead of 15 for the Table 5.2 optimum.
 const COST_TOLERANCE: f64 = 1e-13;
 
+/// argmin's L-BFGS (memory 8, More-Thuente line search) on `problem` from `x0`: the best point,
+/// the number of iterations and why it stopped.
+fn minimise<V: VehicleModel>(
+    problem: Problem<'_, V>,
+    x0: Vec<f64>,
+    max_iterations: u64,
+) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
+    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
+        .with_tolerance_grad(1e-10)
+        .map_err(|e| OptimError::Solver(e.to_string()))?
+        .with_tolerance_cost(COST_TOLERANCE)
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let result = Executor::new(problem, solver)
+        .configure(|state| state.param(x0.clone()).max_iters(max_iterations))
+        .run()
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let state = result.state();
+    Ok((
+        state.get_best_param().cloned().unwrap_or(x0),
+        state.get_iter(),
+        state.get_termination_status().clone(),
+    ))
+}
+
 /// The default parameters to vary for an index (see [`Options::vary`]).
 pub fn default_parameters<V: VehicleModel>(v: &V, index: Index) -> Vec<String> {
     v.design_parameters()
@@ -346,20 +370,7 @@ pub fn optimise<V: VehicleModel>(
     problem.scale = f0;
     *problem.cache.borrow_mut() = None;
 
-    let linesearch = MoreThuenteLineSearch::new();
-    let solver = LBFGS::new(linesearch, 8)
-        .with_tolerance_grad(1e-10)
-        .map_err(|e| OptimError::Solver(e.to_string()))?
-        .with_tolerance_cost(COST_TOLERANCE)
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
-    let result = Executor::new(problem, solver)
-        .configure(|state| state.param(x0.clone()).max_iters(options.max_iterations))
-        .run()
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
-    let state = result.state();
-    let x = state.get_best_param().cloned().unwrap_or(x0);
-    let iterations = state.get_iter();
-    let termination = state.get_termination_status().clone();
+    let (x, iterations, termination) = minimise(problem, x0, options.max_iterations)?;
     let evaluations = counter.get();
     // The final gradient for the report, outside argmin (which may keep its problem).
     let report_counter = Cell::new(0);
@@ -374,9 +385,9 @@ pub fn optimise<V: VehicleModel>(
         cache: RefCell::new(None),
         evaluations: &report_counter,
     };
-    let (_, g) = report.eval(&x)?;
+    let (f, g) = report.eval(&x)?;
     let (best, _) = report.vehicle_at(&x)?;
-    let j = options.index.of(&evaluate(&best, excitation)?);
+    let j = f * f0;
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     let converged = matches!(
         termination,
@@ -497,19 +508,10 @@ pub fn pareto_front<V: VehicleModel>(
             cache: RefCell::new(None),
             evaluations: &pareto_counter,
         };
-        let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
-            .with_tolerance_grad(1e-10)
-            .map_err(|e| OptimError::Solver(e.to_string()))?
-            .with_tolerance_cost(COST_TOLERANCE)
-            .map_err(|e| OptimError::Solver(e.to_string()))?;
-        let result = Executor::new(problem, solver)
-            .configure(|state| state.param(x.clone()).max_iters(options.max_iterations))
-            .run()
-            .map_err(|e| OptimError::Solver(e.to_string()))?;
-        let state = result.state();
-        x = state.get_best_param().cloned().unwrap_or(x);
+        let (best, _, termination) = minimise(problem, x, options.max_iterations)?;
+        x = best;
         let converged = matches!(
-            state.get_termination_status(),
+            termination,
             TerminationStatus::Terminated(TerminationReason::SolverConverged)
         );
         let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
