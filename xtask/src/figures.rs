@@ -16,7 +16,9 @@ use ridehold_vehicle::{
     thesis, QuarterCarParameters, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
 };
 
-use crate::vehicles::{table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding};
+use crate::vehicles::{
+    class_b, table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding,
+};
 use crate::Artifact;
 
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -752,11 +754,7 @@ pub fn all() -> Result<Vec<Artifact>> {
 
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
     let sym = table_5_1_comfort()?;
-    let ex_b = RoadExcitation::new(
-        Road::from_class(Iso8608Class::B),
-        25.0,
-        Correlation::Delayed,
-    )?;
+    let ex_b = class_b(25.0, Correlation::Delayed)?;
     let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
     let sweep = speed_sweep(&sym, &ex_b, &Options::new(Index::Comfort), &speeds)?;
     let c_ref = table_5_1_qcm_comfort_damping();
@@ -951,7 +949,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     let t52 = thesis::table_5_2(8497.0, 1440.0, 14944.0, 2125.0)?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
-        let ex = RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)?;
+        let ex = class_b(v, Correlation::Delayed)?;
         let s = simulate(
             &t52,
             &ex,
@@ -966,15 +964,15 @@ pub fn all() -> Result<Vec<Artifact>> {
             (v, s.simulated.j2 / v.sqrt()),
         ));
     }
-    let cov_line: Vec<(f64, f64)> = (2..=70)
+    let cov_line = (2..=70)
         .map(|v| {
             let v = f64::from(v);
-            let ex =
-                RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed)
-                    .expect("valid speed");
-            (v, evaluate(&t52, &ex).expect("stable").j2 / v.sqrt())
+            Ok((
+                v,
+                evaluate(&t52, &class_b(v, Correlation::Delayed)?)?.j2 / v.sqrt(),
+            ))
         })
-        .collect();
+        .collect::<Result<Vec<(f64, f64)>>>()?;
     push(svg(
         "fig-sim-j2.svg",
         chart(

@@ -22,13 +22,15 @@ use ridehold_vehicle::{
 };
 
 use crate::figures::{chart, err, Line, SIZE};
-use crate::vehicles::table_5_1_comfort;
+use crate::vehicles::{class_b, table_5_1_comfort};
 use crate::Artifact;
 
 /// Grid points per axis of every map.
 const POINTS: usize = 41;
 /// Contour levels of $J/J_\min$.
 const LEVELS: [f64; 7] = [1.005, 1.01, 1.02, 1.05, 1.1, 1.25, 1.5];
+/// Contour colours, warm near the minimum and cool far from it: an ordered sequence, which the
+/// line-chart palette of `figures` is not.
 const LEVEL_COLOURS: [RGBColor; 7] = [
     RGBColor(214, 39, 40),
     RGBColor(255, 127, 14),
@@ -237,21 +239,6 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn road(v: f64, c: Correlation) -> Result<RoadExcitation> {
-    Ok(RoadExcitation::new(
-        Road::from_class(Iso8608Class::B),
-        v,
-        c,
-    )?)
-}
-
-fn value(o: &[(String, f64)], name: &str) -> f64 {
-    o.iter()
-        .find(|(n, _)| n == name)
-        .map(|(_, v)| *v)
-        .unwrap_or(f64::NAN)
-}
-
 /// The reference rates of a pitch car's axles: the comfort springs $\pi^2 m_{s,i}$ (0.5 Hz,
 /// Eq. 5.24) with the QCM comfort dampers (Eq. 3.30), and the QCM road-holding springs and
 /// dampers (Eqs. 3.34, 3.35), with the sprung-mass split of Eqs. (5.22), (5.23).
@@ -344,8 +331,8 @@ fn pitch_map(m: PitchMap) -> Result<(Artifact, Note)> {
     options.vary = Some(names.iter().map(|s| s.to_string()).collect());
     let best = optimise(&m.car, &m.excitation, &options)?;
     let opt = (
-        value(&best.parameters, names[0]) / m.reference[0],
-        value(&best.parameters, names[1]) / m.reference[1],
+        best.vehicle.parameter(names[0])? / m.reference[0],
+        best.vehicle.parameter(names[1])? / m.reference[1],
     );
     let inside = |v: f64| v >= m.range.0 && v <= m.range.1;
     let (j_name, unit) = match m.index {
@@ -529,8 +516,8 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
     }
 
     // Chapter 5, case 1: Table 5.1 symmetric, in-phase inputs.
-    let in_phase = road(25.0, Correlation::InPhase)?;
-    let delayed = road(25.0, Correlation::Delayed)?;
+    let in_phase = class_b(25.0, Correlation::InPhase)?;
+    let delayed = class_b(25.0, Correlation::Delayed)?;
     let sym = table_5_1_comfort()?;
     let r1 = references(&sym);
     // Fig. 5.2: J1 over the springs, each axle at its QCM comfort damper for that spring (Eq. 3.30)
@@ -806,7 +793,7 @@ fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
 fn speed_studies() -> Result<(Vec<Artifact>, Vec<Note>)> {
     let t52 = thesis::table_5_2(1.0, 1.0, 1.0, 1.0)?;
     let r = references(&t52);
-    let at25 = road(25.0, Correlation::Delayed)?;
+    let at25 = class_b(25.0, Correlation::Delayed)?;
     let qcm_comfort = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;
     let hcm_comfort = optimise(&qcm_comfort, &at25, &Options::new(Index::Comfort))?.vehicle;
     let qcm_road = with_rates(&t52, r.road_spring, r.road_damper)?;
@@ -816,7 +803,7 @@ fn speed_studies() -> Result<(Vec<Artifact>, Vec<Note>)> {
         speeds
             .iter()
             .map(|&v| {
-                let j = index.of(&evaluate(car, &road(v, Correlation::Delayed)?)?);
+                let j = index.of(&evaluate(car, &class_b(v, Correlation::Delayed)?)?);
                 Ok((v, if scaled { j / v.sqrt() } else { j }))
             })
             .collect()

@@ -1,6 +1,8 @@
-//! The thesis vehicles used by several tables and figures, built once here.
+//! The thesis set-ups used by several tables and figures, built once here.
 
 use anyhow::Result;
+use ridehold_response::{Correlation, RoadExcitation};
+use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters};
 
@@ -31,4 +33,13 @@ pub fn table_5_1_road_holding() -> Result<PitchHalfCar> {
         rear: axle,
         ..*base.parameters()
     })?)
+}
+
+/// The ISO 8608 class B road of chapter 5 at `speed` [m/s].
+pub fn class_b(speed: f64, correlation: Correlation) -> Result<RoadExcitation> {
+    Ok(RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        speed,
+        correlation,
+    )?)
 }
