@@ -8,8 +8,10 @@ use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
 use crate::expm::ExpmWork;
 use crate::input::{noise_pairs, NoisePair, RoadExcitation};
-use crate::linalg::{cholesky_in_place, dot, lu_factor_into, lu_solve, matmul_into};
-use crate::lyapunov::{RealSchur, SecondOrderWork};
+use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
+use crate::lyapunov::SecondOrderWork;
+use crate::response::certify_stable;
+use crate::state_space::is_stationary;
 use crate::{ResponseError, RideResponse};
 
 /// $J_1$ and $J_2$ of one evaluation.
@@ -438,7 +440,7 @@ impl<V: VehicleModel> Evaluator<V> {
 
     /// The noise term, $P$, its certificate and the output variances.
     fn covariance_and_outputs(&mut self) -> Result<(), ResponseError> {
-        let (n, m, w) = (self.n, self.inputs, 2 * self.n);
+        let (n, w) = (self.n, 2 * self.n);
         let ws = &mut self.ws;
         // The noise term Q (Eq. 5.20), see `noise_term`.
         ws.q.fill(0.0);
@@ -469,39 +471,17 @@ impl<V: VehicleModel> Evaluator<V> {
                 }
             }
         }
-        match ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p) {
-            Ok(()) => {}
-            Err(ResponseError::Singular) => {
-                // an eigenvalue pair on the imaginary axis, or worse
-                self.check_stable()?;
-                return Err(ResponseError::Singular);
-            }
-            Err(e) => return Err(e),
-        }
-        // Certificate: Q >= 0 and a positive-definite solution of the uniquely solvable equation
-        // imply Re(lambda) < 0 (Lyapunov). Unexcited modes leave P semi-definite: eigenvalues.
-        let ws = &mut self.ws;
-        ws.chol.copy_from_slice(&ws.p);
-        if !cholesky_in_place(&mut ws.chol, w) {
-            self.check_stable()?;
-        }
-        let ws = &mut self.ws;
+        let solved = ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p);
+        certify_stable(solved.map(|()| &ws.p[..]), w, &mut ws.chol, || {
+            state_matrix(n, &ws.f, &ws.h)
+        })?;
         for (o, out) in self.outputs.iter().enumerate() {
             let row = &mut ws.rows[o * w..(o + 1) * w];
             row.fill(0.0);
             match &out.kind {
                 Kind::Kinematic { coordinates, road } => {
-                    // y = c_q^T (e + S r) + c_r^T r: stationary only if S^T c_q + c_r = 0.
-                    let (mut leak, mut scale) = (0.0f64, 0.0f64);
-                    for j in 0..m {
-                        let s = &ws.static_response[j * n..(j + 1) * n];
-                        let v: f64 =
-                            coordinates.iter().zip(s).map(|(c, s)| c * s).sum::<f64>() + road[j];
-                        leak = leak.max(v.abs());
-                        let mag: f64 = coordinates.iter().zip(s).map(|(c, s)| (c * s).abs()).sum();
-                        scale = scale.max(mag + road[j].abs());
-                    }
-                    if leak > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+                    // S changes with the springs: checked at every evaluation
+                    if !is_stationary(coordinates, road, &ws.static_response) {
                         return Err(ResponseError::NonStationaryOutput {
                             name: out.name.to_string(),
                         });
@@ -531,18 +511,18 @@ impl<V: VehicleModel> Evaluator<V> {
         }
         Ok(())
     }
+}
 
-    /// The eigenvalue test of stability (the rare path: the certificate did not apply).
-    fn check_stable(&self) -> Result<(), ResponseError> {
-        let (n, w) = (self.n, 2 * self.n);
-        let mut a = DMatrix::zeros(w, w);
-        for i in 0..n {
-            a[(i, n + i)] = 1.0;
-            for j in 0..n {
-                a[(n + i, j)] = -self.ws.f[i * n + j];
-                a[(n + i, n + j)] = -self.ws.h[i * n + j];
-            }
+/// $A = [0, I; -F, -H]$ from the row-major $F$ and $H$ of $n$ degrees of freedom (for the rare
+/// eigenvalue test of stability).
+fn state_matrix(n: usize, f: &[f64], h: &[f64]) -> DMatrix<f64> {
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -f[i * n + j];
+            a[(n + i, n + j)] = -h[i * n + j];
         }
-        RealSchur::new(&a)?.check_stable()
     }
+    a
 }

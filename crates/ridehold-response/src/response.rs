@@ -5,6 +5,7 @@ use ridehold_vehicle::{Role, VehicleModel};
 use serde::Serialize;
 
 use crate::input::{noise_term, RoadExcitation};
+use crate::linalg::cholesky_in_place;
 use crate::lyapunov::{bartels_stewart, direct, second_order, RealSchur};
 use crate::{Evaluator, ResponseError, StateSpace};
 
@@ -35,24 +36,48 @@ pub fn stationary_covariance(
         Solver::BartelsStewart => bartels_stewart(&state.a, q),
         Solver::Direct => direct(&state.a, q),
         Solver::SecondOrder => {
-            let p = match second_order(&state.f, &state.h, q) {
-                Ok(p) => p,
-                Err(ResponseError::Singular) => {
-                    // Singular operator: an eigenvalue pair on the imaginary axis, or worse.
-                    RealSchur::new(&state.a)?.check_stable()?;
-                    return Err(ResponseError::Singular);
-                }
-                Err(e) => return Err(e),
-            };
-            // Certificate: Q >= 0 and a positive-definite solution of the (uniquely solvable)
-            // equation imply Re(lambda) < 0 for every eigenvalue (Lyapunov's theorem; the
-            // imaginary axis is excluded by uniqueness). When some mode is not excited
-            // (in-phase inputs on a symmetric car), P is only semi-definite: check eigenvalues.
-            if p.clone().cholesky().is_none() {
-                RealSchur::new(&state.a)?.check_stable()?;
-            }
-            Ok(p)
+            let w = state.a.nrows();
+            let solved = second_order(&state.f, &state.h, q);
+            certify_stable(
+                solved.as_ref().map(|p| p.as_slice()).map_err(Clone::clone),
+                w,
+                &mut vec![0.0; w * w],
+                || state.a.clone(),
+            )?;
+            solved
         }
+    }
+}
+
+/// Stability after a second-order solve (which does not test it), from its `solution` ($P$,
+/// symmetric $w\times w$) and the `state_matrix`, built only when needed:
+///
+/// - a singular reduced system means an eigenvalue pair on the imaginary axis, or worse: the
+///   eigenvalues say which ([`ResponseError::Unstable`]), else [`ResponseError::Singular`];
+/// - the certificate: $Q \succeq 0$ and a positive-definite solution of the uniquely solvable
+///   equation imply $\mathrm{Re}\,\lambda < 0$ for every eigenvalue (Lyapunov's theorem; the
+///   imaginary axis is excluded by uniqueness), checked by a Cholesky factor in `chol`;
+/// - when some mode is not excited (in-phase inputs on a symmetric car) $P$ is only
+///   semi-definite: the eigenvalues decide.
+pub(crate) fn certify_stable(
+    solution: Result<&[f64], ResponseError>,
+    w: usize,
+    chol: &mut [f64],
+    state_matrix: impl Fn() -> DMatrix<f64>,
+) -> Result<(), ResponseError> {
+    match solution {
+        Ok(p) => {
+            chol[..w * w].copy_from_slice(&p[..w * w]);
+            if !cholesky_in_place(chol, w) {
+                RealSchur::new(&state_matrix())?.check_stable()?;
+            }
+            Ok(())
+        }
+        Err(ResponseError::Singular) => {
+            RealSchur::new(&state_matrix())?.check_stable()?;
+            Err(ResponseError::Singular)
+        }
+        Err(e) => Err(e),
     }
 }
 

@@ -97,10 +97,11 @@ impl StateSpace {
                 Quantity::Kinematic { coordinates, road } => {
                     check_len(out.name, coordinates.len(), n)?;
                     check_len(out.name, road.len(), m)?;
-                    // y = c_q^T (e + S r) + c_r^T r: stationary only if S^T c_q + c_r = 0.
-                    let leak = static_response.transpose() * coordinates + road;
-                    let scale = coordinates.norm() * static_response.norm() + road.norm();
-                    if leak.norm() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+                    if !is_stationary(
+                        coordinates.as_slice(),
+                        road.as_slice(),
+                        static_response.as_slice(),
+                    ) {
                         return Err(ResponseError::NonStationaryOutput {
                             name: out.name.to_string(),
                         });
@@ -159,5 +160,68 @@ fn check_len(name: &str, got: usize, want: usize) -> Result<(), ResponseError> {
         Err(ResponseError::Dimension {
             what: format!("output {name:?} has {got} coefficients, expected {want}"),
         })
+    }
+}
+
+/// Whether the kinematic output $y = c_q^Tq + c_r^Tr$ is stationary. In the state,
+/// $y = c_q^T(e + Sr) + c_r^Tr$ with $e = q - Sr$; the road displacement $r$ of an ISO 8608 road
+/// has no stationary variance, so $y$ has one only if $S^Tc_q + c_r = 0$: each input's
+/// coefficient must vanish to $10^{-9}$ of $\|c_q\|\|S_{:,j}\| + |c_{r,j}|$, the scale of its
+/// rounding (an entry of $S$ that is zero in exact arithmetic comes out as $10^{-17}$ times the
+/// column). `static_response` is $S$ column-major ($n\times m$, one column per input).
+pub(crate) fn is_stationary(coordinates: &[f64], road: &[f64], static_response: &[f64]) -> bool {
+    let n = coordinates.len();
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let c = norm(coordinates);
+    road.iter().enumerate().all(|(j, &r)| {
+        let s = &static_response[j * n..(j + 1) * n];
+        let sum = r + coordinates.iter().zip(s).map(|(c, s)| c * s).sum::<f64>();
+        sum.abs() <= 1e-9 * (c * norm(s) + r.abs()).max(f64::MIN_POSITIVE)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DVector;
+    use ridehold_vehicle::{thesis, VehicleModel};
+
+    /// Tyre loads and working spaces are stationary; the body's absolute height is not (it
+    /// follows the road's random walk), and `StateSpace::new` says so by name.
+    #[test]
+    fn absolute_height_is_not_stationary() {
+        let car = thesis::table_4_1(10e3, 1000.0, 7500.0).unwrap();
+        let system = car.system();
+        let mut outputs = car.outputs();
+        let s = system
+            .stiffness
+            .clone()
+            .lu()
+            .solve(&system.road_input)
+            .unwrap();
+        for o in &outputs {
+            if let Quantity::Kinematic { coordinates, road } = &o.quantity {
+                assert!(is_stationary(
+                    coordinates.as_slice(),
+                    road.as_slice(),
+                    s.as_slice()
+                ));
+            }
+        }
+        let mut height = DVector::zeros(4);
+        height[2] = 1.0;
+        assert!(!is_stationary(height.as_slice(), &[0.0, 0.0], s.as_slice()));
+        outputs.push(Output {
+            name: "body_height",
+            role: Role::SuspensionDeflection(0),
+            quantity: Quantity::Kinematic {
+                coordinates: height,
+                road: DVector::zeros(2),
+            },
+        });
+        assert!(matches!(
+            StateSpace::new(&system, &outputs),
+            Err(ResponseError::NonStationaryOutput { ref name }) if name == "body_height"
+        ));
     }
 }
