@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
 use crate::expm::ExpmWork;
-use crate::input::{noise_pairs, NoisePair, RoadExcitation};
+use crate::input::{accumulate_noise, noise_pairs, NoisePair, RoadExcitation};
 use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
 use crate::lyapunov::SecondOrderWork;
 use crate::response::certify_stable;
@@ -444,33 +444,15 @@ impl<V: VehicleModel> Evaluator<V> {
         let ws = &mut self.ws;
         // The noise term Q (Eq. 5.20), see `noise_term`.
         ws.q.fill(0.0);
-        let q = self.intensity;
-        let mut prepared_delay = f64::NAN;
-        for pair in &self.noise {
-            match *pair {
-                NoisePair::Same { j, k } => {
-                    let (bj, bk) = (&ws.b[j * w..(j + 1) * w], &ws.b[k * w..(k + 1) * w]);
-                    for r in 0..n {
-                        for c in 0..n {
-                            ws.q[r * w + c] += q * bj[r] * bk[c];
-                        }
-                    }
-                }
-                NoisePair::Delayed { j, k, delay } => {
-                    if delay.to_bits() != prepared_delay.to_bits() {
-                        ws.expm.prepare(&ws.a, delay)?;
-                        prepared_delay = delay;
-                    }
-                    ws.expm.apply(&ws.b[j * w..(j + 1) * w], &mut ws.phi)?;
-                    let bk = &ws.b[k * w..(k + 1) * w];
-                    for r in 0..w {
-                        for c in 0..w {
-                            ws.q[r * w + c] += q * (ws.phi[r] * bk[c] + bk[r] * ws.phi[c]);
-                        }
-                    }
-                }
-            }
-        }
+        accumulate_noise(
+            &self.noise,
+            &ws.a,
+            &ws.b,
+            self.intensity,
+            &mut ws.expm,
+            &mut ws.phi,
+            &mut ws.q,
+        )?;
         let solved = ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p);
         certify_stable(solved.map(|()| &ws.p[..]), w, &mut ws.chol, || {
             state_matrix(n, &ws.f, &ws.h)

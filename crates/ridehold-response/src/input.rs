@@ -5,7 +5,7 @@ use ridehold_road::Road;
 use ridehold_vehicle::Contact;
 use serde::{Deserialize, Serialize};
 
-use crate::expm::expm_action;
+use crate::expm::ExpmWork;
 use crate::ResponseError;
 
 /// How the road inputs of wheels in the same track are related.
@@ -117,20 +117,72 @@ pub fn noise_term(
     intensity: f64,
     tracks: &[Track],
 ) -> Result<DMatrix<f64>, ResponseError> {
-    let n = a.nrows();
-    let mut q = DMatrix::<f64>::zeros(n, n);
-    for pair in noise_pairs(tracks, b.ncols())? {
-        match pair {
-            NoisePair::Same { j, k } => q.ger(intensity, &b.column(j), &b.column(k), 1.0),
+    let w = a.nrows();
+    if !a.is_square() || b.nrows() != w {
+        return Err(ResponseError::Dimension {
+            what: format!("A is {:?}, B is {:?}", a.shape(), b.shape()),
+        });
+    }
+    let pairs = noise_pairs(tracks, b.ncols())?;
+    let a_rows: Vec<f64> = (0..w * w).map(|k| a[(k / w, k % w)]).collect();
+    let mut q = vec![0.0; w * w];
+    // B column-major is one block of w per input, as `accumulate_noise` takes it
+    accumulate_noise(
+        &pairs,
+        &a_rows,
+        b.as_slice(),
+        intensity,
+        &mut ExpmWork::new(w),
+        &mut vec![0.0; w],
+        &mut q,
+    )?;
+    Ok(DMatrix::from_row_slice(w, w, &q))
+}
+
+/// Adds the noise term of `pairs` to the row-major $w\times w$ `q`, for the row-major state
+/// matrix `a` and the input columns `b` (one block of $w$ per input), with `expm` and `phi`
+/// ($w$) as work space. One Padé factor serves every pair with the same delay (`pairs` are
+/// sorted by delay, [`noise_pairs`]).
+pub(crate) fn accumulate_noise(
+    pairs: &[NoisePair],
+    a: &[f64],
+    b: &[f64],
+    intensity: f64,
+    expm: &mut ExpmWork,
+    phi: &mut [f64],
+    q: &mut [f64],
+) -> Result<(), ResponseError> {
+    let w = phi.len();
+    let column = |j: usize| &b[j * w..(j + 1) * w];
+    let mut prepared_delay = f64::NAN;
+    for pair in pairs {
+        match *pair {
+            NoisePair::Same { j, k } => {
+                let (bj, bk) = (column(j), column(k));
+                for r in 0..w {
+                    if bj[r] != 0.0 {
+                        for c in 0..w {
+                            q[r * w + c] += intensity * bj[r] * bk[c];
+                        }
+                    }
+                }
+            }
             NoisePair::Delayed { j, k, delay } => {
-                let phi_bj = expm_action(a, delay, &b.column(j).into_owned())?;
-                let bk = b.column(k);
-                q.ger(intensity, &phi_bj, &bk, 1.0);
-                q.ger(intensity, &bk, &phi_bj, 1.0);
+                if delay.to_bits() != prepared_delay.to_bits() {
+                    expm.prepare(a, delay)?;
+                    prepared_delay = delay;
+                }
+                expm.apply(column(j), phi)?;
+                let bk = column(k);
+                for r in 0..w {
+                    for c in 0..w {
+                        q[r * w + c] += intensity * (phi[r] * bk[c] + bk[r] * phi[c]);
+                    }
+                }
             }
         }
     }
-    Ok(q)
+    Ok(())
 }
 
 /// One term of the noise sum of [`noise_term`].
