@@ -100,21 +100,30 @@ pub fn all() -> Result<Vec<(String, String)>> {
     let mut md = String::from(MD_HEADER);
     md += "# Table 5.2 reproduced\n\nVehicle of Table 5.2 with b2 = L - b1 = 1.538 m (errata E9) and head height l = 0.6 m (chapter 5 gives none); class B, 25 m/s, delayed input. QCM values from Eqs. (3.30), (3.34), (3.35) with the split of Eqs. (5.22)-(5.23) and the comfort springs of Eq. (5.24); HCM values from `ridehold optimise` (L-BFGS, exact gradients; comfort varies the dampers at the comfort springs).\n\n| symbol | thesis | ridehold | unit | deviation |\n|---|---|---|---|---|\n";
     for (s, t, r, u) in &rows {
-        writeln!(csv, "{s},{t},{r:.4},{u}")?;
+        // 0.1 N/m and 0.1 N s/m: the flat road-holding optimum is determined to about 1e-6
+        // relative (the optimiser's gradient tolerance, `GRADIENT_TOLERANCE`), no further
+        writeln!(csv, "{s},{t},{r:.1},{u}")?;
         writeln!(
             md,
             "| {s} | {t} | {r:.1} | {u} | {:+.2} % |",
             100.0 * (r / t - 1.0)
         )?;
     }
-    md += "\nThe road-holding optimum is extremely flat: the thesis's HCM values are 0.0016 % worse in J2 than ridehold's, the QCM values 0.0105 % (errata E15). The comfort dampers depend on the head height, which chapter 5 does not state.\n";
+    let j2_thesis = evaluate(&thesis::table_5_2_road_holding()?, &ex)?.j2;
+    writeln!(
+        md,
+        "\nThe road-holding optimum is extremely flat: the thesis's HCM values give J2 = {j2_thesis:.4} N, {:.4} % more than ridehold's {:.4} N; the QCM values {:.4} % more (errata E15). The comfort dampers depend on the head height, which chapter 5 does not state.",
+        100.0 * (j2_thesis / r_opt.j - 1.0),
+        r_opt.j,
+        100.0 * r_opt.qcm.penalty
+    )?;
 
     // Chapter 5 claims
     let mut ccsv = String::from("claim,thesis,reproduced,unit,source\n");
     let mut cmd = String::from(MD_HEADER);
     cmd += "# Chapter 5: quoted numbers against computation\n\n| claim | thesis | ridehold | unit | source |\n|---|---|---|---|---|\n";
     let mut row = |name: &str, thesis: &str, v: f64, unit: &str, src: &str| -> Result<()> {
-        writeln!(ccsv, "{name},{thesis},{v:.6},{unit},{src}")?;
+        writeln!(ccsv, "{name},{thesis},{v:.4},{unit},{src}")?;
         writeln!(cmd, "| {name} | {thesis} | {v:.4} | {unit} | {src} |")?;
         Ok(())
     };

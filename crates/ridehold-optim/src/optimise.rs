@@ -227,6 +227,14 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
 /// noise: 37 evaluations instead of 15 for the Table 5.2 optimum.
 const COST_TOLERANCE: f64 = 1e-13;
 
+/// Stop when the gradient of $J/J_0$ in the transformed parameters is below this. A step that
+/// lowers $J/J_0$ by its rounding noise $\varepsilon_f \approx 10^{-15}$ needs a gradient of at
+/// least $\sqrt{2h\varepsilon_f}$, about $4\times10^{-8}$ for a curvature $h \approx 1$: below
+/// that the line search cannot see a decrease and bisects in the noise (36 evaluations instead of
+/// 9 for the case-3 comfort optimum of Fig. 5.7). At $10^{-7}$ the parameters are within about
+/// $10^{-7}/h$ of the optimum in log scale; `converged` uses the same bound.
+const GRADIENT_TOLERANCE: f64 = 1e-7;
+
 /// argmin's L-BFGS (memory 8, More-Thuente line search) on `problem` from `x0`: the best point,
 /// the number of iterations and why it stopped.
 fn minimise<V: VehicleModel>(
@@ -235,7 +243,7 @@ fn minimise<V: VehicleModel>(
     max_iterations: u64,
 ) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
     let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
-        .with_tolerance_grad(1e-10)
+        .with_tolerance_grad(GRADIENT_TOLERANCE)
         .map_err(|e| OptimError::Solver(e.to_string()))?
         .with_tolerance_cost(COST_TOLERANCE)
         .map_err(|e| OptimError::Solver(e.to_string()))?;
@@ -392,7 +400,7 @@ pub fn optimise<V: VehicleModel>(
     let converged = matches!(
         termination,
         TerminationStatus::Terminated(TerminationReason::SolverConverged)
-    ) || gradient_norm < 1e-7;
+    ) || gradient_norm < GRADIENT_TOLERANCE;
     let parameters: Vec<(String, f64)> = names
         .iter()
         .map(|n| Ok((n.clone(), best.parameter(n)?)))
