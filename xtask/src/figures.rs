@@ -4,11 +4,8 @@
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
-use ridehold_optim::studies::speed_sweep;
-use ridehold_optim::Options;
 use ridehold_response::{
-    evaluate, output_psd, simulate, Correlation, Index, RoadExcitation, SimulationOptions,
-    StateSpace,
+    evaluate, output_psd, simulate, Correlation, RoadExcitation, SimulationOptions, StateSpace,
 };
 use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
@@ -16,9 +13,7 @@ use ridehold_vehicle::{
     thesis, QuarterCarParameters, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel,
 };
 
-use crate::vehicles::{
-    class_b, table_5_1_comfort, table_5_1_qcm_comfort_damping, table_5_1_road_holding,
-};
+use crate::vehicles::{class_b, table_5_1_qcm_comfort_damping, table_5_1_road_holding, Shared};
 use crate::Artifact;
 
 const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -189,7 +184,7 @@ pub(crate) fn register_fonts() -> Result<()> {
 }
 
 /// Every figure, in a fixed order, with a progress line for each.
-pub fn all() -> Result<Vec<Artifact>> {
+pub fn all(shared: &Shared) -> Result<Vec<Artifact>> {
     register_fonts()?;
     let mut out = Vec::new();
     let mut push = |a: Artifact| {
@@ -753,10 +748,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     }
 
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
-    let sym = table_5_1_comfort()?;
-    let ex_b = class_b(25.0, Correlation::Delayed)?;
-    let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
-    let sweep = speed_sweep(&sym, &ex_b, &Options::new(Index::Comfort), &speeds)?;
+    let sweep = &shared.comfort_sweep;
     let c_ref = table_5_1_qcm_comfort_damping();
     let series = |k: usize| -> Vec<(f64, f64)> {
         sweep
@@ -789,7 +781,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     ));
     let sym_rh = table_5_1_road_holding()?;
     let axle_rh = sym_rh.parameters().front;
-    let sweep2 = speed_sweep(&sym_rh, &ex_b, &Options::new(Index::RoadHolding), &speeds)?;
+    let sweep2 = &shared.road_holding_sweep;
     let (kq, cq) = (axle_rh.spring_stiffness, axle_rh.damping);
     let s2 = |k: usize, r: f64| -> Vec<(f64, f64)> {
         sweep2

@@ -46,10 +46,12 @@ fn root() -> PathBuf {
 
 fn reproduce(check: bool) -> Result<()> {
     let start = Instant::now();
+    println!("reproduce: speed sweeps and optima shared by several results");
+    let shared = vehicles::Shared::compute().context("while computing the shared studies")?;
     println!("reproduce: maps and speed studies");
-    let (maps, notes) = maps::all().context("while drawing the maps")?;
-    let mut artifacts = report::all(&maps::report(&notes))?;
-    artifacts.extend(figures::all().context("while drawing the figures")?);
+    let (maps, notes) = maps::all(&shared).context("while drawing the maps")?;
+    let mut artifacts = report::all(&maps::report(&notes), &shared)?;
+    artifacts.extend(figures::all(&shared).context("while drawing the figures")?);
     artifacts.extend(maps);
     let results = root().join("docs/results");
     if check {

@@ -17,12 +17,10 @@ use ridehold_response::{
 };
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
-use ridehold_vehicle::{
-    thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters, VehicleModel,
-};
+use ridehold_vehicle::{thesis, PitchHalfCar, VehicleModel};
 
 use crate::figures::{chart, err, Line, SIZE};
-use crate::vehicles::{class_b, table_5_1_comfort};
+use crate::vehicles::{class_b, references, table_5_1_comfort, with_rates, Shared};
 use crate::Artifact;
 
 /// Grid points per axis of every map.
@@ -239,61 +237,6 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The reference rates of a pitch car's axles: the comfort springs $\pi^2 m_{s,i}$ (0.5 Hz,
-/// Eq. 5.24) with the QCM comfort dampers (Eq. 3.30), and the QCM road-holding springs and
-/// dampers (Eqs. 3.34, 3.35), with the sprung-mass split of Eqs. (5.22), (5.23).
-struct References {
-    comfort_spring: [f64; 2],
-    comfort_damper: [f64; 2],
-    road_spring: [f64; 2],
-    road_damper: [f64; 2],
-}
-
-fn references(car: &PitchHalfCar) -> References {
-    let p = car.parameters();
-    let l = p.cg_to_front_axle + p.cg_to_rear_axle;
-    let split = [
-        p.sprung_mass * p.cg_to_rear_axle / l,
-        p.sprung_mass * p.cg_to_front_axle / l,
-    ];
-    let axles = [p.front, p.rear];
-    let pi2 = std::f64::consts::PI.powi(2);
-    let comfort_spring = [pi2 * split[0], pi2 * split[1]];
-    let f = |i: usize, g: &dyn Fn(f64, f64, f64) -> f64| {
-        g(split[i], axles[i].unsprung_mass, axles[i].tyre_stiffness)
-    };
-    References {
-        comfort_spring,
-        comfort_damper: [0, 1].map(|i| {
-            qc::comfort_optimal_damping(
-                split[i],
-                axles[i].unsprung_mass,
-                axles[i].tyre_stiffness,
-                comfort_spring[i],
-            )
-        }),
-        road_spring: [0, 1].map(|i| f(i, &qc::road_holding_optimal_stiffness)),
-        road_damper: [0, 1].map(|i| f(i, &qc::road_holding_optimal_damping)),
-    }
-}
-
-fn with_rates(car: &PitchHalfCar, k: [f64; 2], c: [f64; 2]) -> Result<PitchHalfCar> {
-    let p = car.parameters();
-    Ok(PitchHalfCar::new(PitchHalfCarParameters {
-        front: AxleParameters {
-            spring_stiffness: k[0],
-            damping: c[0],
-            ..p.front
-        },
-        rear: AxleParameters {
-            spring_stiffness: k[1],
-            damping: c[1],
-            ..p.rear
-        },
-        ..*p
-    })?)
-}
-
 /// One normalised map of a pitch car over (front, rear) springs or dampers, with its optimum.
 struct PitchMap<'a> {
     file: &'a str,
@@ -406,7 +349,7 @@ type Case<'a> = (
 );
 
 /// Every map, and the notes for the report.
-pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
+pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
     crate::figures::register_fonts()?;
     let mut artifacts = Vec::new();
     let mut notes = Vec::new();
@@ -585,8 +528,9 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
     }
     // Cases 1-3 of section 5.2 and Appendix B: for each, J1 over the dampers at the comfort
     // springs, J2 over the springs at the QCM dampers and over the dampers at the QCM springs.
+    // the rates of these two are replaced by the references of each map below
     let c2 = thesis::section_5_2_2(1.0, 1.0, 1.0, 1.0)?;
-    let t52 = thesis::table_5_2(1.0, 1.0, 1.0, 1.0)?;
+    let t52 = thesis::table_5_2_road_holding()?;
     let cases: [Case; 4] = [
         (
             "case 1 (symmetric, in phase)",
@@ -691,7 +635,7 @@ pub fn all() -> Result<(Vec<Artifact>, Vec<Note>)> {
         artifacts.push(x);
     }
     notes.extend(n);
-    let (a, n) = speed_studies()?;
+    let (a, n) = speed_studies(shared)?;
     for x in a {
         println!("  figure {}", x.name);
         artifacts.push(x);
@@ -790,15 +734,12 @@ fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
 
 /// Figs. 5.11-5.15: the Table 5.2 car over speed with the HCM optima of 25 m/s against the QCM
 /// values, and the sensitivity to a 40 kg lighter body and 15 % softer tyres.
-fn speed_studies() -> Result<(Vec<Artifact>, Vec<Note>)> {
-    let t52 = thesis::table_5_2(1.0, 1.0, 1.0, 1.0)?;
-    let r = references(&t52);
-    let at25 = class_b(25.0, Correlation::Delayed)?;
-    let qcm_comfort = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;
-    let hcm_comfort = optimise(&qcm_comfort, &at25, &Options::new(Index::Comfort))?.vehicle;
-    let qcm_road = with_rates(&t52, r.road_spring, r.road_damper)?;
-    let hcm_road = optimise(&qcm_road, &at25, &Options::new(Index::RoadHolding))?.vehicle;
-    let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
+fn speed_studies(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
+    let qcm_comfort = shared.table_5_2_qcm_comfort;
+    let hcm_comfort = shared.table_5_2_comfort.vehicle;
+    let qcm_road = shared.table_5_2_qcm_road_holding;
+    let hcm_road = shared.table_5_2_road_holding.vehicle;
+    let speeds = &shared.speeds;
     let curve = |car: &PitchHalfCar, index: Index, scaled: bool| -> Result<Vec<(f64, f64)>> {
         speeds
             .iter()

@@ -1,7 +1,9 @@
 //! The thesis set-ups used by several tables and figures, built once here.
 
 use anyhow::Result;
-use ridehold_response::{Correlation, RoadExcitation};
+use ridehold_optim::studies::{speed_sweep, SweepPoint};
+use ridehold_optim::{optimise, Optimum, Options};
+use ridehold_response::{Correlation, Index, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters};
@@ -42,4 +44,125 @@ pub fn class_b(speed: f64, correlation: Correlation) -> Result<RoadExcitation> {
         speed,
         correlation,
     )?)
+}
+
+/// The reference rates of a pitch car's axles: the comfort springs $\pi^2 m_{s,i}$ (0.5 Hz,
+/// Eq. 5.24) with the QCM comfort dampers (Eq. 3.30), and the QCM road-holding springs and
+/// dampers (Eqs. 3.34, 3.35), with the sprung-mass split of Eqs. (5.22), (5.23).
+pub struct References {
+    /// $\pi^2 m_{s,i}$ [N/m].
+    pub comfort_spring: [f64; 2],
+    /// Eq. (3.30) at the comfort springs [N s/m].
+    pub comfort_damper: [f64; 2],
+    /// Eq. (3.34) [N/m].
+    pub road_spring: [f64; 2],
+    /// Eq. (3.35) [N s/m].
+    pub road_damper: [f64; 2],
+}
+
+pub fn references(car: &PitchHalfCar) -> References {
+    let p = car.parameters();
+    let l = p.cg_to_front_axle + p.cg_to_rear_axle;
+    let split = [
+        p.sprung_mass * p.cg_to_rear_axle / l,
+        p.sprung_mass * p.cg_to_front_axle / l,
+    ];
+    let axles = [p.front, p.rear];
+    let pi2 = std::f64::consts::PI.powi(2);
+    let comfort_spring = [pi2 * split[0], pi2 * split[1]];
+    let f = |i: usize, g: &dyn Fn(f64, f64, f64) -> f64| {
+        g(split[i], axles[i].unsprung_mass, axles[i].tyre_stiffness)
+    };
+    References {
+        comfort_spring,
+        comfort_damper: [0, 1].map(|i| {
+            qc::comfort_optimal_damping(
+                split[i],
+                axles[i].unsprung_mass,
+                axles[i].tyre_stiffness,
+                comfort_spring[i],
+            )
+        }),
+        road_spring: [0, 1].map(|i| f(i, &qc::road_holding_optimal_stiffness)),
+        road_damper: [0, 1].map(|i| f(i, &qc::road_holding_optimal_damping)),
+    }
+}
+
+/// `car` with the (front, rear) springs `k` and dampers `c`.
+pub fn with_rates(car: &PitchHalfCar, k: [f64; 2], c: [f64; 2]) -> Result<PitchHalfCar> {
+    let p = car.parameters();
+    Ok(PitchHalfCar::new(PitchHalfCarParameters {
+        front: AxleParameters {
+            spring_stiffness: k[0],
+            damping: c[0],
+            ..p.front
+        },
+        rear: AxleParameters {
+            spring_stiffness: k[1],
+            damping: c[1],
+            ..p.rear
+        },
+        ..*p
+    })?)
+}
+
+/// The studies several outputs share, computed once per run: the speed sweeps of the Table 5.1
+/// car (Figs. 5.8, 5.10 and the chapter 5 claims) and the 25 m/s optima of the Table 5.2 car
+/// (Table 5.2, Figs. 5.11-5.15).
+pub struct Shared {
+    /// The speeds of the sweeps, 1 to 70 m/s.
+    pub speeds: Vec<f64>,
+    /// Comfort optima of the Table 5.1 car at its comfort springs, delayed input.
+    pub comfort_sweep: Vec<SweepPoint<PitchHalfCar>>,
+    /// Road-holding optima of the Table 5.1 car from its QCM optimum, delayed input.
+    pub road_holding_sweep: Vec<SweepPoint<PitchHalfCar>>,
+    /// The Table 5.2 car at its QCM comfort values (springs of Eq. 5.24, dampers of Eq. 3.30).
+    pub table_5_2_qcm_comfort: PitchHalfCar,
+    /// Its HCM comfort optimum at 25 m/s (the dampers vary).
+    pub table_5_2_comfort: Optimum<PitchHalfCar>,
+    /// The Table 5.2 car at its QCM road-holding values (Eqs. 3.34, 3.35).
+    pub table_5_2_qcm_road_holding: PitchHalfCar,
+    /// Its HCM road-holding optimum at 25 m/s (springs and dampers vary).
+    pub table_5_2_road_holding: Optimum<PitchHalfCar>,
+}
+
+impl Shared {
+    /// Runs the shared studies (class B, delayed input).
+    pub fn compute() -> Result<Self> {
+        let at25 = class_b(25.0, Correlation::Delayed)?;
+        let speeds: Vec<f64> = (1..=70).map(f64::from).collect();
+        let comfort_sweep = speed_sweep(
+            &table_5_1_comfort()?,
+            &at25,
+            &Options::new(Index::Comfort),
+            &speeds,
+        )?;
+        let road_holding_sweep = speed_sweep(
+            &table_5_1_road_holding()?,
+            &at25,
+            &Options::new(Index::RoadHolding),
+            &speeds,
+        )?;
+        let t52 = thesis::table_5_2_road_holding()?;
+        let r = references(&t52);
+        let table_5_2_qcm_comfort = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;
+        let table_5_2_qcm_road_holding = with_rates(&t52, r.road_spring, r.road_damper)?;
+        Ok(Shared {
+            table_5_2_comfort: optimise(
+                &table_5_2_qcm_comfort,
+                &at25,
+                &Options::new(Index::Comfort),
+            )?,
+            table_5_2_road_holding: optimise(
+                &table_5_2_qcm_road_holding,
+                &at25,
+                &Options::new(Index::RoadHolding),
+            )?,
+            speeds,
+            comfort_sweep,
+            road_holding_sweep,
+            table_5_2_qcm_comfort,
+            table_5_2_qcm_road_holding,
+        })
+    }
 }
