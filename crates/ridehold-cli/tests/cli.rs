@@ -1,20 +1,11 @@
 //! End-to-end tests of the `ridehold` binary: every bundled vehicle evaluates, every bad input
 //! gets a non-zero exit and one line on stderr naming the field.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ridehold"))
-}
+use std::path::PathBuf;
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles")
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("runs")
-}
+use common::*;
 
 /// Writes `text` to a fresh file and returns its path.
 fn file(name: &str, text: &str) -> PathBuf {
@@ -78,35 +69,10 @@ speed = 25.0
 correlation = "delayed"
 "#;
 
-/// Asserts a clean failure: non-zero exit, exactly one line on stderr containing every needle.
-fn fails_with(out: Output, needles: &[&str]) {
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert!(!out.status.success(), "expected failure, stderr: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "one line expected: {err:?}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{err:?} should contain {n:?}");
-    }
-    assert!(out.stdout.is_empty());
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 #[test]
 fn every_bundled_vehicle_evaluates() {
     let mut n = 0;
-    for entry in std::fs::read_dir(examples()).unwrap() {
+    for entry in std::fs::read_dir(examples_dir()).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
             let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
@@ -166,7 +132,7 @@ fn bundled_files_are_the_thesis_vehicles() {
         ),
     ];
     for (file, vehicle, ex) in cases {
-        let p = examples().join(file);
+        let p = examples_dir().join(file);
         let v = json(&run(&["eval", p.to_str().unwrap(), "--json"]));
         let r = evaluate(&vehicle, &ex).unwrap();
         for (key, want) in [("j1", r.j1), ("j2", r.j2)] {

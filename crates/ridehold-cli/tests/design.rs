@@ -1,48 +1,15 @@
 //! `ridehold optimise | sweep | grid` end to end.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ridehold"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn examples() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    v.sort();
-    v
-}
-
-fn json(out: Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn fails(out: Output, needle: &str) {
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success());
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.contains(needle), "{err:?} should contain {needle:?}");
-}
+use common::*;
 
 #[test]
 fn optimise_every_bundled_vehicle_both_objectives() {
     for p in examples() {
         let f = p.to_str().unwrap();
         for objective in ["comfort", "road-holding"] {
-            let v = json(run(&["optimise", f, "--objective", objective, "--json"]));
+            let v = json(&run(&["optimise", f, "--objective", objective, "--json"]));
             for key in [
                 "objective",
                 "j",
@@ -73,7 +40,7 @@ fn optimise_vary_and_bounds() {
         .find(|p| p.to_str().unwrap().contains("table-5-2"))
         .unwrap();
     let f = f.to_str().unwrap();
-    let v = json(run(&[
+    let v = json(&run(&[
         "optimise",
         f,
         "--objective",
@@ -83,7 +50,7 @@ fn optimise_vary_and_bounds() {
         "--json",
     ]));
     assert_eq!(v["parameters"].as_object().unwrap().len(), 2);
-    let v = json(run(&[
+    let v = json(&run(&[
         "optimise",
         f,
         "--objective",
@@ -148,7 +115,7 @@ fn sweep_and_grid() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text.lines().count(), 1 + 12);
     assert_eq!(text.lines().next().unwrap(), "x,y,j");
-    let v = json(run(&[
+    let v = json(&run(&[
         "grid",
         f,
         "--objective",
@@ -166,7 +133,7 @@ fn sweep_and_grid() {
 fn pareto_front_of_every_bundled_vehicle() {
     for p in examples() {
         let f = p.to_str().unwrap();
-        let v = json(run(&["pareto", f, "--points", "4", "--json"]));
+        let v = json(&run(&["pareto", f, "--points", "4", "--json"]));
         let pts = v.as_array().unwrap();
         assert_eq!(pts.len(), 4, "{f}");
         for w in pts.windows(2) {

@@ -1,0 +1,61 @@
+//! Helpers shared by the end-to-end tests of the `ridehold` binary.
+#![allow(dead_code)] // each test file uses a subset
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs the binary with `args`.
+pub fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ridehold"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+/// The folder of the bundled vehicle files.
+pub fn examples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/vehicles")
+}
+
+/// Every bundled vehicle file, sorted.
+pub fn examples() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(examples_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// The stdout of a successful run, as JSON.
+pub fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Asserts a clean failure: non-zero exit, exactly one line on stderr containing every needle,
+/// no panic, nothing on stdout.
+pub fn fails_with(out: Output, needles: &[&str]) {
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!out.status.success(), "expected failure, stderr: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected: {err:?}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{err:?} should contain {n:?}");
+    }
+    assert!(out.stdout.is_empty());
+}
+
+/// [`fails_with`] one needle.
+pub fn fails(out: Output, needle: &str) {
+    fails_with(out, &[needle]);
+}
