@@ -4,6 +4,7 @@ use std::fmt::Write;
 
 use anyhow::{Context, Result};
 use ridehold_response::{evaluate, Correlation, RoadExcitation};
+use ridehold_road::thesis::TABLE_2_1;
 use ridehold_road::{Iso8608Class, Road, ISO_BAND};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters};
@@ -39,18 +40,6 @@ fn artifact(name: &str, contents: String) -> Artifact {
         contents,
     }
 }
-
-/// Table 2.1: printed values per class [mm units as printed].
-const TABLE_2_1: [(f64, f64, f64, f64, f64); 8] = [
-    (4.0, 1.0, 0.001, 16.0, 0.006),
-    (8.0, 4.0, 0.004, 64.0, 0.025),
-    (15.0, 16.0, 0.016, 256.0, 0.101),
-    (30.0, 64.0, 0.064, 1024.0, 0.404),
-    (60.0, 256.0, 0.256, 4096.0, 1.617),
-    (120.0, 1024.0, 1.024, 16384.0, 6.47),
-    (250.0, 4096.0, 4.096, 65536.0, 25.84),
-    (500.0, 16384.0, 16.38, 262144.0, 103.49),
-];
 
 fn table_2_1() -> Result<(String, String)> {
     let mut csv = String::from("class,r_rms_thesis_mm,r_rms_mm,gd0_rad_thesis_mm2,gd0_rad_mm2,gvv_rad_thesis_mm,gvv_rad_mm,gd0_cycle_thesis_mm2,gd0_cycle_mm2,gvv_cycle_thesis_mm,gvv_cycle_mm\n");

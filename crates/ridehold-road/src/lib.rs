@@ -31,6 +31,7 @@ mod class;
 mod error;
 mod spectrum;
 mod synthesis;
+pub mod thesis;
 mod welch;
 
 pub use class::Iso8608Class;

@@ -130,18 +130,7 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    /// Table 2.1 of the thesis, per class: r_rms [mm], G_d0 [mm^2/(rad/m)], G_vv [mm/rad],
-    /// \hat G_d0 [mm^2/(cycle/m)], \hat G_vv [mm/cycle].
-    const TABLE_2_1: [(f64, f64, f64, f64, f64); 8] = [
-        (4.0, 1.0, 0.001, 16.0, 0.006),
-        (8.0, 4.0, 0.004, 64.0, 0.025),
-        (15.0, 16.0, 0.016, 256.0, 0.101),
-        (30.0, 64.0, 0.064, 1024.0, 0.404),
-        (60.0, 256.0, 0.256, 4096.0, 1.617),
-        (120.0, 1024.0, 1.024, 16384.0, 6.47),
-        (250.0, 4096.0, 4.096, 65536.0, 25.84),
-        (500.0, 16384.0, 16.38, 262144.0, 103.49),
-    ];
+    use crate::thesis::TABLE_2_1;
 
     #[test]
     fn slope_psd_matches_table_2_1() {
