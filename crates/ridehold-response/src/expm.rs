@@ -206,45 +206,31 @@ impl ExpmWork {
         matmul_into(&self.m, &self.m, &mut self.m2, n);
         matmul_into(&self.m2, &self.m2, &mut self.m4, n);
         matmul_into(&self.m4, &self.m2, &mut self.m6, n);
-        let combo = |out: &mut [f64], c: [f64; 3], m6: &[f64], m4: &[f64], m2: &[f64]| {
-            for k in 0..n * n {
-                out[k] = c[0] * m6[k] + c[1] * m4[k] + c[2] * m2[k];
-            }
-        };
         // U = M [M6 (b13 M6 + b11 M4 + b9 M2) + b7 M6 + b5 M4 + b3 M2 + b1 I]
-        combo(
-            &mut self.t1,
-            [B13[13], B13[11], B13[9]],
-            &self.m6,
-            &self.m4,
-            &self.m2,
-        );
-        matmul_into(&self.m6, &self.t1, &mut self.t2, n);
-        for k in 0..n * n {
-            self.t2[k] += B13[7] * self.m6[k] + B13[5] * self.m4[k] + B13[3] * self.m2[k];
-        }
-        for i in 0..n {
-            self.t2[i * n + i] += B13[1];
-        }
+        self.even_part(13);
         matmul_into(&self.m, &self.t2, &mut self.u, n);
         // V = M6 (b12 M6 + b10 M4 + b8 M2) + b6 M6 + b4 M4 + b2 M2 + b0 I
-        combo(
-            &mut self.t1,
-            [B13[12], B13[10], B13[8]],
-            &self.m6,
-            &self.m4,
-            &self.m2,
-        );
-        matmul_into(&self.m6, &self.t1, &mut self.t2, n);
-        for k in 0..n * n {
-            self.t2[k] += B13[6] * self.m6[k] + B13[4] * self.m4[k] + B13[2] * self.m2[k];
-        }
-        for i in 0..n {
-            self.t2[i * n + i] += B13[0];
-        }
+        self.even_part(12);
         for k in 0..n * n {
             self.num[k] = self.t2[k] + self.u[k];
             self.lu[k] = self.t2[k] - self.u[k];
+        }
+    }
+
+    /// `t2` $= M_6(b_{d}M_6 + b_{d-2}M_4 + b_{d-4}M_2) + b_{d-6}M_6 + b_{d-8}M_4 + b_{d-10}M_2
+    /// + b_{d-12}I$ for $d$ = 13 (the bracket of $U$) or 12 ($V$).
+    fn even_part(&mut self, d: usize) {
+        let n = self.n;
+        let b = |k: usize| B13[d - k];
+        for k in 0..n * n {
+            self.t1[k] = b(0) * self.m6[k] + b(2) * self.m4[k] + b(4) * self.m2[k];
+        }
+        matmul_into(&self.m6, &self.t1, &mut self.t2, n);
+        for k in 0..n * n {
+            self.t2[k] += b(6) * self.m6[k] + b(8) * self.m4[k] + b(10) * self.m2[k];
+        }
+        for i in 0..n {
+            self.t2[i * n + i] += b(12);
         }
     }
 
