@@ -35,11 +35,8 @@ fn optimise_every_bundled_vehicle_both_objectives() {
 
 #[test]
 fn optimise_vary_and_bounds() {
-    let f = examples()
-        .into_iter()
-        .find(|p| p.to_str().unwrap().contains("table-5-2"))
-        .unwrap();
-    let f = f.to_str().unwrap();
+    let f = example("table-5-2");
+    let f = f.as_str();
     let v = json(&run(&[
         "optimise",
         f,
@@ -75,11 +72,8 @@ fn optimise_vary_and_bounds() {
 
 #[test]
 fn sweep_and_grid() {
-    let f = examples()
-        .into_iter()
-        .find(|p| p.to_str().unwrap().contains("qcm"))
-        .unwrap();
-    let f = f.to_str().unwrap();
+    let f = example("qcm");
+    let f = f.as_str();
     let out = run(&[
         "sweep",
         f,
@@ -148,27 +142,18 @@ fn pareto_front_of_every_bundled_vehicle() {
             );
         }
     }
-    let f = examples()
-        .into_iter()
-        .find(|p| p.to_str().unwrap().contains("qcm"))
-        .unwrap();
-    let out = run(&["pareto", f.to_str().unwrap(), "--points", "3", "--csv"]);
+    let f = example("qcm");
+    let out = run(&["pareto", &f, "--points", "3", "--csv"]);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("weight,j1,j2,spring_stiffness,damping,converged"));
     assert_eq!(text.lines().count(), 4);
-    fails(
-        run(&["pareto", f.to_str().unwrap(), "--points", "1"]),
-        "--points",
-    );
+    fails(run(&["pareto", &f, "--points", "1"]), "--points");
 }
 
 #[test]
 fn bad_design_arguments() {
-    let f = examples()
-        .into_iter()
-        .find(|p| p.to_str().unwrap().contains("qcm"))
-        .unwrap();
-    let f = f.to_str().unwrap();
+    let f = example("qcm");
+    let f = f.as_str();
     fails(run(&["optimise", f, "--objective", "speed"]), "--objective");
     fails(
         run(&[

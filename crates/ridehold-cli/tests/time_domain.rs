@@ -78,11 +78,8 @@ fn simulate_every_bundled_vehicle_agrees_with_the_covariance() {
 
 #[test]
 fn bad_time_domain_arguments() {
-    let f = examples()
-        .into_iter()
-        .find(|p| p.to_str().unwrap().contains("qcm"))
-        .unwrap();
-    let f = f.to_str().unwrap();
+    let f = example("qcm");
+    let f = f.as_str();
     fails(run(&["simulate", f, "--duration", "-5"]), "--duration");
     fails(
         run(&[

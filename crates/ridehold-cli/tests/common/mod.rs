@@ -28,6 +28,19 @@ pub fn examples() -> Vec<PathBuf> {
     v
 }
 
+/// The path of the bundled vehicle file whose name contains `part`.
+pub fn example(part: &str) -> String {
+    examples()
+        .into_iter()
+        .find(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().contains(part))
+        })
+        .unwrap_or_else(|| panic!("no bundled vehicle file matches {part:?}"))
+        .to_string_lossy()
+        .into_owned()
+}
+
 /// The stdout of a successful run, as JSON.
 pub fn json(out: &Output) -> serde_json::Value {
     assert!(
