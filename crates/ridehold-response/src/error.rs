@@ -9,17 +9,48 @@ use thiserror::Error;
 pub enum ResponseError {
     /// The state matrix has an eigenvalue with non-negative real part: there is no stationary
     /// covariance (for example a mode without damping).
-    #[error("the system is not asymptotically stable (eigenvalue {eigenvalue}): it has no stationary covariance")]
+    #[error("the system is not asymptotically stable (eigenvalue {:.6e} {:+.6e}i): it has no stationary covariance", eigenvalue.re, eigenvalue.im)]
     Unstable {
         /// The eigenvalue with the largest real part.
         eigenvalue: Complex<f64>,
+    },
+    /// Stability cannot be decided in floating point: the rightmost eigenvalue lies within the
+    /// rounding margin of the imaginary axis and no mode-wise damping certificate holds (an
+    /// undamped mode, or one too nearly undamped to tell apart from one).
+    #[error("stability cannot be certified: eigenvalue {:.6e} {:+.6e}i lies within the rounding margin {margin:.1e} of the imaginary axis (an undamped or nearly undamped mode)", eigenvalue.re, eigenvalue.im)]
+    StabilityUncertain {
+        /// The eigenvalue with the largest real part.
+        eigenvalue: Complex<f64>,
+        /// The rounding margin $100\,\varepsilon\|A\|_F$ [1/s].
+        margin: f64,
+    },
+    /// A matrix of the model or a result holds an infinite or NaN entry: the parameters are
+    /// beyond the range of double precision (for example a stiffness of 1e300 N/m on a wheel
+    /// of 1 mg), or an input was NaN.
+    #[error("{quantity} is not finite: the parameters are beyond the range of double precision")]
+    NotFinite {
+        /// What overflowed, for example `"M^-1 K"`.
+        quantity: &'static str,
+    },
+    /// The computed covariance cannot be certified to the working accuracy: the a-posteriori
+    /// estimate of its relative error exceeds the tolerance (a stiff or badly scaled model,
+    /// for example a body of a few milligrams on a road-car suspension).
+    #[error("the result cannot be certified: its estimated relative error {estimate:.1e} exceeds {tolerance:.0e} (the model is too stiff or too badly scaled for double precision)")]
+    Inaccurate {
+        /// The a-posteriori estimate of the relative error of the covariance.
+        estimate: f64,
+        /// The tolerance it was held to.
+        tolerance: f64,
     },
     /// The Lyapunov operator is singular to working precision although no eigenvalue was found
     /// on or right of the imaginary axis.
     #[error("the Lyapunov equation is singular to working precision")]
     Singular,
-    /// The real Schur decomposition did not converge in the allowed iterations.
-    #[error("the real Schur decomposition did not converge in {iterations} iterations")]
+    /// The real Schur decomposition did not converge in the allowed iterations (a finite
+    /// matrix; non-finite ones are [`ResponseError::NotFinite`]).
+    #[error(
+        "the eigenvalue computation (real Schur form) did not converge in {iterations} iterations"
+    )]
     SchurDidNotConverge {
         /// The iteration limit.
         iterations: usize,

@@ -63,6 +63,9 @@ struct Workspace {
     p: Vec<f64>,
     chol: Vec<f64>,
     rows: Vec<f64>,
+    /// Output variances for a unit road intensity.
+    unit_variances: Vec<f64>,
+    /// Output variances at the road's intensity (may overflow where the RMS values do not).
     variances: Vec<f64>,
     expm: ExpmWork,
     lyapunov: SecondOrderWork,
@@ -105,6 +108,7 @@ pub struct Evaluator<V: VehicleModel> {
     base_values: Vec<f64>,
     n: usize,
     inputs: usize,
+    mass: DMatrix<f64>,
     mass_inverse: Vec<f64>,
     road_input: Vec<f64>,
     damping_base: Vec<f64>,
@@ -248,6 +252,7 @@ impl<V: VehicleModel> Evaluator<V> {
             p: ww.clone(),
             chol: ww,
             rows: vec![0.0; w * outputs.len()],
+            unit_variances: vec![0.0; outputs.len()],
             variances: vec![0.0; outputs.len()],
             expm: ExpmWork::new(w),
             lyapunov: SecondOrderWork::new(n),
@@ -262,6 +267,7 @@ impl<V: VehicleModel> Evaluator<V> {
             base_values,
             n,
             inputs: m,
+            mass: system.mass.clone(),
             mass_inverse: row_major(&mass_inverse),
             road_input: row_major(&system.road_input),
             damping_base: row_major(&system.damping),
@@ -311,16 +317,17 @@ impl<V: VehicleModel> Evaluator<V> {
     pub fn evaluate(&mut self, values: &[f64]) -> Result<Indices, ResponseError> {
         self.solve(values)?;
         let (mut comfort, mut j2) = (0.0, 0.0);
-        for (out, &v) in self.outputs.iter().zip(&self.ws.variances) {
+        for (out, &v) in self.outputs.iter().zip(&self.ws.unit_variances) {
             match out.role {
                 Role::ComfortVertical | Role::ComfortAngular => comfort += v,
                 Role::TyreLoad(_) => j2 += v.sqrt(),
                 Role::SuspensionDeflection(_) => {}
             }
         }
+        let scale = self.intensity.sqrt();
         Ok(Indices {
-            j1: comfort.sqrt(),
-            j2,
+            j1: scale * comfort.sqrt(),
+            j2: scale * j2,
         })
     }
 
@@ -330,16 +337,19 @@ impl<V: VehicleModel> Evaluator<V> {
     /// As [`Self::evaluate`].
     pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
         self.solve(values)?;
-        Ok(RideResponse::assemble(
+        let mut r = RideResponse::assemble(
             self.outputs.iter().map(|o| o.role),
-            &self.ws.variances,
+            &self.ws.unit_variances,
             &self.wheels,
-            self.intensity,
-        ))
+            1.0,
+        );
+        r.scale_rms(self.intensity.sqrt(), self.intensity);
+        Ok(r)
     }
 
     /// The variance of each output (in the model's order, see [`Self::output_names`]) of the
-    /// last successful evaluation.
+    /// last successful evaluation. On a road so rough that a variance exceeds the range of
+    /// double precision it is infinite, while the RMS values of [`Self::evaluate`] stay finite.
     pub fn variances(&self) -> &[f64] {
         &self.ws.variances
     }
@@ -406,6 +416,11 @@ impl<V: VehicleModel> Evaluator<V> {
                 matmul_into(&self.mass_inverse, &ws.damping, &mut ws.h, n);
             }
         }
+        if !ws.f.iter().chain(&ws.h).all(|v| v.is_finite()) {
+            return Err(ResponseError::NotFinite {
+                quantity: "M^-1 K or M^-1 C",
+            });
+        }
         // S = K^-1 F_r and B = [-S; 0]
         ws.stiffness_lu.copy_from_slice(&ws.stiffness);
         lu_factor_into(&mut ws.stiffness_lu, n, &mut ws.stiffness_piv)
@@ -422,7 +437,9 @@ impl<V: VehicleModel> Evaluator<V> {
             }
         }
         if !ws.static_response.iter().all(|v| v.is_finite()) {
-            return Err(ResponseError::StiffnessSingular);
+            return Err(ResponseError::NotFinite {
+                quantity: "the static response K^-1 F_r",
+            });
         }
         // A = [0 I; -F -H]
         if self.needs_state_matrix {
@@ -444,19 +461,31 @@ impl<V: VehicleModel> Evaluator<V> {
         let ws = &mut self.ws;
         // The noise term Q (Eq. 5.20), see `noise_term`.
         ws.q.fill(0.0);
+        // A unit intensity: every RMS value is proportional to sqrt(q), applied at the end, so
+        // an extreme road level cannot overflow the covariance.
         accumulate_noise(
             &self.noise,
             &ws.a,
             &ws.b,
-            self.intensity,
+            1.0,
             &mut ws.expm,
             &mut ws.phi,
             &mut ws.q,
         )?;
         let solved = ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p);
-        certify_stable(solved.map(|()| &ws.p[..]), w, &mut ws.chol, || {
-            state_matrix(n, &ws.f, &ws.h)
-        })?;
+        certify_stable(
+            solved.map(|()| &ws.p[..]),
+            w,
+            &mut ws.chol,
+            || state_matrix(n, &ws.f, &ws.h),
+            || {
+                (
+                    self.mass.clone(),
+                    DMatrix::from_row_slice(n, n, &ws.damping),
+                    DMatrix::from_row_slice(n, n, &ws.stiffness),
+                )
+            },
+        )?;
         for (o, out) in self.outputs.iter().enumerate() {
             let row = &mut ws.rows[o * w..(o + 1) * w];
             row.fill(0.0);
@@ -489,7 +518,17 @@ impl<V: VehicleModel> Evaluator<V> {
                     var += row[r] * dot(&ws.p[r * w..(r + 1) * w], row);
                 }
             }
-            ws.variances[o] = var.max(0.0);
+            if !var.is_finite() {
+                return Err(ResponseError::NotFinite {
+                    quantity: "an output variance",
+                });
+            }
+            // rounding may leave a zero variance slightly negative
+            ws.unit_variances[o] = var.max(0.0);
+            ws.variances[o] = self.intensity * ws.unit_variances[o];
+        }
+        for v in &mut ws.p {
+            *v *= self.intensity;
         }
         Ok(())
     }

@@ -61,17 +61,30 @@ fn balance_rows(m: &mut [f64], n: usize, d: &mut [f64]) {
                 continue;
             }
             let total = c + r;
-            let mut f = 1.0;
+            if !total.is_finite() {
+                continue;
+            }
+            // at most ~2100 halvings or doublings span the exponent range of f64
+            let mut f: f64 = 1.0;
             let (mut c2, mut r2) = (c, r);
-            while c2 < r2 / 2.0 {
+            for _ in 0..2200 {
+                if c2 >= r2 / 2.0 {
+                    break;
+                }
                 c2 *= 2.0;
                 r2 /= 2.0;
                 f *= 2.0;
             }
-            while c2 >= r2 * 2.0 {
+            for _ in 0..2200 {
+                if c2 < r2 * 2.0 {
+                    break;
+                }
                 c2 /= 2.0;
                 r2 *= 2.0;
                 f /= 2.0;
+            }
+            if !(f.is_finite() && f > 0.0) {
+                continue;
             }
             if c2 + r2 < 0.95 * total {
                 converged = false;
@@ -155,6 +168,11 @@ impl ExpmWork {
     /// Forms the factor of $e^{At}$ for the row-major `a` and `t > 0`.
     pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
         let n = self.n;
+        if !a[..n * n].iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::NotFinite {
+                quantity: "the state matrix A",
+            });
+        }
         self.m.copy_from_slice(&a[..n * n]);
         if self.fixed_balance {
             // B = D^{-1} A D with the fixed D: a similarity, exact in binary floating point
@@ -173,7 +191,7 @@ impl ExpmWork {
             .map(|j| (0..n).map(|i| self.m[i * n + j].abs()).sum::<f64>())
             .fold(0.0, f64::max);
         if !norm1.is_finite() {
-            return Err(ResponseError::Singular);
+            return Err(ResponseError::NotFinite { quantity: "A t_d" });
         }
         let s = if norm1 > THETA_13 {
             (norm1 / THETA_13).log2().ceil() as i32
@@ -249,7 +267,9 @@ impl ExpmWork {
             std::mem::swap(&mut self.y, &mut self.buf);
         }
         if !self.y.iter().all(|x| x.is_finite()) {
-            return Err(ResponseError::Singular);
+            return Err(ResponseError::NotFinite {
+                quantity: "e^(A t_d) b",
+            });
         }
         for i in 0..n {
             out[i] = self.y[i] * self.d[i];
@@ -279,7 +299,7 @@ impl ExpmWork {
 /// block matrices of Fréchet derivatives in the gradients).
 ///
 /// # Errors
-/// [`ResponseError::Singular`] for non-finite input.
+/// [`ResponseError::NotFinite`] for non-finite input or result.
 pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
     let n = a.nrows();
     let mut work = ExpmWork::new(n);
@@ -289,7 +309,9 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
     if out.iter().all(|x| x.is_finite()) {
         Ok(DMatrix::from_row_slice(n, n, &out))
     } else {
-        Err(ResponseError::Singular)
+        Err(ResponseError::NotFinite {
+            quantity: "the matrix exponential",
+        })
     }
 }
 

@@ -73,11 +73,15 @@ pub fn index_gradient<V: VehicleModel>(
     let outputs = vehicle.outputs();
     let state = StateSpace::new(&system, &outputs)?;
     let tracks = excitation.tracks(&vehicle.contacts());
-    let q = excitation.intensity();
+    // Every RMS value and its gradient is proportional to sqrt(q): solve for a unit intensity
+    // and scale at the end, so that an extreme road level cannot overflow the covariance.
+    let rms_scale = excitation.intensity().sqrt();
+    let q = 1.0;
     let Q = noise_term(&state.a, &state.b, q, &tracks)?;
     let P = stationary_covariance(&state, &Q, Solver::SecondOrder)?;
     let wheel_names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
     let response = RideResponse::from_covariance(&state, &P, &wheel_names, q);
+    response.check_finite()?;
     let value = index.of(&response);
     if value.is_nan() || value <= 0.0 {
         return Err(ResponseError::Singular);
@@ -211,10 +215,17 @@ pub fn index_gradient<V: VehicleModel>(
             let t3 = p.delta * dA.component_mul(&p.g.transpose()).sum();
             g3 += 2.0 * q * (t1 + t2 + t3);
         }
-        gradient.push(g1 + g2 + g3);
+        gradient.push(rms_scale * (g1 + g2 + g3));
     }
+    if !gradient.iter().all(|g| g.is_finite()) {
+        return Err(ResponseError::NotFinite {
+            quantity: "the gradient",
+        });
+    }
+    let mut response = response;
+    response.scale_rms(rms_scale, excitation.intensity());
     Ok(IndexGradient {
-        value,
+        value: rms_scale * value,
         gradient,
         response,
     })

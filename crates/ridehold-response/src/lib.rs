@@ -38,6 +38,7 @@ pub mod lyapunov;
 mod response;
 mod simulate;
 mod spectra;
+mod stability;
 mod state_space;
 
 pub use error::ResponseError;

@@ -1,12 +1,14 @@
 //! Stationary covariance and the comfort and road-holding indices of a vehicle on a road.
 
 use nalgebra::DMatrix;
+use num_complex::Complex;
 use ridehold_vehicle::{Role, VehicleModel};
 use serde::Serialize;
 
 use crate::input::{noise_term, RoadExcitation};
 use crate::linalg::cholesky_in_place;
 use crate::lyapunov::{bartels_stewart, direct, second_order, RealSchur};
+use crate::stability::{modal_certificate, Modal};
 use crate::{Evaluator, ResponseError, StateSpace};
 
 /// Which Lyapunov solver to use.
@@ -43,6 +45,13 @@ pub fn stationary_covariance(
                 w,
                 &mut vec![0.0; w * w],
                 || state.a.clone(),
+                || {
+                    (
+                        state.mass.clone(),
+                        &state.mass * &state.h,
+                        &state.mass * &state.f,
+                    )
+                },
             )?;
             solved
         }
@@ -50,31 +59,45 @@ pub fn stationary_covariance(
 }
 
 /// Stability after a second-order solve (which does not test it), from its `solution` ($P$,
-/// symmetric $w\times w$) and the `state_matrix`, built only when needed:
+/// symmetric $w\times w$), the `state_matrix` and the `mechanical` matrices $(M, C, K)$, both
+/// built only when needed:
 ///
-/// - a singular reduced system means an eigenvalue pair on the imaginary axis, or worse: the
-///   eigenvalues say which ([`ResponseError::Unstable`]), else [`ResponseError::Singular`];
 /// - the certificate: $Q \succeq 0$ and a positive-definite solution of the uniquely solvable
 ///   equation imply $\mathrm{Re}\,\lambda < 0$ for every eigenvalue (Lyapunov's theorem; the
 ///   imaginary axis is excluded by uniqueness), checked by a Cholesky factor in `chol`;
 /// - when some mode is not excited (in-phase inputs on a symmetric car) $P$ is only
-///   semi-definite: the eigenvalues decide.
+///   semi-definite, and a singular reduced system means an eigenvalue pair on the imaginary
+///   axis or worse: then the mode-wise damping certificate decides (`stability.rs`: exact for
+///   nearly undamped modes, and it names an undamped one), and where it does not apply (a
+///   negative damper) the eigenvalues of $A$ do ([`ResponseError::Unstable`],
+///   [`ResponseError::StabilityUncertain`]).
 pub(crate) fn certify_stable(
     solution: Result<&[f64], ResponseError>,
     w: usize,
     chol: &mut [f64],
     state_matrix: impl Fn() -> DMatrix<f64>,
+    mechanical: impl Fn() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
 ) -> Result<(), ResponseError> {
+    let decide = || -> Result<(), ResponseError> {
+        let (m, c, k) = mechanical();
+        match modal_certificate(&m, &c, &k) {
+            Modal::Stable => Ok(()),
+            Modal::Undamped { frequency } => Err(ResponseError::Unstable {
+                eigenvalue: Complex::new(0.0, frequency),
+            }),
+            Modal::Undecided => RealSchur::new(&state_matrix())?.check_stable(),
+        }
+    };
     match solution {
         Ok(p) => {
             chol[..w * w].copy_from_slice(&p[..w * w]);
             if !cholesky_in_place(chol, w) {
-                RealSchur::new(&state_matrix())?.check_stable()?;
+                decide()?;
             }
             Ok(())
         }
         Err(ResponseError::Singular) => {
-            RealSchur::new(&state_matrix())?.check_stable()?;
+            decide()?;
             Err(ResponseError::Singular)
         }
         Err(e) => Err(e),
@@ -142,6 +165,48 @@ impl RideResponse {
         )
     }
 
+    /// `Ok` when every value is finite.
+    ///
+    /// # Errors
+    /// [`ResponseError::NotFinite`] naming the output variances otherwise.
+    pub(crate) fn check_finite(&self) -> Result<(), ResponseError> {
+        let finite = [
+            self.j1,
+            self.j2,
+            self.vertical_acceleration_rms,
+            self.angular_acceleration_rms,
+        ]
+        .iter()
+        .chain(
+            self.wheels
+                .iter()
+                .flat_map(|w| [&w.tyre_load_rms, &w.suspension_deflection_rms]),
+        )
+        .all(|v| v.is_finite());
+        if finite {
+            Ok(())
+        } else {
+            Err(ResponseError::NotFinite {
+                quantity: "an output variance",
+            })
+        }
+    }
+
+    /// Multiplies every RMS value by `factor` (the response to a road of `intensity`, from the
+    /// response to a unit intensity with `factor` $= \sqrt{q}$: every RMS value is
+    /// proportional to $\sqrt q$).
+    pub(crate) fn scale_rms(&mut self, factor: f64, intensity: f64) {
+        self.j1 *= factor;
+        self.j2 *= factor;
+        self.vertical_acceleration_rms *= factor;
+        self.angular_acceleration_rms *= factor;
+        for w in &mut self.wheels {
+            w.tyre_load_rms *= factor;
+            w.suspension_deflection_rms *= factor;
+        }
+        self.intensity = intensity;
+    }
+
     /// Assembles the indices from the roles of the outputs and their variances.
     pub(crate) fn assemble(
         roles: impl Iterator<Item = Role>,
@@ -160,7 +225,8 @@ impl RideResponse {
             })
             .collect();
         for (role, &v) in roles.zip(variances) {
-            let var = v.max(0.0);
+            // rounding may leave a zero variance slightly negative; NaN stays NaN (callers check)
+            let var = if v < 0.0 { 0.0 } else { v };
             match role {
                 Role::ComfortVertical => vertical += var,
                 Role::ComfortAngular => angular += var,
@@ -273,13 +339,12 @@ pub fn evaluate_with<V: VehicleModel>(
     let contacts = vehicle.contacts();
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
     let tracks = excitation.tracks(&contacts);
-    let noise = noise_term(&state.a, &state.b, excitation.intensity(), &tracks)?;
+    // Solved for a unit intensity and scaled by sqrt(q): no overflow for extreme road levels.
+    let noise = noise_term(&state.a, &state.b, 1.0, &tracks)?;
     let p = stationary_covariance(&state, &noise, solver)?;
     let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
-    Ok(RideResponse::from_covariance(
-        &state,
-        &p,
-        &names,
-        excitation.intensity(),
-    ))
+    let mut r = RideResponse::from_covariance(&state, &p, &names, 1.0);
+    r.check_finite()?;
+    r.scale_rms(excitation.intensity().sqrt(), excitation.intensity());
+    Ok(r)
 }

@@ -30,6 +30,8 @@ pub struct StateSpace {
     pub a: DMatrix<f64>,
     /// $B = [-S;\ 0]$, $2n\times m$: column $j$ is the state jump of a unit step of road $j$.
     pub b: DMatrix<f64>,
+    /// The mass matrix $M$ [kg, kg m$^2$].
+    pub mass: DMatrix<f64>,
     /// $F = M^{-1}K$.
     pub f: DMatrix<f64>,
     /// $H = M^{-1}C$.
@@ -78,12 +80,22 @@ impl StateSpace {
         let f = chol.solve(&system.stiffness);
         let h = chol.solve(&system.damping);
         let force_input = chol.solve(&system.road_input);
+        if !(f.iter().chain(h.iter()).all(|v| v.is_finite())) {
+            return Err(ResponseError::NotFinite {
+                quantity: "M^-1 K or M^-1 C",
+            });
+        }
         let static_response = system
             .stiffness
             .clone()
             .lu()
             .solve(&system.road_input)
             .ok_or(ResponseError::StiffnessSingular)?;
+        if !static_response.iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::NotFinite {
+                quantity: "the static response K^-1 F_r",
+            });
+        }
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         a.view_mut((0, n), (n, n)).fill_with_identity();
         a.view_mut((n, 0), (n, n)).copy_from(&(-&f));
@@ -134,6 +146,7 @@ impl StateSpace {
         Ok(StateSpace {
             a,
             b,
+            mass: system.mass.clone(),
             f,
             h,
             static_response,

@@ -3,6 +3,7 @@
 
 mod common;
 
+use approx::assert_relative_eq;
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -156,15 +157,30 @@ fn covariances_of_the_models_are_symmetric_psd_with_small_residuals() {
 }
 
 /// A model without damping has eigenvalues on the imaginary axis: a typed error, never a NaN.
+/// The fast path knows the mechanical structure and names the undamped mode exactly
+/// (`Unstable` at $i\omega$, $\omega$ the lower undamped frequency of the quarter car); the
+/// general solvers see only eigenvalues within rounding of the axis and say that stability
+/// cannot be certified.
 #[test]
 fn undamped_system_is_an_error_with_its_eigenvalue() {
     let mut sys = qcm(16e3, 1200.0).system();
     sys.damping.fill(0.0);
     let state = StateSpace::new(&sys, &qcm(16e3, 1200.0).outputs()).unwrap();
     let q = &state.b * state.b.transpose();
-    for s in [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct] {
+    // det(K - w^2 M) = 0 for m_s = 250, m_u = 35, k_s = 16e3, k_t = 150e3
+    let (a, b, c): (f64, f64, f64) = (250.0 * 35.0, -(16e3 * 35.0 + 166e3 * 250.0), 16e3 * 150e3);
+    let body = ((-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)).sqrt();
+    match stationary_covariance(&state, &q, Solver::SecondOrder) {
+        Err(ResponseError::Unstable { eigenvalue }) => {
+            assert!(eigenvalue.re.abs() < 1e-300, "{eigenvalue}");
+            assert_relative_eq!(eigenvalue.im, body, max_relative = 1e-10);
+        }
+        other => panic!("second order: expected Unstable, got {other:?}"),
+    }
+    for s in [Solver::BartelsStewart, Solver::Direct] {
         match stationary_covariance(&state, &q, s) {
-            Err(ResponseError::Unstable { eigenvalue }) => {
+            Err(ResponseError::Unstable { eigenvalue })
+            | Err(ResponseError::StabilityUncertain { eigenvalue, .. }) => {
                 assert!(
                     eigenvalue.re.abs() < 1e-6 && eigenvalue.im.abs() > 1.0,
                     "{s:?}: {eigenvalue}"

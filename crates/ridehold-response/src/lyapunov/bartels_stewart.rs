@@ -18,8 +18,8 @@ impl RealSchur {
     /// Decomposes `a` with a bounded number of QR iterations.
     ///
     /// # Errors
-    /// [`ResponseError::Dimension`] for a non-square matrix, [`ResponseError::SchurDidNotConverge`]
-    /// when the iterations run out (or the matrix holds NaN or infinity).
+    /// [`ResponseError::Dimension`] for a non-square matrix, [`ResponseError::NotFinite`] when it
+    /// holds NaN or infinity, [`ResponseError::SchurDidNotConverge`] when the iterations run out.
     pub fn new(a: &DMatrix<f64>) -> Result<Self, ResponseError> {
         if !a.is_square() {
             return Err(ResponseError::Dimension {
@@ -27,7 +27,9 @@ impl RealSchur {
             });
         }
         if !a.iter().all(|v| v.is_finite()) {
-            return Err(ResponseError::SchurDidNotConverge { iterations: 0 });
+            return Err(ResponseError::NotFinite {
+                quantity: "the state matrix A",
+            });
         }
         let schur = a
             .clone()
@@ -106,15 +108,28 @@ impl RealSchur {
     /// computed eigenvalues straddle the imaginary axis by rounding, is always reported.
     ///
     /// # Errors
-    /// [`ResponseError::Unstable`] with the rightmost eigenvalue otherwise.
+    /// [`ResponseError::Unstable`] with the rightmost eigenvalue when its real part is beyond
+    /// the margin on the right; [`ResponseError::StabilityUncertain`] when it is within the
+    /// margin, where the sign of the real part is not determined.
     pub fn check_stable(&self) -> Result<(), ResponseError> {
         let z = self.rightmost_eigenvalue();
-        let margin = 100.0 * f64::EPSILON * self.t.norm();
+        let margin = self.stability_margin();
         if z.re < -margin {
             Ok(())
+        } else if z.re <= margin {
+            Err(ResponseError::StabilityUncertain {
+                eigenvalue: z,
+                margin,
+            })
         } else {
             Err(ResponseError::Unstable { eigenvalue: z })
         }
+    }
+
+    /// The rounding margin $100\,\varepsilon\|T\|_F$ [1/s] within which the sign of a computed
+    /// real part is not determined.
+    pub fn stability_margin(&self) -> f64 {
+        100.0 * f64::EPSILON * self.t.norm()
     }
 
     /// Solves $AP + PA^T + Q = 0$ for this $A$ (Bartels-Stewart): $Y = U^T P U$ solves

@@ -18,8 +18,8 @@ mod second_order;
 
 pub use bartels_stewart::{bartels_stewart, RealSchur};
 pub use direct::direct;
-pub use second_order::second_order;
 pub(crate) use second_order::SecondOrderWork;
+pub use second_order::{second_order, CERTIFIED_TOLERANCE};
 
 use nalgebra::DMatrix;
 

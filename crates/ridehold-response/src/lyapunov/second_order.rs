@@ -1,8 +1,15 @@
 #![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 use nalgebra::DMatrix;
 
-use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
+use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
 use crate::ResponseError;
+
+/// The relative accuracy that every covariance is certified to: the a-posteriori estimate of the
+/// relative error of the reduced unknowns (one step of iterative refinement) must not exceed it,
+/// or the solve is refused with [`ResponseError::Inaccurate`]. On the thesis's vehicles the
+/// estimate is of order $10^{-15}$; it passes $10^{-8}$ only for models whose time scales
+/// span many orders of magnitude (a body of milligrams, a damper of $10^9$ N s/m).
+pub const CERTIFIED_TOLERANCE: f64 = 1e-8;
 
 /// Solves $AP + PA^T + Q = 0$ for the state matrix of a mechanical system with $n$ degrees of
 /// freedom, $A = \begin{bmatrix}0 & I\\ -F & -H\end{bmatrix}$, $F = M^{-1}K$, $H = M^{-1}C$,
@@ -22,9 +29,14 @@ use crate::ResponseError;
 /// It does not test stability: the caller certifies it (a positive-definite solution of a
 /// uniquely solvable equation with $Q \succeq 0$ proves $A$ stable), or checks eigenvalues.
 ///
+/// The solution is certified: one step of iterative refinement estimates its relative error,
+/// which must not exceed [`CERTIFIED_TOLERANCE`].
+///
 /// # Errors
 /// [`ResponseError::Dimension`] when the sizes do not fit, [`ResponseError::Singular`] when the
-/// reduced system is singular (an eigenvalue pair with $\lambda_i + \lambda_j = 0$).
+/// reduced system is singular (an eigenvalue pair with $\lambda_i + \lambda_j = 0$),
+/// [`ResponseError::NotFinite`] for non-finite entries, [`ResponseError::Inaccurate`] when the
+/// accuracy cannot be certified.
 pub fn second_order(
     f: &DMatrix<f64>,
     h: &DMatrix<f64>,
@@ -73,6 +85,12 @@ pub(crate) struct SecondOrderWork {
     lhs: Vec<f64>,
     rhs: Vec<f64>,
     piv: Vec<usize>,
+    /// The reduced matrix and right-hand side before factorisation, for the residual.
+    lhs_copy: Vec<f64>,
+    rhs_copy: Vec<f64>,
+    correction: Vec<f64>,
+    /// The a-posteriori relative error estimate of the last solve.
+    error_estimate: f64,
 }
 
 impl SecondOrderWork {
@@ -106,6 +124,10 @@ impl SecondOrderWork {
             lhs: vec![0.0; n * n * n * n],
             rhs: vec![0.0; n * n],
             piv: vec![0; n * n],
+            lhs_copy: vec![0.0; n * n * n * n],
+            rhs_copy: vec![0.0; n * n],
+            correction: vec![0.0; n * n],
+            error_estimate: 0.0,
         }
     }
 
@@ -186,10 +208,39 @@ impl SecondOrderWork {
         for &(dest, src, sign) in &self.h_terms {
             L[dest] += sign * hr[src];
         }
+        if !(L.iter().all(|v| v.is_finite()) && rhs.iter().all(|v| v.is_finite())) {
+            return Err(ResponseError::NotFinite {
+                quantity: "the reduced Lyapunov system",
+            });
+        }
+        self.lhs_copy.copy_from_slice(L);
+        self.rhs_copy.copy_from_slice(rhs);
         lu_factor_into(L, m, &mut self.piv)?;
         lu_solve(L, &self.piv, m, rhs);
         if !rhs.iter().all(|v| v.is_finite()) {
             return Err(ResponseError::Singular);
+        }
+        // The accuracy certificate: one step of iterative refinement. The correction
+        // d = L^-1 (b - L x) estimates the forward error of x (it is of order
+        // cond(L) eps |x| when the system is ill-conditioned, eps |x| otherwise); x + d is kept.
+        let mut x_max = 0.0f64;
+        for i in 0..m {
+            let row = &self.lhs_copy[i * m..(i + 1) * m];
+            self.correction[i] = self.rhs_copy[i] - dot(row, rhs);
+            x_max = x_max.max(rhs[i].abs());
+        }
+        lu_solve(L, &self.piv, m, &mut self.correction);
+        let mut d_max = 0.0f64;
+        for (x, d) in rhs.iter_mut().zip(&self.correction) {
+            d_max = d_max.max(d.abs());
+            *x += d;
+        }
+        self.error_estimate = if x_max > 0.0 { d_max / x_max } else { 0.0 };
+        if !(self.error_estimate <= CERTIFIED_TOLERANCE) {
+            return Err(ResponseError::Inaccurate {
+                estimate: self.error_estimate,
+                tolerance: CERTIFIED_TOLERANCE,
+            });
         }
         let x = &*rhs;
         // P11 (symmetric) and P12 = -Q11/2 + S, row-major
