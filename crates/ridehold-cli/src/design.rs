@@ -9,7 +9,7 @@ use ridehold_response::Index;
 use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
-use crate::scenario::{load, Overrides};
+use crate::scenario::{load, numerical_hint, to_json, Overrides};
 use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs, SweepArgs};
 
 /// A progress bar on stderr; indicatif draws nothing when stderr is not a terminal, and the
@@ -77,6 +77,17 @@ fn options(d: &DesignArgs) -> Result<Options, String> {
     Ok(o)
 }
 
+/// [`optim_message`] with the numerical hint for `vehicle` (see `scenario::numerical_hint`).
+fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
+    move |e| {
+        let hint = match &e {
+            OptimError::Response(r) => numerical_hint(vehicle, r),
+            _ => String::new(),
+        };
+        format!("{}{hint}", optim_message(e))
+    }
+}
+
 fn optim_message(e: OptimError) -> String {
     match e {
         OptimError::NotADesignParameter { name, model, known } => {
@@ -88,6 +99,7 @@ fn optim_message(e: OptimError) -> String {
             format!("--min/--max: {name:?} is not varied")
         }
         OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
+        OptimError::BadRange { what, reason } if what == "grid" => format!("--x/--y: {reason}"),
         OptimError::BadRange { what, reason } => format!("{what}: {reason}"),
         other => other.to_string(),
     }
@@ -126,9 +138,9 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
     let opts = options(&a.design)?;
-    let o = optimise(&s.vehicle, &ex, &opts).map_err(optim_message)?;
+    let o = optimise(&s.vehicle, &ex, &opts).map_err(optim_message_for(&s.vehicle))?;
     if a.json {
-        return Ok(serde_json::to_string_pretty(&optimum_json(&o)).expect("plain JSON"));
+        return to_json(&optimum_json(&o));
     }
     let unit = match o.index {
         Index::Comfort => "m/s^2",
@@ -182,8 +194,8 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
     let opts = options(&a.design)?;
     let bar = progress_bar(speeds.len() as u64, "speeds");
     let tick = || bar.inc(1);
-    let points =
-        speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick).map_err(optim_message)?;
+    let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)
+        .map_err(optim_message_for(&s.vehicle))?;
     bar.finish_and_clear();
     if a.json {
         let v: Vec<Value> = points
@@ -194,7 +206,7 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
                 o
             })
             .collect();
-        return Ok(serde_json::to_string_pretty(&v).expect("plain JSON"));
+        return to_json(&Value::Array(v));
     }
     let names: Vec<&str> = points[0]
         .optimum
@@ -252,16 +264,16 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
     let j = grid_with_progress(&s.vehicle, &ex, idx, (&xn, &xs), (&yn, &ys), &tick).map_err(
         |e| match e {
             OptimError::Vehicle(v) => format!("--x/--y: {v}"),
-            other => optim_message(other),
+            other => optim_message_for(&s.vehicle)(other),
         },
     )?;
     bar.finish_and_clear();
     if a.json {
-        return Ok(serde_json::to_string(&json!({
+        return serde_json::to_string(&json!({
             "objective": index_name(idx), "x": {"name": xn, "values": xs}, "y": {"name": yn, "values": ys},
             "j": j, "layout": "j[iy * len(x) + ix]",
         }))
-        .expect("plain JSON"));
+        .map_err(|e| format!("cannot format the JSON output: {e}"));
     }
     let mut out = String::from("x,y,j\n");
     for (iy, yv) in ys.iter().enumerate() {
@@ -283,13 +295,14 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         max: a.max.clone(),
     };
     let opts = options(&design)?;
-    let front = pareto_front(&s.vehicle, &ex, &opts, a.points).map_err(optim_message)?;
+    let front =
+        pareto_front(&s.vehicle, &ex, &opts, a.points).map_err(optim_message_for(&s.vehicle))?;
     if a.json {
         let v: Vec<Value> = front
             .iter()
             .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged}))
             .collect();
-        return Ok(serde_json::to_string_pretty(&v).expect("plain JSON"));
+        return to_json(&Value::Array(v));
     }
     let names: Vec<&str> = front[0]
         .parameters

@@ -5,9 +5,11 @@
 //! ```
 
 mod design;
+mod output;
 mod scenario;
 mod time_domain;
 
+use std::io;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -16,6 +18,7 @@ use ridehold_response::{evaluate, Correlation, RideResponse};
 use ridehold_vehicle::VehicleModel;
 use serde_json::json;
 
+use output::{fixed, Failure};
 use scenario::{load, Overrides, Scenario};
 
 #[derive(Parser)]
@@ -123,13 +126,18 @@ struct ParetoArgs {
     #[arg(long, default_value_t = 20)]
     points: usize,
     /// Parameters to vary, comma separated (default: every spring and damper).
-    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "NAME,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     vary: Option<Vec<String>>,
     /// Lower bound, NAME=VALUE (repeatable).
-    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     min: Vec<String>,
     /// Upper bound, NAME=VALUE (repeatable).
-    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     max: Vec<String>,
     #[command(flatten)]
     road: RoadArgs,
@@ -144,17 +152,22 @@ struct ParetoArgs {
 #[derive(Args)]
 struct DesignArgs {
     /// comfort (J1) or road-holding (J2).
-    #[arg(long, value_name = "OBJECTIVE")]
+    #[arg(long, value_name = "OBJECTIVE", allow_hyphen_values = true)]
     objective: String,
     /// Parameters to vary, comma separated (default: springs and dampers for road holding, the
     /// dampers for comfort).
-    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "NAME,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     vary: Option<Vec<String>>,
     /// Lower bound, NAME=VALUE (repeatable).
-    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     min: Vec<String>,
     /// Upper bound, NAME=VALUE (repeatable).
-    #[arg(long, value_name = "NAME=V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     max: Vec<String>,
 }
 
@@ -178,7 +191,7 @@ struct SweepArgs {
     #[command(flatten)]
     design: DesignArgs,
     /// Speeds START:STOP:STEP [m/s].
-    #[arg(long, value_name = "START:STOP:STEP")]
+    #[arg(long, value_name = "START:STOP:STEP", allow_hyphen_values = true)]
     speeds: String,
     /// ISO 8608 road class A-H; overrides the file's road.
     #[arg(long, value_name = "CLASS", conflicts_with = "gd_n0")]
@@ -199,13 +212,14 @@ struct GridArgs {
     /// The vehicle file (TOML).
     file: PathBuf,
     /// comfort (J1) or road-holding (J2).
-    #[arg(long, value_name = "OBJECTIVE")]
+    #[arg(long, value_name = "OBJECTIVE", allow_hyphen_values = true)]
     objective: String,
-    /// First parameter and its values, NAME=START:STOP:COUNT.
-    #[arg(long, value_name = "NAME=START:STOP:COUNT")]
+    /// First parameter and its values, NAME=START:STOP:COUNT (at most 100000 values, and
+    /// 1000000 points in all).
+    #[arg(long, value_name = "NAME=START:STOP:COUNT", allow_hyphen_values = true)]
     x: String,
     /// Second parameter and its values, NAME=START:STOP:COUNT.
-    #[arg(long, value_name = "NAME=START:STOP:COUNT")]
+    #[arg(long, value_name = "NAME=START:STOP:COUNT", allow_hyphen_values = true)]
     y: String,
     #[command(flatten)]
     road: RoadArgs,
@@ -242,24 +256,56 @@ struct EvalArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Eval(args) => eval(args),
-        Command::Optimise(args) => design::optimise_cmd(args),
-        Command::Sweep(args) => design::sweep_cmd(args),
-        Command::Grid(args) => design::grid_cmd(args),
-        Command::Pareto(args) => design::pareto_cmd(args),
-        Command::Road(args) => time_domain::road_cmd(args),
-        Command::Simulate(args) => time_domain::simulate_cmd(args),
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
     };
-    match result {
-        Ok(text) => {
-            println!("{text}");
-            ExitCode::SUCCESS
+    let stdout = io::stdout();
+    let mut out = io::BufWriter::new(stdout.lock());
+    let result = match cli.command {
+        Command::Road(args) => time_domain::road_cmd(args, &mut out),
+        command => text_command(command).and_then(|text| Ok(output::emit(&mut out, &text)?)),
+    };
+    output::finish(result)
+}
+
+/// The commands whose output is a bounded text, formed before it is written.
+fn text_command(command: Command) -> Result<String, Failure> {
+    Ok(match command {
+        Command::Eval(args) => eval(args)?,
+        Command::Optimise(args) => design::optimise_cmd(args)?,
+        Command::Sweep(args) => design::sweep_cmd(args)?,
+        Command::Grid(args) => design::grid_cmd(args)?,
+        Command::Pareto(args) => design::pareto_cmd(args)?,
+        Command::Simulate(args) => time_domain::simulate_cmd(args)?,
+        Command::Road(_) => unreachable!("streamed by main"),
+    })
+}
+
+/// Help and version go to stdout in full; a usage error is one line on stderr (clap's first
+/// line, which names the argument and the reason) with clap's exit code.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let text = e.render().to_string();
+            let mut out = io::stdout().lock();
+            output::finish(output::emit(&mut out, text.trim_end()).map_err(Failure::Io))
         }
-        Err(msg) => {
-            eprintln!("error: {msg}");
-            ExitCode::FAILURE
+        _ => {
+            // clap's message runs to the first blank line (a missing argument is named on the
+            // line after the reason); the usage that follows is left out
+            let rendered = e.render().to_string();
+            let message: Vec<&str> = rendered
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let message = message.join(" ");
+            output::report(message.strip_prefix("error: ").unwrap_or(&message));
+            ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2))
         }
     }
 }
@@ -275,10 +321,10 @@ fn overrides(r: &RoadArgs) -> Overrides {
 fn eval(args: EvalArgs) -> Result<String, String> {
     let scenario = load(&args.file, &overrides(&args.road))?;
     let ex = scenario.excitation()?;
-    let r =
-        evaluate(&scenario.vehicle, &ex).map_err(|e| format!("{}: {e}", args.file.display()))?;
+    let r = evaluate(&scenario.vehicle, &ex)
+        .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?;
     Ok(if args.json {
-        serde_json::to_string_pretty(&eval_json(&scenario, &r)).expect("JSON of plain numbers")
+        scenario::to_json(&eval_json(&scenario, &r))?
     } else {
         eval_table(&scenario, &r)
     })
@@ -338,23 +384,23 @@ fn eval_table(s: &Scenario, r: &RideResponse) -> String {
             .map(|t| format!(" (t_d = {t:.4} s)"))
             .unwrap_or_default()
     );
-    out += &format!("  J1 comfort index        {:>12.6} m/s^2\n", r.j1);
+    out += &format!("  J1 comfort index        {:>12} m/s^2\n", fixed(r.j1, 6));
     out += &format!(
-        "     vertical at head     {:>12.6} m/s^2\n",
-        r.vertical_acceleration_rms
+        "     vertical at head     {:>12} m/s^2\n",
+        fixed(r.vertical_acceleration_rms, 6)
     );
     out += &format!(
-        "     angular at head      {:>12.6} m/s^2\n",
-        r.angular_acceleration_rms
+        "     angular at head      {:>12} m/s^2\n",
+        fixed(r.angular_acceleration_rms, 6)
     );
-    out += &format!("  J2 road-holding index   {:>12.3} N\n", r.j2);
+    out += &format!("  J2 road-holding index   {:>12} N\n", fixed(r.j2, 3));
     out += "  wheel      tyre load RMS [N]   suspension deflection RMS [mm]\n";
     for w in &r.wheels {
         out += &format!(
-            "  {:<9} {:>18.3} {:>32.3}\n",
+            "  {:<9} {:>18} {:>32}\n",
             w.wheel,
-            w.tyre_load_rms,
-            1e3 * w.suspension_deflection_rms
+            fixed(w.tyre_load_rms, 3),
+            fixed(1e3 * w.suspension_deflection_rms, 3)
         );
     }
     out.pop();

@@ -1,12 +1,13 @@
 //! Vehicle files: TOML in, a validated vehicle and road scenario out.
 
+use std::io::Read;
 use std::path::Path;
 
 use ridehold_response::{Correlation, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road, RoadError};
 use ridehold_vehicle::{
     AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleError,
+    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleError, VehicleModel,
 };
 use serde::de::DeserializeOwned;
 use toml::{Table, Value};
@@ -47,12 +48,95 @@ pub struct Overrides {
     pub gd_n0: Option<f64>,
 }
 
+/// The largest vehicle file read [bytes]: a vehicle is a few hundred bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
 /// Reads and validates a vehicle file. Every error is one line naming the file and the field.
 pub fn load(path: &Path, overrides: &Overrides) -> Result<Scenario, String> {
     let display = path.display();
-    let text = std::fs::read_to_string(path)
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("{display}: cannot read the file: {e}"))?;
+    // read at most one byte past the limit: a huge file, /dev/zero or a pipe is refused, not
+    // read into memory
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
         .map_err(|e| format!("{display}: cannot read the file: {e}"))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!(
+            "{display}: the file is larger than {MAX_FILE_BYTES} bytes, the limit of a vehicle file"
+        ));
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|e| format!("{display}: the file is not UTF-8 text: {e}"))?;
     parse(&text, overrides).map_err(|e| format!("{display}: {e}"))
+}
+
+/// JSON text of a value (plain numbers and strings; an error here is reported, not a panic).
+pub fn to_json(v: &serde_json::Value) -> Result<String, String> {
+    serde_json::to_string_pretty(v).map_err(|e| format!("cannot format the JSON output: {e}"))
+}
+
+/// One line for a response error of the vehicle in `file`. A numerical refusal (overflow, an
+/// uncertified result, undecidable stability) also names the parameters that are furthest, in
+/// orders of magnitude, from a thesis vehicle of the same model: the likely cause.
+pub fn response_message(
+    file: &Path,
+    vehicle: &Vehicle,
+    e: &ridehold_response::ResponseError,
+) -> String {
+    format!("{}: {e}{}", file.display(), numerical_hint(vehicle, e))
+}
+
+/// The hint of [`response_message`] ("" for errors that are not numerical refusals).
+pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -> String {
+    use ridehold_response::ResponseError as E;
+    if !matches!(
+        e,
+        E::NotFinite { .. }
+            | E::Inaccurate { .. }
+            | E::StabilityUncertain { .. }
+            | E::SchurDidNotConverge { .. }
+            | E::Singular
+    ) {
+        return String::new();
+    }
+    let reference: Option<Vehicle> = match vehicle {
+        Vehicle::QuarterCar(_) => ridehold_vehicle::thesis::section_3_5(16e3, 1200.0)
+            .ok()
+            .map(Vehicle::from),
+        Vehicle::RollHalfCar(_) => ridehold_vehicle::thesis::table_4_1(10e3, 770.0, 7500.0)
+            .ok()
+            .map(Vehicle::from),
+        Vehicle::PitchHalfCar(_) => ridehold_vehicle::thesis::table_5_2_road_holding()
+            .ok()
+            .map(Vehicle::from),
+    };
+    let Some(reference) = reference else {
+        return String::new();
+    };
+    let mut far: Vec<(f64, &str, f64, f64)> = vehicle
+        .parameter_names()
+        .iter()
+        .filter_map(|name| {
+            let (v, r) = (
+                vehicle.parameter(name).ok()?,
+                reference.parameter(name).ok()?,
+            );
+            (v > 0.0 && r > 0.0).then(|| ((v / r).log10().abs(), *name, v, r))
+        })
+        .filter(|(orders, ..)| *orders >= 2.0)
+        .collect();
+    far.sort_by(|a, b| b.0.total_cmp(&a.0));
+    if far.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = far
+        .iter()
+        .take(3)
+        .map(|(_, name, v, r)| format!("{name} = {v:.3e} (thesis car: {r})"))
+        .collect();
+    format!("; furthest from a thesis car: {}", list.join(", "))
 }
 
 /// Parses the text of a vehicle file.
@@ -202,6 +286,7 @@ fn road_message(prefix: &str, e: RoadError) -> String {
     match e {
         RoadError::NotPositive { field, value } => format!("{prefix}{field}: must be a positive finite number, got {value}"),
         RoadError::UnknownClass { name } => format!("{prefix}class: unknown ISO 8608 class {name:?}: expected one of A, B, C, D, E, F, G, H"),
+        e @ RoadError::IntensityOverflow { .. } => format!("{prefix}speed: {e}"),
         other => format!("{prefix}{other}"),
     }
 }

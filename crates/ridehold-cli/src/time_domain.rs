@@ -1,16 +1,21 @@
 //! `ridehold road` and `ridehold simulate`.
 
-use std::fmt::Write as _;
+use std::io::Write;
 
 use ridehold_response::{simulate, SimulationOptions};
-use ridehold_road::{synthesize, Iso8608Class, Road, RoadError, ISO_BAND};
+use ridehold_road::{synthesize, Iso8608Class, Road, RoadError, ISO_BAND, MAX_SAMPLES};
 use ridehold_vehicle::VehicleModel;
 use serde_json::json;
 
-use crate::scenario::load;
+use crate::output::{fixed, Failure};
+use crate::scenario::{load, response_message, to_json};
 use crate::{overrides, RoadProfileArgs, SimulateArgs};
 
-fn road_error(e: RoadError) -> String {
+fn road_error(e: RoadError) -> Failure {
+    Failure::Message(road_message(e))
+}
+
+fn road_message(e: RoadError) -> String {
     match e {
         RoadError::NotPositive { field, value } => {
             let flag = match field {
@@ -26,6 +31,7 @@ fn road_error(e: RoadError) -> String {
         RoadError::UnknownClass { name } => {
             format!("--class: unknown ISO 8608 class {name:?}: expected one of A-H")
         }
+        RoadError::TooLong { .. } => format!("--length: {e}"),
         RoadError::EmptyBand { low, high } => format!(
             "--n-min/--n-max: the band [{low}, {high}] cycle/m holds no frequency of the grid"
         ),
@@ -33,26 +39,35 @@ fn road_error(e: RoadError) -> String {
     }
 }
 
-pub fn road_cmd(a: RoadProfileArgs) -> Result<String, String> {
+/// Writes the profile to `out` as it is formatted (no text of the whole profile in memory).
+pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> {
     let road = match (&a.class, a.gd_n0) {
         (Some(c), _) => Road::from_class(c.parse::<Iso8608Class>().map_err(road_error)?),
         (None, Some(g)) => Road::from_gd_n0(g).map_err(road_error)?,
-        (None, None) => return Err("--class or --gd-n0 is required".into()),
+        (None, None) => return Err(Failure::Message("--class or --gd-n0 is required".into())),
     };
     if !(1..=2).contains(&a.tracks) {
-        return Err(format!("--tracks: 1 or 2, got {}", a.tracks));
+        return Err(format!("--tracks: 1 or 2, got {}", a.tracks).into());
     }
     if !(a.length.is_finite() && a.length > 0.0) {
         return Err(format!(
             "--length: must be a positive finite number, got {}",
             a.length
-        ));
+        )
+        .into());
     }
     if !(a.dx.is_finite() && a.dx > 0.0) || a.dx >= a.length {
+        return Err(format!("--dx: must be positive and below the length, got {}", a.dx).into());
+    }
+    let samples = a.length / a.dx;
+    if samples.is_nan() || samples > MAX_SAMPLES as f64 {
         return Err(format!(
-            "--dx: must be positive and below the length, got {}",
-            a.dx
-        ));
+            "--length: {} m at --dx {} m is {samples:.3e} samples, beyond the limit of {MAX_SAMPLES} (at most {:.4e} m at this spacing)",
+            a.length,
+            a.dx,
+            MAX_SAMPLES as f64 * a.dx
+        )
+        .into());
     }
     let band = (
         a.n_min.unwrap_or(ISO_BAND.0),
@@ -63,21 +78,36 @@ pub fn road_cmd(a: RoadProfileArgs) -> Result<String, String> {
         .collect::<Result<_, _>>()
         .map_err(road_error)?;
     let count = (a.length / a.dx + 1e-9).floor() as usize + 1;
-    let mut out = String::with_capacity(count * 40);
-    out += if a.tracks == 2 { "x,r1,r2\n" } else { "x,r\n" };
+    out.write_all(if a.tracks == 2 {
+        b"x,r1,r2\n"
+    } else {
+        b"x,r\n"
+    })?;
     for j in 0..count.min(profiles[0].heights.len()) {
-        let _ = write!(out, "{}", j as f64 * a.dx);
+        write!(out, "{}", j as f64 * a.dx)?;
         for p in &profiles {
-            let _ = write!(out, ",{:.9e}", p.heights[j]);
+            write!(out, ",{:.9e}", p.heights[j])?;
         }
-        out.push('\n');
+        out.write_all(b"\n")?;
     }
-    out.pop();
-    Ok(out)
+    out.flush()?;
+    Ok(())
+}
+
+/// `sim / cov - 1`: 0 when both are 0 (an output the road does not excite, such as pitch under
+/// in-phase inputs on a symmetric car), `None` when only the covariance is 0.
+fn relative_error(sim: f64, cov: f64) -> Option<f64> {
+    if cov != 0.0 {
+        Some(sim / cov - 1.0)
+    } else if sim == 0.0 {
+        Some(0.0)
+    } else {
+        None
+    }
 }
 
 fn triple(sim: f64, cov: f64) -> serde_json::Value {
-    json!({"simulated": sim, "covariance": cov, "relative_error": sim / cov - 1.0})
+    json!({"simulated": sim, "covariance": cov, "relative_error": relative_error(sim, cov)})
 }
 
 pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
@@ -98,19 +128,28 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
                 format!("--n-min/--n-max: {what}")
             }
         }
-        other => format!("{}: {other}", a.file.display()),
+        ridehold_response::ResponseError::Road(RoadError::TooLong { .. }) => {
+            format!("--duration: {e}")
+        }
+        other => response_message(&a.file, &s.vehicle, &other),
     })?;
     if let Some(path) = &a.histories {
-        let mut text = format!("t,{}\n", sim.output_names.join(","));
-        for (t, ys) in &sim.histories {
-            let _ = write!(text, "{t}");
-            for y in ys {
-                let _ = write!(text, ",{y:.9e}");
+        let cannot =
+            |e: std::io::Error| format!("--histories: cannot write {}: {e}", path.display());
+        let file = std::fs::File::create(path).map_err(cannot)?;
+        let mut w = std::io::BufWriter::new(file);
+        let mut write_all = || -> std::io::Result<()> {
+            writeln!(w, "t,{}", sim.output_names.join(","))?;
+            for (t, ys) in &sim.histories {
+                write!(w, "{t}")?;
+                for y in ys {
+                    write!(w, ",{y:.9e}")?;
+                }
+                w.write_all(b"\n")?;
             }
-            text.push('\n');
-        }
-        std::fs::write(path, text)
-            .map_err(|e| format!("--histories: cannot write {}: {e}", path.display()))?;
+            w.flush()
+        };
+        write_all().map_err(cannot)?;
     }
     let (m, c) = (&sim.simulated, &sim.covariance);
     if a.json {
@@ -126,7 +165,7 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
                 })
             })
             .collect();
-        return Ok(serde_json::to_string_pretty(&json!({
+        return to_json(&json!({
             "model": s.vehicle.model_name(),
             "j1": triple(m.j1, c.j1),
             "j2": triple(m.j2, c.j2),
@@ -138,8 +177,7 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
             "steps": sim.steps,
             "duration": a.duration,
             "seed": a.seed,
-        }))
-        .expect("plain JSON"));
+        }));
     }
     let mut out = format!(
         "{} simulated for {} s at {} m/s (band {:.4}-{:.2} cycle/m = {:.3}-{:.1} Hz, dt = {:.3e} s, seed {})\n",
@@ -155,9 +193,13 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
     );
     out += "                      simulated     covariance    difference\n";
     let mut row = |name: &str, x: f64, y: f64| {
+        let difference = relative_error(x, y)
+            .map(|r| format!("{:+.3}", 100.0 * r))
+            .unwrap_or_else(|| "-".into());
         out += &format!(
-            "  {name:<18} {x:>12.6} {y:>14.6} {:>+12.3} %\n",
-            100.0 * (x / y - 1.0)
+            "  {name:<18} {:>12} {:>14} {difference:>12} %\n",
+            fixed(x, 6),
+            fixed(y, 6)
         );
     };
     row("J1 [m/s^2]", m.j1, c.j1);

@@ -9,7 +9,7 @@ use argmin::core::{
 };
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
-use ridehold_response::{evaluate, index_gradient, Index, RoadExcitation};
+use ridehold_response::{evaluate, index_gradient, Index, ResponseError, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
@@ -105,6 +105,7 @@ struct Transform {
 }
 
 impl Transform {
+    /// $\theta(x)$ and $d\theta/dx$.
     fn parameter(self, x: f64) -> (f64, f64) {
         match self.hi {
             None => {
@@ -112,20 +113,43 @@ impl Transform {
                 (self.lo + e, e)
             }
             Some(hi) => {
-                let s = 1.0 / (1.0 + (-x).exp());
-                (self.lo + (hi - self.lo) * s, (hi - self.lo) * s * (1.0 - s))
+                // the logistic, from the nearer bound so that neither loses digits: near the
+                // lower bound it is lo + (hi - lo) e^x, the log transform, however far hi is
+                let w = hi - self.lo;
+                let (s, c) = logistic(x);
+                let theta = if x <= 0.0 {
+                    self.lo + w * s
+                } else {
+                    hi - w * c
+                };
+                (theta, w * s * c)
             }
         }
     }
 
+    /// $x(\theta)$, the inverse of [`Self::parameter`], for a start inside the bounds (a start
+    /// on a bound moves inside by $10^{-12}$ of the interval or of $\theta$, the smaller).
     fn unconstrained(self, theta: f64) -> f64 {
         match self.hi {
             None => (theta - self.lo).max(1e-9 * theta.abs().max(1.0)).ln(),
             Some(hi) => {
-                let s = ((theta - self.lo) / (hi - self.lo)).clamp(1e-9, 1.0 - 1e-9);
-                (s / (1.0 - s)).ln()
+                let floor = 1e-12 * (hi - self.lo).min(theta.abs().max(1.0));
+                let below = (theta - self.lo).max(floor);
+                let above = (hi - theta).max(floor);
+                below.ln() - above.ln()
             }
         }
+    }
+}
+
+/// $\sigma(x) = 1/(1 + e^{-x})$ and $1 - \sigma(x)$, each without cancellation.
+fn logistic(x: f64) -> (f64, f64) {
+    if x >= 0.0 {
+        let e = (-x).exp();
+        (1.0 / (1.0 + e), e / (1.0 + e))
+    } else {
+        let e = x.exp();
+        (e / (1.0 + e), 1.0 / (1.0 + e))
     }
 }
 
@@ -204,11 +228,35 @@ impl<V: VehicleModel> Problem<'_, V> {
     }
 }
 
+/// The scaled objective ($J/J_0 \approx 1$) given to the line search at a trial point whose
+/// evaluation is refused as numerically unsound (see [`Problem::trial`]).
+const REFUSED_TRIAL: f64 = 1e6;
+
+impl<V: VehicleModel> Problem<'_, V> {
+    /// [`Self::eval`] for the line search: a trial point far outside the physical range (a
+    /// step to a damper of $10^{14}$ N s/m under a loose bound) may be refused by the
+    /// response as uncertifiable or overflowing; it is then a very bad point with zero slope,
+    /// so the line search steps back, instead of ending the optimisation. The optimum itself
+    /// is evaluated again for the report, where a refusal is an error.
+    fn trial(&self, x: &[f64]) -> Result<(f64, Vec<f64>), ArgminError> {
+        match self.eval(x) {
+            Ok(v) => Ok(v),
+            Err(OptimError::Response(
+                ResponseError::Inaccurate { .. }
+                | ResponseError::NotFinite { .. }
+                | ResponseError::StabilityUncertain { .. }
+                | ResponseError::Singular,
+            )) => Ok((REFUSED_TRIAL, vec![0.0; x.len()])),
+            Err(e) => Err(ArgminError::msg(e.to_string())),
+        }
+    }
+}
+
 impl<V: VehicleModel> CostFunction for Problem<'_, V> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
-        Ok(self.eval(x).map_err(|e| ArgminError::msg(e.to_string()))?.0)
+        Ok(self.trial(x)?.0)
     }
 }
 
@@ -216,7 +264,7 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
-        Ok(self.eval(x).map_err(|e| ArgminError::msg(e.to_string()))?.1)
+        Ok(self.trial(x)?.1)
     }
 }
 
@@ -339,8 +387,10 @@ pub fn optimise<V: VehicleModel>(
         .zip(&transforms)
         .map(|(&s, t)| {
             let hi = t.hi.unwrap_or(f64::INFINITY);
+            // a margin of 0.1 % of the start's own scale, not of the interval: a loose bound
+            // (1e12) must not move a start of 1440 to 1e9
             let span = if hi.is_finite() {
-                hi - t.lo
+                (hi - t.lo).min(s.abs().max(1.0))
             } else {
                 s.abs().max(1.0)
             };

@@ -7,6 +7,13 @@ use ridehold_vehicle::VehicleModel;
 
 use crate::{optimise, OptimError, Optimum, Options};
 
+/// The most points of one range (a sweep, one axis of a grid).
+pub const MAX_RANGE_POINTS: usize = 100_000;
+
+/// The most points of a grid, both axes together: $10^6$ (about 4 s on two cores, and a CSV of
+/// some 50 MB).
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
 /// An evenly spaced range `start, start + step, ..., <= stop` (sweeps) parsed from `START:STOP:STEP`.
 ///
 /// # Errors
@@ -29,10 +36,14 @@ pub fn stepped_range(what: &str, text: &str) -> Result<Vec<f64>, OptimError> {
     if !(a.is_finite() && b.is_finite() && h.is_finite()) || h <= 0.0 || b < a {
         return Err(bad("needs finite START <= STOP and STEP > 0"));
     }
-    let n = ((b - a) / h + 1e-9).floor() as usize + 1;
-    if n > 100_000 {
-        return Err(bad("more than 100000 points"));
+    // counted in floating point first: a huge count must not wrap
+    let count = ((b - a) / h + 1e-9).floor() + 1.0;
+    if count.is_nan() || count > MAX_RANGE_POINTS as f64 {
+        return Err(bad(&format!(
+            "{count:.3e} points, more than the limit of {MAX_RANGE_POINTS}"
+        )));
     }
+    let n = count as usize;
     Ok((0..n).map(|i| a + i as f64 * h).collect())
 }
 
@@ -59,8 +70,10 @@ pub fn counted_range(what: &str, text: &str) -> Result<Vec<f64>, OptimError> {
         .trim()
         .parse()
         .map_err(|_| bad(&format!("{:?} is not a whole number", parts[2])))?;
-    if !(a.is_finite() && b.is_finite()) || b <= a || !(2..=100_000).contains(&n) {
-        return Err(bad("needs finite START < STOP and 2 <= COUNT <= 100000"));
+    if !(a.is_finite() && b.is_finite()) || b <= a || !(2..=MAX_RANGE_POINTS).contains(&n) {
+        return Err(bad(&format!(
+            "needs finite START < STOP and 2 <= COUNT <= {MAX_RANGE_POINTS}"
+        )));
     }
     Ok((0..n)
         .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
@@ -117,7 +130,9 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
 /// then `xs`: element `[iy * xs.len() + ix]`.
 ///
 /// # Errors
-/// [`OptimError::Vehicle`] for an unknown name or a value the model rejects; the response's errors.
+/// [`OptimError::Vehicle`] for an unknown name or a value the model rejects;
+/// [`OptimError::BadRange`] for the same parameter on both axes or more than
+/// [`MAX_GRID_POINTS`] points; the response's errors.
 pub fn grid<V: VehicleModel + Sync>(
     vehicle: &V,
     excitation: &RoadExcitation,
@@ -142,6 +157,23 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
 ) -> Result<Vec<f64>, OptimError> {
     vehicle.parameter(x.0)?;
     vehicle.parameter(y.0)?;
+    if x.0 == y.0 {
+        return Err(OptimError::BadRange {
+            what: "grid".into(),
+            reason: format!("both axes vary {:?}: choose two different parameters", x.0),
+        });
+    }
+    let points = x.1.len() as f64 * y.1.len() as f64;
+    if points > MAX_GRID_POINTS as f64 {
+        return Err(OptimError::BadRange {
+            what: "grid".into(),
+            reason: format!(
+                "{} x {} = {points:.3e} points, more than the limit of {MAX_GRID_POINTS}",
+                x.1.len(),
+                y.1.len()
+            ),
+        });
+    }
     let design = vehicle.design_parameters();
     let rows: Vec<Result<Vec<f64>, OptimError>> = if design.contains(&x.0)
         && design.contains(&y.0)

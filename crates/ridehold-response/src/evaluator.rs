@@ -9,7 +9,7 @@ use ridehold_vehicle::{Quantity, Role, VehicleModel};
 use crate::expm::ExpmWork;
 use crate::input::{accumulate_noise, noise_pairs, NoisePair, RoadExcitation};
 use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
-use crate::lyapunov::SecondOrderWork;
+use crate::lyapunov::{SecondOrderWork, CERTIFIED_TOLERANCE};
 use crate::response::certify_stable;
 use crate::state_space::is_stationary;
 use crate::{ResponseError, RideResponse};
@@ -260,6 +260,12 @@ impl<V: VehicleModel> Evaluator<V> {
         let is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || system.mass[(i, j)] == 0.0));
         let mass_inverse_diagonal =
             is_diagonal.then(|| (0..n).map(|i| 1.0 / system.mass[(i, i)]).collect());
+        let mut ws = ws;
+        if is_diagonal {
+            // the cross-check of an ill-conditioned solve runs in mass-normalised coordinates
+            let d: Vec<f64> = (0..n).map(|i| system.mass[(i, i)].sqrt()).collect();
+            ws.lyapunov.set_cross_check_scaling(&d);
+        }
         let mut evaluator = Evaluator {
             vehicle: vehicle.clone(),
             mass_inverse_diagonal,
@@ -522,6 +528,27 @@ impl<V: VehicleModel> Evaluator<V> {
                 return Err(ResponseError::NotFinite {
                     quantity: "an output variance",
                 });
+            }
+            if let Some(p2) = ws.lyapunov.cross_checked() {
+                // an ill-conditioned solve: the output itself must agree between the two
+                // solutions, to the certified tolerance of its value, above the rounding floor
+                // of its row (a variance that is zero by symmetry is rounding noise in both)
+                let (mut other, mut spread) = (0.0, 0.0);
+                for r in 0..w {
+                    if row[r] != 0.0 {
+                        other += row[r] * dot(&p2[r * w..(r + 1) * w], row);
+                        spread += row[r].abs() * ws.p[r * w + r].abs().sqrt();
+                    }
+                }
+                let allowed =
+                    CERTIFIED_TOLERANCE * var.abs().max(other.abs()) + 1e-12 * spread * spread;
+                let diff = (var - other).abs();
+                if diff.is_nan() || diff > allowed {
+                    return Err(ResponseError::Inaccurate {
+                        estimate: diff / var.abs().max(other.abs()).max(f64::MIN_POSITIVE),
+                        tolerance: CERTIFIED_TOLERANCE,
+                    });
+                }
             }
             // rounding may leave a zero variance slightly negative
             ws.unit_variances[o] = var.max(0.0);

@@ -10,13 +10,13 @@
 //! synthesised road and the finite record.
 
 use nalgebra::DMatrix;
-use ridehold_road::synthesize;
+use ridehold_road::{synthesize, MAX_SAMPLES};
 use ridehold_vehicle::VehicleModel;
 
 use crate::expm::expm;
 use crate::lyapunov::RealSchur;
-use crate::response::{stationary_covariance, RideResponse, Solver};
-use crate::{noise_term, ResponseError, RoadExcitation, StateSpace};
+use crate::response::RideResponse;
+use crate::{ResponseError, RoadExcitation, StateSpace};
 
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,10 +91,9 @@ pub fn simulate<V: VehicleModel>(
     let tracks = excitation.tracks(&contacts);
     let speed = excitation.speed();
     let q = excitation.intensity();
-    let noise = noise_term(&state.a, &state.b, q, &tracks)?;
-    let p = stationary_covariance(&state, &noise, Solver::SecondOrder)?;
     let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
-    let covariance = RideResponse::from_covariance(&state, &p, &names, q);
+    // the certified covariance analysis (it also proves the system stable)
+    let covariance = crate::evaluate(vehicle, excitation)?;
 
     // natural frequencies [Hz] from the eigenvalues
     let eig = RealSchur::new(&state.a)?.eigenvalues();
@@ -135,8 +134,20 @@ pub fn simulate<V: VehicleModel>(
     let phi: Vec<f64> = (0..n * n).map(|k| e[(k / n, k % n)]).collect();
     let gamma: Vec<f64> = (0..n * m).map(|k| e[(k / m, n + k % m)]).collect();
 
+    // the record's size, checked in floating point before any count is formed: the road is
+    // synthesised in one piece, so the steps plus the wheelbase delay must fit MAX_SAMPLES
+    let steps_f = (options.duration / dt).ceil();
+    let needed = (options.transient / dt).ceil() + steps_f + (max_delay / dt).round() + 2.0;
+    if needed.is_nan() || needed > MAX_SAMPLES as f64 {
+        let available = MAX_SAMPLES as f64 - (options.transient + max_delay) / dt - 2.0;
+        return bad(format!(
+            "duration {} s at the time step dt = {dt:.3e} s needs {needed:.3e} samples with the start-up and the wheelbase delay, beyond the limit of {MAX_SAMPLES}: at most {:.4e} s at this time step (the step is set by the stiffest mode)",
+            options.duration,
+            (available * dt).max(0.0)
+        ));
+    }
     let transient = (options.transient / dt).ceil() as usize;
-    let steps = (options.duration / dt).ceil() as usize;
+    let steps = steps_f as usize;
     let total = transient + steps;
     // per input: its track's profile and its sample offset
     let mut input_track = vec![0usize; m];
@@ -212,6 +223,7 @@ pub fn simulate<V: VehicleModel>(
     }
     let variances: Vec<f64> = sums.iter().map(|s| s / steps as f64).collect();
     let simulated = RideResponse::from_variances(&state, &variances, &names, q);
+    simulated.check_finite()?;
     Ok(Simulation {
         simulated,
         covariance,

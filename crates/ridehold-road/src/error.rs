@@ -18,6 +18,27 @@ pub enum RoadError {
         /// The name given.
         name: String,
     },
+    /// A profile longer than the synthesis limit ([`crate::MAX_SAMPLES`] samples on the FFT
+    /// grid, about 200 MB of memory).
+    #[error("a profile of {length} m at dx = {dx} m is {samples:.3e} samples, beyond the limit of {limit} samples ({:.4e} m at this spacing)", *limit as f64 * dx)]
+    TooLong {
+        /// Length asked for [m].
+        length: f64,
+        /// Spacing [m].
+        dx: f64,
+        /// Samples that would need, $L/\Delta x$.
+        samples: f64,
+        /// The limit.
+        limit: usize,
+    },
+    /// The white-noise intensity $q = 2\pi^2n_0^2G_d(n_0)V$ overflows double precision.
+    #[error("the road velocity intensity 2 pi^2 n0^2 Gd(n0) V overflows: Gd(n0) = {gd_n0:e} m^3 at speed {speed:e} m/s is beyond the range of double precision")]
+    IntensityOverflow {
+        /// $G_d(n_0)$ [m$^3$].
+        gd_n0: f64,
+        /// $V$ [m/s].
+        speed: f64,
+    },
     /// A frequency band whose lower end is not below its upper end.
     #[error("frequency band [{low}, {high}] is empty: the lower end must be below the upper end")]
     EmptyBand {

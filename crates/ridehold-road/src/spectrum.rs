@@ -96,9 +96,18 @@ impl Road {
     /// simulation confirms it.
     ///
     /// # Errors
-    /// [`RoadError::NotPositive`] unless `speed` is positive and finite.
+    /// [`RoadError::NotPositive`] unless `speed` is positive and finite;
+    /// [`RoadError::IntensityOverflow`] when $q$ exceeds the range of double precision.
     pub fn velocity_intensity(&self, speed: f64) -> Result<f64, RoadError> {
-        Ok(0.5 * self.velocity_psd(speed)?)
+        let q = 0.5 * self.velocity_psd(speed)?;
+        if q.is_finite() {
+            Ok(q)
+        } else {
+            Err(RoadError::IntensityOverflow {
+                gd_n0: self.gd_n0(),
+                speed,
+            })
+        }
     }
 
     /// Variance of the road displacement in the band $[n_\min, n_\max]$ [cycle/m], Eq. (2.6):

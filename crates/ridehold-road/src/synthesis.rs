@@ -44,12 +44,18 @@ impl RoadProfile {
     }
 }
 
+/// The largest FFT grid [`synthesize`] builds: $2^{23}$ samples, 8.4 million (a 134 MB spectrum
+/// and a 67 MB profile). At 5 cm spacing that is 419 km of road; a simulation at the default
+/// time step of a passenger car is about 80 minutes.
+pub const MAX_SAMPLES: usize = 1 << 23;
+
 /// Synthesises a profile of at least `length` [m] at spacing `dx` [m] over the band
 /// `[n_min, n_max]` [cycle/m] (clipped to the grid's Nyquist frequency $1/(2\Delta x)$).
 ///
 /// # Errors
 /// [`RoadError::NotPositive`] for a non-positive length, spacing or band end;
-/// [`RoadError::EmptyBand`] when the band holds no grid frequency.
+/// [`RoadError::EmptyBand`] when the band holds no grid frequency; [`RoadError::TooLong`] beyond
+/// [`MAX_SAMPLES`] samples.
 pub fn synthesize(
     road: &Road,
     length: f64,
@@ -61,7 +67,16 @@ pub fn synthesize(
     positive("dx", dx)?;
     positive("n_min", band.0)?;
     positive("n_max", band.1)?;
-    let n = ((length / dx).ceil() as usize).max(2).next_power_of_two();
+    let samples = (length / dx).ceil();
+    if samples.is_nan() || samples > MAX_SAMPLES as f64 {
+        return Err(RoadError::TooLong {
+            length,
+            dx,
+            samples,
+            limit: MAX_SAMPLES,
+        });
+    }
+    let n = (samples as usize).max(2).next_power_of_two();
     let dn = 1.0 / (n as f64 * dx);
     let nyquist = 0.5 / dx;
     let hi = band.1.min(nyquist * (1.0 - 1e-12));

@@ -19,7 +19,7 @@ mod second_order;
 pub use bartels_stewart::{bartels_stewart, RealSchur};
 pub use direct::direct;
 pub(crate) use second_order::SecondOrderWork;
-pub use second_order::{second_order, CERTIFIED_TOLERANCE};
+pub use second_order::{second_order, CERTIFIED_TOLERANCE, CROSS_CHECK_ABOVE};
 
 use nalgebra::DMatrix;
 

@@ -4,12 +4,22 @@ use nalgebra::DMatrix;
 use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
 use crate::ResponseError;
 
-/// The relative accuracy that every covariance is certified to: the a-posteriori estimate of the
-/// relative error of the reduced unknowns (one step of iterative refinement) must not exceed it,
-/// or the solve is refused with [`ResponseError::Inaccurate`]. On the thesis's vehicles the
-/// estimate is of order $10^{-15}$; it passes $10^{-8}$ only for models whose time scales
-/// span many orders of magnitude (a body of milligrams, a damper of $10^9$ N s/m).
-pub const CERTIFIED_TOLERANCE: f64 = 1e-8;
+/// The relative accuracy that every covariance is certified to, entrywise relative to
+/// $\sqrt{P_{ii}P_{jj}}$ (so each output variance to this fraction of
+/// $(\sum_i|c_i|\sigma_i)^2$).
+///
+/// How: one step of iterative refinement estimates the relative error of the reduced unknowns.
+/// On the thesis's vehicles it is of order $10^{-15}$. Above [`CROSS_CHECK_ABOVE`] the problem
+/// is ill-conditioned, and the refinement does not see rounding in the data of the reduced
+/// system ($F$, $H$ and their products), so the equation is solved a second time in
+/// mass-normalised coordinates and a rescaled time, which rounds differently; the two solutions
+/// must agree to this tolerance, or the result is refused with [`ResponseError::Inaccurate`].
+/// Such refusals happen only for models whose time scales span many orders of magnitude (a body
+/// of milligrams, a damper of $10^9$ N s/m).
+pub const CERTIFIED_TOLERANCE: f64 = 1e-7;
+
+/// The refinement estimate above which a solve is cross-checked (see [`CERTIFIED_TOLERANCE`]).
+pub const CROSS_CHECK_ABOVE: f64 = 1e-12;
 
 /// Solves $AP + PA^T + Q = 0$ for the state matrix of a mechanical system with $n$ degrees of
 /// freedom, $A = \begin{bmatrix}0 & I\\ -F & -H\end{bmatrix}$, $F = M^{-1}K$, $H = M^{-1}C$,
@@ -29,8 +39,8 @@ pub const CERTIFIED_TOLERANCE: f64 = 1e-8;
 /// It does not test stability: the caller certifies it (a positive-definite solution of a
 /// uniquely solvable equation with $Q \succeq 0$ proves $A$ stable), or checks eigenvalues.
 ///
-/// The solution is certified: one step of iterative refinement estimates its relative error,
-/// which must not exceed [`CERTIFIED_TOLERANCE`].
+/// The solution is certified to [`CERTIFIED_TOLERANCE`] (a refinement estimate, and for an
+/// ill-conditioned problem a second, differently rounded solve).
 ///
 /// # Errors
 /// [`ResponseError::Dimension`] when the sizes do not fit, [`ResponseError::Singular`] when the
@@ -91,6 +101,13 @@ pub(crate) struct SecondOrderWork {
     correction: Vec<f64>,
     /// The a-posteriori relative error estimate of the last solve.
     error_estimate: f64,
+    /// Whether an ill-conditioned solve is cross-checked (not inside the cross-check itself).
+    cross_check_allowed: bool,
+    /// The coordinate scaling $D$ of the cross-check.
+    scaling: Vec<f64>,
+    /// The cross-check's solution (row-major $P$) when the last solve was cross-checked,
+    /// empty otherwise.
+    checked: Vec<f64>,
 }
 
 impl SecondOrderWork {
@@ -128,6 +145,9 @@ impl SecondOrderWork {
             rhs_copy: vec![0.0; n * n],
             correction: vec![0.0; n * n],
             error_estimate: 0.0,
+            cross_check_allowed: true,
+            scaling: Vec::with_capacity(n),
+            checked: Vec::new(),
         }
     }
 
@@ -220,9 +240,9 @@ impl SecondOrderWork {
         if !rhs.iter().all(|v| v.is_finite()) {
             return Err(ResponseError::Singular);
         }
-        // The accuracy certificate: one step of iterative refinement. The correction
-        // d = L^-1 (b - L x) estimates the forward error of x (it is of order
-        // cond(L) eps |x| when the system is ill-conditioned, eps |x| otherwise); x + d is kept.
+        // The accuracy estimate: one step of iterative refinement. The correction
+        // d = L^-1 (b - L x) estimates the forward error of x (of order cond(L) eps |x| when
+        // the system is ill-conditioned, eps |x| otherwise); x + d is kept.
         let mut x_max = 0.0f64;
         for i in 0..m {
             let row = &self.lhs_copy[i * m..(i + 1) * m];
@@ -236,10 +256,9 @@ impl SecondOrderWork {
             *x += d;
         }
         self.error_estimate = if x_max > 0.0 { d_max / x_max } else { 0.0 };
-        if !(self.error_estimate <= CERTIFIED_TOLERANCE) {
-            return Err(ResponseError::Inaccurate {
-                estimate: self.error_estimate,
-                tolerance: CERTIFIED_TOLERANCE,
+        if !self.error_estimate.is_finite() {
+            return Err(ResponseError::NotFinite {
+                quantity: "the reduced Lyapunov solution",
             });
         }
         let x = &*rhs;
@@ -280,7 +299,99 @@ impl SecondOrderWork {
                 p[b] = v;
             }
         }
+        self.checked.clear();
+        if self.error_estimate > CROSS_CHECK_ABOVE && self.cross_check_allowed {
+            self.cross_check(fr, hr, q, p)?;
+        }
         Ok(())
+    }
+
+    /// The second solution of the last solve when it was cross-checked (row-major $P$).
+    pub(crate) fn cross_checked(&self) -> Option<&[f64]> {
+        (!self.checked.is_empty()).then_some(&self.checked[..])
+    }
+
+    /// Sets the coordinate scaling $D$ of the cross-check (the square roots of a diagonal mass
+    /// matrix: mass-normalised coordinates); ones when never set.
+    pub(crate) fn set_cross_check_scaling(&mut self, d: &[f64]) {
+        self.scaling.clear();
+        self.scaling.extend_from_slice(&d[..self.n]);
+    }
+
+    /// The second, differently rounded solve of an ill-conditioned problem: the same equation
+    /// in the coordinates $\tilde x = Tx$, $T = \mathrm{diag}(D, t_0D)$, and the time
+    /// $t/t_0$, $t_0 = 1/\sqrt{\max_i|F_{ii}|}$: $\tilde F = t_0^2DFD^{-1}$,
+    /// $\tilde H = t_0DHD^{-1}$, $\tilde Q = t_0TQT$, $P = T^{-1}\tilde PT^{-1}$. Every entry of
+    /// the two solutions must agree to [`CERTIFIED_TOLERANCE`] of $\sqrt{P_{ii}P_{jj}}$.
+    #[allow(non_snake_case)]
+    fn cross_check(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &[f64],
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        let w = 2 * n;
+        let f_max = (0..n).map(|i| fr[i * n + i].abs()).fold(0.0, f64::max);
+        let t0 = if f_max > 0.0 && f_max.is_finite() {
+            1.0 / f_max.sqrt()
+        } else {
+            1.0
+        };
+        let d: Vec<f64> = if self.scaling.len() == n {
+            self.scaling.clone()
+        } else {
+            vec![1.0; n]
+        };
+        let mut t = vec![0.0; w];
+        for i in 0..n {
+            t[i] = d[i];
+            t[n + i] = t0 * d[i];
+        }
+        let mut f2 = vec![0.0; n * n];
+        let mut h2 = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                f2[i * n + j] = t0 * t0 * d[i] * fr[i * n + j] / d[j];
+                h2[i * n + j] = t0 * d[i] * hr[i * n + j] / d[j];
+            }
+        }
+        let mut q2 = vec![0.0; w * w];
+        for i in 0..w {
+            for j in 0..w {
+                q2[i * w + j] = t0 * t[i] * q[i * w + j] * t[j];
+            }
+        }
+        let mut other = SecondOrderWork::new(n);
+        other.cross_check_allowed = false;
+        let mut p2 = vec![0.0; w * w];
+        other.solve(&f2, &h2, &q2, &mut p2)?;
+        let mut disagreement = 0.0f64;
+        self.checked.clear();
+        for i in 0..w {
+            for j in 0..w {
+                let back = p2[i * w + j] / (t[i] * t[j]);
+                self.checked.push(back);
+                let scale = (p[i * w + i].abs() * p[j * w + j].abs()).sqrt();
+                let diff = (back - p[i * w + j]).abs();
+                if diff > 0.0 {
+                    disagreement = disagreement.max(if scale > 0.0 {
+                        diff / scale
+                    } else {
+                        f64::INFINITY
+                    });
+                }
+            }
+        }
+        if disagreement <= CERTIFIED_TOLERANCE {
+            Ok(())
+        } else {
+            Err(ResponseError::Inaccurate {
+                estimate: disagreement,
+                tolerance: CERTIFIED_TOLERANCE,
+            })
+        }
     }
 }
 
