@@ -81,11 +81,29 @@ fn options(d: &DesignArgs) -> Result<Options, String> {
 fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
     move |e| {
         let hint = match &e {
-            OptimError::Response(r) => numerical_hint(vehicle, r),
+            OptimError::Response(r) => {
+                let h = numerical_hint(vehicle, r);
+                if h.is_empty() && is_numerical(r) {
+                    "; the parameters of the file are ordinary, so look at the values tried: \
+                     --min/--max bounds and the varied parameters (--vary)"
+                        .to_string()
+                } else {
+                    h
+                }
+            }
             _ => String::new(),
         };
         format!("{}{hint}", optim_message(e))
     }
+}
+
+/// A refusal of the numerics (as opposed to a bad input the model names itself).
+fn is_numerical(e: &ridehold_response::ResponseError) -> bool {
+    use ridehold_response::ResponseError as E;
+    matches!(
+        e,
+        E::NotFinite { .. } | E::Inaccurate { .. } | E::StabilityUncertain { .. } | E::Singular
+    )
 }
 
 fn optim_message(e: OptimError) -> String {
@@ -150,7 +168,7 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
         "{} optimum of {} at {} m/s: J = {:.6} {unit} ({} iterations, {} evaluations, {})\n",
         index_name(o.index),
         s.vehicle.model_name(),
-        s.speed,
+        crate::output::short(s.speed),
         o.j,
         o.iterations,
         o.evaluations,

@@ -378,10 +378,10 @@ fn eval_table(s: &Scenario, r: &RideResponse) -> String {
     let mut out = format!(
         "{} on {road} at {} m/s, {} inputs{}\n",
         s.vehicle.model_name(),
-        s.speed,
+        crate::output::short(s.speed),
         correlation_name(s.correlation),
         delay(s)
-            .map(|t| format!(" (t_d = {t:.4} s)"))
+            .map(|t| format!(" (t_d = {} s)", fixed(t, 4)))
             .unwrap_or_default()
     );
     out += &format!("  J1 comfort index        {:>12} m/s^2\n", fixed(r.j1, 6));

@@ -120,6 +120,17 @@ pub fn finish(result: Result<(), Failure>) -> ExitCode {
     }
 }
 
+/// A number as Rust writes it when that is short (`25`, `0.5`), in scientific notation when
+/// Rust's shortest form is long (`1e-300` instead of 300 zeros).
+pub fn short(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() > 16 {
+        format!("{v:e}")
+    } else {
+        plain
+    }
+}
+
 /// A number for a table: fixed with `decimals` decimals where that reads well, scientific with
 /// six significant digits when the magnitude is beyond $10^9$ or below $10^{-3}$ (and not 0).
 pub fn fixed(v: f64, decimals: usize) -> String {
@@ -165,6 +176,14 @@ mod tests {
         assert_eq!(fixed(0.0, 3), "0.000");
         assert_eq!(fixed(9.750078e151, 6), "9.75008e151");
         assert_eq!(fixed(2.5e-7, 3), "2.50000e-7");
+    }
+
+    #[test]
+    fn short_numbers_stay_plain_long_ones_become_scientific() {
+        assert_eq!(short(25.0), "25");
+        assert_eq!(short(0.5), "0.5");
+        assert_eq!(short(1e-300), "1e-300");
+        assert_eq!(short(1e300), "1e300");
     }
 
     #[test]

@@ -182,8 +182,8 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
     let mut out = format!(
         "{} simulated for {} s at {} m/s (band {:.4}-{:.2} cycle/m = {:.3}-{:.1} Hz, dt = {:.3e} s, seed {})\n",
         s.vehicle.model_name(),
-        a.duration,
-        s.speed,
+        crate::output::short(a.duration),
+        crate::output::short(s.speed),
         sim.band.0,
         sim.band.1,
         sim.band.0 * s.speed,
