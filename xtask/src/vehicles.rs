@@ -37,7 +37,7 @@ pub fn table_5_1_road_holding() -> Result<PitchHalfCar> {
     })?)
 }
 
-/// The ISO 8608 class B road of chapter 5 at `speed` [m/s].
+/// The ISO 8608 class B road of chapter 5 at `speed` \[m/s\].
 pub fn class_b(speed: f64, correlation: Correlation) -> Result<RoadExcitation> {
     Ok(RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
@@ -50,11 +50,11 @@ pub fn class_b(speed: f64, correlation: Correlation) -> Result<RoadExcitation> {
 /// Eq. 5.24) with the QCM comfort dampers (Eq. 3.30), and the QCM road-holding springs and
 /// dampers (Eqs. 3.34, 3.35), with the sprung-mass split of Eqs. (5.22), (5.23).
 pub struct References {
-    /// $\pi^2 m_{s,i}$ [N/m].
+    /// $\pi^2 m_{s,i}$ \[N/m\].
     pub comfort_spring: [f64; 2],
     /// Eq. (3.30) at the comfort springs [N s/m].
     pub comfort_damper: [f64; 2],
-    /// Eq. (3.34) [N/m].
+    /// Eq. (3.34) \[N/m\].
     pub road_spring: [f64; 2],
     /// Eq. (3.35) [N s/m].
     pub road_damper: [f64; 2],

@@ -16,7 +16,7 @@ use serde::Serialize;
 use crate::qcm::qcm_optimum;
 use crate::OptimError;
 
-/// Bounds on one varied parameter [SI]; `None` means none (the lower bound is then 0: rates are
+/// Bounds on one varied parameter \[SI\]; `None` means none (the lower bound is then 0: rates are
 /// positive).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Bounds {
@@ -497,7 +497,7 @@ pub struct ParetoPoint {
     pub weight: f64,
     /// $J_1$ [m/s$^2$] at the point.
     pub j1: f64,
-    /// $J_2$ [N] at the point.
+    /// $J_2$ \[N\] at the point.
     pub j2: f64,
     /// The varied parameters at the point.
     pub parameters: Vec<(String, f64)>,

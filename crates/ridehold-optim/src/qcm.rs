@@ -14,11 +14,11 @@ pub struct EquivalentQuarterCar {
     pub spring: String,
     /// Name of the damper parameter it sets.
     pub damper: String,
-    /// Sprung mass $m_{s,i}$ [kg] carried by the corner.
+    /// Sprung mass $m_{s,i}$ \[kg\] carried by the corner.
     pub sprung_mass: f64,
-    /// Unsprung mass [kg].
+    /// Unsprung mass \[kg\].
     pub unsprung_mass: f64,
-    /// Tyre stiffness [N/m].
+    /// Tyre stiffness \[N/m\].
     pub tyre_stiffness: f64,
 }
 

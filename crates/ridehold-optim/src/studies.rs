@@ -83,7 +83,7 @@ pub fn counted_range(what: &str, text: &str) -> Result<Vec<f64>, OptimError> {
 /// One point of a speed sweep.
 #[derive(Debug, Clone)]
 pub struct SweepPoint<V> {
-    /// Speed [m/s].
+    /// Speed \[m/s\].
     pub speed: f64,
     /// The optimum at that speed.
     pub optimum: Optimum<V>,

@@ -21,7 +21,7 @@ pub enum ResponseError {
     StabilityUncertain {
         /// The eigenvalue with the largest real part.
         eigenvalue: Complex<f64>,
-        /// The rounding margin $100\,\varepsilon\|A\|_F$ [1/s].
+        /// The rounding margin $100\,\varepsilon\|A\|_F$ \[1/s\].
         margin: f64,
     },
     /// A matrix of the model or a result holds an infinite or NaN entry: the parameters are

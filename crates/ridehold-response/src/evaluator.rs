@@ -19,7 +19,7 @@ use crate::{ResponseError, RideResponse};
 pub struct Indices {
     /// Comfort index $J_1$ [m/s$^2$] (Eqs. 3.6, 4.7, 5.6).
     pub j1: f64,
-    /// Road-holding index $J_2$ [N] (Eqs. 3.7, 4.8, 5.7).
+    /// Road-holding index $J_2$ \[N\] (Eqs. 3.7, 4.8, 5.7).
     pub j2: f64,
 }
 
@@ -313,7 +313,7 @@ impl<V: VehicleModel> Evaluator<V> {
         self.n
     }
 
-    /// $J_1$ and $J_2$ with the free parameters at `values` [SI].
+    /// $J_1$ and $J_2$ with the free parameters at `values` \[SI\].
     ///
     /// # Errors
     /// [`ResponseError::Dimension`] for a wrong number of values; the model's validation error

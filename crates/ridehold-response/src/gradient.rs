@@ -30,7 +30,7 @@ use crate::{ResponseError, RoadExcitation, StateSpace};
 pub enum Index {
     /// Comfort, $J_1$ [m/s$^2$].
     Comfort,
-    /// Road holding, $J_2$ [N].
+    /// Road holding, $J_2$ \[N\].
     RoadHolding,
 }
 

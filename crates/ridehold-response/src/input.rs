@@ -28,11 +28,11 @@ pub struct RoadExcitation {
     correlation: Correlation,
 }
 
-/// One statistically independent road track: the inputs on it and their delays [s].
+/// One statistically independent road track: the inputs on it and their delays \[s\].
 pub type Track = Vec<(usize, f64)>;
 
 impl RoadExcitation {
-    /// A road driven at `speed` [m/s].
+    /// A road driven at `speed` \[m/s\].
     ///
     /// # Errors
     /// [`ResponseError::Road`] unless `speed` is positive and finite.
@@ -50,7 +50,7 @@ impl RoadExcitation {
         &self.road
     }
 
-    /// Speed $V$ [m/s].
+    /// Speed $V$ \[m/s\].
     pub fn speed(&self) -> f64 {
         self.speed
     }

@@ -109,9 +109,9 @@ pub(crate) fn certify_stable(
 pub struct WheelResponse {
     /// The wheel's name (`front`, `left`, ...).
     pub wheel: String,
-    /// RMS dynamic tyre load $\sigma_{k_t(r - z_u)}$ [N] (Eqs. 3.7, 4.6, 5.7).
+    /// RMS dynamic tyre load $\sigma_{k_t(r - z_u)}$ \[N\] (Eqs. 3.7, 4.6, 5.7).
     pub tyre_load_rms: f64,
-    /// RMS suspension deflection (working space) [m].
+    /// RMS suspension deflection (working space) \[m\].
     pub suspension_deflection_rms: f64,
 }
 
@@ -121,7 +121,7 @@ pub struct RideResponse {
     /// Comfort index $J_1 = \sqrt{\sigma^2_{\ddot z_s} + \sigma^2_{l\ddot\theta}}$ [m/s$^2$]
     /// (Eqs. 3.6, 4.7, 5.6).
     pub j1: f64,
-    /// Road-holding index $J_2 = \sum_i \sigma_{F_{t,i}}$ [N] (Eqs. 3.7, 4.8, 5.7).
+    /// Road-holding index $J_2 = \sum_i \sigma_{F_{t,i}}$ \[N\] (Eqs. 3.7, 4.8, 5.7).
     pub j2: f64,
     /// RMS vertical acceleration at the head $\sigma_{\ddot z_s}$ [m/s$^2$].
     pub vertical_acceleration_rms: f64,

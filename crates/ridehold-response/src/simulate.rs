@@ -21,13 +21,13 @@ use crate::{ResponseError, RoadExcitation, StateSpace};
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
-    /// Length of the record that is kept [s].
+    /// Length of the record that is kept \[s\].
     pub duration: f64,
-    /// Start-up transient that is discarded [s].
+    /// Start-up transient that is discarded \[s\].
     pub transient: f64,
     /// Seed of the road generator (track `i` uses `seed + i`).
     pub seed: u64,
-    /// Spatial band [cycle/m]; `None` chooses one that contains the dynamics: from a tenth of the
+    /// Spatial band \[cycle/m\]; `None` chooses one that contains the dynamics: from a tenth of the
     /// lowest natural frequency to forty times the highest, at the given speed.
     pub band: Option<(f64, f64)>,
     /// Keep every `k`-th sample of every output (0: keep none).
@@ -53,9 +53,9 @@ pub struct Simulation {
     pub simulated: RideResponse,
     /// The covariance analysis of the same vehicle and road.
     pub covariance: RideResponse,
-    /// The spatial band synthesised [cycle/m].
+    /// The spatial band synthesised \[cycle/m\].
     pub band: (f64, f64),
-    /// The time step [s].
+    /// The time step \[s\].
     pub dt: f64,
     /// Steps kept.
     pub steps: usize,

@@ -8,7 +8,7 @@ use num_complex::Complex;
 use crate::{ResponseError, StateSpace, Track};
 
 /// The frequency response of output `output` of `state` to each track's road *velocity* at
-/// frequency `f` [Hz]: $H_t(i\omega) = c^T(i\omega I - A)^{-1}\sum_{j\in t} b_je^{-i\omega\tau_j}$,
+/// frequency `f` \[Hz\]: $H_t(i\omega) = c^T(i\omega I - A)^{-1}\sum_{j\in t} b_je^{-i\omega\tau_j}$,
 /// one complex value per track. For the quarter car these are Eqs. (3.22) and (3.23)
 /// ($\ddot z_s/\dot r$, and $k_t$ times $(r - z_u)/\dot r$ for the tyre load).
 ///
@@ -55,7 +55,7 @@ pub fn frequency_response(
     Ok(out)
 }
 
-/// One-sided PSD [unit$^2$/Hz] of output `output` of `state` at frequency `f` [Hz] under white
+/// One-sided PSD [unit$^2$/Hz] of output `output` of `state` at frequency `f` \[Hz\] under white
 /// road velocities of intensity `intensity` grouped in `tracks`:
 /// $2q\sum_t|H_t(i\omega)|^2$ with [`frequency_response`].
 ///

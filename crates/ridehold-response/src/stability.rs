@@ -19,7 +19,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 pub(crate) enum Modal {
     /// Every eigenspace of $(K, M)$ is damped by a margin well above rounding: stable.
     Stable,
-    /// An undamped mode of angular frequency $\omega$ [rad/s]: eigenvalues $\pm i\omega$.
+    /// An undamped mode of angular frequency $\omega$ \[rad/s\]: eigenvalues $\pm i\omega$.
     Undamped { frequency: f64 },
     /// The test does not apply ($C$ or $K$ not symmetric semi-definite) or cannot tell.
     Undecided,

@@ -22,9 +22,9 @@ pub enum RoadError {
     /// grid, about 200 MB of memory).
     #[error("a profile of {length} m at dx = {dx} m is {samples:.3e} samples, beyond the limit of {limit} samples ({:.4e} m at this spacing)", *limit as f64 * dx)]
     TooLong {
-        /// Length asked for [m].
+        /// Length asked for \[m\].
         length: f64,
-        /// Spacing [m].
+        /// Spacing \[m\].
         dx: f64,
         /// Samples that would need, $L/\Delta x$.
         samples: f64,
@@ -36,15 +36,15 @@ pub enum RoadError {
     IntensityOverflow {
         /// $G_d(n_0)$ [m$^3$].
         gd_n0: f64,
-        /// $V$ [m/s].
+        /// $V$ \[m/s\].
         speed: f64,
     },
     /// A frequency band whose lower end is not below its upper end.
     #[error("frequency band [{low}, {high}] is empty: the lower end must be below the upper end")]
     EmptyBand {
-        /// Lower end of the band [cycle/m].
+        /// Lower end of the band \[cycle/m\].
         low: f64,
-        /// Upper end of the band [cycle/m].
+        /// Upper end of the band \[cycle/m\].
         high: f64,
     },
 }

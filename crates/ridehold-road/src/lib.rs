@@ -2,7 +2,7 @@
 //!
 //! The bottom layer of ridehold, beside `ridehold-vehicle`; it depends on no other ridehold crate.
 //! It describes a road by its one-sided displacement power spectral density (PSD) in spatial
-//! frequency $n$ [cycle/m], Eq. (2.5) with waviness $w = 2$,
+//! frequency $n$ \[cycle/m\], Eq. (2.5) with waviness $w = 2$,
 //!
 //! $$ G_d(n) = G_d(n_0) \left(\frac{n}{n_0}\right)^{-2}, \qquad n_0 = 0.1\ \text{cycle/m}, $$
 //!

@@ -47,7 +47,7 @@ impl Road {
     }
 
     /// One-sided displacement PSD $G_d(n) = G_d(n_0)(n/n_0)^{-2}$ [m$^3$], Eq. (2.5), at spatial
-    /// frequency `n` [cycle/m] (`n > 0`).
+    /// frequency `n` \[cycle/m\] (`n > 0`).
     pub fn displacement_psd(&self, n: f64) -> f64 {
         self.gd_n0 * (n / REFERENCE_SPATIAL_FREQUENCY).powf(-WAVINESS)
     }
@@ -65,7 +65,7 @@ impl Road {
     }
 
     /// One-sided PSD of the road slope $dr/dx$ per cycle/m, $\hat G_{vv} = (2\pi n)^2 G_d(n)
-    /// = (2\pi n_0)^2 G_d(n_0)$ [m]: flat for waviness 2 (Table 2.1, column $\hat G_{vv}$).
+    /// = (2\pi n_0)^2 G_d(n_0)$ \[m\]: flat for waviness 2 (Table 2.1, column $\hat G_{vv}$).
     pub fn slope_psd(&self) -> f64 {
         (2.0 * PI * REFERENCE_SPATIAL_FREQUENCY).powi(2) * self.gd_n0
     }
@@ -86,7 +86,7 @@ impl Road {
     }
 
     /// Intensity $q$ [m$^2$/s] of the white noise $\dot r(t)$, $\mathbb{E}\{\dot r(t)\dot r(t+\tau)\}
-    /// = q\,\delta(\tau)$, for a wheel at speed $V$ [m/s]:
+    /// = q\,\delta(\tau)$, for a wheel at speed $V$ \[m/s\]:
     ///
     /// $$ q = \tfrac12 G_{\dot r}(f) = \tfrac12 \hat G_{vv} V = \pi G_{vv} V = 2\pi^2 n_0^2 G_d(n_0) V. $$
     ///
@@ -110,7 +110,7 @@ impl Road {
         }
     }
 
-    /// Variance of the road displacement in the band $[n_\min, n_\max]$ [cycle/m], Eq. (2.6):
+    /// Variance of the road displacement in the band $[n_\min, n_\max]$ \[cycle/m\], Eq. (2.6):
     /// $\int G_d(n)\,dn = G_d(n_0) n_0^2 (1/n_\min - 1/n_\max)$ [m$^2$].
     ///
     /// # Errors

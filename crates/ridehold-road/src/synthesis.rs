@@ -20,11 +20,11 @@ use crate::{Road, RoadError};
 /// A sampled road profile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoadProfile {
-    /// Sample spacing $\Delta x$ [m].
+    /// Sample spacing $\Delta x$ \[m\].
     pub dx: f64,
-    /// Heights $r(x_j)$ [m], $x_j = j\Delta x$.
+    /// Heights $r(x_j)$ \[m\], $x_j = j\Delta x$.
     pub heights: Vec<f64>,
-    /// The spatial band $[n_\min, n_\max]$ [cycle/m] actually synthesised.
+    /// The spatial band $[n_\min, n_\max]$ \[cycle/m\] actually synthesised.
     pub band: (f64, f64),
 }
 
@@ -34,7 +34,7 @@ impl RoadProfile {
         self.heights.iter().map(|h| h * h).sum::<f64>() / self.heights.len() as f64
     }
 
-    /// Height at a distance `x` [m] by linear interpolation, periodic in the record length.
+    /// Height at a distance `x` \[m\] by linear interpolation, periodic in the record length.
     pub fn at(&self, x: f64) -> f64 {
         let n = self.heights.len();
         let u = (x / self.dx).rem_euclid(n as f64);
@@ -49,8 +49,8 @@ impl RoadProfile {
 /// time step of a passenger car is about 80 minutes.
 pub const MAX_SAMPLES: usize = 1 << 23;
 
-/// Synthesises a profile of at least `length` [m] at spacing `dx` [m] over the band
-/// `[n_min, n_max]` [cycle/m] (clipped to the grid's Nyquist frequency $1/(2\Delta x)$).
+/// Synthesises a profile of at least `length` \[m\] at spacing `dx` \[m\] over the band
+/// `[n_min, n_max]` \[cycle/m\] (clipped to the grid's Nyquist frequency $1/(2\Delta x)$).
 ///
 /// # Errors
 /// [`RoadError::NotPositive`] for a non-positive length, spacing or band end;

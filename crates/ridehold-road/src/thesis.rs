@@ -2,7 +2,7 @@
 //! reproduction (`cargo xtask reproduce`) compare against the same numbers.
 
 /// Table 2.1 as printed, per ISO 8608 class A to H, in the thesis's units:
-/// $r_\mathrm{rms}$ [mm], $G_{d0}$ [mm$^2$/(rad/m)], $G_{vv}$ [mm/rad],
+/// $r_\mathrm{rms}$ \[mm\], $G_{d0}$ [mm$^2$/(rad/m)], $G_{vv}$ [mm/rad],
 /// $\hat G_{d0}$ [mm$^2$/(cycle/m)], $\hat G_{vv}$ [mm/cycle]. Class G's $\hat G_{vv}$ is a
 /// misprint (25.84 for 25.87, errata E3); $G_{d0}$ and $G_{vv}$ are ISO's rounded $4^k$ values
 /// (errata E2).

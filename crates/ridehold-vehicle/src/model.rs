@@ -22,7 +22,7 @@ pub trait VehicleModel: Clone + std::fmt::Debug {
     /// The suspension design parameters (springs, dampers, bars) an optimiser may vary.
     fn design_parameters(&self) -> &'static [&'static str];
 
-    /// Value of the named parameter [SI].
+    /// Value of the named parameter \[SI\].
     ///
     /// # Errors
     /// [`VehicleError::UnknownParameter`] for a name the model does not have.

@@ -11,11 +11,11 @@ use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, Veh
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AxleParameters {
-    /// Unsprung mass $m_f$ or $m_r$ [kg].
+    /// Unsprung mass $m_f$ or $m_r$ \[kg\].
     pub unsprung_mass: f64,
-    /// Tyre vertical stiffness $k_{tf}$ or $k_{tr}$ [N/m].
+    /// Tyre vertical stiffness $k_{tf}$ or $k_{tr}$ \[N/m\].
     pub tyre_stiffness: f64,
-    /// Suspension spring stiffness $k_f$ or $k_r$ [N/m] at the wheel.
+    /// Suspension spring stiffness $k_f$ or $k_r$ \[N/m\] at the wheel.
     pub spring_stiffness: f64,
     /// Suspension damping $c_f$ or $c_r$ [N s/m] at the wheel.
     pub damping: f64,
@@ -25,15 +25,15 @@ pub struct AxleParameters {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PitchHalfCarParameters {
-    /// Sprung mass $m_s$ [kg] (half the body).
+    /// Sprung mass $m_s$ \[kg\] (half the body).
     pub sprung_mass: f64,
     /// Pitch inertia $I_y$ of the sprung mass [kg m$^2$].
     pub pitch_inertia: f64,
-    /// Distance $b_2$ from the centre of gravity to the front axle [m].
+    /// Distance $b_2$ from the centre of gravity to the front axle \[m\].
     pub cg_to_front_axle: f64,
-    /// Distance $b_1$ from the centre of gravity to the rear axle [m].
+    /// Distance $b_1$ from the centre of gravity to the rear axle \[m\].
     pub cg_to_rear_axle: f64,
-    /// Height $l$ of the driver's head above the centre of gravity [m] (Eq. 5.6); zero allowed.
+    /// Height $l$ of the driver's head above the centre of gravity \[m\] (Eq. 5.6); zero allowed.
     pub head_height: f64,
     /// The front axle.
     pub front: AxleParameters,
@@ -117,7 +117,7 @@ impl PitchHalfCar {
         &self.p
     }
 
-    /// Wheelbase $L = b_1 + b_2$ [m].
+    /// Wheelbase $L = b_1 + b_2$ \[m\].
     pub fn wheelbase(&self) -> f64 {
         self.p.cg_to_front_axle + self.p.cg_to_rear_axle
     }

@@ -11,13 +11,13 @@ use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, Veh
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QuarterCarParameters {
-    /// Sprung mass $m_s$ [kg] (a quarter of the body).
+    /// Sprung mass $m_s$ \[kg\] (a quarter of the body).
     pub sprung_mass: f64,
-    /// Unsprung mass $m_u$ [kg] (wheel, hub, arms).
+    /// Unsprung mass $m_u$ \[kg\] (wheel, hub, arms).
     pub unsprung_mass: f64,
-    /// Tyre vertical stiffness $k_t$ [N/m].
+    /// Tyre vertical stiffness $k_t$ \[N/m\].
     pub tyre_stiffness: f64,
-    /// Suspension spring stiffness $k_s$ [N/m] at the wheel.
+    /// Suspension spring stiffness $k_s$ \[N/m\] at the wheel.
     pub spring_stiffness: f64,
     /// Suspension damping $c_s$ [N s/m] at the wheel.
     pub damping: f64,

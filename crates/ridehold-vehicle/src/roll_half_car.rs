@@ -12,23 +12,23 @@ use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, Veh
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RollHalfCarParameters {
-    /// Sprung mass $m_s$ [kg] carried by the axle (half the body for a half car).
+    /// Sprung mass $m_s$ \[kg\] carried by the axle (half the body for a half car).
     pub sprung_mass: f64,
     /// Roll inertia $I_x$ of the sprung mass [kg m$^2$].
     pub roll_inertia: f64,
-    /// Unsprung mass $m_u$ of each wheel [kg].
+    /// Unsprung mass $m_u$ of each wheel \[kg\].
     pub unsprung_mass: f64,
-    /// Tyre vertical stiffness $k_t$ of each wheel [N/m].
+    /// Tyre vertical stiffness $k_t$ of each wheel \[N/m\].
     pub tyre_stiffness: f64,
-    /// Half track $a$ [m] (track $t = 2a$).
+    /// Half track $a$ \[m\] (track $t = 2a$).
     pub half_track: f64,
-    /// Height $l$ of the driver's head above the centre of gravity [m] (Eq. 4.5); zero allowed.
+    /// Height $l$ of the driver's head above the centre of gravity \[m\] (Eq. 4.5); zero allowed.
     pub head_height: f64,
-    /// Suspension spring stiffness $k_s$ of each wheel [N/m].
+    /// Suspension spring stiffness $k_s$ of each wheel \[N/m\].
     pub spring_stiffness: f64,
     /// Suspension damping $c_s$ of each wheel [N s/m].
     pub damping: f64,
-    /// Anti-roll bar equivalent vertical stiffness $k_r$ [N/m]: the bar force is
+    /// Anti-roll bar equivalent vertical stiffness $k_r$ \[N/m\]: the bar force is
     /// $F_\text{ARB} = k_r(2a\theta + z_{u,r} - z_{u,l})$ (section 4.2); zero means no bar.
     pub anti_roll_bar_stiffness: f64,
 }

@@ -15,7 +15,7 @@ pub struct MechanicalSystem {
     /// Stiffness matrix $K$ ($n\times n$) [N/m, N m/rad, ...].
     pub stiffness: DMatrix<f64>,
     /// Road-input matrix $F$ ($n\times m$): column $j$ holds the generalised forces of a unit
-    /// displacement of road input $j$ [N/m].
+    /// displacement of road input $j$ \[N/m\].
     pub road_input: DMatrix<f64>,
     /// Names of the generalised coordinates, in order (`z_s`, `theta`, ...).
     pub coordinates: Vec<&'static str>,
@@ -57,9 +57,9 @@ pub enum Role {
     /// Horizontal acceleration at the driver's head from body rotation, $l\ddot\theta$ [m/s$^2$]
     /// (second part of $J_1$, Eqs. 4.5, 5.6).
     ComfortAngular,
-    /// Dynamic tyre load of wheel `i` [N]; $J_2$ sums their RMS values (Eqs. 4.8, 5.7).
+    /// Dynamic tyre load of wheel `i` \[N\]; $J_2$ sums their RMS values (Eqs. 4.8, 5.7).
     TyreLoad(usize),
-    /// Suspension deflection (working space) of wheel `i` [m], positive in extension.
+    /// Suspension deflection (working space) of wheel `i` \[m\], positive in extension.
     SuspensionDeflection(usize),
 }
 
@@ -82,7 +82,7 @@ pub struct Contact {
     pub wheel: &'static str,
     /// Index of the wheel track; different tracks are statistically independent roads.
     pub track: usize,
-    /// Longitudinal position ahead of the centre of gravity [m]; a wheel at $x$ reaches a road
+    /// Longitudinal position ahead of the centre of gravity \[m\]; a wheel at $x$ reaches a road
     /// feature $(x_\text{front} - x)/V$ after the front-most wheel of its track.
     pub position: f64,
 }

@@ -126,7 +126,7 @@ impl RealSchur {
         }
     }
 
-    /// The rounding margin $100\,\varepsilon\|T\|_F$ [1/s] within which the sign of a computed
+    /// The rounding margin $100\,\varepsilon\|T\|_F$ \[1/s\] within which the sign of a computed
     /// real part is not determined.
     pub fn stability_margin(&self) -> f64 {
         100.0 * f64::EPSILON * self.t.norm()

@@ -9,7 +9,7 @@ pub fn comfort_index(p: &QuarterCarParameters, q: f64) -> f64 {
 }
 
 /// Road-holding index, Eq. (3.17):
-/// $J_2 = \sqrt{q\,\dfrac{(m_s+m_u)^2(k_s^2(m_s+m_u) + c_s^2k_t) + k_tm_sm_u(k_tm_s - 2k_s(m_s+m_u))}{2c_sm_s^2}}$ [N].
+/// $J_2 = \sqrt{q\,\dfrac{(m_s+m_u)^2(k_s^2(m_s+m_u) + c_s^2k_t) + k_tm_sm_u(k_tm_s - 2k_s(m_s+m_u))}{2c_sm_s^2}}$ \[N\].
 pub fn road_holding_index(p: &QuarterCarParameters, q: f64) -> f64 {
     let (ms, mu, kt, ks, cs) = unpack(p);
     let m = ms + mu;
@@ -33,7 +33,7 @@ pub fn comfort_optimal_damping(
     spring_stiffness * ((sprung_mass + unsprung_mass) / tyre_stiffness).sqrt()
 }
 
-/// Road-holding-optimal stiffness $k^*_{s,J_2} = k_tm_sm_u/(m_s+m_u)^2$ [N/m], Eq. (3.34).
+/// Road-holding-optimal stiffness $k^*_{s,J_2} = k_tm_sm_u/(m_s+m_u)^2$ \[N/m\], Eq. (3.34).
 pub fn road_holding_optimal_stiffness(
     sprung_mass: f64,
     unsprung_mass: f64,
@@ -54,7 +54,7 @@ pub fn road_holding_optimal_damping(
     (tyre_stiffness * sprung_mass.powi(3) * unsprung_mass / m.powi(3)).sqrt()
 }
 
-/// Stiffness giving the sprung mass a natural frequency $f$ [Hz] as a one-degree-of-freedom
+/// Stiffness giving the sprung mass a natural frequency $f$ \[Hz\] as a one-degree-of-freedom
 /// oscillator, $k = (2\pi f)^2 m_s$; Eq. (5.24) is $f = 0.5$ Hz, $k = \pi^2 m_s$.
 pub fn stiffness_for_frequency(sprung_mass: f64, frequency: f64) -> f64 {
     (2.0 * std::f64::consts::PI * frequency).powi(2) * sprung_mass

@@ -155,7 +155,7 @@ pub fn tyre_load_variance(p: &RollHalfCarParameters, q: f64) -> f64 {
     q * n2 / (ix * ix * cs * ms * ms * a2)
 }
 
-/// Road-holding index $J_2 = J_{2,r} + J_{2,l} = 2\sqrt{q\mathcal N_2/(I_x^2c_sm_s^2a^2)}$ [N],
+/// Road-holding index $J_2 = J_{2,r} + J_{2,l} = 2\sqrt{q\mathcal N_2/(I_x^2c_sm_s^2a^2)}$ \[N\],
 /// Eqs. (4.8), (4.25) corrected by the factor 2 (errata E6).
 pub fn road_holding_index(p: &RollHalfCarParameters, q: f64) -> f64 {
     2.0 * tyre_load_variance(p, q).sqrt()
@@ -292,7 +292,7 @@ pub fn road_holding_optimal_damping(p: &RollHalfCarParameters) -> f64 {
 }
 
 /// Critical anti-roll-bar stiffness, Eq. (4.33), at which $k^*_{s,J_2}$ of Eq. (4.31) reaches
-/// zero: $k_{r,\text{crit}} = \dfrac{2((m_s+m_u)I_x + a^2m_sm_u)I_xm_uk_ta^2}{m_s(I_x + 2m_ua^2)^3}$ [N/m].
+/// zero: $k_{r,\text{crit}} = \dfrac{2((m_s+m_u)I_x + a^2m_sm_u)I_xm_uk_ta^2}{m_s(I_x + 2m_ua^2)^3}$ \[N/m\].
 pub fn critical_anti_roll_bar_stiffness(p: &RollHalfCarParameters) -> f64 {
     let S {
         ms, ix, mu, kt, a, ..
