@@ -4,11 +4,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use ridehold_optim::studies::{
     counted_range, grid_with_progress, speed_sweep_with_progress, stepped_range,
 };
-use ridehold_optim::{optimise, pareto_front, Bounds, OptimError, Optimum, Options};
+use ridehold_optim::{
+    optimise, pareto_front, Bounds, Constraint, DesignSummary, OptimError, Optimum, Options,
+};
 use ridehold_response::Index;
 use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
+use crate::output::{fixed, short};
 use crate::scenario::{load, numerical_hint, to_json, Overrides};
 use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs, SweepArgs};
 
@@ -52,9 +55,26 @@ fn name_value(flag: &str, text: &str) -> Result<(String, f64), String> {
     Ok((n.trim().to_string(), v))
 }
 
-fn options(d: &DesignArgs) -> Result<Options, String> {
+/// `NAME<=LIMIT` for `vehicle`.
+fn constraint(vehicle: &Vehicle, text: &str) -> Result<Constraint, String> {
+    let (n, v) = text
+        .split_once("<=")
+        .ok_or_else(|| format!("--constraint: expected NAME<=LIMIT, got {text:?}"))?;
+    let limit: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("--constraint: {v:?} is not a number (in {text:?})"))?;
+    Constraint::new(vehicle, n.trim(), limit).map_err(optim_message)
+}
+
+fn options(d: &DesignArgs, vehicle: &Vehicle) -> Result<Options, String> {
     let mut o = Options::new(index(&d.objective)?);
     o.vary = d.vary.clone();
+    o.constraints = d
+        .constraint
+        .iter()
+        .map(|t| constraint(vehicle, t))
+        .collect::<Result<_, _>>()?;
     let mut bounds: Vec<(String, Bounds)> = Vec::new();
     for (flag, list, is_min) in [("--min", &d.min, true), ("--max", &d.max, false)] {
         for t in list {
@@ -118,6 +138,9 @@ fn optim_message(e: OptimError) -> String {
         }
         OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
         OptimError::BadRange { what, reason } if what == "grid" => format!("--x/--y: {reason}"),
+        e @ (OptimError::BadConstraint { .. } | OptimError::Infeasible { .. }) => {
+            format!("--constraint: {e}")
+        }
         OptimError::BadRange { what, reason } => format!("{what}: {reason}"),
         other => other.to_string(),
     }
@@ -129,6 +152,28 @@ fn object(pairs: &[(String, f64)]) -> Value {
         m.insert(n.clone(), json!(v));
     }
     Value::Object(m)
+}
+
+fn summary_json(d: &DesignSummary) -> Value {
+    json!({"j1": d.j1, "j2": d.j2, "wheels": d.wheels})
+}
+
+/// The text lines of a summary: both indices and per wheel the travel and the tyre-load ratio.
+fn summary_text(label: &str, d: &DesignSummary) -> String {
+    let mut out = format!(
+        "  {label:<10} J1 = {} m/s^2, J2 = {} N;",
+        fixed(d.j1, 6),
+        fixed(d.j2, 3)
+    );
+    for w in &d.wheels {
+        out += &format!(
+            " {}: travel {} mm, tyre load {} of static",
+            w.wheel,
+            fixed(1e3 * w.suspension_deflection_rms, 3),
+            fixed(w.tyre_load_ratio, 4)
+        );
+    }
+    out
 }
 
 fn optimum_json(o: &Optimum<Vehicle>) -> Value {
@@ -143,6 +188,10 @@ fn optimum_json(o: &Optimum<Vehicle>) -> Value {
         "gradient_norm": o.gradient_norm,
         "termination": o.termination,
         "on_bound": o.on_bound,
+        "degenerate": o.degenerate,
+        "constraints": o.constraints,
+        "design": summary_json(&o.design),
+        "initial": summary_json(&o.initial),
         "qcm": {
             "parameters": object(&o.qcm.parameters),
             "j": o.qcm.j,
@@ -155,7 +204,7 @@ fn optimum_json(o: &Optimum<Vehicle>) -> Value {
 pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
-    let opts = options(&a.design)?;
+    let opts = options(&a.design, &s.vehicle)?;
     let o = optimise(&s.vehicle, &ex, &opts).map_err(optim_message_for(&s.vehicle))?;
     if a.json {
         return to_json(&optimum_json(&o));
@@ -191,8 +240,24 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
         o.qcm.j,
         100.0 * o.qcm.penalty
     );
+    out += "\n";
+    out += &summary_text("optimum", &o.design);
+    out += "\n";
+    out += &summary_text("your file", &o.initial);
+    for c in &o.constraints {
+        out += &format!(
+            "\n  constraint {} <= {}: {} ({})",
+            c.name,
+            short(c.limit),
+            fixed(c.value, 6),
+            if c.active { "active" } else { "inactive" }
+        );
+    }
     if !o.on_bound.is_empty() {
         out += &format!("\n  on a bound: {}", o.on_bound.join(", "));
+    }
+    if let Some(d) = &o.degenerate {
+        out += &format!("\n  {d}");
     }
     Ok(out)
 }
@@ -209,7 +274,7 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         return Err("--speeds: speeds must be positive".into());
     }
     let ex = s.excitation()?;
-    let opts = options(&a.design)?;
+    let opts = options(&a.design, &s.vehicle)?;
     let bar = progress_bar(speeds.len() as u64, "speeds");
     let tick = || bar.inc(1);
     let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)
@@ -311,8 +376,9 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         vary: a.vary.clone(),
         min: a.min.clone(),
         max: a.max.clone(),
+        constraint: a.constraint.clone(),
     };
-    let opts = options(&design)?;
+    let opts = options(&design, &s.vehicle)?;
     let front =
         pareto_front(&s.vehicle, &ex, &opts, a.points).map_err(optim_message_for(&s.vehicle))?;
     if a.json {

@@ -139,6 +139,11 @@ struct ParetoArgs {
     /// Upper bound, NAME=VALUE (repeatable).
     #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     max: Vec<String>,
+    /// Constraint NAME<=LIMIT on an RMS output (repeatable): j1 [m/s^2], j2 [N],
+    /// suspension_deflection.WHEEL [m], tyre_load.WHEEL [N], tyre_load_ratio.WHEEL (RMS dynamic
+    /// over static load).
+    #[arg(long, value_name = "NAME<=LIMIT", allow_hyphen_values = true)]
+    constraint: Vec<String>,
     #[command(flatten)]
     road: RoadArgs,
     /// CSV output, one line per point (the default).
@@ -169,6 +174,11 @@ struct DesignArgs {
     /// Upper bound, NAME=VALUE (repeatable).
     #[arg(long, value_name = "NAME=V", allow_hyphen_values = true)]
     max: Vec<String>,
+    /// Constraint NAME<=LIMIT on an RMS output (repeatable): j1 [m/s^2], j2 [N],
+    /// suspension_deflection.WHEEL [m], tyre_load.WHEEL [N], tyre_load_ratio.WHEEL (RMS dynamic
+    /// over static load).
+    #[arg(long, value_name = "NAME<=LIMIT", allow_hyphen_values = true)]
+    constraint: Vec<String>,
 }
 
 #[derive(Args)]

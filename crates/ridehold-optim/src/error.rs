@@ -41,6 +41,24 @@ pub enum OptimError {
         /// What is wrong.
         reason: String,
     },
+    /// A constraint that names no output of the model, or has a bad limit.
+    #[error("{name}: {reason}")]
+    BadConstraint {
+        /// The constraint's name.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The constraints cannot all be met: the one furthest from its limit at the end.
+    #[error("{name} <= {limit} cannot be met: the best design found still has {name} = {value:.6e} (within the bounds given)")]
+    Infeasible {
+        /// The constraint's name.
+        name: String,
+        /// Its limit.
+        limit: f64,
+        /// The smallest violation found: its value there.
+        value: f64,
+    },
     /// The optimiser itself failed.
     #[error("the optimiser failed: {0}")]
     Solver(String),

@@ -27,12 +27,15 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod constraints;
 mod error;
 mod optimise;
 pub mod qcm;
 pub mod studies;
 
+pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
 pub use error::OptimError;
 pub use optimise::{
-    default_parameters, optimise, pareto_front, Bounds, Optimum, Options, ParetoPoint, QcmBaseline,
+    default_parameters, optimise, pareto_front, Bounds, DesignSummary, Optimum, Options,
+    ParetoPoint, QcmBaseline, WheelSummary,
 };

@@ -9,10 +9,15 @@ use argmin::core::{
 };
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
-use ridehold_response::{evaluate, index_gradient, Index, ResponseError, RoadExcitation};
+use ridehold_response::{
+    evaluate, index_gradient, measure_gradient, Index, ResponseError, RideResponse, RoadExcitation,
+};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
+use crate::constraints::{
+    Constraint, ConstraintReport, Penalty, ACTIVE, FEASIBILITY, MAX_PENALTY, OUTER_ITERATIONS,
+};
 use crate::qcm::qcm_optimum;
 use crate::OptimError;
 
@@ -40,6 +45,9 @@ pub struct Options {
     pub max_iterations: u64,
     /// Start point; `None` starts from the QCM closed-form optimum of every axle.
     pub start: Option<Vec<f64>>,
+    /// Inequality constraints `value <= limit` on RMS outputs (travel, tyre loads, the other
+    /// index), honoured by an augmented Lagrangian (`constraints.rs`).
+    pub constraints: Vec<Constraint>,
 }
 
 impl Options {
@@ -51,6 +59,7 @@ impl Options {
             bounds: Vec::new(),
             max_iterations: 200,
             start: None,
+            constraints: Vec::new(),
         }
     }
 }
@@ -86,12 +95,23 @@ pub struct Optimum<V> {
     pub evaluations: u64,
     /// Norm of the gradient of $J^*/J_0$ with respect to the transformed parameters at the end.
     pub gradient_norm: f64,
-    /// Whether L-BFGS reported convergence (gradient or cost tolerance reached).
+    /// Whether the first-order (KKT) conditions hold to tolerance: L-BFGS converged on the
+    /// (augmented) objective, and with constraints every one is met to $10^{-6}$ of its limit
+    /// with complementary multipliers.
     pub converged: bool,
     /// Why it stopped.
     pub termination: String,
-    /// Parameters that ended within 0.1 % of a bound (a lower bound of 0 included).
+    /// Parameters that ended on a bound: within 0.1 % of a given bound, or collapsed towards
+    /// the implicit lower bound 0 of a rate.
     pub on_bound: Vec<String>,
+    /// Why the optimum is degenerate, with advice; `None` when it is not.
+    pub degenerate: Option<String>,
+    /// The constraints at the optimum (empty without constraints).
+    pub constraints: Vec<ConstraintReport>,
+    /// Both indices and the per-wheel values at the optimum.
+    pub design: DesignSummary,
+    /// The same for the vehicle as given (the user's own design).
+    pub initial: DesignSummary,
     /// The QCM baseline.
     pub qcm: QcmBaseline,
 }
@@ -165,6 +185,8 @@ struct Problem<'a, V: VehicleModel> {
     names: Vec<String>,
     transforms: Vec<Transform>,
     scale: f64,
+    /// The augmented Lagrangian's constraint terms, if constrained.
+    penalty: Option<Penalty>,
     cache: RefCell<Option<Cached>>,
     evaluations: &'a Cell<u64>,
 }
@@ -217,12 +239,22 @@ impl<V: VehicleModel> Problem<'_, V> {
             }
         };
         self.evaluations.set(self.evaluations.get() + 1);
-        let f = value / self.scale;
-        let g: Vec<f64> = gradient
-            .iter()
-            .zip(&dtheta)
-            .map(|(g, d)| g * d / self.scale)
-            .collect();
+        let mut f = value / self.scale;
+        let mut gradient: Vec<f64> = gradient.iter().map(|g| g / self.scale).collect();
+        if let Some(penalty) = &self.penalty {
+            for (i, c) in penalty.constraints.iter().enumerate() {
+                let m = measure_gradient(&v, self.excitation, c.measure(), &names)?;
+                let g = m.value * c.scale() - 1.0;
+                let (psi, slope) = penalty.term(i, g);
+                f += psi;
+                if slope != 0.0 {
+                    for (acc, dm) in gradient.iter_mut().zip(&m.gradient) {
+                        *acc += slope * c.scale() * dm;
+                    }
+                }
+            }
+        }
+        let g: Vec<f64> = gradient.iter().zip(&dtheta).map(|(g, d)| g * d).collect();
         *self.cache.borrow_mut() = Some((x.to_vec(), f, g.clone()));
         Ok((f, g))
     }
@@ -413,22 +445,25 @@ pub fn optimise<V: VehicleModel>(
     let j_qcm = options.index.of(&evaluate(&qcm_vehicle, excitation)?);
 
     let counter = Cell::new(0);
-    let mut problem = Problem {
+    let problem = |scale: f64, penalty: Option<Penalty>| Problem {
         vehicle,
         excitation,
         index: options.index,
         weighted: None,
         names: names.clone(),
         transforms: transforms.clone(),
-        scale: 1.0,
+        scale,
+        penalty,
         cache: RefCell::new(None),
         evaluations: &counter,
     };
-    let (f0, _) = problem.eval(&x0)?;
-    problem.scale = f0;
-    *problem.cache.borrow_mut() = None;
-
-    let (x, iterations, termination) = minimise(problem, x0, options.max_iterations)?;
+    let (f0, _) = problem(1.0, None).eval(&x0)?;
+    let solved = solve(
+        |penalty| problem(f0, penalty),
+        x0,
+        &options.constraints,
+        options.max_iterations,
+    )?;
     let evaluations = counter.get();
     // The final gradient for the report, outside argmin (which may keep its problem).
     let report_counter = Cell::new(0);
@@ -440,47 +475,48 @@ pub fn optimise<V: VehicleModel>(
         names: names.clone(),
         transforms: transforms.clone(),
         scale: f0,
+        penalty: solved.penalty.clone(),
         cache: RefCell::new(None),
         evaluations: &report_counter,
     };
-    let (f, g) = report.eval(&x)?;
+    let x = solved.x;
+    let (_, g) = report.eval(&x)?;
     let (best, _) = report.vehicle_at(&x)?;
-    let j = f * f0;
+    let best_response = evaluate(&best, excitation)?;
+    let j = options.index.of(&best_response);
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let converged = matches!(
+    let termination = solved.termination;
+    let inner_converged = matches!(
         termination,
         TerminationStatus::Terminated(TerminationReason::SolverConverged)
     ) || gradient_norm < GRADIENT_TOLERANCE;
+    let converged = inner_converged && solved.kkt;
     let parameters: Vec<(String, f64)> = names
         .iter()
         .map(|n| Ok((n.clone(), best.parameter(n)?)))
         .collect::<Result<_, OptimError>>()?;
-    let on_bound = parameters
-        .iter()
-        .zip(&transforms)
-        .filter(|((_, v), t)| {
-            let near_lo = (*v - t.lo) <= 1e-3 * v.abs().max(t.lo.abs()).max(1e-12);
-            let near_hi = t.hi.is_some_and(|hi| (hi - *v) <= 1e-3 * hi.abs());
-            near_lo || near_hi
-        })
-        .map(|((n, _), _)| n.clone())
-        .collect();
+    let on_bound = on_bound(&parameters, &transforms, &start);
     let ratios = parameters
         .iter()
         .zip(&qcm_values)
         .map(|((n, v), q)| (n.clone(), v / q))
         .collect();
+    let degenerate = degenerate(vehicle, options, &on_bound);
     Ok(Optimum {
         index: options.index,
         j,
         parameters,
-        vehicle: best,
-        iterations,
+        vehicle: best.clone(),
+        iterations: solved.iterations,
         evaluations,
         gradient_norm,
         converged,
         termination: format!("{termination}"),
         on_bound,
+        degenerate,
+        constraints: reports(&options.constraints, &solved.multipliers, &best_response),
+        design: DesignSummary::new(&best, &best_response),
+        initial: DesignSummary::new(vehicle, &evaluate(vehicle, excitation)?),
         qcm: QcmBaseline {
             parameters: names.iter().cloned().zip(qcm_values).collect(),
             j: j_qcm,
@@ -488,6 +524,267 @@ pub fn optimise<V: VehicleModel>(
             penalty: j_qcm / j - 1.0,
         },
     })
+}
+
+/// J1, J2 and the per-wheel RMS values of one design: what every result reports for its optimum
+/// and for the user's own design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignSummary {
+    /// $J_1$ [m/s$^2$].
+    pub j1: f64,
+    /// $J_2$ \[N\].
+    pub j2: f64,
+    /// Per wheel: RMS travel, RMS dynamic tyre load and its ratio to the static load.
+    pub wheels: Vec<WheelSummary>,
+}
+
+/// The per-wheel part of a [`DesignSummary`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WheelSummary {
+    /// The wheel's name.
+    pub wheel: String,
+    /// RMS suspension deflection (travel) \[m\].
+    pub suspension_deflection_rms: f64,
+    /// RMS dynamic tyre load \[N\].
+    pub tyre_load_rms: f64,
+    /// RMS dynamic tyre load over the static wheel load ([`VehicleModel::static_wheel_loads`]).
+    pub tyre_load_ratio: f64,
+}
+
+impl DesignSummary {
+    /// The summary of `vehicle` from its response `r`.
+    pub fn new<V: VehicleModel>(vehicle: &V, r: &RideResponse) -> Self {
+        let loads = vehicle.static_wheel_loads();
+        DesignSummary {
+            j1: r.j1,
+            j2: r.j2,
+            wheels: r
+                .wheels
+                .iter()
+                .enumerate()
+                .map(|(i, w)| WheelSummary {
+                    wheel: w.wheel.clone(),
+                    suspension_deflection_rms: w.suspension_deflection_rms,
+                    tyre_load_rms: w.tyre_load_rms,
+                    tyre_load_ratio: w.tyre_load_rms / loads.get(i).copied().unwrap_or(f64::NAN),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// What [`solve`] found.
+struct Solved {
+    x: Vec<f64>,
+    iterations: u64,
+    termination: TerminationStatus,
+    /// The final augmented Lagrangian (its multipliers and penalty), if constrained.
+    penalty: Option<Penalty>,
+    multipliers: Vec<f64>,
+    /// Feasibility and complementarity hold (always true without constraints).
+    kkt: bool,
+}
+
+/// Minimises the problem that `make` builds (with the augmented Lagrangian's terms when there are
+/// constraints, `constraints.rs`) from `x0`.
+fn solve<'a, V: VehicleModel + 'a>(
+    make: impl Fn(Option<Penalty>) -> Problem<'a, V>,
+    x0: Vec<f64>,
+    constraints: &[Constraint],
+    max_iterations: u64,
+) -> Result<Solved, OptimError> {
+    if constraints.is_empty() {
+        let (x, iterations, termination) = minimise(make(None), x0, max_iterations)?;
+        return Ok(Solved {
+            x,
+            iterations,
+            termination,
+            penalty: None,
+            multipliers: Vec::new(),
+            kkt: true,
+        });
+    }
+    let mut penalty = Penalty {
+        constraints: constraints.to_vec(),
+        multipliers: vec![0.0; constraints.len()],
+        mu: 10.0,
+    };
+    let mut x = x0;
+    let mut iterations = 0;
+    let mut previous_violation = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..OUTER_ITERATIONS {
+        let (next, its, termination) = minimise(make(Some(penalty.clone())), x, max_iterations)?;
+        x = next;
+        iterations += its;
+        // the constraints at the inner optimum, from one evaluation of every measure
+        let probe = make(None);
+        let (v, _) = probe.vehicle_at(&x)?;
+        let r = evaluate(&v, probe.excitation)?;
+        let g: Vec<f64> = constraints
+            .iter()
+            .map(|c| c.value(&r) / c.limit - 1.0)
+            .collect();
+        let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
+        let updated: Vec<f64> = penalty
+            .multipliers
+            .iter()
+            .zip(&g)
+            .map(|(l, gi)| (l + penalty.mu * gi).max(0.0))
+            .collect();
+        let complementarity = updated
+            .iter()
+            .zip(&g)
+            .fold(0.0f64, |m, (l, gi)| m.max((l * gi).abs()));
+        let kkt = violation <= FEASIBILITY && complementarity <= FEASIBILITY;
+        let at_inner = penalty.clone();
+        penalty.multipliers = updated;
+        last = Some((g, termination, at_inner));
+        if kkt {
+            break;
+        }
+        if violation > 0.25 * previous_violation {
+            penalty.mu = (penalty.mu * 10.0).min(MAX_PENALTY);
+        }
+        previous_violation = violation;
+    }
+    let Some((g, termination, at_inner)) = last else {
+        return Err(OptimError::Solver("no outer iteration ran".into()));
+    };
+    let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
+    if violation > FEASIBILITY {
+        // the constraint furthest from its limit cannot be met
+        let (worst, _) = g
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bi, bg), (i, &gi)| {
+                if gi > bg {
+                    (i, gi)
+                } else {
+                    (bi, bg)
+                }
+            });
+        let c = &constraints[worst];
+        return Err(OptimError::Infeasible {
+            name: c.name.clone(),
+            limit: c.limit,
+            value: (1.0 + g[worst]) * c.limit,
+        });
+    }
+    let complementarity = penalty
+        .multipliers
+        .iter()
+        .zip(&g)
+        .fold(0.0f64, |m, (l, gi)| m.max((l * gi).abs()));
+    Ok(Solved {
+        x,
+        iterations,
+        termination,
+        multipliers: penalty.multipliers.clone(),
+        // the report evaluates the Lagrangian that the last inner solve minimised
+        penalty: Some(at_inner),
+        kkt: complementarity <= FEASIBILITY,
+    })
+}
+
+/// The constraints at the final design.
+fn reports(
+    constraints: &[Constraint],
+    multipliers: &[f64],
+    r: &RideResponse,
+) -> Vec<ConstraintReport> {
+    constraints
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let value = c.value(r);
+            let multiplier = multipliers.get(i).copied().unwrap_or(0.0);
+            ConstraintReport {
+                name: c.name.clone(),
+                limit: c.limit,
+                value,
+                active: (value / c.limit - 1.0).abs() <= ACTIVE || multiplier > 0.0,
+                multiplier,
+            }
+        })
+        .collect()
+}
+
+/// The varied parameters that end on a bound: within 0.1 % of a given bound, or, for the implicit
+/// lower bound 0 of a rate, collapsed below $10^{-6}$ of their start (the optimiser's log
+/// parameter ran away towards 0).
+fn on_bound(parameters: &[(String, f64)], transforms: &[Transform], start: &[f64]) -> Vec<String> {
+    parameters
+        .iter()
+        .zip(transforms)
+        .zip(start)
+        .filter(|(((_, v), t), &s)| {
+            let near_lo = if t.lo > 0.0 {
+                (*v - t.lo) <= 1e-3 * t.lo
+            } else {
+                *v <= 1e-6 * s.abs().max(f64::MIN_POSITIVE)
+            };
+            let near_hi = t.hi.is_some_and(|hi| (hi - *v) <= 1e-3 * hi.abs());
+            near_lo || near_hi
+        })
+        .map(|(((n, _), _), _)| n.clone())
+        .collect()
+}
+
+/// Why an optimum is degenerate, with the advice: a comfort optimum whose springs collapse to 0
+/// without a travel constraint ($J_1 \to 0$ as the springs and dampers go to 0 while the travel
+/// grows without bound), or an anti-roll bar that goes to 0.
+fn degenerate<V: VehicleModel>(
+    vehicle: &V,
+    options: &Options,
+    on_bound: &[String],
+) -> Option<String> {
+    let limits_travel = options.constraints.iter().any(|c| {
+        matches!(
+            c.quantity,
+            crate::Quantity::Rms(ridehold_response::Measure::SuspensionDeflection(_))
+        )
+    });
+    let collapsed = |n: &String| {
+        options
+            .bounds
+            .iter()
+            .all(|(m, b)| m != n || b.min.is_none_or(|l| l == 0.0))
+    };
+    let springs: Vec<&String> = on_bound
+        .iter()
+        .filter(|n| n.ends_with("spring_stiffness") && collapsed(n))
+        .collect();
+    let wheel = vehicle.contacts().first().map_or("front", |c| c.wheel);
+    if options.index == Index::Comfort && !springs.is_empty() && !limits_travel {
+        return Some(format!(
+            "degenerate: {} went to 0; J1 falls towards 0 as the springs and dampers soften while \
+             the suspension travel grows without bound; add a travel limit such as \
+             --constraint suspension_deflection.{wheel}<=0.03 (3 sigma within a 90 mm bump-stop \
+             clearance)",
+            springs
+                .iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    let bars: Vec<&String> = on_bound
+        .iter()
+        .filter(|n| n.ends_with("anti_roll_bar_stiffness") && collapsed(n))
+        .collect();
+    if !bars.is_empty() {
+        return Some(format!(
+            "degenerate: {} went to 0: without a bar this index is best, but roll stiffness \
+             then comes from the springs alone; give the bar a lower bound (--min) or constrain \
+             another output",
+            bars.iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    None
 }
 
 /// One point of a Pareto front.
@@ -501,8 +798,12 @@ pub struct ParetoPoint {
     pub j2: f64,
     /// The varied parameters at the point.
     pub parameters: Vec<(String, f64)>,
-    /// Whether L-BFGS reported convergence.
+    /// Whether L-BFGS reported convergence (and, with constraints, the KKT conditions hold).
     pub converged: bool,
+    /// The constraints at the point.
+    pub constraints: Vec<ConstraintReport>,
+    /// Per-wheel travel and tyre-load ratio at the point.
+    pub design: DesignSummary,
 }
 
 /// The $J_1$-$J_2$ Pareto front (Fig. 3.6) by the weighted-sum method on normalised indices:
@@ -555,7 +856,7 @@ pub fn pareto_front<V: VehicleModel>(
     let pareto_counter = Cell::new(0);
     for i in 0..points {
         let w = i as f64 / points as f64;
-        let problem = Problem {
+        let make = |penalty| Problem {
             vehicle,
             excitation,
             index: Index::RoadHolding,
@@ -563,15 +864,18 @@ pub fn pareto_front<V: VehicleModel>(
             names: names.clone(),
             transforms: transforms.clone(),
             scale: 1.0,
+            penalty,
             cache: RefCell::new(None),
             evaluations: &pareto_counter,
         };
-        let (best, _, termination) = minimise(problem, x, options.max_iterations)?;
+        let solved = solve(make, x, &options.constraints, options.max_iterations)?;
+        let (best, termination) = (solved.x, solved.termination);
         x = best;
-        let converged = matches!(
-            termination,
-            TerminationStatus::Terminated(TerminationReason::SolverConverged)
-        );
+        let converged = solved.kkt
+            && matches!(
+                termination,
+                TerminationStatus::Terminated(TerminationReason::SolverConverged)
+            );
         let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
         let rr = evaluate(&v, excitation)?;
         let parameters = names
@@ -584,6 +888,8 @@ pub fn pareto_front<V: VehicleModel>(
             j2: rr.j2,
             parameters,
             converged,
+            constraints: reports(&options.constraints, &solved.multipliers, &rr),
+            design: DesignSummary::new(&v, &rr),
         });
     }
     Ok(out)

@@ -44,6 +44,57 @@ impl Index {
     }
 }
 
+/// Any RMS quantity of the response that a design can be judged or constrained by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Measure {
+    /// An index, $J_1$ or $J_2$.
+    Index(Index),
+    /// The RMS dynamic tyre load of wheel `i` (in the order of the model's contacts) [N].
+    TyreLoad(usize),
+    /// The RMS suspension deflection (working space) of wheel `i` [m].
+    SuspensionDeflection(usize),
+}
+
+impl Measure {
+    /// The measure's value in a response; `None` for a wheel the model does not have.
+    pub fn of(self, r: &RideResponse) -> Option<f64> {
+        match self {
+            Measure::Index(i) => Some(i.of(r)),
+            Measure::TyreLoad(w) => r.wheels.get(w).map(|w| w.tyre_load_rms),
+            Measure::SuspensionDeflection(w) => {
+                r.wheels.get(w).map(|w| w.suspension_deflection_rms)
+            }
+        }
+    }
+
+    /// The weight $\alpha$ of an output's variance in $d\,$measure: the measure is a sum of
+    /// square roots of sums of variances, $d\sqrt{v} = dv/(2\sqrt v)$.
+    fn weight(self, role: Role, value: f64, r: &RideResponse) -> f64 {
+        let half_inverse = |sigma: f64| {
+            if sigma > 0.0 {
+                1.0 / (2.0 * sigma)
+            } else {
+                0.0
+            }
+        };
+        match (self, role) {
+            (Measure::Index(Index::Comfort), Role::ComfortVertical | Role::ComfortAngular) => {
+                half_inverse(value)
+            }
+            (Measure::Index(Index::RoadHolding), Role::TyreLoad(w)) => r
+                .wheels
+                .get(w)
+                .map_or(0.0, |w| half_inverse(w.tyre_load_rms)),
+            (Measure::TyreLoad(i), Role::TyreLoad(w)) if i == w => half_inverse(value),
+            (Measure::SuspensionDeflection(i), Role::SuspensionDeflection(w)) if i == w => {
+                half_inverse(value)
+            }
+            _ => 0.0,
+        }
+    }
+}
+
 /// An index, its gradient and the full response at one point.
 #[derive(Debug, Clone)]
 pub struct IndexGradient {
@@ -69,6 +120,21 @@ pub fn index_gradient<V: VehicleModel>(
     index: Index,
     names: &[&str],
 ) -> Result<IndexGradient, ResponseError> {
+    measure_gradient(vehicle, excitation, Measure::Index(index), names)
+}
+
+/// Any [`Measure`] and its exact gradient with respect to the named design parameters (the
+/// adjoint method of [`index_gradient`], with the measure's weights on the output variances).
+///
+/// # Errors
+/// As [`index_gradient`]; [`ResponseError::Dimension`] for a wheel the model does not have.
+#[allow(non_snake_case)]
+pub fn measure_gradient<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    measure: Measure,
+    names: &[&str],
+) -> Result<IndexGradient, ResponseError> {
     let system = vehicle.system();
     let outputs = vehicle.outputs();
     let state = StateSpace::new(&system, &outputs)?;
@@ -82,7 +148,14 @@ pub fn index_gradient<V: VehicleModel>(
     let wheel_names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
     let response = RideResponse::from_covariance(&state, &P, &wheel_names, q);
     response.check_finite()?;
-    let value = index.of(&response);
+    let value = measure
+        .of(&response)
+        .ok_or_else(|| ResponseError::Dimension {
+            what: format!(
+                "{measure:?} of a model with {} wheels",
+                response.wheels.len()
+            ),
+        })?;
     if value.is_nan() || value <= 0.0 {
         return Err(ResponseError::Singular);
     }
@@ -93,18 +166,7 @@ pub fn index_gradient<V: VehicleModel>(
     let mut alpha = vec![0.0; state.outputs.len()];
     let mut W = DMatrix::<f64>::zeros(s2, s2);
     for (i, out) in state.outputs.iter().enumerate() {
-        let a = match (index, out.role) {
-            (Index::Comfort, Role::ComfortVertical | Role::ComfortAngular) => 1.0 / (2.0 * value),
-            (Index::RoadHolding, Role::TyreLoad(w)) => {
-                let sigma = response.wheels[w].tyre_load_rms;
-                if sigma > 0.0 {
-                    1.0 / (2.0 * sigma)
-                } else {
-                    0.0
-                }
-            }
-            _ => 0.0,
-        };
+        let a = measure.weight(out.role, value, &response);
         alpha[i] = a;
         if a != 0.0 {
             W.ger(a, &out.row, &out.row, 1.0);

@@ -43,7 +43,7 @@ mod state_space;
 
 pub use error::ResponseError;
 pub use evaluator::{Evaluator, Indices};
-pub use gradient::{index_gradient, Index, IndexGradient};
+pub use gradient::{index_gradient, measure_gradient, Index, IndexGradient, Measure};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
 pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,

@@ -190,7 +190,7 @@ pub fn simulate<V: VehicleModel>(
     for k in 0..total {
         if k >= transient {
             let kept = k - transient;
-            let take = options.history_every > 0 && kept % options.history_every == 0;
+            let take = options.history_every > 0 && kept.is_multiple_of(options.history_every);
             let mut sample = Vec::new();
             for (r, s) in rows.iter().zip(sums.iter_mut()) {
                 let y: f64 = r.iter().zip(&x).map(|(a, b)| a * b).sum();

@@ -78,3 +78,55 @@ proptest! {
         check(&car, &class(Iso8608Class::B, v, Correlation::Delayed));
     }
 }
+
+/// Every per-wheel measure (tyre load, working space) of every model against central
+/// differences: the constraints of the constrained optimiser use these gradients.
+#[test]
+fn per_wheel_measure_gradients_match_finite_differences() {
+    use ridehold_response::{measure_gradient, Measure};
+    fn one<V: VehicleModel>(car: &V, ex: &RoadExcitation) {
+        let names = car.design_parameters();
+        let wheels = car.contacts().len();
+        for w in 0..wheels {
+            for measure in [Measure::TyreLoad(w), Measure::SuspensionDeflection(w)] {
+                let g = measure_gradient(car, ex, measure, names).unwrap();
+                for (name, exact) in names.iter().zip(&g.gradient) {
+                    let v = car.parameter(name).unwrap();
+                    let m = |x: f64| {
+                        measure
+                            .of(&evaluate(&car.with_parameter(name, x).unwrap(), ex).unwrap())
+                            .unwrap()
+                    };
+                    let numeric = if v == 0.0 {
+                        let h = 0.1;
+                        (-3.0 * m(0.0) + 4.0 * m(h) - m(2.0 * h)) / (2.0 * h)
+                    } else {
+                        let h = 1e-5 * v;
+                        (m(v + h) - m(v - h)) / (2.0 * h)
+                    };
+                    // the same error budget as the indices: 1e-6 of measure / max(theta, 1e3)
+                    let scale = g.value / v.max(1e3);
+                    let err = (exact - numeric).abs() / scale;
+                    assert!(
+                        err < 1e-6,
+                        "{} {measure:?} d/d{name}: exact {exact:e}, fd {numeric:e}, rel {err:e}",
+                        car.model_name()
+                    );
+                }
+            }
+        }
+        assert!(measure_gradient(car, ex, Measure::TyreLoad(wheels), names).is_err());
+    }
+    one(
+        &qcm(16e3, 1200.0),
+        &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated),
+    );
+    one(
+        &roll(10e3, 1000.0, 7500.0),
+        &class(Iso8608Class::C, 25.0, Correlation::Uncorrelated),
+    );
+    one(
+        &pitch_symmetric(12e3, 1200.0),
+        &class(Iso8608Class::B, 25.0, Correlation::Delayed),
+    );
+}

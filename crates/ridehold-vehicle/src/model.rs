@@ -2,6 +2,9 @@ use nalgebra::DMatrix;
 
 use crate::{Contact, MechanicalSystem, Output, VehicleError};
 
+/// Standard gravity $g$ [m/s$^2$], as ISO 8608 users and tyre data sheets use it (9.81).
+pub const GRAVITY: f64 = 9.81;
+
 /// What every vehicle model offers the response and optimisation layers.
 pub trait VehicleModel: Clone + std::fmt::Debug {
     /// The model's name as written in a vehicle file (`quarter-car`, ...).
@@ -34,6 +37,13 @@ pub trait VehicleModel: Clone + std::fmt::Debug {
     /// [`VehicleError::UnknownParameter`], or the validation error of the new value.
     fn with_parameter(&self, name: &str, value: f64) -> Result<Self, VehicleError>;
 
+    /// The static load of each wheel on the road under gravity $g$ = [`GRAVITY`] \[N\], in the
+    /// order of [`Self::contacts`]: the wheel's own weight plus its share of the body's, from
+    /// the body's centre of gravity (the lever rule for a two-axle car). The reference of the
+    /// tyre-load ratio $\sigma_{F_t}/F_\text{static}$ (a ratio near 1/3 means the tyre lifts
+    /// off about 0.1 % of the time on a Gaussian road).
+    fn static_wheel_loads(&self) -> Vec<f64>;
+
     /// Derivatives $(\partial C/\partial\theta, \partial K/\partial\theta)$ of the damping and
     /// stiffness matrices with respect to a design parameter $\theta$. Both matrices are linear in
     /// every spring and damper rate, so these are constant.
@@ -48,11 +58,13 @@ pub trait VehicleModel: Clone + std::fmt::Debug {
         let at = |v: f64| -> Result<MechanicalSystem, VehicleError> {
             Ok(self.with_parameter(name, v)?.system())
         };
+        // a step of the value's own size, or 1 for a rate at zero (an anti-roll bar of 0)
         let value = self.parameter(name)?;
-        let (s1, s0) = (at(2.0 * value)?, at(value)?);
+        let step = if value > 0.0 { value } else { 1.0 };
+        let (s1, s0) = (at(value + step)?, at(value)?);
         Ok((
-            (s1.damping - s0.damping) / value,
-            (s1.stiffness - s0.stiffness) / value,
+            (s1.damping - s0.damping) / step,
+            (s1.stiffness - s0.stiffness) / step,
         ))
     }
 

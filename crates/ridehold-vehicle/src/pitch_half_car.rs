@@ -155,6 +155,16 @@ impl VehicleModel for PitchHalfCar {
         "half-car-pitch"
     }
 
+    /// Front $(m_sb_1/L + m_f)g$, rear $(m_sb_2/L + m_r)g$ (lever rule; $b_2$ is the distance
+    /// from the centre of gravity to the front axle, $b_1$ to the rear).
+    fn static_wheel_loads(&self) -> Vec<f64> {
+        let (p, l) = (&self.p, self.wheelbase());
+        vec![
+            (p.sprung_mass * p.cg_to_rear_axle / l + p.front.unsprung_mass) * crate::GRAVITY,
+            (p.sprung_mass * p.cg_to_front_axle / l + p.rear.unsprung_mass) * crate::GRAVITY,
+        ]
+    }
+
     /// $M = \mathrm{diag}[m_f, m_r, m_s, I_y]$, $C$, $K$, $f_1$, $f_2$ of Eq. (5.5).
     fn system(&self) -> MechanicalSystem {
         let p = &self.p;
@@ -281,6 +291,34 @@ mod tests {
 
     fn asymmetric() -> PitchHalfCar {
         crate::thesis::table_5_2_road_holding().unwrap()
+    }
+
+    /// The lever rule against the stiffness matrix: the static deflection under the weights,
+    /// $Kq_0 = -g[m_f, m_r, m_s, 0]^T$, compresses each tyre by $-z_{u,0}$, so its load is
+    /// $-k_tz_{u,0}$.
+    #[test]
+    fn static_wheel_loads_match_the_static_deflection_of_k() {
+        let car = asymmetric();
+        let s = car.system();
+        let p = car.parameters();
+        let weights = nalgebra::DVector::from_vec(vec![
+            -p.front.unsprung_mass * crate::GRAVITY,
+            -p.rear.unsprung_mass * crate::GRAVITY,
+            -p.sprung_mass * crate::GRAVITY,
+            0.0,
+        ]);
+        let q0 = s.stiffness.clone().lu().solve(&weights).unwrap();
+        let loads = car.static_wheel_loads();
+        assert_relative_eq!(
+            loads[0],
+            -p.front.tyre_stiffness * q0[0],
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            loads[1],
+            -p.rear.tyre_stiffness * q0[1],
+            max_relative = 1e-12
+        );
     }
 
     #[test]

@@ -66,6 +66,11 @@ impl VehicleModel for QuarterCar {
         "quarter-car"
     }
 
+    /// $(m_s + m_u)g$.
+    fn static_wheel_loads(&self) -> Vec<f64> {
+        vec![(self.p.sprung_mass + self.p.unsprung_mass) * crate::GRAVITY]
+    }
+
     /// $M = \mathrm{diag}[m_s, m_u]$, $C$, $K$ and $F = [0, k_t]^T$ of Eq. (3.3).
     fn system(&self) -> MechanicalSystem {
         let p = &self.p;

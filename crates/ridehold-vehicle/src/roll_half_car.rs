@@ -93,6 +93,12 @@ impl VehicleModel for RollHalfCar {
         "half-car-roll"
     }
 
+    /// $(m_s/2 + m_u)g$ on each side: the centre of gravity is on the centre line.
+    fn static_wheel_loads(&self) -> Vec<f64> {
+        let w = (0.5 * self.p.sprung_mass + self.p.unsprung_mass) * crate::GRAVITY;
+        vec![w, w]
+    }
+
     /// $M = \mathrm{diag}[m_u, m_u, m_s, I_x]$, $C$, $K$, $f_1$, $f_2$ of Eq. (4.1), assembled
     /// element by element: two spring-damper struts and the bar acting on $d_r - d_l$.
     fn system(&self) -> MechanicalSystem {

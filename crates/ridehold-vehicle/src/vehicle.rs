@@ -42,6 +42,9 @@ impl VehicleModel for Vehicle {
     fn parameter_names(&self) -> &'static [&'static str] {
         each!(self, v => v.parameter_names())
     }
+    fn static_wheel_loads(&self) -> Vec<f64> {
+        each!(self, v => v.static_wheel_loads())
+    }
     fn design_parameters(&self) -> &'static [&'static str] {
         each!(self, v => v.design_parameters())
     }
