@@ -130,7 +130,7 @@ fn optim_message(e: OptimError) -> String {
     match e {
         OptimError::NotADesignParameter { name, model, known } => {
             format!(
-                "--vary: {name:?} is not a design parameter of the {model} model (known: {known})"
+                "--vary: {name:?} is not a design parameter of the {model} model (known: {known}; see `ridehold params FILE`)"
             )
         }
         OptimError::BoundOnFixedParameter { name } => {
@@ -152,6 +152,16 @@ fn object(pairs: &[(String, f64)]) -> Value {
         m.insert(n.clone(), json!(v));
     }
     Value::Object(m)
+}
+
+/// `j1,j2,` then per wheel the RMS travel [m] and the tyre-load ratio.
+fn summary_csv(d: &DesignSummary) -> String {
+    let mut cells = vec![format!("{}", d.j1), format!("{}", d.j2)];
+    for w in &d.wheels {
+        cells.push(format!("{}", w.suspension_deflection_rms));
+        cells.push(format!("{}", w.tyre_load_ratio));
+    }
+    cells.join(",")
 }
 
 fn summary_json(d: &DesignSummary) -> Value {
@@ -214,11 +224,11 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
         Index::RoadHolding => "N",
     };
     let mut out = format!(
-        "{} optimum of {} at {} m/s: J = {:.6} {unit} ({} iterations, {} evaluations, {})\n",
+        "{} optimum of {} at {} m/s: J = {} {unit} ({} iterations, {} evaluations, {})\n",
         index_name(o.index),
         s.vehicle.model_name(),
         crate::output::short(s.speed),
-        o.j,
+        fixed(o.j, 6),
         o.iterations,
         o.evaluations,
         if o.converged {
@@ -236,9 +246,9 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
         out += &format!("  {n:<24} {v:>10.2} {q:>12.2} {r:>13.4}\n");
     }
     out += &format!(
-        "  J with the QCM values: {:.6} {unit} (+{:.4} %)",
-        o.qcm.j,
-        100.0 * o.qcm.penalty
+        "  J with the QCM values: {} {unit} (+{} %)",
+        fixed(o.qcm.j, 6),
+        fixed(100.0 * o.qcm.penalty, 4)
     );
     out += "\n";
     out += &summary_text("optimum", &o.design);
@@ -297,7 +307,22 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         .iter()
         .map(|(n, _)| n.as_str())
         .collect();
-    let mut out = format!("speed,j,{},qcm_j,qcm_penalty,converged\n", names.join(","));
+    let wheel_columns = |d: &DesignSummary| -> Vec<String> {
+        d.wheels
+            .iter()
+            .flat_map(|w| {
+                [
+                    format!("suspension_deflection.{}", w.wheel),
+                    format!("tyre_load_ratio.{}", w.wheel),
+                ]
+            })
+            .collect()
+    };
+    let mut out = format!(
+        "speed,j,{},qcm_j,qcm_penalty,converged,j1,j2,{}\n",
+        names.join(","),
+        wheel_columns(&points[0].optimum.design).join(",")
+    );
     for p in &points {
         let vals: Vec<String> = p
             .optimum
@@ -306,13 +331,14 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
             .map(|(_, v)| format!("{v}"))
             .collect();
         out += &format!(
-            "{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{}\n",
             p.speed,
             p.optimum.j,
             vals.join(","),
             p.optimum.qcm.j,
             p.optimum.qcm.penalty,
-            p.optimum.converged
+            p.optimum.converged,
+            summary_csv(&p.optimum.design)
         );
     }
     out.pop();
@@ -336,7 +362,7 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
     for (flag, n) in [("--x", &xn), ("--y", &yn)] {
         if !s.vehicle.parameter_names().contains(&n.as_str()) {
             return Err(format!(
-                "{flag}: unknown parameter {n:?} for the {} model (known: {})",
+                "{flag}: unknown parameter {n:?} for the {} model (known: {}; see `ridehold params FILE`)",
                 s.vehicle.model_name(),
                 s.vehicle.parameter_names().join(", ")
             ));
@@ -358,7 +384,14 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
         }))
         .map_err(|e| format!("cannot format the JSON output: {e}"));
     }
-    let mut out = String::from("x,y,j\n");
+    // the header names what it holds: the two parameters and the index
+    let mut out = format!(
+        "{xn},{yn},{}\n",
+        match idx {
+            Index::Comfort => "j1",
+            Index::RoadHolding => "j2",
+        }
+    );
     for (iy, yv) in ys.iter().enumerate() {
         for (ix, xv) in xs.iter().enumerate() {
             out += &format!("{xv},{yv},{}\n", j[iy * xs.len() + ix]);
@@ -384,7 +417,7 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
     if a.json {
         let v: Vec<Value> = front
             .iter()
-            .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged}))
+            .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "constraints": p.constraints, "design": summary_json(&p.design)}))
             .collect();
         return to_json(&Value::Array(v));
     }
@@ -393,17 +426,25 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         .iter()
         .map(|(n, _)| n.as_str())
         .collect();
-    let mut out = format!("weight,j1,j2,{},converged\n", names.join(","));
+    let mut out = format!("weight,j1,j2,{},converged", names.join(","));
+    for w in &front[0].design.wheels {
+        out += &format!(",suspension_deflection.{0},tyre_load_ratio.{0}", w.wheel);
+    }
+    out.push('\n');
     for p in &front {
         let vals: Vec<String> = p.parameters.iter().map(|(_, v)| format!("{v}")).collect();
         out += &format!(
-            "{},{},{},{},{}\n",
+            "{},{},{},{},{}",
             p.weight,
             p.j1,
             p.j2,
             vals.join(","),
             p.converged
         );
+        for w in &p.design.wheels {
+            out += &format!(",{},{}", w.suspension_deflection_rms, w.tyre_load_ratio);
+        }
+        out.push('\n');
     }
     out.pop();
     Ok(out)

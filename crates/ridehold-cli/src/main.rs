@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use ridehold_response::{evaluate, Correlation, RideResponse};
+use ridehold_response::{evaluate, Correlation, RideResponse, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde_json::json;
 
@@ -49,6 +49,17 @@ enum Command {
     Road(RoadProfileArgs),
     /// Time-domain simulation on a synthesised road, against the covariance analysis.
     Simulate(SimulateArgs),
+    /// Every parameter of a vehicle file with its value and unit; design parameters marked.
+    Params(ParamsArgs),
+}
+
+#[derive(Args)]
+struct ParamsArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    /// JSON output.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -233,7 +244,7 @@ struct GridArgs {
     y: String,
     #[command(flatten)]
     road: RoadArgs,
-    /// CSV output, one line per point: x,y,j (the default).
+    /// CSV output, one line per point: X_NAME,Y_NAME,j1 or j2 (the default).
     #[arg(long, conflicts_with = "json")]
     csv: bool,
     /// JSON output.
@@ -260,6 +271,17 @@ struct EvalArgs {
     file: PathBuf,
     #[command(flatten)]
     road: RoadArgs,
+    /// The fixed design over speeds START:STOP:STEP [m/s], as a table (or --csv, --json).
+    #[arg(
+        long,
+        value_name = "START:STOP:STEP",
+        allow_hyphen_values = true,
+        conflicts_with = "speed"
+    )]
+    speeds: Option<String>,
+    /// CSV output (with --speeds).
+    #[arg(long, requires = "speeds", conflicts_with = "json")]
+    csv: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -288,6 +310,7 @@ fn text_command(command: Command) -> Result<String, Failure> {
         Command::Grid(args) => design::grid_cmd(args)?,
         Command::Pareto(args) => design::pareto_cmd(args)?,
         Command::Simulate(args) => time_domain::simulate_cmd(args)?,
+        Command::Params(args) => params(args)?,
         Command::Road(_) => unreachable!("streamed by main"),
     })
 }
@@ -328,7 +351,122 @@ fn overrides(r: &RoadArgs) -> Overrides {
     }
 }
 
+/// `ridehold params FILE`.
+fn params(args: ParamsArgs) -> Result<String, String> {
+    let s = load(&args.file, &Overrides::default())?;
+    let v = &s.vehicle;
+    let rows: Vec<(&str, f64, &str, bool)> = v
+        .parameter_names()
+        .iter()
+        .map(|n| {
+            let value = v.parameter(n).map_err(|e| e.to_string())?;
+            Ok((
+                *n,
+                value,
+                ridehold_vehicle::parameter_unit(n),
+                v.design_parameters().contains(n),
+            ))
+        })
+        .collect::<Result<_, String>>()?;
+    if args.json {
+        let list: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(n, value, unit, design)| json!({"name": n, "value": value, "unit": unit, "design": design}))
+            .collect();
+        return scenario::to_json(&json!({"model": v.model_name(), "parameters": list}));
+    }
+    let mut out = format!(
+        "{} parameters (* = design parameter: --vary, --x/--y, --min/--max)\n",
+        v.model_name()
+    );
+    for (n, value, unit, design) in rows {
+        out += &format!(
+            "  {} {n:<32} {:>14} {unit}\n",
+            if design { "*" } else { " " },
+            output::short(value)
+        );
+    }
+    out.pop();
+    Ok(out)
+}
+
+/// `ridehold eval FILE --speeds START:STOP:STEP`: the fixed design over speeds.
+fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
+    let scenario = load(&args.file, &overrides(&args.road))?;
+    let speeds = ridehold_optim::studies::stepped_range("--speeds", text)
+        .map_err(|e| format!("--speeds: {e}"))?;
+    let mut rows = Vec::with_capacity(speeds.len());
+    for &v in &speeds {
+        let ex = RoadExcitation::new(scenario.road, v, scenario.correlation)
+            .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
+        let r = evaluate(&scenario.vehicle, &ex)
+            .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?;
+        rows.push((v, r));
+    }
+    if args.json {
+        let list: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(v, r)| {
+                let mut one = scenario.clone();
+                one.speed = *v;
+                eval_json(&one, r)
+            })
+            .collect();
+        return scenario::to_json(&serde_json::Value::Array(list));
+    }
+    let wheels: Vec<String> = rows[0].1.wheels.iter().map(|w| w.wheel.clone()).collect();
+    let mut out = String::new();
+    if args.csv {
+        out += "speed,j1,j2";
+        for w in &wheels {
+            out += &format!(",tyre_load.{w},suspension_deflection.{w}");
+        }
+        out.push('\n');
+        for (v, r) in &rows {
+            out += &format!("{v},{},{}", r.j1, r.j2);
+            for w in &r.wheels {
+                out += &format!(",{},{}", w.tyre_load_rms, w.suspension_deflection_rms);
+            }
+            out.push('\n');
+        }
+    } else {
+        out += &format!(
+            "{} over speeds: J1 [m/s^2], J2 [N], per wheel tyre load RMS [N] / travel RMS [mm]\n",
+            scenario.vehicle.model_name()
+        );
+        out += &format!("  {:>8} {:>12} {:>12}", "V [m/s]", "J1", "J2");
+        for w in &wheels {
+            out += &format!(" {:>22}", w);
+        }
+        out.push('\n');
+        for (v, r) in &rows {
+            out += &format!(
+                "  {:>8} {:>12} {:>12}",
+                output::short(*v),
+                fixed(r.j1, 6),
+                fixed(r.j2, 3)
+            );
+            for w in &r.wheels {
+                out += &format!(
+                    " {:>22}",
+                    format!(
+                        "{} / {}",
+                        fixed(w.tyre_load_rms, 3),
+                        fixed(1e3 * w.suspension_deflection_rms, 3)
+                    )
+                );
+            }
+            out.push('\n');
+        }
+    }
+    out.pop();
+    Ok(out)
+}
+
 fn eval(args: EvalArgs) -> Result<String, String> {
+    if let Some(text) = args.speeds.clone() {
+        return eval_speeds(&args, &text);
+    }
     let scenario = load(&args.file, &overrides(&args.road))?;
     let ex = scenario.excitation()?;
     let r = evaluate(&scenario.vehicle, &ex)

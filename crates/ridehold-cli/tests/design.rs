@@ -108,7 +108,8 @@ fn sweep_and_grid() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(text.lines().count(), 1 + 12);
-    assert_eq!(text.lines().next().unwrap(), "x,y,j");
+    // the header names the two parameters and the index
+    assert_eq!(text.lines().next().unwrap(), "spring_stiffness,damping,j1");
     let v = json(&run(&[
         "grid",
         f,

@@ -115,6 +115,10 @@ fn arguments() -> impl Strategy<Value = Vec<String>> {
             "--x".into(), format!("{p}=100:3000:3"), "--y".into(), "tyre_stiffness=1e4:1e6:3".into(),
         ]),
         1 => prop::sample::select(vec!["2", "1e9", "-1"]).prop_map(|d| vec!["simulate".into(), "--duration".into(), d.into(), "--json".into()]),
+        1 => (objective.clone(), prop::sample::select(vec!["suspension_deflection.front<=0.01", "suspension_deflection<=0.01", "tyre_load_ratio.left<=0.2", "j2<=1", "j1<=-1", "j2<=nan"]))
+            .prop_map(|(o, c)| vec!["optimise".into(), "--objective".into(), o.into(), "--constraint".into(), c.into(), "--json".into()]),
+        1 => prop::sample::select(vec![vec!["params"], vec!["params", "--json"], vec!["eval", "--speeds", "5:15:5"], vec!["eval", "--speeds", "1:1e9:1", "--csv"]])
+            .prop_map(|v| v.into_iter().map(String::from).collect()),
     ]
 }
 
@@ -179,9 +183,11 @@ fn check(args: &[String], file_text: &str) -> Result<(), TestCaseError> {
             let mut nulls = Vec::new();
             null_keys(&v, "", &mut nulls);
             prop_assert!(
-                nulls.iter().all(|k| [".delay", ".class", ".relative_error"]
+                nulls
                     .iter()
-                    .any(|end| k.ends_with(end))),
+                    .all(|k| [".delay", ".class", ".relative_error", ".degenerate"]
+                        .iter()
+                        .any(|end| k.ends_with(end))),
                 "null at {nulls:?}: {}",
                 context()
             );

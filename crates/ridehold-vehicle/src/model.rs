@@ -5,6 +5,26 @@ use crate::{Contact, MechanicalSystem, Output, VehicleError};
 /// Standard gravity $g$ [m/s$^2$], as ISO 8608 users and tyre data sheets use it (9.81).
 pub const GRAVITY: f64 = 9.81;
 
+/// The SI unit of a parameter of the bundled models, from its name (`front.damping` is
+/// N s/m): `kg` for masses, `kg m^2` for inertias, `N/m` for stiffnesses (springs, tyres,
+/// bars), `N s/m` for dampers, `m` for lengths; `""` for a name it does not know.
+pub fn parameter_unit(name: &str) -> &'static str {
+    let base = name.rsplit('.').next().unwrap_or(name);
+    if base.ends_with("_mass") {
+        "kg"
+    } else if base.ends_with("_inertia") {
+        "kg m^2"
+    } else if base.ends_with("stiffness") {
+        "N/m"
+    } else if base == "damping" {
+        "N s/m"
+    } else if base.starts_with("cg_to_") || base == "half_track" || base.starts_with("head_") {
+        "m"
+    } else {
+        ""
+    }
+}
+
 /// What every vehicle model offers the response and optimisation layers.
 pub trait VehicleModel: Clone + std::fmt::Debug {
     /// The model's name as written in a vehicle file (`quarter-car`, ...).

@@ -1,0 +1,232 @@
+//! `--constraint`, the reports at every optimum, `eval --speeds` and `params` (issue 13).
+
+mod common;
+
+use common::*;
+
+fn vary_all() -> [&'static str; 2] {
+    [
+        "--vary",
+        "front.spring_stiffness,front.damping,rear.spring_stiffness,rear.damping",
+    ]
+}
+
+/// The constrained pitch-car optimum re-evaluated with `eval` meets every limit (the numbers
+/// of the library test against SciPy's SLSQP: J1 = 0.309027254 m/s^2).
+#[test]
+fn a_constrained_optimum_meets_every_limit_when_re_evaluated() {
+    let pitch = example("table-5-2-pitch");
+    let [v, list] = vary_all();
+    let o = json(&run(&[
+        "optimise",
+        &pitch,
+        "--objective",
+        "comfort",
+        v,
+        list,
+        "--constraint",
+        "suspension_deflection.front<=0.012",
+        "--constraint",
+        "suspension_deflection.rear<=0.012",
+        "--constraint",
+        "j2<=700",
+        "--json",
+    ]));
+    assert_eq!(o["converged"], true);
+    let cs = o["constraints"].as_array().unwrap();
+    assert_eq!(cs.len(), 3);
+    for c in cs {
+        for key in ["name", "limit", "value", "active"] {
+            assert!(c.get(key).is_some(), "{c}");
+        }
+    }
+    assert_eq!(cs[2]["active"], true);
+    // write the optimum into the file and evaluate it
+    let text = std::fs::read_to_string(&pitch).unwrap();
+    let p = &o["parameters"];
+    let mut out = String::new();
+    let mut section = "";
+    for line in text.lines() {
+        if line.starts_with('[') {
+            section = line.trim_matches(|c| c == '[' || c == ']');
+        }
+        let key = line.split('=').next().unwrap_or("").trim();
+        let name = format!("{section}.{key}");
+        match p.get(&name) {
+            Some(value) if !section.is_empty() => out += &format!("{key} = {value}\n"),
+            _ => out += &format!("{line}\n"),
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("ridehold-constraints-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("optimum.toml");
+    std::fs::write(&file, out).unwrap();
+    let e = json(&run(&["eval", file.to_str().unwrap(), "--json"]));
+    assert!(e["j2"].as_f64().unwrap() <= 700.0 * (1.0 + 1e-6));
+    for w in e["wheels"].as_array().unwrap() {
+        assert!(w["suspension_deflection_rms"].as_f64().unwrap() <= 0.012 * (1.0 + 1e-6));
+    }
+    assert!((e["j1"].as_f64().unwrap() / 0.309027254 - 1.0).abs() < 1e-5);
+    // both indices at the optimum and for the file's own design
+    assert!((o["design"]["j1"].as_f64().unwrap() - e["j1"].as_f64().unwrap()).abs() < 1e-9);
+    assert!(
+        o["initial"]["wheels"][0]["tyre_load_ratio"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+}
+
+#[test]
+fn free_springs_for_comfort_are_reported_degenerate() {
+    let [v, list] = vary_all();
+    let o = json(&run(&[
+        "optimise",
+        &example("table-5-2-pitch"),
+        "--objective",
+        "comfort",
+        v,
+        list,
+        "--json",
+    ]));
+    let on_bound: Vec<&str> = o["on_bound"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    assert!(on_bound.contains(&"front.spring_stiffness"), "{on_bound:?}");
+    assert!(o["degenerate"]
+        .as_str()
+        .unwrap()
+        .contains("--constraint suspension_deflection"));
+}
+
+#[test]
+fn constraint_errors_are_one_line_naming_the_constraint() {
+    let pitch = example("table-5-2-pitch");
+    fails_with(
+        run(&[
+            "optimise",
+            &pitch,
+            "--objective",
+            "comfort",
+            "--constraint",
+            "travel<=0.01",
+        ]),
+        &["--constraint", "travel", "suspension_deflection.front"],
+    );
+    fails(
+        run(&[
+            "optimise",
+            &pitch,
+            "--objective",
+            "comfort",
+            "--constraint",
+            "j2=700",
+        ]),
+        "--constraint: expected NAME<=LIMIT",
+    );
+    fails_with(
+        run(&[
+            "optimise",
+            &example("qcm-section-3-5"),
+            "--objective",
+            "comfort",
+            "--constraint",
+            "tyre_load.wheel<=1",
+        ]),
+        &["--constraint", "tyre_load.wheel <= 1 cannot be met"],
+    );
+}
+
+#[test]
+fn sweep_and_pareto_take_constraints_and_report_both_indices() {
+    let pitch = example("table-5-2-pitch");
+    let out = run(&[
+        "sweep",
+        &pitch,
+        "--objective",
+        "comfort",
+        "--speeds",
+        "20:22:1",
+        "--constraint",
+        "suspension_deflection.front<=0.007",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "suspension_deflection.front")
+        .unwrap();
+    assert!(header.contains(&"j1") && header.contains(&"tyre_load_ratio.rear"));
+    for line in text.lines().skip(1) {
+        let travel: f64 = line.split(',').nth(col).unwrap().parse().unwrap();
+        assert!(travel <= 0.007 * (1.0 + 1e-6), "{line}");
+    }
+    let front = json(&run(&[
+        "pareto",
+        &pitch,
+        "--points",
+        "3",
+        "--constraint",
+        "suspension_deflection.rear<=0.007",
+        "--json",
+    ]));
+    for p in front.as_array().unwrap() {
+        let travel = p["design"]["wheels"][1]["suspension_deflection_rms"]
+            .as_f64()
+            .unwrap();
+        assert!(travel <= 0.007 * (1.0 + 1e-6), "{p}");
+    }
+}
+
+/// `eval --speeds` equals one `eval --speed` per speed.
+#[test]
+fn eval_over_speeds_equals_single_evaluations() {
+    let pitch = example("table-5-2-pitch");
+    let all = json(&run(&["eval", &pitch, "--speeds", "10:30:10", "--json"]));
+    let all = all.as_array().unwrap();
+    assert_eq!(all.len(), 3);
+    for (i, v) in ["10", "20", "30"].iter().enumerate() {
+        let one = json(&run(&["eval", &pitch, "--speed", v, "--json"]));
+        assert_eq!(all[i]["j1"], one["j1"]);
+        assert_eq!(all[i]["j2"], one["j2"]);
+        assert_eq!(all[i]["road"]["speed"], one["road"]["speed"]);
+    }
+    let csv = run(&["eval", &pitch, "--speeds", "10:30:10", "--csv"]);
+    let text = String::from_utf8(csv.stdout).unwrap();
+    assert_eq!(text.lines().count(), 4);
+    assert!(text.starts_with("speed,j1,j2,tyre_load.front"));
+    fails(run(&["eval", &pitch, "--speeds", "0:10:1"]), "--speeds");
+}
+
+#[test]
+fn params_lists_every_parameter_with_unit_and_marks_the_design_ones() {
+    let v = json(&run(&["params", &example("table-5-2-pitch"), "--json"]));
+    let list = v["parameters"].as_array().unwrap();
+    assert_eq!(list.len(), 13);
+    let find = |n: &str| list.iter().find(|p| p["name"] == n).unwrap().clone();
+    assert_eq!(find("front.damping")["unit"], "N s/m");
+    assert_eq!(find("front.damping")["design"], true);
+    assert_eq!(find("pitch_inertia")["unit"], "kg m^2");
+    assert_eq!(find("sprung_mass")["design"], false);
+    assert_eq!(find("cg_to_rear_axle")["value"], 1.062);
+    // an unknown name points to it
+    fails(
+        run(&[
+            "optimise",
+            &example("table-5-2-pitch"),
+            "--objective",
+            "comfort",
+            "--vary",
+            "front.dampr",
+        ]),
+        "ridehold params FILE",
+    );
+}
