@@ -4,6 +4,7 @@
 //! With `--check` it writes into a temporary folder and fails on any difference from what is
 //! committed, so CI catches stale results.
 
+mod beyond;
 mod chapter5;
 mod figures;
 mod maps;
@@ -53,6 +54,8 @@ fn reproduce(check: bool) -> Result<()> {
     let mut artifacts = report::all(&maps::report(&notes), &shared)?;
     artifacts.extend(figures::all(&shared).context("while drawing the figures")?);
     artifacts.extend(maps);
+    println!("reproduce: beyond the thesis");
+    artifacts.extend(beyond::all().context("while computing the results beyond the thesis")?);
     let results = root().join("docs/results");
     if check {
         let tmp = std::env::temp_dir().join(format!("ridehold-reproduce-{}", std::process::id()));
