@@ -9,7 +9,7 @@ use crate::figures::{chart, Line};
 use crate::vehicles::class_b;
 use crate::Artifact;
 
-/// RMS travel limit of the constrained front [m]: 3 sigma = 21 mm within a bump-stop clearance
+/// RMS travel limit of the constrained front \[m\]: 3 sigma = 21 mm within a bump-stop clearance
 /// of about 25 mm, a compact car's.
 const TRAVEL_LIMIT: f64 = 0.007;
 /// Points on each front.

@@ -52,11 +52,11 @@ pub fn class_b(speed: f64, correlation: Correlation) -> Result<RoadExcitation> {
 pub struct References {
     /// $\pi^2 m_{s,i}$ \[N/m\].
     pub comfort_spring: [f64; 2],
-    /// Eq. (3.30) at the comfort springs [N s/m].
+    /// Eq. (3.30) at the comfort springs \[N s/m\].
     pub comfort_damper: [f64; 2],
     /// Eq. (3.34) \[N/m\].
     pub road_spring: [f64; 2],
-    /// Eq. (3.35) [N s/m].
+    /// Eq. (3.35) \[N s/m\].
     pub road_damper: [f64; 2],
 }
 

@@ -419,7 +419,11 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
             .iter()
             .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "constraints": p.constraints, "design": summary_json(&p.design)}))
             .collect();
-        return to_json(&Value::Array(v));
+        let initial = DesignSummary::new(
+            &s.vehicle,
+            &ridehold_response::evaluate(&s.vehicle, &ex).map_err(|e| e.to_string())?,
+        );
+        return to_json(&json!({"points": v, "initial": summary_json(&initial)}));
     }
     let names: Vec<&str> = front[0]
         .parameters

@@ -99,7 +99,7 @@ fn free_springs_for_comfort_are_reported_degenerate() {
     assert!(o["degenerate"]
         .as_str()
         .unwrap()
-        .contains("--constraint suspension_deflection"));
+        .contains("--constraint 'suspension_deflection"));
 }
 
 #[test]
@@ -178,7 +178,7 @@ fn sweep_and_pareto_take_constraints_and_report_both_indices() {
         "suspension_deflection.rear<=0.007",
         "--json",
     ]));
-    for p in front.as_array().unwrap() {
+    for p in front["points"].as_array().unwrap() {
         let travel = p["design"]["wheels"][1]["suspension_deflection_rms"]
             .as_f64()
             .unwrap();

@@ -129,7 +129,8 @@ fn pareto_front_of_every_bundled_vehicle() {
     for p in examples() {
         let f = p.to_str().unwrap();
         let v = json(&run(&["pareto", f, "--points", "4", "--json"]));
-        let pts = v.as_array().unwrap();
+        let pts = v["points"].as_array().unwrap();
+        assert!(v["initial"]["j1"].as_f64().unwrap() > 0.0, "{f}");
         assert_eq!(pts.len(), 4, "{f}");
         for w in pts.windows(2) {
             let (a, b) = (&w[0], &w[1]);

@@ -760,7 +760,7 @@ fn degenerate<V: VehicleModel>(
         return Some(format!(
             "degenerate: {} went to 0; J1 falls towards 0 as the springs and dampers soften while \
              the suspension travel grows without bound; add a travel limit such as \
-             --constraint suspension_deflection.{wheel}<=0.03 (3 sigma within a 90 mm bump-stop \
+             --constraint 'suspension_deflection.{wheel}<=0.03' (3 sigma within a 90 mm bump-stop \
              clearance)",
             springs
                 .iter()

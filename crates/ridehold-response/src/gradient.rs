@@ -50,9 +50,9 @@ impl Index {
 pub enum Measure {
     /// An index, $J_1$ or $J_2$.
     Index(Index),
-    /// The RMS dynamic tyre load of wheel `i` (in the order of the model's contacts) [N].
+    /// The RMS dynamic tyre load of wheel `i` (in the order of the model's contacts) \[N\].
     TyreLoad(usize),
-    /// The RMS suspension deflection (working space) of wheel `i` [m].
+    /// The RMS suspension deflection (working space) of wheel `i` \[m\].
     SuspensionDeflection(usize),
 }
 

@@ -17,7 +17,7 @@ pub struct AxleParameters {
     pub tyre_stiffness: f64,
     /// Suspension spring stiffness $k_f$ or $k_r$ \[N/m\] at the wheel.
     pub spring_stiffness: f64,
-    /// Suspension damping $c_f$ or $c_r$ [N s/m] at the wheel.
+    /// Suspension damping $c_f$ or $c_r$ \[N s/m\] at the wheel.
     pub damping: f64,
 }
 

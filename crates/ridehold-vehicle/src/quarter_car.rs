@@ -19,7 +19,7 @@ pub struct QuarterCarParameters {
     pub tyre_stiffness: f64,
     /// Suspension spring stiffness $k_s$ \[N/m\] at the wheel.
     pub spring_stiffness: f64,
-    /// Suspension damping $c_s$ [N s/m] at the wheel.
+    /// Suspension damping $c_s$ \[N s/m\] at the wheel.
     pub damping: f64,
 }
 

@@ -26,7 +26,7 @@ pub struct RollHalfCarParameters {
     pub head_height: f64,
     /// Suspension spring stiffness $k_s$ of each wheel \[N/m\].
     pub spring_stiffness: f64,
-    /// Suspension damping $c_s$ of each wheel [N s/m].
+    /// Suspension damping $c_s$ of each wheel \[N s/m\].
     pub damping: f64,
     /// Anti-roll bar equivalent vertical stiffness $k_r$ \[N/m\]: the bar force is
     /// $F_\text{ARB} = k_r(2a\theta + z_{u,r} - z_{u,l})$ (section 4.2); zero means no bar.

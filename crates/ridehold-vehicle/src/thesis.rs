@@ -16,7 +16,7 @@ pub const HEAD_HEIGHT: f64 = 0.6;
 /// The quarter car of section 3.5: $m_s = 250$ kg, $m_u = 35$ kg, $k_t = 150$ kN/m.
 ///
 /// # Errors
-/// The constructor's validation of `spring_stiffness` \[N/m\] and `damping` [N s/m].
+/// The constructor's validation of `spring_stiffness` \[N/m\] and `damping` \[N s/m\].
 pub fn section_3_5(spring_stiffness: f64, damping: f64) -> Result<QuarterCar, VehicleError> {
     QuarterCar::new(QuarterCarParameters {
         sprung_mass: 250.0,
@@ -31,7 +31,7 @@ pub fn section_3_5(spring_stiffness: f64, damping: f64) -> Result<QuarterCar, Ve
 /// $m_u = 40$ kg, $k_t = 110$ kN/m, $a = 1.25$ m, $l = 0.6$ m.
 ///
 /// # Errors
-/// The constructor's validation of the spring \[N/m\], damper [N s/m] and bar \[N/m\].
+/// The constructor's validation of the spring \[N/m\], damper \[N s/m\] and bar \[N/m\].
 pub fn table_4_1(
     spring_stiffness: f64,
     damping: f64,
@@ -50,7 +50,7 @@ pub fn table_4_1(
     })
 }
 
-/// The symmetric pitch half car of Table 5.1 with spring `k` \[N/m\] and damper `c` [N s/m] on
+/// The symmetric pitch half car of Table 5.1 with spring `k` \[N/m\] and damper `c` \[N s/m\] on
 /// both axles: $m_s = 600$ kg, $I_y = 1100$ kg m$^2$, $b_1 = b_2 = 1.25$ m, $m_f = m_r = 40$ kg,
 /// $k_{tf} = k_{tr} = 110$ kN/m, $l$ = [`HEAD_HEIGHT`].
 ///

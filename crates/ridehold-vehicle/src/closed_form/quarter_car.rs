@@ -23,7 +23,7 @@ pub fn comfort_optimal_stiffness() -> f64 {
     0.0
 }
 
-/// Comfort-optimal damping for a given stiffness, $c^*_{s,J_1} = k_s\sqrt{(m_s+m_u)/k_t}$ [N s/m], Eq. (3.30).
+/// Comfort-optimal damping for a given stiffness, $c^*_{s,J_1} = k_s\sqrt{(m_s+m_u)/k_t}$ \[N s/m\], Eq. (3.30).
 pub fn comfort_optimal_damping(
     sprung_mass: f64,
     unsprung_mass: f64,
@@ -43,7 +43,7 @@ pub fn road_holding_optimal_stiffness(
     tyre_stiffness * sprung_mass * unsprung_mass / (m * m)
 }
 
-/// Road-holding-optimal damping $c^*_{s,J_2} = \sqrt{k_tm_s^3m_u/(m_s+m_u)^3}$ [N s/m], Eq. (3.35),
+/// Road-holding-optimal damping $c^*_{s,J_2} = \sqrt{k_tm_s^3m_u/(m_s+m_u)^3}$ \[N s/m\], Eq. (3.35),
 /// independent of the stiffness.
 pub fn road_holding_optimal_damping(
     sprung_mass: f64,
