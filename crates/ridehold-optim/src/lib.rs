@@ -30,12 +30,15 @@
 mod constraints;
 mod error;
 mod optimise;
+mod pareto;
+mod problem;
 pub mod qcm;
+mod solve;
 pub mod studies;
+mod summary;
 
 pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
 pub use error::OptimError;
-pub use optimise::{
-    default_parameters, optimise, pareto_front, Bounds, DesignSummary, Optimum, Options,
-    ParetoPoint, QcmBaseline, WheelSummary,
-};
+pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};
+pub use pareto::{pareto_front, ParetoPoint};
+pub use summary::{DesignSummary, WheelSummary};

@@ -1,0 +1,104 @@
+//! The $J_1$-$J_2$ Pareto front (Fig. 3.6).
+
+use std::cell::Cell;
+
+use argmin::core::{TerminationReason, TerminationStatus};
+use ridehold_response::{evaluate, Index, RoadExcitation};
+use ridehold_vehicle::VehicleModel;
+use serde::Serialize;
+
+use crate::constraints::ConstraintReport;
+use crate::problem::{transforms, vehicle_at, Objective, Setup};
+use crate::solve::{reports, solve};
+use crate::summary::DesignSummary;
+use crate::{optimise, OptimError, Options};
+
+/// One point of a Pareto front.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParetoPoint {
+    /// Weight $w$ of the comfort term in $wJ_1/r_1 + (1 - w)J_2/r_2$.
+    pub weight: f64,
+    /// $J_1$ [m/s$^2$] at the point.
+    pub j1: f64,
+    /// $J_2$ \[N\] at the point.
+    pub j2: f64,
+    /// The varied parameters at the point.
+    pub parameters: Vec<(String, f64)>,
+    /// Whether L-BFGS reported convergence (and, with constraints, the KKT conditions hold).
+    pub converged: bool,
+    /// The constraints at the point.
+    pub constraints: Vec<ConstraintReport>,
+    /// Per-wheel travel and tyre-load ratio at the point.
+    pub design: DesignSummary,
+}
+
+/// The $J_1$-$J_2$ Pareto front (Fig. 3.6) by the weighted-sum method on normalised indices:
+/// for $w = 0, 1/N, \dots, (N-1)/N$ minimise $wJ_1/r_1 + (1 - w)J_2/r_2$, with $r_1$, $r_2$ the
+/// indices at the road-holding optimum (the front's $w = 0$ end), each point warm-started from
+/// its neighbour. `options.index` is ignored; `options.vary` defaults to the road-holding set.
+///
+/// # Errors
+/// Those of [`optimise`]; [`OptimError::BadRange`] for fewer than 2 points.
+pub fn pareto_front<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    points: usize,
+) -> Result<Vec<ParetoPoint>, OptimError> {
+    if !(2..=10_000).contains(&points) {
+        return Err(OptimError::BadRange {
+            what: "--points".into(),
+            reason: format!("needs 2 <= N <= 10000, got {points}"),
+        });
+    }
+    let mut rh = options.clone();
+    rh.index = Index::RoadHolding;
+    let anchor = optimise(vehicle, excitation, &rh)?;
+    let r = evaluate(&anchor.vehicle, excitation)?;
+    let (r1, r2) = (r.j1, r.j2);
+    let names: Vec<String> = anchor.parameters.iter().map(|(n, _)| n.clone()).collect();
+    let transforms = transforms(&names, &options.bounds)?;
+    let mut x: Vec<f64> = anchor
+        .parameters
+        .iter()
+        .zip(&transforms)
+        .map(|((_, v), t)| t.unconstrained(*v))
+        .collect();
+    let mut out = Vec::with_capacity(points);
+    let pareto_counter = Cell::new(0);
+    let setup = Setup {
+        vehicle,
+        excitation,
+        names: names.clone(),
+        transforms: transforms.clone(),
+    };
+    for i in 0..points {
+        let w = i as f64 / points as f64;
+        let objective = Objective::Weighted { w, r1, r2 };
+        let make = |penalty| setup.problem(objective, 1.0, penalty, &pareto_counter);
+        let solved = solve(make, x, &options.constraints, options.max_iterations)?;
+        let (best, termination) = (solved.x, solved.termination);
+        x = best;
+        let converged = solved.kkt
+            && matches!(
+                termination,
+                TerminationStatus::Terminated(TerminationReason::SolverConverged)
+            );
+        let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
+        let rr = evaluate(&v, excitation)?;
+        let parameters = names
+            .iter()
+            .map(|n| Ok((n.clone(), v.parameter(n)?)))
+            .collect::<Result<_, OptimError>>()?;
+        out.push(ParetoPoint {
+            weight: w,
+            j1: rr.j1,
+            j2: rr.j2,
+            parameters,
+            converged,
+            constraints: reports(&options.constraints, &solved.multipliers, &rr),
+            design: DesignSummary::new(&v, &rr),
+        });
+    }
+    Ok(out)
+}

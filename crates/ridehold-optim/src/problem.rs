@@ -1,0 +1,317 @@
+//! The problem argmin minimises: the varied parameters mapped to unconstrained variables
+//! ([`Transform`]), $J/J_0$ (or a weighted sum, or an augmented Lagrangian) and its exact
+//! gradient in those variables, with one evaluation cached for argmin's separate cost and
+//! gradient calls; and the L-BFGS set-up every optimisation shares ([`minimise`]).
+
+use std::cell::{Cell, RefCell};
+
+use argmin::core::{
+    CostFunction, Error as ArgminError, Executor, Gradient, State, TerminationStatus,
+};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+use ridehold_response::{index_gradient, measure_gradient, Index, ResponseError, RoadExcitation};
+use ridehold_vehicle::VehicleModel;
+
+use crate::constraints::Penalty;
+use crate::OptimError;
+
+/// The transforms of the varied `names` under `bounds`, validated: a lower bound finite and
+/// $\ge 0$ (0 when none), an upper bound finite and above it.
+///
+/// # Errors
+/// [`OptimError::BadBounds`].
+pub(crate) fn transforms(
+    names: &[String],
+    bounds: &[(String, crate::Bounds)],
+) -> Result<Vec<Transform>, OptimError> {
+    let mut out = Vec::with_capacity(names.len());
+    for n in names {
+        let b = bounds
+            .iter()
+            .find(|(m, _)| m == n)
+            .map(|(_, b)| *b)
+            .unwrap_or_default();
+        let lo = b.min.unwrap_or(0.0);
+        let bad = |reason: &str| OptimError::BadBounds {
+            name: n.clone(),
+            reason: reason.into(),
+        };
+        if !(lo.is_finite() && lo >= 0.0) {
+            return Err(bad("the lower bound must be finite and >= 0"));
+        }
+        if let Some(hi) = b.max {
+            if !hi.is_finite() {
+                return Err(bad("the upper bound must be finite"));
+            }
+            if hi <= lo {
+                return Err(bad(&format!("min {lo} is not below max {hi}")));
+            }
+        }
+        out.push(Transform { lo, hi: b.max });
+    }
+    Ok(out)
+}
+
+/// Maps an unconstrained $x$ to a parameter in its bounds: $\theta = l + e^x$ with only a lower
+/// bound $l \ge 0$ (log-parameters for $l = 0$), $\theta = l + (u - l)/(1 + e^{-x})$ with both.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Transform {
+    pub(crate) lo: f64,
+    pub(crate) hi: Option<f64>,
+}
+
+impl Transform {
+    /// $\theta(x)$ and $d\theta/dx$.
+    pub(crate) fn parameter(self, x: f64) -> (f64, f64) {
+        match self.hi {
+            None => {
+                let e = x.exp();
+                (self.lo + e, e)
+            }
+            Some(hi) => {
+                // the logistic, from the nearer bound so that neither loses digits: near the
+                // lower bound it is lo + (hi - lo) e^x, the log transform, however far hi is
+                let w = hi - self.lo;
+                let (s, c) = logistic(x);
+                let theta = if x <= 0.0 {
+                    self.lo + w * s
+                } else {
+                    hi - w * c
+                };
+                (theta, w * s * c)
+            }
+        }
+    }
+
+    /// $x(\theta)$, the inverse of [`Self::parameter`], for a start inside the bounds (a start
+    /// on a bound moves inside by $10^{-12}$ of the interval or of $\theta$, the smaller).
+    pub(crate) fn unconstrained(self, theta: f64) -> f64 {
+        match self.hi {
+            None => (theta - self.lo).max(1e-9 * theta.abs().max(1.0)).ln(),
+            Some(hi) => {
+                let floor = 1e-12 * (hi - self.lo).min(theta.abs().max(1.0));
+                let below = (theta - self.lo).max(floor);
+                let above = (hi - theta).max(floor);
+                below.ln() - above.ln()
+            }
+        }
+    }
+}
+
+/// $\sigma(x) = 1/(1 + e^{-x})$ and $1 - \sigma(x)$, each without cancellation.
+fn logistic(x: f64) -> (f64, f64) {
+    if x >= 0.0 {
+        let e = (-x).exp();
+        (1.0 / (1.0 + e), e / (1.0 + e))
+    } else {
+        let e = x.exp();
+        (e / (1.0 + e), 1.0 / (1.0 + e))
+    }
+}
+
+/// What a [`Problem`] minimises (before scaling by $J_0$ and adding constraint terms).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Objective {
+    /// One index.
+    Index(Index),
+    /// $wJ_1/r_1 + (1 - w)J_2/r_2$ (a point of the Pareto front).
+    Weighted { w: f64, r1: f64, r2: f64 },
+}
+
+/// What every [`Problem`] of one optimisation shares: the vehicle, the road and the varied
+/// parameters with their transforms.
+pub(crate) struct Setup<'a, V: VehicleModel> {
+    pub(crate) vehicle: &'a V,
+    pub(crate) excitation: &'a RoadExcitation,
+    pub(crate) names: Vec<String>,
+    pub(crate) transforms: Vec<Transform>,
+}
+
+impl<'a, V: VehicleModel> Setup<'a, V> {
+    /// The problem of `objective` scaled by `scale`, with the constraint terms `penalty`,
+    /// counting its evaluations in `evaluations`.
+    pub(crate) fn problem(
+        &self,
+        objective: Objective,
+        scale: f64,
+        penalty: Option<Penalty>,
+        evaluations: &'a Cell<u64>,
+    ) -> Problem<'a, V> {
+        Problem {
+            vehicle: self.vehicle,
+            excitation: self.excitation,
+            objective,
+            names: self.names.clone(),
+            transforms: self.transforms.clone(),
+            scale,
+            penalty,
+            cache: RefCell::new(None),
+            evaluations,
+        }
+    }
+}
+
+/// The last point evaluated: (x, f, gradient).
+type Cached = (Vec<f64>, f64, Vec<f64>);
+
+pub(crate) struct Problem<'a, V: VehicleModel> {
+    pub(crate) vehicle: &'a V,
+    pub(crate) excitation: &'a RoadExcitation,
+    pub(crate) objective: Objective,
+    pub(crate) names: Vec<String>,
+    pub(crate) transforms: Vec<Transform>,
+    pub(crate) scale: f64,
+    /// The augmented Lagrangian's constraint terms, if constrained.
+    pub(crate) penalty: Option<Penalty>,
+    pub(crate) cache: RefCell<Option<Cached>>,
+    pub(crate) evaluations: &'a Cell<u64>,
+}
+
+/// The vehicle at transformed parameters `x`, and $d\theta/dx$.
+pub(crate) fn vehicle_at<V: VehicleModel>(
+    vehicle: &V,
+    names: &[String],
+    transforms: &[Transform],
+    x: &[f64],
+) -> Result<(V, Vec<f64>), OptimError> {
+    let mut v = vehicle.clone();
+    let mut dtheta = Vec::with_capacity(x.len());
+    for ((name, t), &xi) in names.iter().zip(transforms).zip(x) {
+        let (theta, d) = t.parameter(xi);
+        v = v.with_parameter(name, theta)?;
+        dtheta.push(d);
+    }
+    Ok((v, dtheta))
+}
+
+impl<V: VehicleModel> Problem<'_, V> {
+    pub(crate) fn vehicle_at(&self, x: &[f64]) -> Result<(V, Vec<f64>), OptimError> {
+        vehicle_at(self.vehicle, &self.names, &self.transforms, x)
+    }
+
+    pub(crate) fn eval(&self, x: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
+        if let Some((cx, c, g)) = self.cache.borrow().as_ref() {
+            if cx.as_slice() == x {
+                return Ok((*c, g.clone()));
+            }
+        }
+        let (v, dtheta) = self.vehicle_at(x)?;
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let (value, gradient) = match self.objective {
+            Objective::Index(index) => {
+                let ig = index_gradient(&v, self.excitation, index, &names)?;
+                (ig.value, ig.gradient)
+            }
+            Objective::Weighted { w, r1, r2 } => {
+                let g1 = index_gradient(&v, self.excitation, Index::Comfort, &names)?;
+                let g2 = index_gradient(&v, self.excitation, Index::RoadHolding, &names)?;
+                let grad = g1
+                    .gradient
+                    .iter()
+                    .zip(&g2.gradient)
+                    .map(|(a, b)| w * a / r1 + (1.0 - w) * b / r2)
+                    .collect();
+                (w * g1.value / r1 + (1.0 - w) * g2.value / r2, grad)
+            }
+        };
+        self.evaluations.set(self.evaluations.get() + 1);
+        let mut f = value / self.scale;
+        let mut gradient: Vec<f64> = gradient.iter().map(|g| g / self.scale).collect();
+        if let Some(penalty) = &self.penalty {
+            for (i, c) in penalty.constraints.iter().enumerate() {
+                let m = measure_gradient(&v, self.excitation, c.measure(), &names)?;
+                let g = m.value * c.scale() - 1.0;
+                let (psi, slope) = penalty.term(i, g);
+                f += psi;
+                if slope != 0.0 {
+                    for (acc, dm) in gradient.iter_mut().zip(&m.gradient) {
+                        *acc += slope * c.scale() * dm;
+                    }
+                }
+            }
+        }
+        let g: Vec<f64> = gradient.iter().zip(&dtheta).map(|(g, d)| g * d).collect();
+        *self.cache.borrow_mut() = Some((x.to_vec(), f, g.clone()));
+        Ok((f, g))
+    }
+}
+
+/// The scaled objective ($J/J_0 \approx 1$) given to the line search at a trial point whose
+/// evaluation is refused as numerically unsound (see [`Problem::trial`]).
+const REFUSED_TRIAL: f64 = 1e6;
+
+impl<V: VehicleModel> Problem<'_, V> {
+    /// [`Self::eval`] for the line search: a trial point far outside the physical range (a
+    /// step to a damper of $10^{14}$ N s/m under a loose bound) may be refused by the
+    /// response as uncertifiable or overflowing; it is then a very bad point with zero slope,
+    /// so the line search steps back, instead of ending the optimisation. The optimum itself
+    /// is evaluated again for the report, where a refusal is an error.
+    fn trial(&self, x: &[f64]) -> Result<(f64, Vec<f64>), ArgminError> {
+        match self.eval(x) {
+            Ok(v) => Ok(v),
+            Err(OptimError::Response(
+                ResponseError::Inaccurate { .. }
+                | ResponseError::NotFinite { .. }
+                | ResponseError::StabilityUncertain { .. }
+                | ResponseError::Singular,
+            )) => Ok((REFUSED_TRIAL, vec![0.0; x.len()])),
+            Err(e) => Err(ArgminError::msg(e.to_string())),
+        }
+    }
+}
+
+impl<V: VehicleModel> CostFunction for Problem<'_, V> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
+        Ok(self.trial(x)?.0)
+    }
+}
+
+impl<V: VehicleModel> Gradient for Problem<'_, V> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
+        Ok(self.trial(x)?.1)
+    }
+}
+
+/// Stop when the scaled objective ($J/J_0 \approx 1$) changes by less than this between
+/// iterations: about 450 ulps, above the rounding noise of one evaluation (a few ulps, which
+/// depends on the kernels' summation order) and below any change that moves the optimum in its
+/// seventh significant digit. A tolerance at the noise level makes the line search hunt in the
+/// noise: 37 evaluations instead of 15 for the Table 5.2 optimum.
+const COST_TOLERANCE: f64 = 1e-13;
+
+/// Stop when the gradient of $J/J_0$ in the transformed parameters is below this. A step that
+/// lowers $J/J_0$ by its rounding noise $\varepsilon_f \approx 10^{-15}$ needs a gradient of at
+/// least $\sqrt{2h\varepsilon_f}$, about $4\times10^{-8}$ for a curvature $h \approx 1$: below
+/// that the line search cannot see a decrease and bisects in the noise (36 evaluations instead of
+/// 9 for the case-3 comfort optimum of Fig. 5.7). At $10^{-7}$ the parameters are within about
+/// $10^{-7}/h$ of the optimum in log scale; `converged` uses the same bound.
+pub(crate) const GRADIENT_TOLERANCE: f64 = 1e-7;
+
+/// argmin's L-BFGS (memory 8, More-Thuente line search) on `problem` from `x0`: the best point,
+/// the number of iterations and why it stopped.
+pub(crate) fn minimise<V: VehicleModel>(
+    problem: Problem<'_, V>,
+    x0: Vec<f64>,
+    max_iterations: u64,
+) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
+    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
+        .with_tolerance_grad(GRADIENT_TOLERANCE)
+        .map_err(|e| OptimError::Solver(e.to_string()))?
+        .with_tolerance_cost(COST_TOLERANCE)
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let result = Executor::new(problem, solver)
+        .configure(|state| state.param(x0.clone()).max_iters(max_iterations))
+        .run()
+        .map_err(|e| OptimError::Solver(e.to_string()))?;
+    let state = result.state();
+    Ok((
+        state.get_best_param().cloned().unwrap_or(x0),
+        state.get_iter(),
+        state.get_termination_status().clone(),
+    ))
+}
