@@ -5,7 +5,7 @@ use ridehold_optim::{pareto_front, Constraint, Options, ParetoPoint};
 use ridehold_response::{Correlation, Index};
 use ridehold_vehicle::thesis;
 
-use crate::figures::{chart, Line};
+use crate::plot::{chart, Line};
 use crate::vehicles::class_b;
 use crate::Artifact;
 

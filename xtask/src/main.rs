@@ -8,6 +8,7 @@ mod beyond;
 mod chapter5;
 mod figures;
 mod maps;
+mod plot;
 mod report;
 mod vehicles;
 

@@ -9,35 +9,19 @@
 use std::fmt::Write;
 
 use anyhow::Result;
-use plotters::prelude::*;
 use ridehold_optim::studies::grid;
 use ridehold_optim::{optimise, Options};
-use ridehold_response::{
-    evaluate, frequency_response, Correlation, Evaluator, Index, RoadExcitation, StateSpace,
-};
+use ridehold_response::{evaluate, Correlation, Evaluator, Index, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, PitchHalfCar, VehicleModel};
 
-use crate::figures::{chart, err, Line, SIZE};
+use crate::plot::{heat_map, linspace, MapStyle};
 use crate::vehicles::{class_b, references, table_5_1_comfort, with_rates, Shared};
 use crate::Artifact;
 
 /// Grid points per axis of every map.
 const POINTS: usize = 41;
-/// Contour levels of $J/J_\min$.
-const LEVELS: [f64; 7] = [1.005, 1.01, 1.02, 1.05, 1.1, 1.25, 1.5];
-/// Contour colours, warm near the minimum and cool far from it: an ordered sequence, which the
-/// line-chart palette of `figures` is not.
-const LEVEL_COLOURS: [RGBColor; 7] = [
-    RGBColor(214, 39, 40),
-    RGBColor(255, 127, 14),
-    RGBColor(188, 189, 34),
-    RGBColor(44, 160, 44),
-    RGBColor(23, 190, 207),
-    RGBColor(31, 119, 180),
-    RGBColor(148, 103, 189),
-];
 
 /// What the report says about one figure: the thesis's statement and ridehold's result.
 pub struct Note {
@@ -49,192 +33,6 @@ pub struct Note {
     pub thesis: String,
     /// What ridehold computes, with the numbers.
     pub computed: String,
-}
-
-/// A map of `values` (row-major in `ys`, then `xs`) as grey levels of $J/J_\min$ with contours.
-#[allow(clippy::too_many_arguments)]
-fn heat_map(
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    xs: &[f64],
-    ys: &[f64],
-    values: &[f64],
-    optimum: Option<(f64, f64)>,
-    thesis: Option<(f64, f64)>,
-    style: &MapStyle,
-) -> Result<String> {
-    let jmin = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let rel: Vec<f64> = values.iter().map(|v| v / jmin).collect();
-    let nx = xs.len();
-    let (x0, x1) = (xs[0], xs[nx - 1]);
-    let (y0, y1) = (ys[0], ys[ys.len() - 1]);
-    let (dx, dy) = (
-        (x1 - x0) / (nx - 1) as f64,
-        (y1 - y0) / (ys.len() - 1) as f64,
-    );
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let mut c = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0 - dx / 2.0..x1 + dx / 2.0, y0 - dy / 2.0..y1 + dy / 2.0)
-            .map_err(err)?;
-        c.configure_mesh()
-            .disable_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
-            .draw()
-            .map_err(err)?;
-        // grey: ln(J/Jmin) over [0, ln min(max J/Jmin, top)], darkest at the minimum
-        let top = rel.iter().copied().fold(1.0, f64::max).min(style.grey_top);
-        let span = top.ln().max(1e-12);
-        c.draw_series(rel.iter().enumerate().map(|(k, &r)| {
-            let (ix, iy) = (k % nx, k / nx);
-            let t = (r.ln() / span).clamp(0.0, 1.0);
-            let g = (40.0 + 215.0 * t).round() as u8;
-            Rectangle::new(
-                [
-                    (xs[ix] - dx / 2.0, ys[iy] - dy / 2.0),
-                    (xs[ix] + dx / 2.0, ys[iy] + dy / 2.0),
-                ],
-                RGBColor(g, g, g).filled(),
-            )
-        }))
-        .map_err(err)?;
-        for (level, colour) in style.levels.iter().zip(LEVEL_COLOURS) {
-            let segments = contour(xs, ys, &rel, *level);
-            if segments.is_empty() {
-                continue;
-            }
-            let style = ShapeStyle::from(&colour).stroke_width(2);
-            c.draw_series(
-                segments
-                    .into_iter()
-                    .map(move |(a, b)| PathElement::new(vec![a, b], style)),
-            )
-            .map_err(err)?
-            .label(format!("J/J_min = {level}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-        }
-        if let Some((label, points)) = &style.overlay {
-            c.draw_series(DashedLineSeries::new(
-                points.iter().copied(),
-                8,
-                5,
-                ShapeStyle::from(&WHITE).stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(label.as_str())
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        }
-        if let Some(p) = optimum {
-            c.draw_series(std::iter::once(
-                EmptyElement::at(p)
-                    + Circle::new((0, 0), 6, WHITE.filled())
-                    + Circle::new((0, 0), 4, BLACK.filled())
-                    + Text::new(
-                        format!("optimum ({:.3}, {:.3})", p.0, p.1),
-                        (9, -16),
-                        ("sans-serif", 13).into_font().color(&WHITE),
-                    ),
-            ))
-            .map_err(err)?;
-        }
-        if let Some(p) = thesis {
-            c.draw_series(std::iter::once(
-                EmptyElement::at(p)
-                    + Cross::new((0, 0), 6, ShapeStyle::from(&RED).stroke_width(2))
-                    + Text::new(
-                        format!("thesis ({:.3}, {:.3})", p.0, p.1),
-                        (9, 6),
-                        ("sans-serif", 13).into_font().color(&RED),
-                    ),
-            ))
-            .map_err(err)?;
-        }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
-}
-
-/// Contour levels, grey range and an optional overlaid curve of a map.
-struct MapStyle {
-    levels: Vec<f64>,
-    grey_top: f64,
-    overlay: Option<(String, Vec<(f64, f64)>)>,
-}
-
-impl Default for MapStyle {
-    fn default() -> Self {
-        MapStyle {
-            levels: LEVELS.to_vec(),
-            grey_top: 1.5,
-            overlay: None,
-        }
-    }
-}
-
-type Point = (f64, f64);
-
-/// Marching squares: the segments of the level line `level` of `z` (row-major in `ys`, then
-/// `xs`), linearly interpolated on the cell edges; saddles resolved by the cell's mean.
-fn contour(xs: &[f64], ys: &[f64], z: &[f64], level: f64) -> Vec<(Point, Point)> {
-    let nx = xs.len();
-    let mut out = Vec::new();
-    for iy in 0..ys.len() - 1 {
-        for ix in 0..nx - 1 {
-            // corners counter-clockwise from the lower left
-            let corners = [
-                (xs[ix], ys[iy], z[iy * nx + ix]),
-                (xs[ix + 1], ys[iy], z[iy * nx + ix + 1]),
-                (xs[ix + 1], ys[iy + 1], z[(iy + 1) * nx + ix + 1]),
-                (xs[ix], ys[iy + 1], z[(iy + 1) * nx + ix]),
-            ];
-            let mut hits = Vec::with_capacity(4);
-            for e in 0..4 {
-                let (a, b) = (corners[e], corners[(e + 1) % 4]);
-                if (a.2 < level) != (b.2 < level) {
-                    let t = (level - a.2) / (b.2 - a.2);
-                    hits.push((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
-                }
-            }
-            match hits.len() {
-                2 => out.push((hits[0], hits[1])),
-                4 => {
-                    let mean = corners.iter().map(|c| c.2).sum::<f64>() / 4.0;
-                    if (mean < level) == (corners[0].2 < level) {
-                        out.push((hits[0], hits[3]));
-                        out.push((hits[1], hits[2]));
-                    } else {
-                        out.push((hits[0], hits[1]));
-                        out.push((hits[2], hits[3]));
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-    out
-}
-
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-        .collect()
 }
 
 /// One normalised map of a pitch car over (front, rear) springs or dampers, with its optimum.
@@ -350,7 +148,7 @@ type Case<'a> = (
 
 /// Every map, and the notes for the report.
 pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
-    crate::figures::register_fonts()?;
+    crate::plot::register_fonts()?;
     let mut artifacts = Vec::new();
     let mut notes = Vec::new();
     let mut push = |(a, n): (Artifact, Note)| {
@@ -629,287 +427,18 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
             })?);
         }
     }
-    let (a, n) = frequency_responses()?;
+    let (a, n) = crate::figures::chapter3::frequency_responses()?;
     for x in a {
         println!("  figure {}", x.name);
         artifacts.push(x);
     }
     notes.extend(n);
-    let (a, n) = speed_studies(shared)?;
+    let (a, n) = crate::figures::chapter5::speed_studies(shared)?;
     for x in a {
         println!("  figure {}", x.name);
         artifacts.push(x);
     }
     notes.extend(n);
-    Ok((artifacts, notes))
-}
-
-/// Fig. 3.2: the QCM's frequency responses to the road velocity (Eqs. 3.22, 3.23), normalised
-/// by their peaks, for the section 3.5 QCM.
-fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
-    let car = thesis::section_3_5(16e3, 1200.0)?;
-    let ex = RoadExcitation::new(
-        Road::from_class(Iso8608Class::C),
-        25.0,
-        Correlation::Uncorrelated,
-    )?;
-    let p = car.parameters();
-    let (ms, mu, kt, ks) = (
-        p.sprung_mass,
-        p.unsprung_mass,
-        p.tyre_stiffness,
-        p.spring_stiffness,
-    );
-    let state = StateSpace::new(&car.system(), &car.outputs())?;
-    let tracks = ex.tracks(&car.contacts());
-    let freqs: Vec<f64> = (0..=400)
-        .map(|i| 0.1 * 10f64.powf(2.5 * f64::from(i) / 400.0))
-        .collect();
-    let mut artifacts = Vec::new();
-    let mut notes = Vec::new();
-    for (file, figure, output, label, eq) in [
-        (
-            "fig-3-2a.svg",
-            "Fig. 3.2a",
-            "body_acceleration",
-            "|H_J1| = |z_s'' / r'|",
-            "3.22",
-        ),
-        (
-            "fig-3-2b.svg",
-            "Fig. 3.2b",
-            "tyre_load",
-            "|H_J2| = |k_t (r - z_u) / r'|",
-            "3.23",
-        ),
-    ] {
-        let k = state
-            .outputs
-            .iter()
-            .position(|o| o.name == output)
-            .ok_or_else(|| anyhow::anyhow!("the quarter car has no output {output}"))?;
-        let mags = freqs
-            .iter()
-            .map(|&f| Ok(frequency_response(&state, &tracks, k, f)?[0].norm()))
-            .collect::<Result<Vec<f64>>>()?;
-        let (peak, at) = mags
-            .iter()
-            .enumerate()
-            .fold((0.0, 0), |b, (i, &m)| if m > b.0 { (m, i) } else { b });
-        let svg = chart(
-            &format!("{figure}: FRF of the section 3.5 QCM, Eq. ({eq}), normalised by its peak"),
-            "frequency f [Hz]",
-            "|H| / |H|_max",
-            &[Line {
-                label: label.into(),
-                points: freqs
-                    .iter()
-                    .zip(&mags)
-                    .map(|(&f, &m)| (f, m / peak))
-                    .collect(),
-                dashed: false,
-            }],
-            &[],
-            true,
-            true,
-        )?;
-        artifacts.push(Artifact {
-            name: file.into(),
-            contents: svg,
-        });
-        notes.push(Note {
-            file: file.into(),
-            figure: figure.into(),
-            thesis: "FRF magnitudes of a generic QCM, normalised by their peaks, with resonances near the natural frequencies.".into(),
-            computed: format!(
-                "Eq. ({eq}) from the state space (`frequency_response`, tested against the printed transfer functions, errata E17): peak {peak:.4e} at {:.2} Hz; body mode sqrt(k_s k_t/((k_s + k_t) m_s))/(2 pi) = {:.2} Hz, wheel-hop mode sqrt((k_s + k_t)/m_u)/(2 pi) = {:.2} Hz.",
-                freqs[at],
-                (ks * kt / ((ks + kt) * ms)).sqrt() / (2.0 * std::f64::consts::PI),
-                ((ks + kt) / mu).sqrt() / (2.0 * std::f64::consts::PI),
-            ),
-        });
-    }
-    Ok((artifacts, notes))
-}
-
-/// Figs. 5.11-5.15: the Table 5.2 car over speed with the HCM optima of 25 m/s against the QCM
-/// values, and the sensitivity to a 40 kg lighter body and 15 % softer tyres.
-fn speed_studies(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
-    let qcm_comfort = shared.table_5_2_qcm_comfort;
-    let hcm_comfort = shared.table_5_2_comfort.vehicle;
-    let qcm_road = shared.table_5_2_qcm_road_holding;
-    let hcm_road = shared.table_5_2_road_holding.vehicle;
-    let speeds = &shared.speeds;
-    let curve = |car: &PitchHalfCar, index: Index, scaled: bool| -> Result<Vec<(f64, f64)>> {
-        speeds
-            .iter()
-            .map(|&v| {
-                let j = index.of(&evaluate(car, &class_b(v, Correlation::Delayed)?)?);
-                Ok((v, if scaled { j / v.sqrt() } else { j }))
-            })
-            .collect()
-    };
-    let line = |label: &str, points: Vec<(f64, f64)>, dashed: bool| Line {
-        label: label.into(),
-        points,
-        dashed,
-    };
-    let mut artifacts = Vec::new();
-    let mut notes = Vec::new();
-    let mut add = |file: &str, svg: String, figure: &str, thesis: &str, computed: String| {
-        artifacts.push(Artifact {
-            name: file.into(),
-            contents: svg,
-        });
-        notes.push(Note {
-            file: file.into(),
-            figure: figure.into(),
-            thesis: thesis.into(),
-            computed,
-        });
-    };
-    // relative difference of two curves over a speed range
-    let spread = |a: &[(f64, f64)], b: &[(f64, f64)], from: f64| -> (f64, f64) {
-        a.iter()
-            .zip(b)
-            .filter(|(p, _)| p.0 >= from)
-            .map(|(p, q)| 100.0 * (q.1 / p.1 - 1.0))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
-                (lo.min(d), hi.max(d))
-            })
-    };
-    let hcm_j1 = curve(&hcm_comfort, Index::Comfort, false)?;
-    let qcm_j1 = curve(&qcm_comfort, Index::Comfort, false)?;
-    add(
-        "fig-5-11.svg",
-        chart(
-            "Fig. 5.11: J1 of the Table 5.2 car against speed (class B, delayed)",
-            "speed V [m/s]",
-            "J1 [m/s^2]",
-            &[
-                line("HCM comfort dampers (25 m/s)", hcm_j1.clone(), false),
-                line("QCM comfort dampers", qcm_j1.clone(), true),
-            ],
-            &[],
-            false,
-            false,
-        )?,
-        "Fig. 5.11",
-        "J1 against speed with the HCM optimum of 25 m/s (solid) and the QCM optimum (dashed); the sqrt(V) growth hides the difference.",
-        format!(
-            "J1 grows like sqrt(V) as the road-velocity intensity q = pi G_vv V does (Eq. 2.7 with errata E1), modulated by the wheelbase filter; J1 at 25 m/s: {:.4} (HCM) and {:.4} (QCM) m/s^2.",
-            hcm_j1[24].1, qcm_j1[24].1
-        ),
-    );
-    let hcm_s1 = curve(&hcm_comfort, Index::Comfort, true)?;
-    let qcm_s1 = curve(&qcm_comfort, Index::Comfort, true)?;
-    let (lo, hi) = spread(&hcm_s1, &qcm_s1, 10.0);
-    add(
-        "fig-5-12.svg",
-        chart(
-            "Fig. 5.12: J1 / sqrt(V) of the Table 5.2 car against speed",
-            "speed V [m/s]",
-            "J1 / sqrt(V) [m/s^2 / sqrt(m/s)]",
-            &[
-                line("HCM comfort dampers (25 m/s)", hcm_s1.clone(), false),
-                line("QCM comfort dampers", qcm_s1.clone(), true),
-            ],
-            &[],
-            false,
-            false,
-        )?,
-        "Fig. 5.12",
-        "J1 / sqrt(V): variations of about 20 % with speed; above 10 m/s the HCM dampers reduce J1 by about 2 % against the QCM's.",
-        format!(
-            "above 10 m/s the QCM dampers give {lo:+.2} % to {hi:+.2} % more J1 than the HCM dampers of 25 m/s (chapter-5.md lists single speeds); J1/sqrt(V) varies by {:.0} % over 10-70 m/s.",
-            {
-                let v: Vec<f64> = hcm_s1.iter().filter(|p| p.0 >= 10.0).map(|p| p.1).collect();
-                let (a, b) = v.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-                100.0 * (b / a - 1.0)
-            }
-        ),
-    );
-    let hcm_s2 = curve(&hcm_road, Index::RoadHolding, true)?;
-    let qcm_s2 = curve(&qcm_road, Index::RoadHolding, true)?;
-    let (lo, hi) = spread(&hcm_s2, &qcm_s2, 1.0);
-    add(
-        "fig-5-13.svg",
-        chart(
-            "Fig. 5.13: J2 / sqrt(V) of the Table 5.2 car against speed",
-            "speed V [m/s]",
-            "J2 / sqrt(V) [N / sqrt(m/s)]",
-            &[
-                line("HCM road-holding optimum (25 m/s)", hcm_s2.clone(), false),
-                line("QCM road-holding optimum", qcm_s2.clone(), true),
-            ],
-            &[],
-            false,
-            false,
-        )?,
-        "Fig. 5.13",
-        "J2 / sqrt(V) (the caption says 'comfort index J2'): about 0.5 % variation with speed, and about 0.01 % between HCM and QCM.",
-        format!(
-            "the QCM values give {lo:+.4} % to {hi:+.4} % more J2 than the HCM optimum of 25 m/s over 1-70 m/s; J2/sqrt(V) itself varies by {:.2} % over 10-70 m/s.",
-            {
-                let v: Vec<f64> = hcm_s2.iter().filter(|p| p.0 >= 10.0).map(|p| p.1).collect();
-                let (a, b) = v.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-                100.0 * (b / a - 1.0)
-            }
-        ),
-    );
-    // Sensitivity: a 40 kg lighter body, 15 % softer tyres, at the HCM settings.
-    let light =
-        |c: &PitchHalfCar| c.with_parameter("sprung_mass", c.parameters().sprung_mass - 40.0);
-    let soft = |c: &PitchHalfCar| -> Result<PitchHalfCar, ridehold_vehicle::VehicleError> {
-        let p = c.parameters();
-        c.with_parameter("front.tyre_stiffness", 0.85 * p.front.tyre_stiffness)?
-            .with_parameter("rear.tyre_stiffness", 0.85 * p.rear.tyre_stiffness)
-    };
-    for (file_stem, figure, what, thesis, variant) in [
-        (
-            "fig-5-14",
-            "Fig. 5.14",
-            "sprung mass 40 kg lower",
-            "with a 40 kg lighter body J1 rises by about 4 % at all speeds; J2 changes its trend with speed, more than the HCM-QCM difference.",
-            0usize,
-        ),
-        (
-            "fig-5-15",
-            "Fig. 5.15",
-            "tyre stiffness 15 % lower",
-            "with 15 % softer tyres both indices keep their trends ('nearly invariant contour curves').",
-            1usize,
-        ),
-    ] {
-        let vc = if variant == 0 { light(&hcm_comfort)? } else { soft(&hcm_comfort)? };
-        let vr = if variant == 0 { light(&hcm_road)? } else { soft(&hcm_road)? };
-        let a1 = curve(&vc, Index::Comfort, true)?;
-        let a2 = curve(&vr, Index::RoadHolding, true)?;
-        let (l1, h1) = spread(&hcm_s1, &a1, 1.0);
-        let (l2, h2) = spread(&hcm_s2, &a2, 1.0);
-        for (suffix, index_name, base, changed, unit) in [
-            ("a", "J1", &hcm_s1, &a1, "m/s^2 / sqrt(m/s)"),
-            ("b", "J2", &hcm_s2, &a2, "N / sqrt(m/s)"),
-        ] {
-            let file = format!("{file_stem}{suffix}.svg");
-            let svg = chart(
-                &format!("{figure}{suffix}: {index_name} / sqrt(V), HCM optimum and {what}"),
-                "speed V [m/s]",
-                &format!("{index_name} / sqrt(V) [{unit}]"),
-                &[
-                    line("HCM optimum (25 m/s), Table 5.2", base.to_vec(), false),
-                    line(what, changed.to_vec(), true),
-                ],
-                &[],
-                false,
-                false,
-            )?;
-            let computed = format!(
-                "{what}: J1 changes by {l1:+.2} % to {h1:+.2} %, J2 by {l2:+.2} % to {h2:+.2} % over 1-70 m/s (HCM settings of 25 m/s held)."
-            );
-            add(&file, svg, &format!("{figure}{suffix}"), thesis, computed);
-        }
-    }
     Ok((artifacts, notes))
 }
 

@@ -1,0 +1,222 @@
+//! Chapter 3: the quarter car (Figs. 3.2, 3.4, 3.6).
+
+use anyhow::Result;
+use ridehold_response::{frequency_response, Correlation, RoadExcitation, StateSpace};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::closed_form::quarter_car as qc;
+use ridehold_vehicle::{thesis, QuarterCarParameters, VehicleModel};
+
+use crate::maps::Note;
+use crate::plot::{chart, log_grid, svg, Line};
+use crate::vehicles::Shared;
+use crate::Artifact;
+
+/// The figures of this chapter, in the order they are written.
+pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    let mut push = |a: Artifact| {
+        println!("  figure {}", a.name);
+        out.push(a);
+    };
+    let ex_c = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )?;
+    // Figs. 3.4 and 3.6: the QCM of section 3.5.
+    {
+        let (ms, mu, kt) = (250.0, 35.0, 150e3);
+        let ks: Vec<f64> = (1..=60).map(|i| 1000.0 * i as f64).collect();
+        let opt: Vec<(f64, f64)> = ks
+            .iter()
+            .map(|&k| (k / 1e3, qc::comfort_optimal_damping(ms, mu, kt, k)))
+            .collect();
+        push(svg(
+            "fig-3-4.svg",
+            chart(
+                "Fig. 3.4: comfort-optimal damping against stiffness, Eq. (3.30)",
+                "spring stiffness k_s [kN/m]",
+                "c*_s,J1 [N s/m]",
+                &[Line {
+                    label: String::new(),
+                    points: opt,
+                    dashed: false,
+                }],
+                &[],
+                false,
+                false,
+            )?,
+        ));
+        let q = ex_c.intensity();
+        let (k2, c2) = (
+            qc::road_holding_optimal_stiffness(ms, mu, kt),
+            qc::road_holding_optimal_damping(ms, mu, kt),
+        );
+        let p = |k: f64, c: f64| QuarterCarParameters {
+            sprung_mass: ms,
+            unsprung_mass: mu,
+            tyre_stiffness: kt,
+            spring_stiffness: k,
+            damping: c,
+        };
+        let j2min = qc::road_holding_index(&p(k2, c2), q);
+        // J1 normalised by its optimum at the road-holding spring (J1's global minimum is 0, Eq. 3.29)
+        let j1ref = qc::comfort_index(&p(k2, qc::comfort_optimal_damping(ms, mu, kt, k2)), q);
+        let mut lines = Vec::new();
+        for (k, tag) in [
+            (0.5 * k2, "k_s = 0.5 k*_J2"),
+            (k2, "k_s = k*_J2"),
+            (2.0 * k2, "k_s = 2 k*_J2"),
+        ] {
+            let pts: Vec<(f64, f64)> = log_grid(150.0, 8000.0, 120)
+                .into_iter()
+                .map(|c| {
+                    (
+                        qc::comfort_index(&p(k, c), q) / j1ref,
+                        qc::road_holding_index(&p(k, c), q) / j2min,
+                    )
+                })
+                .collect();
+            lines.push(Line {
+                label: format!("{tag}, c_s from 150 to 8000 N s/m"),
+                points: pts,
+                dashed: true,
+            });
+        }
+        // the front over (k, c): minimise J2 for each J1 level via the optimal damping envelope
+        let mut front = Vec::new();
+        for k in log_grid(1000.0, 2.0 * k2, 80) {
+            // for a given k, the Pareto-optimal c lies between c*_J1(k) and c*_J2
+            for c in log_grid(
+                qc::comfort_optimal_damping(ms, mu, kt, k).min(c2),
+                qc::comfort_optimal_damping(ms, mu, kt, k).max(c2),
+                40,
+            ) {
+                front.push((
+                    qc::comfort_index(&p(k, c), q) / j1ref,
+                    qc::road_holding_index(&p(k, c), q) / j2min,
+                ));
+            }
+        }
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut envelope: Vec<(f64, f64)> = Vec::new();
+        let mut best = f64::INFINITY;
+        for (x, y) in front.into_iter().rev() {
+            if y < best {
+                best = y;
+                envelope.push((x, y));
+            }
+        }
+        envelope.reverse();
+        lines.insert(
+            0,
+            Line {
+                label: "Pareto front (non-dominated designs)".into(),
+                points: envelope,
+                dashed: false,
+            },
+        );
+        push(svg(
+            "fig-3-6.svg",
+            chart(
+                "Fig. 3.6: comfort / road-holding front of the section 3.5 QCM",
+                "J1 / J1*(k*_J2)",
+                "J2 / J2,min",
+                &lines,
+                &[("(1, 1)".to_string(), (1.0, 1.0))],
+                false,
+                false,
+            )?,
+        ));
+    }
+
+    Ok(out)
+}
+
+/// Fig. 3.2: the QCM's frequency responses to the road velocity (Eqs. 3.22, 3.23), normalised
+/// by their peaks, for the section 3.5 QCM.
+pub(crate) fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
+    let car = thesis::section_3_5(16e3, 1200.0)?;
+    let ex = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )?;
+    let p = car.parameters();
+    let (ms, mu, kt, ks) = (
+        p.sprung_mass,
+        p.unsprung_mass,
+        p.tyre_stiffness,
+        p.spring_stiffness,
+    );
+    let state = StateSpace::new(&car.system(), &car.outputs())?;
+    let tracks = ex.tracks(&car.contacts());
+    let freqs: Vec<f64> = (0..=400)
+        .map(|i| 0.1 * 10f64.powf(2.5 * f64::from(i) / 400.0))
+        .collect();
+    let mut artifacts = Vec::new();
+    let mut notes = Vec::new();
+    for (file, figure, output, label, eq) in [
+        (
+            "fig-3-2a.svg",
+            "Fig. 3.2a",
+            "body_acceleration",
+            "|H_J1| = |z_s'' / r'|",
+            "3.22",
+        ),
+        (
+            "fig-3-2b.svg",
+            "Fig. 3.2b",
+            "tyre_load",
+            "|H_J2| = |k_t (r - z_u) / r'|",
+            "3.23",
+        ),
+    ] {
+        let k = state
+            .outputs
+            .iter()
+            .position(|o| o.name == output)
+            .ok_or_else(|| anyhow::anyhow!("the quarter car has no output {output}"))?;
+        let mags = freqs
+            .iter()
+            .map(|&f| Ok(frequency_response(&state, &tracks, k, f)?[0].norm()))
+            .collect::<Result<Vec<f64>>>()?;
+        let (peak, at) = mags
+            .iter()
+            .enumerate()
+            .fold((0.0, 0), |b, (i, &m)| if m > b.0 { (m, i) } else { b });
+        let svg = chart(
+            &format!("{figure}: FRF of the section 3.5 QCM, Eq. ({eq}), normalised by its peak"),
+            "frequency f [Hz]",
+            "|H| / |H|_max",
+            &[Line {
+                label: label.into(),
+                points: freqs
+                    .iter()
+                    .zip(&mags)
+                    .map(|(&f, &m)| (f, m / peak))
+                    .collect(),
+                dashed: false,
+            }],
+            &[],
+            true,
+            true,
+        )?;
+        artifacts.push(Artifact {
+            name: file.into(),
+            contents: svg,
+        });
+        notes.push(Note {
+            file: file.into(),
+            figure: figure.into(),
+            thesis: "FRF magnitudes of a generic QCM, normalised by their peaks, with resonances near the natural frequencies.".into(),
+            computed: format!(
+                "Eq. ({eq}) from the state space (`frequency_response`, tested against the printed transfer functions, errata E17): peak {peak:.4e} at {:.2} Hz; body mode sqrt(k_s k_t/((k_s + k_t) m_s))/(2 pi) = {:.2} Hz, wheel-hop mode sqrt((k_s + k_t)/m_u)/(2 pi) = {:.2} Hz.",
+                freqs[at],
+                (ks * kt / ((ks + kt) * ms)).sqrt() / (2.0 * std::f64::consts::PI),
+                ((ks + kt) / mu).sqrt() / (2.0 * std::f64::consts::PI),
+            ),
+        });
+    }
+    Ok((artifacts, notes))
+}

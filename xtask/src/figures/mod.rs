@@ -1,0 +1,25 @@
+//! The thesis's figures as SVG, drawn with plotters from library results, one module per
+//! chapter (the primitives are in `plot.rs`, the contour maps in `maps.rs`).
+
+mod chapter2;
+pub(crate) mod chapter3;
+mod chapter4;
+pub(crate) mod chapter5;
+mod simulation;
+
+use anyhow::Result;
+
+use crate::plot::register_fonts;
+use crate::vehicles::Shared;
+use crate::Artifact;
+
+/// Every figure, in a fixed order.
+pub fn all(shared: &Shared) -> Result<Vec<Artifact>> {
+    register_fonts()?;
+    let mut out = chapter2::figures(shared)?;
+    out.extend(chapter4::figures(shared)?);
+    out.extend(chapter3::figures(shared)?);
+    out.extend(chapter5::figures(shared)?);
+    out.extend(simulation::figures(shared)?);
+    Ok(out)
+}
