@@ -1,7 +1,8 @@
 //! Chapter 3: the quarter car (Figs. 3.2, 3.4, 3.6).
 
 use anyhow::Result;
-use ridehold_response::{frequency_response, Correlation, RoadExcitation, StateSpace};
+use ridehold_optim::{pareto_front, Options};
+use ridehold_response::{frequency_response, Correlation, Index, RoadExcitation, StateSpace};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, QuarterCarParameters, VehicleModel};
@@ -10,6 +11,25 @@ use crate::maps::Note;
 use crate::plot::{chart, log_grid, svg, Line};
 use crate::vehicles::Shared;
 use crate::Artifact;
+
+/// Points on the Fig. 3.6 front.
+const FRONT_POINTS: usize = 40;
+
+/// $(J_1, J_2)$ along the Pareto front of the section 3.5 QCM on `road`, from the library's
+/// weighted-sum front over the spring and the damper.
+fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
+    let (ms, mu, kt) = (250.0, 35.0, 150e3);
+    let car = thesis::section_3_5(
+        qc::road_holding_optimal_stiffness(ms, mu, kt),
+        qc::road_holding_optimal_damping(ms, mu, kt),
+    )?;
+    Ok(
+        pareto_front(&car, road, &Options::new(Index::RoadHolding), FRONT_POINTS)?
+            .iter()
+            .map(|p| (p.j1, p.j2))
+            .collect(),
+    )
+}
 
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
@@ -83,31 +103,12 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
                 dashed: true,
             });
         }
-        // the front over (k, c): minimise J2 for each J1 level via the optimal damping envelope
-        let mut front = Vec::new();
-        for k in log_grid(1000.0, 2.0 * k2, 80) {
-            // for a given k, the Pareto-optimal c lies between c*_J1(k) and c*_J2
-            for c in log_grid(
-                qc::comfort_optimal_damping(ms, mu, kt, k).min(c2),
-                qc::comfort_optimal_damping(ms, mu, kt, k).max(c2),
-                40,
-            ) {
-                front.push((
-                    qc::comfort_index(&p(k, c), q) / j1ref,
-                    qc::road_holding_index(&p(k, c), q) / j2min,
-                ));
-            }
-        }
-        front.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut envelope: Vec<(f64, f64)> = Vec::new();
-        let mut best = f64::INFINITY;
-        for (x, y) in front.into_iter().rev() {
-            if y < best {
-                best = y;
-                envelope.push((x, y));
-            }
-        }
-        envelope.reverse();
+        // the front from the library (`ridehold pareto`): it runs from the road-holding optimum
+        // towards softer designs, lower J1 and higher J2
+        let envelope: Vec<(f64, f64)> = qcm_front(&ex_c)?
+            .iter()
+            .map(|(j1, j2)| (j1 / j1ref, j2 / j2min))
+            .collect();
         lines.insert(
             0,
             Line {
@@ -219,4 +220,51 @@ pub(crate) fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
         });
     }
     Ok((artifacts, notes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Fig. 3.6 front is non-dominated: no design of a (k, c) grid around it, evaluated by
+    /// the closed forms (Eqs. 3.16, 3.17), is better in both indices than a front point (to the
+    /// optimiser's tolerance, 1e-6 relative), and it runs left of the road-holding optimum.
+    #[test]
+    fn fig_3_6_front_is_not_dominated_and_runs_towards_lower_j1() {
+        let road = RoadExcitation::new(
+            Road::from_class(Iso8608Class::C),
+            25.0,
+            Correlation::Uncorrelated,
+        )
+        .unwrap();
+        let front = qcm_front(&road).unwrap();
+        let q = road.intensity();
+        let p = |k: f64, c: f64| QuarterCarParameters {
+            sprung_mass: 250.0,
+            unsprung_mass: 35.0,
+            tyre_stiffness: 150e3,
+            spring_stiffness: k,
+            damping: c,
+        };
+        for pair in front.windows(2) {
+            assert!(
+                pair[1].0 < pair[0].0 && pair[1].1 >= pair[0].1 * (1.0 - 1e-9),
+                "{pair:?}"
+            );
+        }
+        for k in log_grid(500.0, 60e3, 60) {
+            for c in log_grid(50.0, 8000.0, 60) {
+                let (j1, j2) = (
+                    qc::comfort_index(&p(k, c), q),
+                    qc::road_holding_index(&p(k, c), q),
+                );
+                for &(f1, f2) in &front {
+                    assert!(
+                        !(j1 < f1 * (1.0 - 1e-6) && j2 < f2 * (1.0 - 1e-6)),
+                        "({k}, {c}) dominates ({f1}, {f2})"
+                    );
+                }
+            }
+        }
+    }
 }
