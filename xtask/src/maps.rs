@@ -260,17 +260,11 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
     let in_phase = class_b(25.0, Correlation::InPhase)?;
     let delayed = class_b(25.0, Correlation::Delayed)?;
     let sym = table_5_1_comfort()?;
-    let r1 = references(&sym);
+    let r1 = references(&sym)?;
     // Fig. 5.2: J1 over the springs, each axle at its QCM comfort damper for that spring (Eq. 3.30)
     {
         let rx = linspace(0.05, 2.0, POINTS);
-        let p = sym.parameters();
-        let axles = [p.front, p.rear];
-        let l = p.cg_to_front_axle + p.cg_to_rear_axle;
-        let split = [
-            p.sprung_mass * p.cg_to_rear_axle / l,
-            p.sprung_mass * p.cg_to_front_axle / l,
-        ];
+        let corners = ridehold_optim::qcm::equivalent_quarter_cars(&sym)?;
         let names = [
             "front.spring_stiffness",
             "front.damping",
@@ -279,12 +273,8 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
         ];
         let mut eval = Evaluator::new(&sym, &in_phase, &names)?;
         let damper = |i: usize, k: f64| {
-            qc::comfort_optimal_damping(
-                split[i],
-                axles[i].unsprung_mass,
-                axles[i].tyre_stiffness,
-                k,
-            )
+            let c = &corners[i];
+            qc::comfort_optimal_damping(c.sprung_mass, c.unsprung_mass, c.tyre_stiffness, k)
         };
         let mut values = Vec::with_capacity(POINTS * POINTS);
         for &ry in &rx {
@@ -384,7 +374,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
         ),
     ];
     for (case, car, excitation, figures, thesis, marks) in cases {
-        let r = references(&car);
+        let r = references(&car)?;
         let comfort = with_rates(&car, r.comfort_spring, r.comfort_damper)?;
         let road_holding = with_rates(&car, r.road_spring, r.road_damper)?;
         let setups = [

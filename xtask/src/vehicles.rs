@@ -1,6 +1,7 @@
 //! The thesis set-ups used by several tables and figures, built once here.
 
 use anyhow::Result;
+use ridehold_optim::qcm::{comfort_reference_spring, equivalent_quarter_cars};
 use ridehold_optim::studies::{speed_sweep, SweepPoint};
 use ridehold_optim::{optimise, Optimum, Options};
 use ridehold_response::{Correlation, Index, RoadExcitation};
@@ -60,32 +61,24 @@ pub struct References {
     pub road_damper: [f64; 2],
 }
 
-pub fn references(car: &PitchHalfCar) -> References {
-    let p = car.parameters();
-    let l = p.cg_to_front_axle + p.cg_to_rear_axle;
-    let split = [
-        p.sprung_mass * p.cg_to_rear_axle / l,
-        p.sprung_mass * p.cg_to_front_axle / l,
-    ];
-    let axles = [p.front, p.rear];
-    let pi2 = std::f64::consts::PI.powi(2);
-    let comfort_spring = [pi2 * split[0], pi2 * split[1]];
-    let f = |i: usize, g: &dyn Fn(f64, f64, f64) -> f64| {
-        g(split[i], axles[i].unsprung_mass, axles[i].tyre_stiffness)
+pub fn references(car: &PitchHalfCar) -> Result<References> {
+    // the library's corners: the sprung-mass split of Eqs. (5.22), (5.23), front then rear
+    let corners = equivalent_quarter_cars(car)?;
+    let at = |i: usize, g: &dyn Fn(f64, f64, f64) -> f64| {
+        let c = &corners[i];
+        g(c.sprung_mass, c.unsprung_mass, c.tyre_stiffness)
     };
-    References {
+    let comfort_spring = [0, 1].map(|i| comfort_reference_spring(corners[i].sprung_mass));
+    Ok(References {
         comfort_spring,
         comfort_damper: [0, 1].map(|i| {
-            qc::comfort_optimal_damping(
-                split[i],
-                axles[i].unsprung_mass,
-                axles[i].tyre_stiffness,
-                comfort_spring[i],
-            )
+            at(i, &|ms, mu, kt| {
+                qc::comfort_optimal_damping(ms, mu, kt, comfort_spring[i])
+            })
         }),
-        road_spring: [0, 1].map(|i| f(i, &qc::road_holding_optimal_stiffness)),
-        road_damper: [0, 1].map(|i| f(i, &qc::road_holding_optimal_damping)),
-    }
+        road_spring: [0, 1].map(|i| at(i, &qc::road_holding_optimal_stiffness)),
+        road_damper: [0, 1].map(|i| at(i, &qc::road_holding_optimal_damping)),
+    })
 }
 
 /// `car` with the (front, rear) springs `k` and dampers `c`.
@@ -144,7 +137,7 @@ impl Shared {
             &speeds,
         )?;
         let t52 = thesis::table_5_2_road_holding()?;
-        let r = references(&t52);
+        let r = references(&t52)?;
         let table_5_2_qcm_comfort = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;
         let table_5_2_qcm_road_holding = with_rates(&t52, r.road_spring, r.road_damper)?;
         Ok(Shared {

@@ -74,6 +74,12 @@ pub fn equivalent_quarter_cars<V: VehicleModel>(
     })
 }
 
+/// The comfort reference spring of a corner carrying `sprung_mass` \[kg\]: a body frequency of
+/// 0.5 Hz, $k = m_{s,i}(2\pi\cdot0.5)^2 = \pi^2m_{s,i}$ \[N/m\] (Eq. 5.24).
+pub fn comfort_reference_spring(sprung_mass: f64) -> f64 {
+    std::f64::consts::PI.powi(2) * sprung_mass
+}
+
 /// The QCM optimum of `index` for each named parameter, corner by corner: for road holding the
 /// spring of Eq. (3.34) and the damper of (3.35); for comfort the damper of (3.30) for the
 /// vehicle's *current* spring (the comfort-optimal spring is zero, Eq. 3.29, so springs keep their

@@ -7,7 +7,7 @@
 
 use crate::{
     AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    RollHalfCar, RollHalfCarParameters, VehicleError,
+    RollHalfCar, RollHalfCarParameters, VehicleError, VehicleModel,
 };
 
 /// Head height $l$ \[m\] of Table 4.1, used for the pitch cars too (chapter 5 gives none).
@@ -120,6 +120,24 @@ pub fn table_5_2(
 /// None for these values; the signature is [`table_5_2`]'s.
 pub fn table_5_2_road_holding() -> Result<PitchHalfCar, VehicleError> {
     table_5_2(8497.0, 1440.0, 14944.0, 2125.0)
+}
+
+/// Section 5.3's first sensitivity case (Fig. 5.14): `car` with a body 40 kg lighter.
+///
+/// # Errors
+/// The model's validation of the new mass (a body of 40 kg or less).
+pub fn section_5_3_lighter_body(car: &PitchHalfCar) -> Result<PitchHalfCar, VehicleError> {
+    car.with_parameter("sprung_mass", car.parameters().sprung_mass - 40.0)
+}
+
+/// Section 5.3's second sensitivity case (Fig. 5.15): `car` with both tyres 15 % softer.
+///
+/// # Errors
+/// None for a valid car; the signature is the model's.
+pub fn section_5_3_softer_tyres(car: &PitchHalfCar) -> Result<PitchHalfCar, VehicleError> {
+    let p = car.parameters();
+    car.with_parameter("front.tyre_stiffness", 0.85 * p.front.tyre_stiffness)?
+        .with_parameter("rear.tyre_stiffness", 0.85 * p.rear.tyre_stiffness)
 }
 
 /// A pitch car with the Table 5.1 body: `(b2, b1)` and per axle

@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use ridehold_response::{evaluate, Correlation, Index};
-use ridehold_vehicle::{PitchHalfCar, VehicleModel};
+use ridehold_vehicle::{thesis, PitchHalfCar};
 
 use crate::maps::Note;
 use crate::plot::{chart, svg, Line};
@@ -221,13 +221,8 @@ pub(crate) fn speed_studies(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>
         ),
     );
     // Sensitivity: a 40 kg lighter body, 15 % softer tyres, at the HCM settings.
-    let light =
-        |c: &PitchHalfCar| c.with_parameter("sprung_mass", c.parameters().sprung_mass - 40.0);
-    let soft = |c: &PitchHalfCar| -> Result<PitchHalfCar, ridehold_vehicle::VehicleError> {
-        let p = c.parameters();
-        c.with_parameter("front.tyre_stiffness", 0.85 * p.front.tyre_stiffness)?
-            .with_parameter("rear.tyre_stiffness", 0.85 * p.rear.tyre_stiffness)
-    };
+    let light = thesis::section_5_3_lighter_body;
+    let soft = thesis::section_5_3_softer_tyres;
     for (file_stem, figure, what, thesis, variant) in [
         (
             "fig-5-14",
