@@ -19,6 +19,7 @@ use ridehold_vehicle::{thesis, PitchHalfCar, VehicleModel};
 use crate::plot::{heat_map, linspace, MapStyle};
 use crate::vehicles::{class_b, references, table_5_1_comfort, with_rates, Shared};
 use crate::Artifact;
+use ridehold_vehicle::thesis::table_5_2_printed as T;
 
 /// Grid points per axis of every map.
 const POINTS: usize = 41;
@@ -164,6 +165,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
         Correlation::Uncorrelated,
     )?;
     let qcm = thesis::section_3_5(16e3, 1200.0)?;
+    let (ms, mu, kt) = crate::vehicles::qcm_corner()?;
     let ks = linspace(2e3, 60e3, POINTS);
     let cs = linspace(200.0, 6000.0, POINTS);
     for (file, figure, index, thesis) in [
@@ -199,8 +201,8 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
             }
             Index::RoadHolding => {
                 let (k, c) = (
-                    qc::road_holding_optimal_stiffness(250.0, 35.0, 150e3),
-                    qc::road_holding_optimal_damping(250.0, 35.0, 150e3),
+                    qc::road_holding_optimal_stiffness(ms, mu, kt),
+                    qc::road_holding_optimal_damping(ms, mu, kt),
                 );
                 (
                     Some((k / 1e3, c)),
@@ -220,7 +222,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
                 overlay: Some((
                     "c_s,opt(k_s), Eq. (3.30)".into(),
                     ks.iter()
-                        .map(|&k| (k / 1e3, qc::comfort_optimal_damping(250.0, 35.0, 150e3, k)))
+                        .map(|&k| (k / 1e3, qc::comfort_optimal_damping(ms, mu, kt, k)))
                         .filter(|p| p.1 <= cs[POINTS - 1])
                         .collect(),
                 )),
@@ -368,8 +370,8 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
             ],
             [
                 Some((182.2 / 123.3, 207.5 / 204.4)),
-                Some((8497.0 / 9058.0, 14944.0 / 14246.0)),
-                Some((1440.0 / 1417.0, 2125.0 / 2089.0)),
+                Some((T::HCM_ROAD_SPRING[0] / T::QCM_ROAD_SPRING[0], T::HCM_ROAD_SPRING[1] / T::QCM_ROAD_SPRING[1])),
+                Some((T::HCM_ROAD_DAMPER[0] / T::QCM_ROAD_DAMPER[0], T::HCM_ROAD_DAMPER[1] / T::QCM_ROAD_DAMPER[1])),
             ],
         ),
     ];

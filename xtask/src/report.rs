@@ -66,7 +66,7 @@ fn table_2_1() -> Result<(String, String)> {
 }
 
 fn chapter_3() -> Result<(String, String)> {
-    let (ms, mu, kt) = (250.0, 35.0, 150e3);
+    let (ms, mu, kt) = crate::vehicles::qcm_corner()?;
     let k2 = qc::road_holding_optimal_stiffness(ms, mu, kt);
     let c2 = qc::road_holding_optimal_damping(ms, mu, kt);
     let ex = RoadExcitation::new(
@@ -157,7 +157,10 @@ fn chapter_4() -> Result<(String, String)> {
         "Eq. 4.33",
     );
     // Comfort, section 4.4.1, Fig. 4.3: k_s = 10 kN/m.
-    let qcm_c1 = qc::comfort_optimal_damping(300.0, 40.0, 110e3, 10e3);
+    let qcm_c1 = {
+        let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+        qc::comfort_optimal_damping(ms, mu, kt, 10e3)
+    };
     for kr in [0.0, 7500.0] {
         let c_hcm = rc::comfort_optimal_damping(&table_4_1(10e3, 1.0, kr)?);
         row(
@@ -186,8 +189,14 @@ fn chapter_4() -> Result<(String, String)> {
         "Eq. 3.30",
     );
     // Road holding, section 4.4.2, Figs. 4.5, 4.6.
-    let k_qcm = qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3);
-    let c_qcm = qc::road_holding_optimal_damping(300.0, 40.0, 110e3);
+    let k_qcm = {
+        let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+        qc::road_holding_optimal_stiffness(ms, mu, kt)
+    };
+    let c_qcm = {
+        let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+        qc::road_holding_optimal_damping(ms, mu, kt)
+    };
     row(
         "k_s* road holding of the QCM",
         "-",

@@ -7,28 +7,56 @@ use ridehold_optim::{optimise, Optimum, Options};
 use ridehold_response::{Correlation, Index, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::quarter_car as qc;
-use ridehold_vehicle::{thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters};
+use ridehold_vehicle::{
+    thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters, VehicleModel,
+};
+
+/// $(m_s, m_u, k_t)$ of the equivalent quarter car of `car`'s first corner, from the library's
+/// split (`ridehold_optim::qcm`).
+pub fn corner<V: VehicleModel>(car: &V) -> Result<(f64, f64, f64)> {
+    let c = equivalent_quarter_cars(car)?
+        .into_iter()
+        .next()
+        .ok_or_else(|| anyhow::anyhow!("{} has no corner", car.model_name()))?;
+    Ok((c.sprung_mass, c.unsprung_mass, c.tyre_stiffness))
+}
+
+/// The section 3.5 QCM's $(m_s, m_u, k_t)$ (250 kg, 35 kg, 150 kN/m).
+pub fn qcm_corner() -> Result<(f64, f64, f64)> {
+    corner(&thesis::section_3_5(16e3, 1200.0)?)
+}
+
+/// The corner of the Table 4.1 roll car and of each axle of the symmetric Table 5.1 car:
+/// $(m_s/2, m_u, k_t)$ = (300 kg, 40 kg, 110 kN/m).
+pub fn table_4_1_corner() -> Result<(f64, f64, f64)> {
+    corner(&thesis::table_4_1(10e3, 1000.0, 0.0)?)
+}
 
 /// Table 5.1's symmetric car with the comfort springs $\pi^2 m_{s,i}$ of Eq. (5.24); the
 /// dampers (500 N s/m) are only a placeholder: every study varies them and starts from the QCM.
 pub fn table_5_1_comfort() -> Result<PitchHalfCar> {
-    Ok(thesis::table_5_1(
-        std::f64::consts::PI.powi(2) * 300.0,
-        500.0,
-    )?)
+    let (ms, _, _) = table_4_1_corner()?;
+    Ok(thesis::table_5_1(comfort_reference_spring(ms), 500.0)?)
 }
 
 /// The QCM comfort damper of either axle of [`table_5_1_comfort`], Eq. (3.30).
-pub fn table_5_1_qcm_comfort_damping() -> f64 {
-    qc::comfort_optimal_damping(300.0, 40.0, 110e3, std::f64::consts::PI.powi(2) * 300.0)
+pub fn table_5_1_qcm_comfort_damping() -> Result<f64> {
+    let (ms, mu, kt) = table_4_1_corner()?;
+    Ok(qc::comfort_optimal_damping(
+        ms,
+        mu,
+        kt,
+        comfort_reference_spring(ms),
+    ))
 }
 
 /// Table 5.1's car at the QCM road-holding optimum of each axle, Eqs. (3.34), (3.35).
 pub fn table_5_1_road_holding() -> Result<PitchHalfCar> {
     let base = table_5_1_comfort()?;
+    let (ms, mu, kt) = table_4_1_corner()?;
     let axle = AxleParameters {
-        spring_stiffness: qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3),
-        damping: qc::road_holding_optimal_damping(300.0, 40.0, 110e3),
+        spring_stiffness: qc::road_holding_optimal_stiffness(ms, mu, kt),
+        damping: qc::road_holding_optimal_damping(ms, mu, kt),
         ..base.parameters().front
     };
     Ok(PitchHalfCar::new(PitchHalfCarParameters {

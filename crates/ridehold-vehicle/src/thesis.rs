@@ -113,13 +113,34 @@ pub fn table_5_2(
     )
 }
 
+/// Table 5.2 as printed: the QCM and HCM rates of the asymmetric car, front then rear
+/// (`[front, rear]`), springs \[N/m\], dampers \[N s/m\]. The reproduction compares against these
+/// (`docs/results/table-5-2.md`); they are data of the thesis, not of ridehold.
+pub mod table_5_2_printed {
+    /// Comfort springs $k_{i,QCM,J_1} = \pi^2 m_{s,i}$ (Eq. 5.24).
+    pub const QCM_COMFORT_SPRING: [f64; 2] = [2420.0, 3502.0];
+    /// QCM comfort dampers (Eq. 3.30 at those springs).
+    pub const QCM_COMFORT_DAMPER: [f64; 2] = [123.3, 204.4];
+    /// HCM comfort dampers at the comfort springs.
+    pub const HCM_COMFORT_DAMPER: [f64; 2] = [182.2, 207.5];
+    /// QCM road-holding springs (Eq. 3.34).
+    pub const QCM_ROAD_SPRING: [f64; 2] = [9058.0, 14246.0];
+    /// QCM road-holding dampers (Eq. 3.35).
+    pub const QCM_ROAD_DAMPER: [f64; 2] = [1417.0, 2089.0];
+    /// HCM road-holding springs.
+    pub const HCM_ROAD_SPRING: [f64; 2] = [8497.0, 14944.0];
+    /// HCM road-holding dampers.
+    pub const HCM_ROAD_DAMPER: [f64; 2] = [1440.0, 2125.0];
+}
+
 /// [`table_5_2`] at the thesis's printed HCM road-holding optimum: $k_f = 8497$,
 /// $k_r = 14944$ N/m, $c_f = 1440$, $c_r = 2125$ N s/m.
 ///
 /// # Errors
 /// None for these values; the signature is [`table_5_2`]'s.
 pub fn table_5_2_road_holding() -> Result<PitchHalfCar, VehicleError> {
-    table_5_2(8497.0, 1440.0, 14944.0, 2125.0)
+    use table_5_2_printed::{HCM_ROAD_DAMPER as C, HCM_ROAD_SPRING as K};
+    table_5_2(K[0], C[0], K[1], C[1])
 }
 
 /// Section 5.3's first sensitivity case (Fig. 5.14): `car` with a body 40 kg lighter.

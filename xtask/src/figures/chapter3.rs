@@ -18,7 +18,7 @@ const FRONT_POINTS: usize = 40;
 /// $(J_1, J_2)$ along the Pareto front of the section 3.5 QCM on `road`, from the library's
 /// weighted-sum front over the spring and the damper.
 fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
-    let (ms, mu, kt) = (250.0, 35.0, 150e3);
+    let (ms, mu, kt) = crate::vehicles::qcm_corner()?;
     let car = thesis::section_3_5(
         qc::road_holding_optimal_stiffness(ms, mu, kt),
         qc::road_holding_optimal_damping(ms, mu, kt),
@@ -45,7 +45,7 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     )?;
     // Figs. 3.4 and 3.6: the QCM of section 3.5.
     {
-        let (ms, mu, kt) = (250.0, 35.0, 150e3);
+        let (ms, mu, kt) = crate::vehicles::qcm_corner()?;
         let ks: Vec<f64> = (1..=60).map(|i| 1000.0 * i as f64).collect();
         let opt: Vec<(f64, f64)> = ks
             .iter()
@@ -239,10 +239,11 @@ mod tests {
         .unwrap();
         let front = qcm_front(&road).unwrap();
         let q = road.intensity();
+        let (ms, mu, kt) = crate::vehicles::qcm_corner().unwrap();
         let p = |k: f64, c: f64| QuarterCarParameters {
-            sprung_mass: 250.0,
-            unsprung_mass: 35.0,
-            tyre_stiffness: 150e3,
+            sprung_mass: ms,
+            unsprung_mass: mu,
+            tyre_stiffness: kt,
             spring_stiffness: k,
             damping: c,
         };

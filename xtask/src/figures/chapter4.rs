@@ -32,7 +32,10 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
         },
         q,
     );
-    let c_qcm1 = qc::comfort_optimal_damping(300.0, 40.0, 110e3, 10e3);
+    let c_qcm1 = {
+        let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+        qc::comfort_optimal_damping(ms, mu, kt, 10e3)
+    };
     let krs: Vec<f64> = (0..=60).map(|i| 250.0 * i as f64).collect();
     let hcm: Vec<(f64, f64)> = krs
         .iter()
@@ -94,8 +97,14 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     ));
     let kcrit = rc::critical_anti_roll_bar_stiffness(&base);
     let (k_q, c_q) = (
-        qc::road_holding_optimal_stiffness(300.0, 40.0, 110e3),
-        qc::road_holding_optimal_damping(300.0, 40.0, 110e3),
+        {
+            let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+            qc::road_holding_optimal_stiffness(ms, mu, kt)
+        },
+        {
+            let (ms, mu, kt) = crate::vehicles::table_4_1_corner()?;
+            qc::road_holding_optimal_damping(ms, mu, kt)
+        },
     );
     let j2_min = {
         let (k, c) = (

@@ -18,7 +18,7 @@ pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
     };
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
     let sweep = &shared.comfort_sweep;
-    let c_ref = table_5_1_qcm_comfort_damping();
+    let c_ref = table_5_1_qcm_comfort_damping()?;
     let series = |k: usize| -> Vec<(f64, f64)> {
         sweep
             .iter()

@@ -135,7 +135,7 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     }
 
     // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
-    let t52 = thesis::table_5_2(8497.0, 1440.0, 14944.0, 2125.0)?;
+    let t52 = thesis::table_5_2_road_holding()?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
         let ex = class_b(v, Correlation::Delayed)?;
