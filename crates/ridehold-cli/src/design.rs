@@ -175,14 +175,20 @@ fn summary_text(label: &str, d: &DesignSummary) -> String {
         fixed(d.j1, 6),
         fixed(d.j2, 3)
     );
-    for w in &d.wheels {
-        out += &format!(
-            " {}: travel {} mm, tyre load {} of static",
-            w.wheel,
-            fixed(1e3 * w.suspension_deflection_rms, 3),
-            fixed(w.tyre_load_ratio, 4)
-        );
-    }
+    let wheels: Vec<String> = d
+        .wheels
+        .iter()
+        .map(|w| {
+            format!(
+                "{}: travel {} mm, tyre load {} of static",
+                w.wheel,
+                fixed(1e3 * w.suspension_deflection_rms, 3),
+                fixed(w.tyre_load_ratio, 4)
+            )
+        })
+        .collect();
+    out += " ";
+    out += &wheels.join("; ");
     out
 }
 
