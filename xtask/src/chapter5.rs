@@ -4,10 +4,10 @@ use std::fmt::Write;
 
 use anyhow::Result;
 use ridehold_optim::{optimise, Options};
-use ridehold_response::{evaluate, Correlation, Index};
+use ridehold_response::{evaluate, Correlation, Index, RoadExcitation};
 
 use crate::vehicles::{
-    class_b, references, table_5_1_comfort, table_5_1_qcm_comfort_damping, Shared,
+    class_b, references, table_5_1_comfort, table_5_1_qcm_comfort_damping, with_rates, Shared,
 };
 use ridehold_vehicle::{thesis, VehicleModel};
 
@@ -221,6 +221,7 @@ pub fn all(shared: &Shared) -> Result<Vec<(String, String)>> {
         "%",
         "section 5.3, Fig. 5.15",
     )?;
+    cmd += &head_height_study(&ex)?;
     cmd += "\nCase 3 uses Table 5.1 with the comfort springs of Eq. (5.24) and l = 0.6 m; the road-holding sweep starts each axle at the QCM optimum. \"Largest deviation\" is the largest |optimum/QCM - 1| of any varied parameter over the speed range.\n";
     Ok(vec![
         ("table-5-2.csv".into(), csv),
@@ -228,4 +229,89 @@ pub fn all(shared: &Shared) -> Result<Vec<(String, String)>> {
         ("chapter-5.csv".into(), ccsv),
         ("chapter-5.md".into(), cmd),
     ])
+}
+
+/// The comfort optima against the head height $l$, which chapter 5 does not give: the Table 5.2
+/// comfort dampers (at the QCM comfort springs) and the case-3 optimum of Fig. 5.7, against the
+/// printed values, and the $l$ that fits them best (the smallest largest relative deviation over
+/// the four printed numbers, on a 1 cm grid from 0.4 to 1.0 m).
+fn head_height_study(ex: &RoadExcitation) -> Result<String> {
+    use ridehold_vehicle::thesis::{table_5_2_printed as T, FIG_5_7_COMFORT_MINIMUM as F57};
+    let t52 = thesis::table_5_2_road_holding()?;
+    let r = references(&t52)?;
+    let comfort_52 = with_rates(&t52, r.comfort_spring, r.comfort_damper)?;
+    let sym = table_5_1_comfort()?;
+    let c_ref = table_5_1_qcm_comfort_damping()?;
+    let at = |l: f64| -> Result<[f64; 4]> {
+        let a = optimise(
+            &comfort_52.with_parameter("head_height", l)?,
+            ex,
+            &Options::new(Index::Comfort),
+        )?;
+        let b = optimise(
+            &sym.with_parameter("head_height", l)?,
+            ex,
+            &Options::new(Index::Comfort),
+        )?;
+        Ok([
+            a.vehicle.parameter("front.damping")?,
+            a.vehicle.parameter("rear.damping")?,
+            b.vehicle.parameter("front.damping")? / c_ref,
+            b.vehicle.parameter("rear.damping")? / c_ref,
+        ])
+    };
+    let printed = [
+        T::HCM_COMFORT_DAMPER[0],
+        T::HCM_COMFORT_DAMPER[1],
+        F57.0,
+        F57.1,
+    ];
+    let worst = |v: &[f64; 4]| {
+        v.iter()
+            .zip(&printed)
+            .map(|(a, b)| (a / b - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let mut best = (f64::NAN, f64::INFINITY, [0.0; 4]);
+    for i in 40..=100 {
+        let l = f64::from(i) / 100.0;
+        let v = at(l)?;
+        let w = worst(&v);
+        if w < best.1 {
+            best = (l, w, v);
+        }
+    }
+    let mut md = String::from(
+        "\n## The head height\n\nChapter 5 gives no head height $l$; the comfort optima depend on it (J1 weights the pitch acceleration by $l$). Table 5.2's comfort dampers (at the QCM comfort springs, 25 m/s, class B, delayed) and the case-3 optimum of Fig. 5.7 against $l$:\n\n| l [m] | c_f,HCM,J1 [N s/m] | c_r,HCM,J1 [N s/m] | case 3 c_f/c_QCM | case 3 c_r/c_QCM | largest deviation from the printed |\n|---|---|---|---|---|---|\n",
+    );
+    writeln!(
+        md,
+        "| thesis | {} | {} | {} | {} | |",
+        printed[0], printed[1], printed[2], printed[3]
+    )?;
+    for l in [0.5, 0.6, 0.7, 0.75, 0.8, 0.9] {
+        let v = at(l)?;
+        writeln!(
+            md,
+            "| {l:.2} | {:.1} | {:.1} | {:.4} | {:.4} | {:.2} % |",
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            100.0 * worst(&v)
+        )?;
+    }
+    writeln!(
+        md,
+        "\nThe best fit on a 1 cm grid is l = {:.2} m: ({:.1}, {:.1}) N s/m and ({:.4}, {:.4}), every printed number within {:.2} %; at the bundled 0.6 m the largest deviation is {:.1} %. The thesis's chapter 5 most likely used a head height near {:.2} m (errata E15, E16).",
+        best.0,
+        best.2[0],
+        best.2[1],
+        best.2[2],
+        best.2[3],
+        100.0 * best.1,
+        100.0 * worst(&at(0.6)?),
+        best.0
+    )?;
+    Ok(md)
 }

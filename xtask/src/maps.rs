@@ -356,7 +356,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
                 "J2 over the springs with the delay (the caption says zero lag: errata E14).",
                 "J2 over the dampers with the delay.",
             ],
-            [Some((1.197, 1.097)), None, None],
+            [Some(ridehold_vehicle::thesis::FIG_5_7_COMFORT_MINIMUM), None, None],
         ),
         (
             "Table 5.2, delayed, 25 m/s",

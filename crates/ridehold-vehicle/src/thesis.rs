@@ -133,6 +133,11 @@ pub mod table_5_2_printed {
     pub const HCM_ROAD_DAMPER: [f64; 2] = [1440.0, 2125.0];
 }
 
+/// The comfort minimum of Fig. 5.7 (case 3: the symmetric Table 5.1 car with the comfort
+/// springs of Eq. 5.24, delayed input, 25 m/s) as printed: $(c_f, c_r)$ over the QCM comfort
+/// damper.
+pub const FIG_5_7_COMFORT_MINIMUM: (f64, f64) = (1.197, 1.097);
+
 /// [`table_5_2`] at the thesis's printed HCM road-holding optimum: $k_f = 8497$,
 /// $k_r = 14944$ N/m, $c_f = 1440$, $c_r = 2125$ N s/m.
 ///
