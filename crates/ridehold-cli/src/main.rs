@@ -486,13 +486,17 @@ fn correlation_name(c: Correlation) -> &'static str {
     }
 }
 
+/// The longest input delay of the scenario's road [s] (the wheelbase delay $L/V$ of a pitch car
+/// with delayed inputs), from the model's contacts; `None` when every input is simultaneous.
 fn delay(s: &Scenario) -> Option<f64> {
-    match (&s.vehicle, s.correlation) {
-        (ridehold_vehicle::Vehicle::PitchHalfCar(p), Correlation::Delayed) => {
-            Some(p.wheelbase() / s.speed)
-        }
-        _ => None,
-    }
+    let ex = s.excitation().ok()?;
+    let longest = ex
+        .tracks(&s.vehicle.contacts())
+        .iter()
+        .flatten()
+        .map(|&(_, d)| d)
+        .fold(0.0f64, f64::max);
+    (longest > 0.0).then_some(longest)
 }
 
 fn eval_json(s: &Scenario, r: &RideResponse) -> serde_json::Value {

@@ -111,6 +111,7 @@ pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -
         Vehicle::PitchHalfCar(_) => ridehold_vehicle::thesis::table_5_2_road_holding()
             .ok()
             .map(Vehicle::from),
+        _ => None,
     };
     let Some(reference) = reference else {
         return String::new();

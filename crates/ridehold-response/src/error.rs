@@ -76,6 +76,13 @@ pub enum ResponseError {
         /// The output's name.
         name: String,
     },
+    /// An output of a kind this version of the engine does not know (the model's quantity
+    /// enum is non-exhaustive).
+    #[error("output {name:?} is of a kind this engine cannot evaluate")]
+    UnsupportedOutput {
+        /// The output's name.
+        name: String,
+    },
     /// A delay that is negative or not finite.
     #[error("input delay must be finite and >= 0, got {value}")]
     BadDelay {

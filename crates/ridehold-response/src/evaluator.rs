@@ -224,6 +224,11 @@ impl<V: VehicleModel> Evaluator<V> {
                     check(out.name, c.len(), n)?;
                     Kind::Acceleration(c.iter().copied().collect())
                 }
+                _ => {
+                    return Err(ResponseError::UnsupportedOutput {
+                        name: out.name.to_string(),
+                    })
+                }
             };
             outputs.push(PreparedOutput {
                 name: out.name,
@@ -327,7 +332,7 @@ impl<V: VehicleModel> Evaluator<V> {
             match out.role {
                 Role::ComfortVertical | Role::ComfortAngular => comfort += v,
                 Role::TyreLoad(_) => j2 += v.sqrt(),
-                Role::SuspensionDeflection(_) => {}
+                _ => {}
             }
         }
         let scale = self.intensity.sqrt();

@@ -240,6 +240,7 @@ impl RideResponse {
                         w.suspension_deflection_rms = var.sqrt();
                     }
                 }
+                _ => {}
             }
         }
         RideResponse {

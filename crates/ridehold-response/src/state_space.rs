@@ -136,6 +136,11 @@ impl StateSpace {
                     r.rows_mut(n, n).copy_from(&(-h.transpose() * c));
                     r
                 }
+                _ => {
+                    return Err(ResponseError::UnsupportedOutput {
+                        name: out.name.to_string(),
+                    })
+                }
             };
             rows.push(StateOutput {
                 name: out.name,

@@ -36,7 +36,7 @@ pub mod thesis;
 mod vehicle;
 
 pub use error::VehicleError;
-pub use model::{parameter_unit, VehicleModel, GRAVITY};
+pub use model::{check_model, parameter_unit, Corner, VehicleModel, GRAVITY};
 pub use pitch_half_car::{AxleParameters, PitchHalfCar, PitchHalfCarParameters};
 pub use quarter_car::{QuarterCar, QuarterCarParameters};
 pub use roll_half_car::{RollHalfCar, RollHalfCarParameters};

@@ -155,6 +155,26 @@ impl VehicleModel for PitchHalfCar {
         "half-car-pitch"
     }
 
+    fn corners(&self) -> Vec<crate::Corner> {
+        let (p, l) = (&self.p, self.wheelbase());
+        vec![
+            crate::Corner {
+                spring: "front.spring_stiffness",
+                damper: "front.damping",
+                sprung_mass: p.sprung_mass * p.cg_to_rear_axle / l,
+                unsprung_mass: p.front.unsprung_mass,
+                tyre_stiffness: p.front.tyre_stiffness,
+            },
+            crate::Corner {
+                spring: "rear.spring_stiffness",
+                damper: "rear.damping",
+                sprung_mass: p.sprung_mass * p.cg_to_front_axle / l,
+                unsprung_mass: p.rear.unsprung_mass,
+                tyre_stiffness: p.rear.tyre_stiffness,
+            },
+        ]
+    }
+
     /// Front $(m_sb_1/L + m_f)g$, rear $(m_sb_2/L + m_r)g$ (lever rule; $b_2$ is the distance
     /// from the centre of gravity to the front axle, $b_1$ to the rear).
     fn static_wheel_loads(&self) -> Vec<f64> {

@@ -66,6 +66,16 @@ impl VehicleModel for QuarterCar {
         "quarter-car"
     }
 
+    fn corners(&self) -> Vec<crate::Corner> {
+        vec![crate::Corner {
+            spring: "spring_stiffness",
+            damper: "damping",
+            sprung_mass: self.p.sprung_mass,
+            unsprung_mass: self.p.unsprung_mass,
+            tyre_stiffness: self.p.tyre_stiffness,
+        }]
+    }
+
     /// $(m_s + m_u)g$.
     fn static_wheel_loads(&self) -> Vec<f64> {
         vec![(self.p.sprung_mass + self.p.unsprung_mass) * crate::GRAVITY]

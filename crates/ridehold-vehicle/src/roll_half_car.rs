@@ -93,6 +93,16 @@ impl VehicleModel for RollHalfCar {
         "half-car-roll"
     }
 
+    fn corners(&self) -> Vec<crate::Corner> {
+        vec![crate::Corner {
+            spring: "spring_stiffness",
+            damper: "damping",
+            sprung_mass: 0.5 * self.p.sprung_mass,
+            unsprung_mass: self.p.unsprung_mass,
+            tyre_stiffness: self.p.tyre_stiffness,
+        }]
+    }
+
     /// $(m_s/2 + m_u)g$ on each side: the centre of gravity is on the centre line.
     fn static_wheel_loads(&self) -> Vec<f64> {
         let w = (0.5 * self.p.sprung_mass + self.p.unsprung_mass) * crate::GRAVITY;

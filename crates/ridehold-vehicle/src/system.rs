@@ -35,6 +35,7 @@ impl MechanicalSystem {
 
 /// What an output is, in terms of the coordinates $q$, their accelerations and the road $r$.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Quantity {
     /// $y = c_q^T q + c_r^T r$: a force or deflection of a spring (tyre load, working space).
     Kinematic {
@@ -51,6 +52,7 @@ pub enum Quantity {
 
 /// The part an output plays in the performance indices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Role {
     /// Vertical acceleration at the driver's head, $\ddot z_s$ [m/s$^2$] (first part of $J_1$).
     ComfortVertical,

@@ -7,6 +7,7 @@ use crate::{
 
 /// Any of the three models, for code that learns the model at run time (a vehicle file).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Vehicle {
     /// A quarter car.
     QuarterCar(QuarterCar),
@@ -44,6 +45,9 @@ impl VehicleModel for Vehicle {
     }
     fn static_wheel_loads(&self) -> Vec<f64> {
         each!(self, v => v.static_wheel_loads())
+    }
+    fn corners(&self) -> Vec<crate::Corner> {
+        each!(self, v => v.corners())
     }
     fn design_parameters(&self) -> &'static [&'static str] {
         each!(self, v => v.design_parameters())
