@@ -1,9 +1,7 @@
 //! `ridehold optimise | sweep | grid`: argument parsing and printing around `ridehold-optim`.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use ridehold_optim::studies::{
-    counted_range, grid_with_progress, speed_sweep_with_progress, stepped_range,
-};
+use ridehold_optim::studies::{grid_with_progress, speed_sweep_with_progress};
 use ridehold_optim::{
     optimise, pareto_front, Bounds, Constraint, DesignSummary, OptimError, Optimum, Options,
 };
@@ -12,6 +10,7 @@ use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
 use crate::output::{fixed, short};
+use crate::ranges::{counted_range, stepped_range};
 use crate::scenario::{load, numerical_hint, to_json, Overrides};
 use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs, SweepArgs};
 
@@ -138,6 +137,9 @@ fn optim_message(e: OptimError) -> String {
         }
         OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
         OptimError::BadRange { what, reason } if what == "grid" => format!("--x/--y: {reason}"),
+        OptimError::BadRange { what, reason } if what == "points" => {
+            format!("--points: {reason}")
+        }
         e @ (OptimError::BadConstraint { .. } | OptimError::Infeasible { .. }) => {
             format!("--constraint: {e}")
         }
@@ -285,7 +287,7 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         gd_n0: a.gd_n0,
     };
     let s = load(&a.file, &ov)?;
-    let speeds = stepped_range("--speeds", &a.speeds).map_err(optim_message)?;
+    let speeds = stepped_range("--speeds", &a.speeds)?;
     if speeds[0] <= 0.0 {
         return Err("--speeds: speeds must be positive".into());
     }
@@ -355,7 +357,7 @@ fn axis(flag: &str, text: &str) -> Result<(String, Vec<f64>), String> {
     let (n, r) = text
         .split_once('=')
         .ok_or_else(|| format!("{flag}: expected NAME=START:STOP:COUNT, got {text:?}"))?;
-    let values = counted_range(flag, r).map_err(optim_message)?;
+    let values = counted_range(flag, r)?;
     Ok((n.trim().to_string(), values))
 }
 

@@ -6,6 +6,7 @@
 
 mod design;
 mod output;
+mod ranges;
 mod scenario;
 mod time_domain;
 
@@ -393,8 +394,7 @@ fn params(args: ParamsArgs) -> Result<String, String> {
 /// `ridehold eval FILE --speeds START:STOP:STEP`: the fixed design over speeds.
 fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
     let scenario = load(&args.file, &overrides(&args.road))?;
-    let speeds = ridehold_optim::studies::stepped_range("--speeds", text)
-        .map_err(|e| format!("--speeds: {e}"))?;
+    let speeds = ranges::stepped_range("--speeds", text)?;
     let mut rows = Vec::with_capacity(speeds.len());
     for &v in &speeds {
         let ex = RoadExcitation::new(scenario.road, v, scenario.correlation)

@@ -47,7 +47,7 @@ pub fn pareto_front<V: VehicleModel>(
 ) -> Result<Vec<ParetoPoint>, OptimError> {
     if !(2..=10_000).contains(&points) {
         return Err(OptimError::BadRange {
-            what: "--points".into(),
+            what: "points".into(),
             reason: format!("needs 2 <= N <= 10000, got {points}"),
         });
     }
