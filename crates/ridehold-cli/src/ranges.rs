@@ -69,9 +69,19 @@ mod tests {
 
     #[test]
     fn ranges_are_parsed_and_bounded() {
-        assert_eq!(stepped_range("--speeds", "1:3:1").unwrap(), vec![1.0, 2.0, 3.0]);
+        assert_eq!(
+            stepped_range("--speeds", "1:3:1").unwrap(),
+            vec![1.0, 2.0, 3.0]
+        );
         assert_eq!(counted_range("--x", "0:1:3").unwrap(), vec![0.0, 0.5, 1.0]);
-        for bad in ["1:3", "a:3:1", "3:1:1", "1:3:0", "1:1e300:1e-300", "1:inf:1"] {
+        for bad in [
+            "1:3",
+            "a:3:1",
+            "3:1:1",
+            "1:3:0",
+            "1:1e300:1e-300",
+            "1:inf:1",
+        ] {
             let e = stepped_range("--speeds", bad).unwrap_err();
             assert!(e.starts_with("--speeds: "), "{bad}: {e}");
         }

@@ -7,7 +7,9 @@ use serde::Serialize;
 
 use crate::input::{noise_term, RoadExcitation};
 use crate::linalg::cholesky_in_place;
-use crate::lyapunov::{bartels_stewart, direct, second_order, RealSchur};
+#[cfg(feature = "direct")]
+use crate::lyapunov::direct;
+use crate::lyapunov::{bartels_stewart, second_order, RealSchur};
 use crate::stability::{modal_certificate, Modal};
 use crate::{Evaluator, ResponseError, StateSpace};
 
@@ -20,7 +22,9 @@ pub enum Solver {
     SecondOrder,
     /// [`bartels_stewart`] on nalgebra's real Schur form.
     BartelsStewart,
-    /// The thesis's direct method, [`direct`], with faer's LU.
+    /// The thesis's direct method, [`crate::lyapunov::direct`], with faer's LU (feature
+    /// `direct`, on by default).
+    #[cfg(feature = "direct")]
     Direct,
 }
 
@@ -36,6 +40,7 @@ pub fn stationary_covariance(
 ) -> Result<DMatrix<f64>, ResponseError> {
     match solver {
         Solver::BartelsStewart => bartels_stewart(&state.a, q),
+        #[cfg(feature = "direct")]
         Solver::Direct => direct(&state.a, q),
         Solver::SecondOrder => {
             let w = state.a.nrows();

@@ -13,10 +13,12 @@
 //! No maintained crate offers a Lyapunov solver on nalgebra or faer (`docs/design.md`).
 
 mod bartels_stewart;
+#[cfg(feature = "direct")]
 mod direct;
 mod second_order;
 
 pub use bartels_stewart::{bartels_stewart, RealSchur};
+#[cfg(feature = "direct")]
 pub use direct::direct;
 pub(crate) use second_order::SecondOrderWork;
 pub use second_order::{second_order, CERTIFIED_TOLERANCE, CROSS_CHECK_ABOVE};
