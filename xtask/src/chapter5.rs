@@ -146,16 +146,7 @@ pub fn all(shared: &Shared) -> Result<Vec<(String, String)>> {
         "Fig. 5.7",
     )?;
     // largest deviations over 1-70 m/s
-    let max_c = shared
-        .comfort_sweep
-        .iter()
-        .flat_map(|p| {
-            p.optimum
-                .parameters
-                .iter()
-                .map(|(_, v)| (v / c_ref - 1.0).abs())
-        })
-        .fold(0.0, f64::max);
+    let (max_c, _) = shared.largest_comfort_deviation(0.0, f64::INFINITY)?;
     row(
         "largest comfort-damping deviation from the QCM, 1-70 m/s",
         "up to 40 %",
@@ -163,18 +154,7 @@ pub fn all(shared: &Shared) -> Result<Vec<(String, String)>> {
         "%",
         "section 6, Fig. 5.8",
     )?;
-    let max_r = shared
-        .road_holding_sweep
-        .iter()
-        .filter(|p| p.speed >= 10.0)
-        .flat_map(|p| {
-            p.optimum
-                .parameters
-                .iter()
-                .zip(&p.optimum.qcm.parameters)
-                .map(|((_, v), (_, q))| (v / q - 1.0).abs())
-        })
-        .fold(0.0, f64::max);
+    let max_r = shared.largest_road_holding_deviation(10.0);
     row(
         "largest road-holding deviation from the QCM, 10-70 m/s",
         "~5 %",

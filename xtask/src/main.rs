@@ -52,8 +52,9 @@ fn reproduce(check: bool) -> Result<()> {
     let shared = vehicles::Shared::compute().context("while computing the shared studies")?;
     println!("reproduce: maps and speed studies");
     let (maps, notes) = maps::all(&shared).context("while drawing the maps")?;
-    let mut artifacts = report::all(&maps::report(&notes), &shared)?;
-    artifacts.extend(figures::all(&shared).context("while drawing the figures")?);
+    let (figures, facts) = figures::all(&shared).context("while drawing the figures")?;
+    let mut artifacts = report::all(&maps::report(&notes), &shared, &facts)?;
+    artifacts.extend(figures);
     artifacts.extend(maps);
     println!("reproduce: beyond the thesis");
     artifacts.extend(beyond::all().context("while computing the results beyond the thesis")?);

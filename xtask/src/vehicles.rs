@@ -148,6 +148,39 @@ pub struct Shared {
 }
 
 impl Shared {
+    /// The largest $|c/c_{QCM} - 1|$ of the Table 5.1 comfort dampers over the sweep's speeds
+    /// in `[from, below)` m/s, and the speed where it occurs.
+    pub fn largest_comfort_deviation(&self, from: f64, below: f64) -> Result<(f64, f64)> {
+        let c_ref = table_5_1_qcm_comfort_damping()?;
+        Ok(self
+            .comfort_sweep
+            .iter()
+            .filter(|p| p.speed >= from && p.speed < below)
+            .flat_map(|p| {
+                p.optimum
+                    .parameters
+                    .iter()
+                    .map(move |(_, v)| ((v / c_ref - 1.0).abs(), p.speed))
+            })
+            .fold((0.0, f64::NAN), |m, x| if x.0 > m.0 { x } else { m }))
+    }
+
+    /// The largest $|\theta/\theta_{QCM} - 1|$ of the Table 5.1 road-holding optima from `from`
+    /// m/s up.
+    pub fn largest_road_holding_deviation(&self, from: f64) -> f64 {
+        self.road_holding_sweep
+            .iter()
+            .filter(|p| p.speed >= from)
+            .flat_map(|p| {
+                p.optimum
+                    .parameters
+                    .iter()
+                    .zip(&p.optimum.qcm.parameters)
+                    .map(|((_, v), (_, q))| (v / q - 1.0).abs())
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Runs the shared studies (class B, delayed input).
     pub fn compute() -> Result<Self> {
         let at25 = class_b(25.0, Correlation::Delayed)?;

@@ -10,16 +10,23 @@ mod simulation;
 use anyhow::Result;
 
 use crate::plot::register_fonts;
+use crate::report::Facts;
 use crate::vehicles::Shared;
 use crate::Artifact;
 
-/// Every figure, in a fixed order.
-pub fn all(shared: &Shared) -> Result<Vec<Artifact>> {
+/// Every figure, in a fixed order, and the numbers the README quotes from them.
+pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Facts)> {
     register_fonts()?;
     let mut out = chapter2::figures(shared)?;
     out.extend(chapter4::figures(shared)?);
     out.extend(chapter3::figures(shared)?);
     out.extend(chapter5::figures(shared)?);
-    out.extend(simulation::figures(shared)?);
-    Ok(out)
+    let (sim, simulation_deviation) = simulation::figures(shared)?;
+    out.extend(sim);
+    Ok((
+        out,
+        Facts {
+            simulation_deviation,
+        },
+    ))
 }

@@ -11,8 +11,9 @@ use crate::plot::{chart, log_grid, svg, Line};
 use crate::vehicles::{class_b, table_5_1_road_holding, Shared};
 use crate::Artifact;
 
-/// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
+/// The figures of the simulation check, and the largest |simulated/covariance - 1| of
+/// `fig-sim-rms.svg` (quoted by the README).
+pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
     let mut out = Vec::new();
     let mut push = |a: Artifact| {
         println!("  figure {}", a.name);
@@ -37,6 +38,7 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
         ),
     ];
     let mut dev = Vec::new();
+    let mut largest = 0.0f64;
     for (mi, (name, car, corr)) in models.iter().enumerate() {
         let mut d1 = Vec::new();
         let mut d2 = Vec::new();
@@ -53,6 +55,9 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
             )?;
             d1.push((v, 100.0 * (s.simulated.j1 / s.covariance.j1 - 1.0)));
             d2.push((v, 100.0 * (s.simulated.j2 / s.covariance.j2 - 1.0)));
+            largest = largest
+                .max((s.simulated.j1 / s.covariance.j1 - 1.0).abs())
+                .max((s.simulated.j2 / s.covariance.j2 - 1.0).abs());
         }
         dev.push(Line {
             label: format!("{name}: J1"),
@@ -178,5 +183,5 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
             false,
         )?,
     ));
-    Ok(out)
+    Ok((out, largest))
 }
