@@ -98,11 +98,9 @@ fn every_bundled_vehicle_evaluates() {
 #[test]
 fn bundled_files_are_the_thesis_vehicles() {
     use ridehold_response::{evaluate, Correlation, RoadExcitation};
-    use ridehold_road::{Iso8608Class, Road};
+    use ridehold_road::Iso8608Class;
     use ridehold_vehicle::{thesis, Vehicle};
-    let road = |class: Iso8608Class, c: Correlation| {
-        RoadExcitation::new(Road::from_class(class), 25.0, c).unwrap()
-    };
+    let road = |class: Iso8608Class, c: Correlation| ridehold_testkit::class_road(class, 25.0, c);
     let (b, c) = (Iso8608Class::B, Iso8608Class::C);
     let cases: [(&str, Vehicle, RoadExcitation); 5] = [
         (

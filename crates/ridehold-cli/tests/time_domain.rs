@@ -24,10 +24,23 @@ fn road_profile_csv_is_deterministic_and_has_the_class_variance() {
         .collect();
     assert_eq!(r.len(), 32_768);
     let ms = r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64;
-    // ISO band [0.011, 2.83]: variance Gd(n0) n0^2 (1/0.011 - 1/2.83) for class C; the Riemann sum
-    // with dn = 1/3276.8 cycle/m differs from the integral by about dn/(2 n_min) = 1.4 %.
-    let expected = 256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
-    assert!((ms / expected - 1.0).abs() < 0.03, "{ms} vs {expected}");
+    // A random-phase harmonic superposition over its whole period has the mean square
+    // sum_k Gd(n_k) dn exactly (the amplitudes are deterministic): n_k = k dn, dn = 1/3276.8
+    // cycle/m, over the ISO band [0.011, 2.83]; only the CSV's 10 digits round it (1e-9).
+    let dn = 1.0 / 3276.8;
+    let riemann: f64 = (1..)
+        .map(|k| k as f64 * dn)
+        .skip_while(|&n| n < 0.011)
+        .take_while(|&n| n <= 2.83)
+        .map(|n| 256e-6 * (0.1 / n).powi(2) * dn)
+        .sum();
+    assert!((ms / riemann - 1.0).abs() < 1e-8, "{ms} vs {riemann}");
+    // and the sum is the band integral Gd(n0) n0^2 (1/0.011 - 1/2.83) to about dn/(2 n_min) = 1.4 %
+    let integral = 256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
+    assert!(
+        (riemann / integral - 1.0).abs() < 0.016,
+        "{riemann} vs {integral}"
+    );
     let two = String::from_utf8(
         run(&["road", "--class", "B", "--length", "100", "--tracks", "2"]).stdout,
     )

@@ -2,13 +2,11 @@
 //! conditions, infeasibility and degenerate optima.
 
 use ridehold_optim::{optimise, pareto_front, Constraint, OptimError, Options};
-use ridehold_response::{evaluate, Correlation, Index, RoadExcitation};
-use ridehold_road::{Iso8608Class, Road};
+use ridehold_response::{evaluate, Correlation, Index};
+use ridehold_road::Iso8608Class;
 use ridehold_vehicle::*;
 
-fn road(class: Iso8608Class, v: f64, c: Correlation) -> RoadExcitation {
-    RoadExcitation::new(Road::from_class(class), v, c).unwrap()
-}
+use ridehold_testkit::class_road as road;
 
 /// Quarter car, comfort over the damper with the RMS travel limited to `s`.
 ///

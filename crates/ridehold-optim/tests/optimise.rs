@@ -2,18 +2,14 @@
 //! optima of the in-phase pitch cases, first-order conditions, bounds and errors.
 
 use ridehold_optim::{optimise, Bounds, OptimError, Options};
-use ridehold_response::{index_gradient, Correlation, Index, RoadExcitation};
-use ridehold_road::{Iso8608Class, Road};
+use ridehold_response::{index_gradient, Correlation, Index};
+use ridehold_road::Iso8608Class;
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::*;
 
-fn road(class: Iso8608Class, v: f64, c: Correlation) -> RoadExcitation {
-    RoadExcitation::new(Road::from_class(class), v, c).unwrap()
-}
+use ridehold_testkit::class_road as road;
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a / b - 1.0).abs()
-}
+use ridehold_testkit::rel;
 
 #[test]
 fn qcm_reaches_closed_form_optima() {

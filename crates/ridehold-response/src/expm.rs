@@ -399,7 +399,13 @@ mod tests {
     fn rejects_bad_times() {
         let a = DMatrix::identity(2, 2);
         let v = DVector::from_element(2, 1.0);
-        assert!(expm_action(&a, -1.0, &v).is_err());
-        assert!(expm_action(&a, f64::NAN, &v).is_err());
+        assert!(matches!(
+            expm_action(&a, -1.0, &v),
+            Err(ResponseError::BadDelay { .. })
+        ));
+        assert!(matches!(
+            expm_action(&a, f64::NAN, &v),
+            Err(ResponseError::BadDelay { .. })
+        ));
     }
 }

@@ -243,7 +243,10 @@ mod tests {
             assert!((b[k] - x[k]).abs() < 1e-13, "{b:?}");
         }
         let mut singular = [1.0, 2.0, 2.0, 4.0];
-        assert!(lu_factor(&mut singular, 2).is_err());
+        assert!(matches!(
+            lu_factor(&mut singular, 2),
+            Err(ResponseError::Singular)
+        ));
     }
 
     #[test]

@@ -8,6 +8,7 @@ use common::*;
 use proptest::prelude::*;
 use ridehold_response::{covariance, evaluate_with, Correlation, RoadExcitation, Solver};
 use ridehold_road::{Iso8608Class, Road};
+use ridehold_testkit::log_derivative;
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::*;
 
@@ -95,13 +96,13 @@ proptest! {
         // comfort: dJ1/dc = 0 at c*(ks)
         let c1 = qc::comfort_optimal_damping(ms, mu, kt, ks);
         let j = |c: f64| qcm_j(QuarterCarParameters { damping: c, ..base }, &ex).0;
-        let d = (j(c1 * (1.0 + h)) - j(c1 * (1.0 - h))) / (2.0 * h);
+        let d = log_derivative(j, c1, h);
         prop_assert!(d.abs() < 1e-6 * j(c1));
         // road holding: grad J2 = 0 at (k*, c*)
         let (k2, c2) = (qc::road_holding_optimal_stiffness(ms, mu, kt), qc::road_holding_optimal_damping(ms, mu, kt));
         let j2 = |k: f64, c: f64| qcm_j(QuarterCarParameters { spring_stiffness: k, damping: c, ..base }, &ex).1;
-        let dk = (j2(k2 * (1.0 + h), c2) - j2(k2 * (1.0 - h), c2)) / (2.0 * h);
-        let dc = (j2(k2, c2 * (1.0 + h)) - j2(k2, c2 * (1.0 - h))) / (2.0 * h);
+        let dk = log_derivative(|k| j2(k, c2), k2, h);
+        let dc = log_derivative(|c| j2(k2, c), c2, h);
         let j0 = j2(k2, c2);
         prop_assert!(dk.abs() < 1e-6 * j0 && dc.abs() < 1e-6 * j0);
         // and it is a minimum: 1 % away in either direction is worse
@@ -129,14 +130,14 @@ proptest! {
         let h = 1e-5;
         let c1 = rc::comfort_optimal_damping(&p);
         let j1 = |c: f64| roll_j(RollHalfCarParameters { damping: c, ..p }, &ex).0;
-        let d = (j1(c1 * (1.0 + h)) - j1(c1 * (1.0 - h))) / (2.0 * h);
+        let d = log_derivative(j1, c1, h);
         prop_assert!(d.abs() < 1e-6 * j1(c1), "dJ1/dc at (4.28)");
         let (k2, c2) = (rc::road_holding_optimal_stiffness(&p), rc::road_holding_optimal_damping(&p));
         prop_assert!(k2 > 0.0);
         let j2 = |k: f64, c: f64| roll_j(RollHalfCarParameters { spring_stiffness: k, damping: c, ..p }, &ex).1;
         let j0 = j2(k2, c2);
-        let dk = (j2(k2 * (1.0 + h), c2) - j2(k2 * (1.0 - h), c2)) / (2.0 * h);
-        let dc = (j2(k2, c2 * (1.0 + h)) - j2(k2, c2 * (1.0 - h))) / (2.0 * h);
+        let dk = log_derivative(|k| j2(k, c2), k2, h);
+        let dc = log_derivative(|c| j2(k2, c), c2, h);
         prop_assert!(dk.abs() < 1e-6 * j0, "dJ2/dk at (4.31): {dk} vs {j0}");
         prop_assert!(dc.abs() < 1e-6 * j0, "dJ2/dc at (4.32): {dc} vs {j0}");
         // (4.27): below zero for a bar, zero without one.

@@ -9,6 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex;
 use ridehold_response::{covariance, evaluate_with, Correlation, Solver};
 use ridehold_road::Iso8608Class;
+use ridehold_testkit::half_line_simpson;
 use ridehold_vehicle::VehicleModel;
 
 /// Variance of each output by the frequency-domain integral, composite Simpson in
@@ -24,44 +25,32 @@ fn spectral_variances(
     let n = a.nrows();
     let ac: DMatrix<Complex<f64>> = a.map(|v| Complex::new(v, 0.0));
     let bc: DMatrix<Complex<f64>> = b.map(|v| Complex::new(v, 0.0));
-    let omega_s = 40.0;
-    let m = 40_000usize;
-    let h = (std::f64::consts::FRAC_PI_2) / m as f64;
-    let mut acc = vec![0.0; rows.len()];
-    for i in 1..=m {
-        // omega = 0 contributes zero (|H|^2 ~ omega^2 for these outputs); at theta = pi/2 the
-        // integrand tends to lim omega^2 |H|^2 / omega_s, taken just below the end point.
-        let th = if i == m {
-            (i as f64 - 1e-6) * h
-        } else {
-            i as f64 * h
-        };
-        let w = omega_s * th.tan();
-        let jac = omega_s / th.cos().powi(2);
-        let weight = if i == m {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
+    // x(w) = (iwI - A)^-1 sum_j b_j e^{-i w tau_j}
+    let response = |w: f64| {
         let mut m_iw = -ac.clone();
         for k in 0..n {
             m_iw[(k, k)] += Complex::new(0.0, w);
         }
-        // sum_j b_j e^{-i w tau_j}
         let mut u = DVector::<Complex<f64>>::zeros(n);
         for (j, &tau) in delays.iter().enumerate() {
             u += bc.column(j) * Complex::from_polar(1.0, -w * tau);
         }
-        let x = m_iw.lu().solve(&u).unwrap();
-        for (r, row) in rows.iter().enumerate() {
-            let y: Complex<f64> = row.iter().zip(x.iter()).map(|(c, xi)| xi * *c).sum();
-            acc[r] += weight * y.norm_sqr() * jac;
-        }
-    }
-    acc.into_iter()
-        .map(|s| q / std::f64::consts::PI * s * h / 3.0)
+        m_iw.lu().solve(&u).unwrap()
+    };
+    // omega = 0 contributes zero (|H|^2 ~ omega^2 for these outputs)
+    rows.iter()
+        .map(|row| {
+            q / std::f64::consts::PI
+                * half_line_simpson(
+                    |w| {
+                        let x = response(w);
+                        let y: Complex<f64> = row.iter().zip(x.iter()).map(|(c, xi)| xi * *c).sum();
+                        y.norm_sqr()
+                    },
+                    40.0,
+                    40_000,
+                )
+        })
         .collect()
 }
 
@@ -171,30 +160,12 @@ fn output_psd_integrates_to_the_variance() {
     let cov = covariance(&car, &ex, Solver::SecondOrder).unwrap();
     let tracks = ex.tracks(&car.contacts());
     for (k, out) in cov.state.outputs.iter().enumerate() {
-        // f = f_s tan(theta), Simpson in theta; the end point by its limit just below pi/2
-        let (fs, m) = (6.0, 20_000usize);
-        let h = std::f64::consts::FRAC_PI_2 / m as f64;
-        let mut acc = 0.0;
-        for i in 1..=m {
-            let th = if i == m {
-                (i as f64 - 1e-6) * h
-            } else {
-                i as f64 * h
-            };
-            let f = fs * th.tan();
-            let wgt = if i == m {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            acc += wgt
-                * ridehold_response::output_psd(&cov.state, &tracks, ex.intensity(), k, f).unwrap()
-                * fs
-                / th.cos().powi(2);
-        }
-        let integral = acc * h / 3.0;
+        // f = f_s tan(theta), Simpson in theta (`half_line_simpson`)
+        let integral = half_line_simpson(
+            |f| ridehold_response::output_psd(&cov.state, &tracks, ex.intensity(), k, f).unwrap(),
+            6.0,
+            20_000,
+        );
         let var = (out.row.transpose() * &cov.p * &out.row)[(0, 0)];
         assert!(
             (integral / var - 1.0).abs() < 1e-5,
@@ -239,5 +210,8 @@ fn qcm_frequency_response_matches_eqs_3_22_3_23() {
             "f = {f}: {got2} vs {h2}"
         );
     }
-    assert!(frequency_response(&state, &tracks, 99, 1.0).is_err());
+    assert!(matches!(
+        frequency_response(&state, &tracks, 99, 1.0),
+        Err(ridehold_response::ResponseError::Dimension { .. })
+    ));
 }

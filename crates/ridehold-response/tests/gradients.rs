@@ -7,19 +7,14 @@ use common::*;
 use proptest::prelude::*;
 use ridehold_response::{evaluate, index_gradient, Correlation, Index, RoadExcitation};
 use ridehold_road::Iso8608Class;
+use ridehold_testkit::central_difference;
 use ridehold_vehicle::VehicleModel;
 
-/// Central difference with relative step h: error O(h^2) ~ 1e-10 plus rounding ~1e-16/h ~ 1e-11.
+/// Central difference (`ridehold_testkit::central_difference`: relative step 1e-5, error
+/// ~1e-10 truncation plus ~1e-11 rounding).
 fn fd<V: VehicleModel>(car: &V, ex: &RoadExcitation, index: Index, name: &str) -> f64 {
-    let v = car.parameter(name).unwrap();
     let j = |x: f64| index.of(&evaluate(&car.with_parameter(name, x).unwrap(), ex).unwrap());
-    if v == 0.0 {
-        // a bar at zero: second-order one-sided difference with an absolute step
-        let h = 0.1;
-        return (-3.0 * j(0.0) + 4.0 * j(h) - j(2.0 * h)) / (2.0 * h);
-    }
-    let h = 1e-5 * v;
-    (j(v + h) - j(v - h)) / (2.0 * h)
+    central_difference(j, car.parameter(name).unwrap())
 }
 
 fn check<V: VehicleModel>(car: &V, ex: &RoadExcitation) {
@@ -97,13 +92,7 @@ fn per_wheel_measure_gradients_match_finite_differences() {
                             .of(&evaluate(&car.with_parameter(name, x).unwrap(), ex).unwrap())
                             .unwrap()
                     };
-                    let numeric = if v == 0.0 {
-                        let h = 0.1;
-                        (-3.0 * m(0.0) + 4.0 * m(h) - m(2.0 * h)) / (2.0 * h)
-                    } else {
-                        let h = 1e-5 * v;
-                        (m(v + h) - m(v - h)) / (2.0 * h)
-                    };
+                    let numeric = central_difference(m, v);
                     // the same error budget as the indices: 1e-6 of measure / max(theta, 1e3)
                     let scale = g.value / v.max(1e3);
                     let err = (exact - numeric).abs() / scale;
@@ -115,7 +104,10 @@ fn per_wheel_measure_gradients_match_finite_differences() {
                 }
             }
         }
-        assert!(measure_gradient(car, ex, Measure::TyreLoad(wheels), names).is_err());
+        assert!(matches!(
+            measure_gradient(car, ex, Measure::TyreLoad(wheels), names),
+            Err(ridehold_response::ResponseError::Dimension { .. })
+        ));
     }
     one(
         &qcm(16e3, 1200.0),

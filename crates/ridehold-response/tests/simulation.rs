@@ -110,7 +110,10 @@ fn bad_simulations_are_errors() {
         duration: -1.0,
         ..Default::default()
     };
-    assert!(simulate(&car, &ex, &o).is_err());
+    assert!(matches!(
+        simulate(&car, &ex, &o),
+        Err(ridehold_response::ResponseError::BadSimulation { .. })
+    ));
     o.duration = 10.0;
     o.band = Some((0.5, 1.0)); // 12.5 to 25 Hz: misses the body mode and the tyre-load tail
     assert!(matches!(

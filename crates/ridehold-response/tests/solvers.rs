@@ -209,8 +209,14 @@ fn negative_damping_is_unstable() {
 #[test]
 fn nan_input_is_an_error_not_a_nan() {
     let a = DMatrix::from_element(2, 2, f64::NAN);
-    assert!(bartels_stewart(&a, &DMatrix::identity(2, 2)).is_err());
-    assert!(direct(&a, &DMatrix::identity(2, 2)).is_err());
+    assert!(matches!(
+        bartels_stewart(&a, &DMatrix::identity(2, 2)),
+        Err(ResponseError::NotFinite { .. })
+    ));
+    assert!(matches!(
+        direct(&a, &DMatrix::identity(2, 2)),
+        Err(ResponseError::NotFinite { .. })
+    ));
 }
 
 /// In-phase inputs on a symmetric car do not excite pitch: P is only semi-definite, so the fast

@@ -188,18 +188,13 @@ mod tests {
         // Substituting f = e^u, integrate with composite Simpson on a wide log grid; the
         // truncated tail above 1e10 Hz is below 1e-9 of the total for a <= 120 1/s.
         let (u0, u1, m) = ((1e-8f64).ln(), (1e10f64).ln(), 400_000usize);
-        let h = (u1 - u0) / m as f64;
         let g = |u: f64| {
             let f = u.exp();
             let w = 2.0 * PI * f;
             let psd = w * w * road.displacement_psd(f / speed) / speed;
             psd / (w * w + a * a) * f
         };
-        let mut s = g(u0) + g(u1);
-        for i in 1..m {
-            s += g(u0 + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
-        }
-        s * h / 3.0
+        ridehold_testkit::simpson(g, u0, u1, m)
     }
 
     #[test]

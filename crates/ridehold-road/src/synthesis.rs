@@ -142,47 +142,50 @@ mod tests {
         }
     }
 
-    /// Averaged periodogram of the profile against G_d(n) in octave-wide bins: within the
-    /// statistical error of about 1/sqrt(bins averaged).
+    /// The Welch estimate ([`crate::welch_psd`]) of the profile against $G_d(n)$ in
+    /// octave-wide bands: within three standard errors of an average of $K$ segments and $B$
+    /// bins, $3/\sqrt{KB}$ (the Hann window's 50 % overlap makes neighbouring segments only
+    /// partly independent, so $K$ counts the non-overlapping ones).
     #[test]
-    fn periodogram_lies_on_the_class_line() {
+    fn welch_estimate_lies_on_the_class_line() {
         let road = Road::from_class(Iso8608Class::B);
         let dx = 0.05;
         let p = synthesize(&road, 50_000.0, dx, (0.02, 8.0), 3).unwrap();
         let seg = 4096usize;
-        let mut planner = FftPlanner::new();
-        let fft = planner.plan_fft_forward(seg);
-        let segments = p.heights.len() / seg;
-        let mut psd = vec![0.0; seg / 2];
-        for s in 0..segments {
-            let mut buf: Vec<Complex<f64>> = p.heights[s * seg..(s + 1) * seg]
-                .iter()
-                .map(|&h| Complex::new(h, 0.0))
-                .collect();
-            fft.process(&mut buf);
-            for (k, v) in psd.iter_mut().enumerate() {
-                // one-sided: 2 |X_k|^2 dx / seg
-                *v += 2.0 * buf[k].norm_sqr() * dx / seg as f64 / segments as f64;
-            }
-        }
+        let psd = crate::welch_psd(&p.heights, dx, seg);
+        let segments = (p.heights.len() / seg) as f64;
         let dn = 1.0 / (seg as f64 * dx);
         for (lo, hi) in [(0.1, 0.2), (0.4, 0.8), (1.0, 2.0), (2.0, 4.0)] {
-            let ks: Vec<usize> = (0..seg / 2)
-                .filter(|&k| (k as f64 * dn) >= lo && (k as f64 * dn) < hi)
+            let band: Vec<f64> = psd
+                .iter()
+                .filter(|(n, _)| *n >= lo && *n < hi)
+                .map(|(_, g)| *g)
                 .collect();
-            let est: f64 = ks.iter().map(|&k| psd[k]).sum::<f64>() * dn;
+            let est: f64 = band.iter().sum::<f64>() * dn;
             let exact = road.displacement_variance(lo, hi).unwrap();
             let rel = (est / exact - 1.0).abs();
-            // >= 12 segments x 8 bins averaged: a few per cent; leakage is small for n^-2.
-            assert!(rel < 0.1, "band [{lo}, {hi}): {est} vs {exact}");
+            let tolerance = 3.0 / (segments * band.len() as f64).sqrt();
+            assert!(
+                rel < tolerance,
+                "band [{lo}, {hi}): {est} vs {exact}, {rel} > {tolerance}"
+            );
         }
     }
 
     #[test]
     fn rejects_bad_arguments() {
         let road = Road::from_class(Iso8608Class::A);
-        assert!(synthesize(&road, -1.0, 0.1, (0.01, 1.0), 0).is_err());
-        assert!(synthesize(&road, 100.0, 0.0, (0.01, 1.0), 0).is_err());
+        assert!(matches!(
+            synthesize(&road, -1.0, 0.1, (0.01, 1.0), 0),
+            Err(RoadError::NotPositive {
+                field: "length",
+                ..
+            })
+        ));
+        assert!(matches!(
+            synthesize(&road, 100.0, 0.0, (0.01, 1.0), 0),
+            Err(RoadError::NotPositive { field: "dx", .. })
+        ));
         assert!(matches!(
             synthesize(&road, 100.0, 0.1, (2.0, 1.0), 0),
             Err(RoadError::EmptyBand { .. })

@@ -53,7 +53,9 @@ mod tests {
         let road = Road::from_class(Iso8608Class::C);
         let p = synthesize(&road, 60_000.0, 0.05, (0.01, 10.0), 9).unwrap();
         let est = welch_psd(&p.heights, p.dx, 8192);
-        // average the estimate over octaves and compare with the model: a few per cent
+        // average the estimate over octaves and compare with the model: within three standard
+        // errors of an average over K non-overlapping segments and B bins, 3/sqrt(KB) (2-6 %)
+        let segments = (p.heights.len() / 8192) as f64;
         for (lo, hi) in [(0.05, 0.1), (0.2, 0.4), (1.0, 2.0), (3.0, 6.0)] {
             let sel: Vec<&(f64, f64)> = est.iter().filter(|(n, _)| *n >= lo && *n < hi).collect();
             let ratio = sel
@@ -61,7 +63,11 @@ mod tests {
                 .map(|(n, g)| g / road.displacement_psd(*n))
                 .sum::<f64>()
                 / sel.len() as f64;
-            assert!((ratio - 1.0).abs() < 0.1, "[{lo}, {hi}): ratio {ratio}");
+            let tolerance = 3.0 / (segments * sel.len() as f64).sqrt();
+            assert!(
+                (ratio - 1.0).abs() < tolerance,
+                "[{lo}, {hi}): ratio {ratio}, tolerance {tolerance}"
+            );
         }
         assert!(welch_psd(&[1.0, 2.0], 1.0, 8).is_empty());
     }

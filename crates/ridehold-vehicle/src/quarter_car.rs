@@ -205,7 +205,10 @@ mod tests {
             matches!(QuarterCar::new(p), Err(VehicleError::NotPositive { ref field, .. }) if field == "damping")
         );
         p.damping = f64::NAN;
-        assert!(QuarterCar::new(p).is_err());
+        assert!(matches!(
+            QuarterCar::new(p),
+            Err(VehicleError::NotPositive { .. })
+        ));
     }
 
     #[test]
@@ -220,7 +223,10 @@ mod tests {
             q.parameter("mass"),
             Err(VehicleError::UnknownParameter { .. })
         ));
-        assert!(q.with_parameter("spring_stiffness", -1.0).is_err());
+        assert!(matches!(
+            q.with_parameter("spring_stiffness", -1.0),
+            Err(VehicleError::NotPositive { .. })
+        ));
     }
 
     #[test]
@@ -232,6 +238,9 @@ mod tests {
             epsilon = 1e-12
         );
         assert_relative_eq!(dk.norm(), 0.0);
-        assert!(section_3_5().sensitivity("sprung_mass").is_err());
+        assert!(matches!(
+            section_3_5().sensitivity("sprung_mass"),
+            Err(VehicleError::UnknownParameter { .. })
+        ));
     }
 }

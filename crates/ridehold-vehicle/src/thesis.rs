@@ -207,8 +207,14 @@ mod tests {
         let front_share = q.cg_to_rear_axle / c2.wheelbase();
         assert!((front_share - 0.6).abs() < 1e-12);
         assert!(table_4_1(10e3, 1e3, 0.0).is_ok());
-        assert!(table_4_1(10e3, 1e3, -1.0).is_err());
-        assert!(section_3_5(16e3, 0.0).is_err());
+        assert!(matches!(
+            table_4_1(10e3, 1e3, -1.0),
+            Err(VehicleError::Negative { .. })
+        ));
+        assert!(matches!(
+            section_3_5(16e3, 0.0),
+            Err(VehicleError::NotPositive { .. })
+        ));
         let sym = table_5_1(1e4, 1e3).unwrap();
         assert!(sym.parameter("head_height").unwrap() - HEAD_HEIGHT == 0.0);
     }

@@ -1,8 +1,6 @@
 //! Shared test vehicles of the integration tests.
 #![allow(dead_code)]
 
-use ridehold_response::{Correlation, RoadExcitation};
-use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::*;
 
 /// The quarter car of section 3.5 with the given spring and damper.
@@ -25,7 +23,4 @@ pub fn pitch_symmetric(k: f64, c: f64) -> PitchHalfCar {
     thesis::table_5_1(k, c).unwrap()
 }
 
-/// An ISO class road at a speed.
-pub fn class(c: Iso8608Class, v: f64, corr: Correlation) -> RoadExcitation {
-    RoadExcitation::new(Road::from_class(c), v, corr).unwrap()
-}
+pub use ridehold_testkit::class_road as class;
