@@ -44,7 +44,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
 /// For an odd or zero number of panels.
 pub fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
     assert!(
-        panels > 0 && panels % 2 == 0,
+        panels > 0 && panels.is_multiple_of(2),
         "Simpson needs an even number of panels"
     );
     let h = (b - a) / panels as f64;
