@@ -113,7 +113,7 @@ pub fn all() -> Result<Vec<Artifact>> {
     Ok(vec![
         Artifact {
             name: "fig-constrained-pareto.svg".into(),
-            contents: svg,
+            contents: svg.svg,
         },
         Artifact {
             name: "constrained-pareto.csv".into(),

@@ -53,7 +53,7 @@ struct PitchMap<'a> {
     thesis: &'a str,
 }
 
-fn pitch_map(m: PitchMap) -> Result<(Artifact, Note)> {
+fn pitch_map(m: PitchMap) -> Result<(Vec<Artifact>, Note)> {
     let names = if m.springs {
         ["front.spring_stiffness", "rear.spring_stiffness"]
     } else {
@@ -123,10 +123,7 @@ fn pitch_map(m: PitchMap) -> Result<(Artifact, Note)> {
         m.range.1,
     );
     Ok((
-        Artifact {
-            name: m.file.into(),
-            contents: svg,
-        },
+        svg.artifacts(m.file),
         Note {
             file: m.file.into(),
             figure: m.figure.into(),
@@ -152,9 +149,11 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
     crate::plot::register_fonts()?;
     let mut artifacts = Vec::new();
     let mut notes = Vec::new();
-    let mut push = |(a, n): (Artifact, Note)| {
-        println!("  figure {}", a.name);
-        artifacts.push(a);
+    let mut push = |(files, n): (Vec<Artifact>, Note)| {
+        for a in files {
+            println!("  figure {}", a.name);
+            artifacts.push(a);
+        }
         notes.push(n);
     };
 
@@ -245,10 +244,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
             &style,
         )?;
         push((
-            Artifact {
-                name: file.into(),
-                contents: svg,
-            },
+            svg.artifacts(file),
             Note {
                 file: file.into(),
                 figure: figure.into(),
@@ -302,10 +298,7 @@ pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>)> {
             },
         )?;
         push((
-            Artifact {
-                name: "fig-5-2.svg".into(),
-                contents: svg,
-            },
+            svg.artifacts("fig-5-2.svg"),
             Note {
                 file: "fig-5-2.svg".into(),
                 figure: "Fig. 5.2".into(),

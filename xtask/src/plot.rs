@@ -32,7 +32,101 @@ pub(crate) struct Line {
     pub dashed: bool,
 }
 
-/// A line chart with labelled axes, optional log axes and a legend.
+/// Drawing resolution: every figure is drawn at `S` times its nominal size and declared at the
+/// nominal size (`viewBox`), so that lines and markers sit on quarter pixels, not on the integer
+/// pixels of plotters' SVG backend (smooth curves instead of jagged ones).
+const S: i32 = 4;
+
+/// `v` nominal pixels at the drawing resolution.
+fn px(v: i32) -> i32 {
+    v * S
+}
+
+/// The drawing area of a figure at the drawing resolution.
+fn canvas(svg: &mut String) -> DrawingArea<SVGBackend<'_>, plotters::coord::Shift> {
+    SVGBackend::with_string(svg, (SIZE.0 * S as u32, SIZE.1 * S as u32)).into_drawing_area()
+}
+
+/// Declares the drawing at its nominal size: `width`/`height` of [`SIZE`], the `viewBox` of the
+/// drawing resolution.
+fn nominal(svg: String) -> String {
+    let (w, h) = (SIZE.0 * S as u32, SIZE.1 * S as u32);
+    svg.replacen(
+        &format!("width=\"{w}\" height=\"{h}\""),
+        &format!("width=\"{}\" height=\"{}\"", SIZE.0, SIZE.1),
+        1,
+    )
+}
+
+/// A figure: its SVG and the data it draws as CSV, written beside it.
+pub(crate) struct Figure {
+    /// The SVG document.
+    pub svg: String,
+    /// The data drawn, one row per point.
+    pub csv: String,
+}
+
+impl Figure {
+    /// `file` (an `.svg` name) and its data as `file` with `.csv`.
+    pub(crate) fn artifacts(self, file: &str) -> Vec<Artifact> {
+        vec![
+            Artifact {
+                name: file.to_string(),
+                contents: self.svg,
+            },
+            Artifact {
+                name: file.replace(".svg", ".csv"),
+                contents: self.csv,
+            },
+        ]
+    }
+}
+
+/// A CSV cell: commas and quotes would break the columns.
+fn cell(text: &str) -> String {
+    text.replace([',', '"'], ";")
+}
+
+/// Which corner of the plot holds the fewest points of `points` (in data coordinates, mapped to
+/// the unit square): where the legend covers the least data.
+fn emptiest_corner(
+    points: &[(f64, f64)],
+    x: (f64, f64),
+    y: (f64, f64),
+    log: (bool, bool),
+) -> SeriesLabelPosition {
+    let unit = |v: f64, (a, b): (f64, f64), log: bool| {
+        if log {
+            (v.max(1e-300).ln() - a.max(1e-300).ln()) / (b.max(1e-300).ln() - a.max(1e-300).ln())
+        } else {
+            (v - a) / (b - a)
+        }
+    };
+    let corners = [
+        (SeriesLabelPosition::UpperRight, (0.55, 1.0), (0.6, 1.0)),
+        (SeriesLabelPosition::UpperLeft, (0.0, 0.45), (0.6, 1.0)),
+        (SeriesLabelPosition::LowerRight, (0.55, 1.0), (0.0, 0.4)),
+        (SeriesLabelPosition::LowerLeft, (0.0, 0.45), (0.0, 0.4)),
+    ];
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (pos, (x0, x1), (y0, y1)) in corners {
+        let count = points
+            .iter()
+            .filter(|p| {
+                let (u, v) = (unit(p.0, x, log.0), unit(p.1, y, log.1));
+                u >= x0 && u <= x1 && v >= y0 && v <= y1
+            })
+            .count();
+        if count < best.1 {
+            best = (pos, count);
+        }
+    }
+    best.0
+}
+
+/// A line chart with labelled axes, optional log axes and a legend in the corner with the
+/// least data; dashed lines have dashed legend entries; marker labels that would overprint are
+/// moved apart. Returns the SVG and the data as CSV (`series,x,y`).
 pub(crate) fn chart(
     title: &str,
     x_label: &str,
@@ -41,7 +135,7 @@ pub(crate) fn chart(
     markers: &[(String, (f64, f64))],
     log_x: bool,
     log_y: bool,
-) -> Result<String> {
+) -> Result<Figure> {
     let all: Vec<(f64, f64)> = lines
         .iter()
         .flat_map(|l| l.points.iter().copied())
@@ -68,17 +162,76 @@ pub(crate) fn chart(
     if log_x {
         x0 = x0.max(1e-300);
     }
+    let legend_at = emptiest_corner(&all, (x0, x1), (y0, y1), (log_x, log_y));
+    // marker labels in nominal pixels of the plot (about 700 x 420): markers closer than 4 px
+    // share one label; each label takes the first of eight places around its marker that
+    // overlaps no label placed before it
+    let to_px = |p: (f64, f64)| {
+        let u = if log_x {
+            (p.0 / x0).ln() / (x1 / x0).ln()
+        } else {
+            (p.0 - x0) / (x1 - x0)
+        };
+        let v = if log_y {
+            (p.1 / y0).ln() / (y1 / y0).ln()
+        } else {
+            (p.1 - y0) / (y1 - y0)
+        };
+        (700.0 * u, 420.0 * (1.0 - v))
+    };
+    // (label, data point, nominal pixel position)
+    let mut groups: Vec<(String, Point, Point)> = Vec::new();
+    for (label, p) in markers {
+        let q = to_px(*p);
+        match groups
+            .iter_mut()
+            .find(|g| (g.2 .0 - q.0).hypot(g.2 .1 - q.1) < 4.0)
+        {
+            Some(g) if !g.0.split(" / ").any(|l| l == label) => g.0 = format!("{} / {label}", g.0),
+            Some(_) => {}
+            None => groups.push((label.clone(), *p, q)),
+        }
+    }
+    let mut placed: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut label_offsets = Vec::with_capacity(groups.len());
+    for (label, _, q) in &groups {
+        let w = 7.0 * label.chars().count() as f64 + 4.0;
+        let h = 14.0;
+        let candidates = [
+            (9.0, -16.0),
+            (9.0, 6.0),
+            (-9.0 - w, -16.0),
+            (-9.0 - w, 6.0),
+            (9.0, -32.0),
+            (9.0, 22.0),
+            (-9.0 - w, -32.0),
+            (-9.0 - w, 22.0),
+        ];
+        let free = |(ox, oy): (f64, f64)| {
+            let (l, t) = (q.0 + ox, q.1 + oy);
+            placed
+                .iter()
+                .all(|&(pl, pt, pw, ph)| l + w <= pl || pl + pw <= l || t + h <= pt || pt + ph <= t)
+        };
+        let off = candidates
+            .iter()
+            .copied()
+            .find(|&c| free(c))
+            .unwrap_or(candidates[0]);
+        placed.push((q.0 + off.0, q.1 + off.1, w, h));
+        label_offsets.push((off.0.round() as i32, off.1.round() as i32));
+    }
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let root = canvas(&mut svg);
         root.fill(&WHITE).map_err(err)?;
         macro_rules! draw {
             ($xr:expr, $yr:expr) => {{
                 let mut c = ChartBuilder::on(&root)
-                    .caption(title, ("sans-serif", 20))
-                    .margin(12)
-                    .x_label_area_size(45)
-                    .y_label_area_size(70)
+                    .caption(title, ("sans-serif", px(20)))
+                    .margin(px(12))
+                    .x_label_area_size(px(45))
+                    .y_label_area_size(px(70))
                     .build_cartesian_2d($xr, $yr)
                     .map_err(err)?;
                 let y_fmt = |v: &f64| tick_label(*v, log_y);
@@ -88,40 +241,55 @@ pub(crate) fn chart(
                     .x_label_formatter(&x_fmt)
                     .x_desc(x_label)
                     .y_desc(y_label)
-                    .label_style(("sans-serif", 13))
-                    .axis_desc_style(("sans-serif", 15))
+                    .label_style(("sans-serif", px(13)))
+                    .axis_desc_style(("sans-serif", px(15)))
+                    .bold_line_style(BLACK.mix(0.12).stroke_width(S as u32))
+                    .light_line_style(BLACK.mix(0.05).stroke_width(S as u32))
+                    .axis_style(BLACK.stroke_width(S as u32))
                     .draw()
                     .map_err(err)?;
                 for (i, l) in lines.iter().enumerate() {
                     let colour = COLOURS[i % COLOURS.len()];
-                    let style = ShapeStyle::from(&colour).stroke_width(2);
-                    if l.dashed {
-                        c.draw_series(DashedLineSeries::new(l.points.iter().copied(), 8, 5, style))
-                            .map_err(err)?
-                            .label(l.label.as_str())
-                            .legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], colour)
-                            });
+                    let style = ShapeStyle::from(&colour).stroke_width(2 * S as u32);
+                    let thin = ShapeStyle::from(&colour).stroke_width(2 * S as u32);
+                    let anno = if l.dashed {
+                        c.draw_series(DashedLineSeries::new(
+                            l.points.iter().copied(),
+                            px(8),
+                            px(5),
+                            style,
+                        ))
+                        .map_err(err)?
                     } else {
                         c.draw_series(LineSeries::new(l.points.iter().copied(), style))
                             .map_err(err)?
-                            .label(l.label.as_str())
-                            .legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], colour)
-                            });
-                    }
+                    };
+                    let dashed = l.dashed;
+                    // the legend swatch: two dashes for a dashed line, one stroke otherwise
+                    let gap = if dashed { px(13) } else { px(8) };
+                    anno.label(l.label.as_str()).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (px(8), 0)], thin)
+                            + PathElement::new(vec![(gap, 0), (px(21), 0)], thin)
+                    });
                 }
-                for (label, p) in markers {
-                    let marker = EmptyElement::at(*p)
-                        + Circle::new((0, 0), 5, BLACK.filled())
-                        + Text::new(label.clone(), (9, -14), ("sans-serif", 12));
-                    c.draw_series(std::iter::once(marker)).map_err(err)?;
+                for (_, p) in markers {
+                    let dot = EmptyElement::at(*p) + Circle::new((0, 0), px(5), BLACK.filled());
+                    c.draw_series(std::iter::once(dot)).map_err(err)?;
+                }
+                for ((label, p, _), (ox, oy)) in groups.iter().zip(&label_offsets) {
+                    let text = EmptyElement::at(*p)
+                        + Text::new(label.clone(), (px(*ox), px(*oy)), ("sans-serif", px(12)));
+                    c.draw_series(std::iter::once(text)).map_err(err)?;
                 }
                 if lines.iter().any(|l| !l.label.is_empty()) {
                     c.configure_series_labels()
+                        .position(legend_at)
+                        .margin(px(8))
+                        .legend_area_size(px(26))
                         .background_style(WHITE.mix(0.85))
-                        .border_style(BLACK)
-                        .label_font(("sans-serif", 13))
+                        .border_style(BLACK.stroke_width(S as u32))
+                        .label_font(("sans-serif", px(13)))
                         .draw()
                         .map_err(err)?;
                 }
@@ -135,7 +303,22 @@ pub(crate) fn chart(
         }
         root.present().map_err(err)?;
     }
-    Ok(svg)
+    let mut csv = format!("series,{},{}\n", cell(x_label), cell(y_label));
+    for l in lines {
+        for (x, y) in &l.points {
+            csv += &format!(
+                "{},{x:e},{y:e}\n",
+                cell(if l.label.is_empty() { "line" } else { &l.label })
+            );
+        }
+    }
+    for (label, (x, y)) in markers {
+        csv += &format!("marker: {},{x:e},{y:e}\n", cell(label));
+    }
+    Ok(Figure {
+        svg: nominal(svg),
+        csv,
+    })
 }
 
 /// Tick labels: powers of ten as `1e-5` on log axes, up to four significant digits otherwise.
@@ -156,11 +339,9 @@ pub(crate) fn tick_label(v: f64, log: bool) -> String {
     }
 }
 
-pub(crate) fn svg(name: &str, contents: String) -> Artifact {
-    Artifact {
-        name: name.to_string(),
-        contents,
-    }
+/// The SVG and the CSV of `figure` as `name` (`.svg`) and the same name with `.csv`.
+pub(crate) fn svg(name: &str, figure: Figure) -> Vec<Artifact> {
+    figure.artifacts(name)
 }
 
 pub(crate) fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -189,7 +370,12 @@ pub(crate) const LEVEL_COLOURS: [RGBColor; 7] = [
     RGBColor(148, 103, 189),
 ];
 
-/// A map of `values` (row-major in `ys`, then `xs`) as grey levels of $J/J_\min$ with contours.
+/// Width of the colour bar panel beside a map [nominal px].
+const BAR_PANEL: i32 = 150;
+
+/// A map of `values` (row-major in `ys`, then `xs`) as grey levels of $J/J_\min$ with contours,
+/// a colour bar of the grey scale with the contour levels beside it, and the data as CSV
+/// (`x,y,J,J/J_min`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn heat_map(
     title: &str,
@@ -201,7 +387,7 @@ pub(crate) fn heat_map(
     optimum: Option<(f64, f64)>,
     thesis: Option<(f64, f64)>,
     style: &MapStyle,
-) -> Result<String> {
+) -> Result<Figure> {
     let jmin = values.iter().copied().fold(f64::INFINITY, f64::min);
     let rel: Vec<f64> = values.iter().map(|v| v / jmin).collect();
     let nx = xs.len();
@@ -211,76 +397,84 @@ pub(crate) fn heat_map(
         (x1 - x0) / (nx - 1) as f64,
         (y1 - y0) / (ys.len() - 1) as f64,
     );
+    // grey: ln(J/Jmin) over [0, ln min(max J/Jmin, top)], darkest at the minimum
+    let top = rel.iter().copied().fold(1.0, f64::max).min(style.grey_top);
+    let span = top.ln().max(1e-12);
+    let grey = |r: f64| {
+        let t = (r.ln() / span).clamp(0.0, 1.0);
+        let g = (40.0 + 215.0 * t).round() as u8;
+        RGBColor(g, g, g)
+    };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let root = canvas(&mut svg);
         root.fill(&WHITE).map_err(err)?;
-        let mut c = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
+        let (map_area, bar_area) = root.split_horizontally(px(SIZE.0 as i32 - BAR_PANEL));
+        let mut c = ChartBuilder::on(&map_area)
+            .caption(title, ("sans-serif", px(17)))
+            .margin(px(12))
+            .x_label_area_size(px(45))
+            .y_label_area_size(px(60))
             .build_cartesian_2d(x0 - dx / 2.0..x1 + dx / 2.0, y0 - dy / 2.0..y1 + dy / 2.0)
             .map_err(err)?;
         c.configure_mesh()
             .disable_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", px(13)))
+            .axis_desc_style(("sans-serif", px(15)))
+            .axis_style(BLACK.stroke_width(S as u32))
             .draw()
             .map_err(err)?;
-        // grey: ln(J/Jmin) over [0, ln min(max J/Jmin, top)], darkest at the minimum
-        let top = rel.iter().copied().fold(1.0, f64::max).min(style.grey_top);
-        let span = top.ln().max(1e-12);
         c.draw_series(rel.iter().enumerate().map(|(k, &r)| {
             let (ix, iy) = (k % nx, k / nx);
-            let t = (r.ln() / span).clamp(0.0, 1.0);
-            let g = (40.0 + 215.0 * t).round() as u8;
+            // each cell reaches 15 % into its right and upper neighbours, which are drawn after
+            // it and cover that: no anti-aliased seam of the background shows between cells
             Rectangle::new(
                 [
-                    (xs[ix] - dx / 2.0, ys[iy] - dy / 2.0),
-                    (xs[ix] + dx / 2.0, ys[iy] + dy / 2.0),
+                    (xs[ix] - 0.5 * dx, ys[iy] - 0.5 * dy),
+                    (
+                        xs[ix] + if ix + 1 < nx { 0.65 } else { 0.5 } * dx,
+                        ys[iy] + if iy + 1 < ys.len() { 0.65 } else { 0.5 } * dy,
+                    ),
                 ],
-                RGBColor(g, g, g).filled(),
+                grey(r).filled(),
             )
         }))
         .map_err(err)?;
+        let mut drawn_levels = Vec::new();
         for (level, colour) in style.levels.iter().zip(LEVEL_COLOURS) {
             let segments = contour(xs, ys, &rel, *level);
             if segments.is_empty() {
                 continue;
             }
-            let style = ShapeStyle::from(&colour).stroke_width(2);
+            drawn_levels.push((*level, colour));
+            let line = ShapeStyle::from(&colour).stroke_width(2 * S as u32);
             c.draw_series(
                 segments
                     .into_iter()
-                    .map(move |(a, b)| PathElement::new(vec![a, b], style)),
+                    .map(move |(a, b)| PathElement::new(vec![a, b], line)),
             )
-            .map_err(err)?
-            .label(format!("J/J_min = {level}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+            .map_err(err)?;
         }
-        if let Some((label, points)) = &style.overlay {
+        if let Some((_, points)) = &style.overlay {
             c.draw_series(DashedLineSeries::new(
                 points.iter().copied(),
-                8,
-                5,
-                ShapeStyle::from(&WHITE).stroke_width(2),
+                px(8),
+                px(5),
+                ShapeStyle::from(&WHITE).stroke_width(2 * S as u32),
             ))
-            .map_err(err)?
-            .label(label.as_str())
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            .map_err(err)?;
         }
         if let Some(p) = optimum {
             c.draw_series(std::iter::once(
                 EmptyElement::at(p)
-                    + Circle::new((0, 0), 6, WHITE.filled())
-                    + Circle::new((0, 0), 4, BLACK.filled())
+                    + Circle::new((0, 0), px(6), WHITE.filled())
+                    + Circle::new((0, 0), px(4), BLACK.filled())
                     + Text::new(
                         format!("optimum ({:.3}, {:.3})", p.0, p.1),
-                        (9, -16),
-                        ("sans-serif", 13).into_font().color(&WHITE),
+                        (px(9), px(-16)),
+                        ("sans-serif", px(13)).into_font().color(&WHITE),
                     ),
             ))
             .map_err(err)?;
@@ -288,25 +482,118 @@ pub(crate) fn heat_map(
         if let Some(p) = thesis {
             c.draw_series(std::iter::once(
                 EmptyElement::at(p)
-                    + Cross::new((0, 0), 6, ShapeStyle::from(&RED).stroke_width(2))
+                    + Cross::new(
+                        (0, 0),
+                        px(6),
+                        ShapeStyle::from(&RED).stroke_width(2 * S as u32),
+                    )
                     + Text::new(
                         format!("thesis ({:.3}, {:.3})", p.0, p.1),
-                        (9, 6),
-                        ("sans-serif", 13).into_font().color(&RED),
+                        (px(9), px(6)),
+                        ("sans-serif", px(13)).into_font().color(&RED),
                     ),
             ))
             .map_err(err)?;
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
+        // the colour bar: the grey scale from J/J_min = 1 to `top`, the contour levels marked
+        // on it in their colours, and the overlay's key below
+        let (bar_x, bar_w) = (px(14), px(26));
+        let (bar_top, bar_bottom) = (px(60), px(SIZE.1 as i32 - 110));
+        let steps = 120;
+        for i in 0..steps {
+            let t0 = i as f64 / steps as f64;
+            let t1 = (i + 1) as f64 / steps as f64;
+            let r = (t0 * span).exp();
+            let ya = bar_bottom - ((bar_bottom - bar_top) as f64 * t1).round() as i32;
+            let yb = bar_bottom - ((bar_bottom - bar_top) as f64 * t0).round() as i32;
+            bar_area
+                .draw(&Rectangle::new(
+                    [(bar_x, ya - S), (bar_x + bar_w, yb)],
+                    grey(r).filled(),
+                ))
+                .map_err(err)?;
+        }
+        bar_area
+            .draw(&Rectangle::new(
+                [(bar_x, bar_top), (bar_x + bar_w, bar_bottom)],
+                BLACK.stroke_width(S as u32),
+            ))
             .map_err(err)?;
+        let at = |r: f64| {
+            let t = (r.ln() / span).clamp(0.0, 1.0);
+            bar_bottom - ((bar_bottom - bar_top) as f64 * t).round() as i32
+        };
+        let font = ("sans-serif", px(12));
+        bar_area
+            .draw(&Text::new(
+                "J/J_min",
+                (bar_x - px(6), bar_top - px(30)),
+                font,
+            ))
+            .map_err(err)?;
+        // labels from the bottom up, each at least 14 px above the one below it, with a leader
+        // line to its tick when it had to move
+        let mut labels: Vec<(f64, String, RGBColor)> = vec![(1.0, "1".to_string(), BLACK)];
+        labels.extend(drawn_levels.iter().map(|(l, c)| (*l, format!("{l}"), *c)));
+        labels.push((top, tick_label(top, false), BLACK));
+        labels.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut next_free = i32::MAX;
+        for (level, text, colour) in labels {
+            let y = at(level);
+            if colour != BLACK {
+                bar_area
+                    .draw(&PathElement::new(
+                        vec![(bar_x - px(4), y), (bar_x + bar_w + px(4), y)],
+                        ShapeStyle::from(&colour).stroke_width(2 * S as u32),
+                    ))
+                    .map_err(err)?;
+            }
+            let ly = y.min(next_free - px(14));
+            if ly != y {
+                bar_area
+                    .draw(&PathElement::new(
+                        vec![(bar_x + bar_w + px(4), y), (bar_x + bar_w + px(10), ly)],
+                        ShapeStyle::from(&colour).stroke_width(S as u32),
+                    ))
+                    .map_err(err)?;
+            }
+            bar_area
+                .draw(&Text::new(
+                    text,
+                    (bar_x + bar_w + px(12), ly - px(7)),
+                    font.into_font().color(&colour),
+                ))
+                .map_err(err)?;
+            next_free = ly;
+        }
+        if let Some((label, _)) = &style.overlay {
+            let y = bar_bottom + px(30);
+            bar_area
+                .draw(&PathElement::new(
+                    vec![(bar_x - px(8), y), (bar_x + px(8), y)],
+                    BLACK.stroke_width(2 * S as u32),
+                ))
+                .map_err(err)?;
+            for (k, part) in label.split(", ").enumerate() {
+                bar_area
+                    .draw(&Text::new(
+                        part.to_string(),
+                        (bar_x + px(12), y - px(7) + k as i32 * px(15)),
+                        ("sans-serif", px(11)),
+                    ))
+                    .map_err(err)?;
+            }
+        }
         root.present().map_err(err)?;
     }
-    Ok(svg)
+    let mut csv = format!("{},{},j,j_over_j_min\n", cell(x_label), cell(y_label));
+    for (k, (&v, &r)) in values.iter().zip(&rel).enumerate() {
+        csv += &format!("{:e},{:e},{v:e},{r:e}\n", xs[k % nx], ys[k / nx]);
+    }
+    Ok(Figure {
+        svg: nominal(svg),
+        csv,
+    })
 }
 
 /// Contour levels, grey range and an optional overlaid curve of a map.

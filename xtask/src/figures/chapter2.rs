@@ -10,9 +10,11 @@ use crate::Artifact;
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
-    let mut push = |a: Artifact| {
-        println!("  figure {}", a.name);
-        out.push(a);
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
     };
     // Fig. 2.1: a class B profile, 100 m.
     let road_b = Road::from_class(Iso8608Class::B);

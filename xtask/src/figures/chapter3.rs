@@ -34,9 +34,11 @@ fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
-    let mut push = |a: Artifact| {
-        println!("  figure {}", a.name);
-        out.push(a);
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
     };
     let ex_c = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
@@ -203,10 +205,7 @@ pub(crate) fn frequency_responses() -> Result<(Vec<Artifact>, Vec<Note>)> {
             true,
             true,
         )?;
-        artifacts.push(Artifact {
-            name: file.into(),
-            contents: svg,
-        });
+        artifacts.extend(svg.artifacts(file));
         notes.push(Note {
             file: file.into(),
             figure: figure.into(),

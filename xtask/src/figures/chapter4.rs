@@ -13,9 +13,11 @@ use crate::Artifact;
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
-    let mut push = |a: Artifact| {
-        println!("  figure {}", a.name);
-        out.push(a);
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
     };
     // Figs. 4.4 and 4.7: the Table 4.1 vehicle against the bar stiffness.
     let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();

@@ -5,16 +5,18 @@ use ridehold_response::{evaluate, Correlation, Index};
 use ridehold_vehicle::{thesis, PitchHalfCar};
 
 use crate::maps::Note;
-use crate::plot::{chart, svg, Line};
+use crate::plot::{chart, svg, Figure, Line};
 use crate::vehicles::{class_b, table_5_1_qcm_comfort_damping, table_5_1_road_holding, Shared};
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
-    let mut push = |a: Artifact| {
-        println!("  figure {}", a.name);
-        out.push(a);
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
     };
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
     let sweep = &shared.comfort_sweep;
@@ -119,11 +121,8 @@ pub(crate) fn speed_studies(shared: &Shared) -> Result<(Vec<Artifact>, Vec<Note>
     };
     let mut artifacts = Vec::new();
     let mut notes = Vec::new();
-    let mut add = |file: &str, svg: String, figure: &str, thesis: &str, computed: String| {
-        artifacts.push(Artifact {
-            name: file.into(),
-            contents: svg,
-        });
+    let mut add = |file: &str, svg: Figure, figure: &str, thesis: &str, computed: String| {
+        artifacts.extend(svg.artifacts(file));
         notes.push(Note {
             file: file.into(),
             figure: figure.into(),

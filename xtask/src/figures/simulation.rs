@@ -15,9 +15,11 @@ use crate::Artifact;
 /// `fig-sim-rms.svg` (quoted by the README).
 pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
     let mut out = Vec::new();
-    let mut push = |a: Artifact| {
-        println!("  figure {}", a.name);
-        out.push(a);
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
     };
     let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();
     let sym_rh = table_5_1_road_holding()?;
