@@ -14,6 +14,7 @@ use std::io;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use ridehold_response::{evaluate, Correlation, RideResponse, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
@@ -463,16 +464,25 @@ fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
     Ok(out)
 }
 
-fn eval(args: EvalArgs) -> Result<String, String> {
+fn eval(args: EvalArgs) -> anyhow::Result<String> {
     if let Some(text) = args.speeds.clone() {
-        return eval_speeds(&args, &text);
+        return eval_speeds(&args, &text).map_err(anyhow::Error::msg);
     }
-    let scenario = load(&args.file, &overrides(&args.road))?;
-    let ex = scenario.excitation()?;
+    let scenario = load(&args.file, &overrides(&args.road)).map_err(anyhow::Error::msg)?;
+    let ex = scenario.excitation().map_err(anyhow::Error::msg)?;
     let r = evaluate(&scenario.vehicle, &ex)
-        .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?;
+        .map_err(|e| {
+            // the typed error, or with the likely parameter appended for a numerical refusal
+            let hint = scenario::numerical_hint(&scenario.vehicle, &e);
+            if hint.is_empty() {
+                anyhow::Error::new(e)
+            } else {
+                anyhow::anyhow!("{e}{hint}")
+            }
+        })
+        .with_context(|| args.file.display().to_string())?;
     Ok(if args.json {
-        scenario::to_json(&eval_json(&scenario, &r))?
+        scenario::to_json(&eval_json(&scenario, &r)).map_err(anyhow::Error::msg)?
     } else {
         eval_table(&scenario, &r)
     })

@@ -7,18 +7,25 @@ use std::process::ExitCode;
 /// Exit code of a bad input or a refused computation.
 pub const FAILURE: u8 = 1;
 
-/// What a command failed with: a message for the user, or the output could not be written.
+/// What a command failed with: an error for the user (its context chain is printed as one
+/// line, outermost first: `FILE: field: reason`), or the output could not be written.
 #[derive(Debug)]
 pub enum Failure {
-    /// One line naming the field and the reason.
-    Message(String),
+    /// The error, with its context.
+    Error(anyhow::Error),
     /// Writing the output failed.
     Io(io::Error),
 }
 
 impl From<String> for Failure {
     fn from(s: String) -> Self {
-        Failure::Message(s)
+        Failure::Error(anyhow::Error::msg(s))
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure::Error(e)
     }
 }
 
@@ -113,8 +120,9 @@ pub fn finish(result: Result<(), Failure>) -> ExitCode {
             report(&format!("cannot write the output: {e}"));
             ExitCode::from(FAILURE)
         }
-        Err(Failure::Message(m)) => {
-            report(&m);
+        Err(Failure::Error(e)) => {
+            // `{:#}` joins the context chain: "FILE: field: reason"
+            report(&format!("{e:#}"));
             ExitCode::from(FAILURE)
         }
     }

@@ -12,7 +12,7 @@ use crate::scenario::{load, response_message, to_json};
 use crate::{overrides, RoadProfileArgs, SimulateArgs};
 
 fn road_error(e: RoadError) -> Failure {
-    Failure::Message(road_message(e))
+    Failure::from(road_message(e))
 }
 
 fn road_message(e: RoadError) -> String {
@@ -44,7 +44,7 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
     let road = match (&a.class, a.gd_n0) {
         (Some(c), _) => Road::from_class(c.parse::<Iso8608Class>().map_err(road_error)?),
         (None, Some(g)) => Road::from_gd_n0(g).map_err(road_error)?,
-        (None, None) => return Err(Failure::Message("--class or --gd-n0 is required".into())),
+        (None, None) => return Err(Failure::from("--class or --gd-n0 is required".to_string())),
     };
     if !(1..=2).contains(&a.tracks) {
         return Err(format!("--tracks: 1 or 2, got {}", a.tracks).into());
