@@ -7,6 +7,7 @@
 mod beyond;
 mod chapter5;
 mod figures;
+mod heat_map;
 mod maps;
 mod plot;
 mod report;

@@ -61,7 +61,18 @@ fn table_2_1() -> Result<(String, String)> {
         )?;
         writeln!(md, "| {class} | {} / {rms:.2} | {} / {gd0_rad:.3} | {} / {gvv_rad:.4} | {} / {gd0:.0} | {} / {gvv:.3} |", t.0, t.1, t.2, t.3, t.4)?;
     }
-    md += "\nDeviations: r_rms is printed to one or two significant digits; G_d0 and G_vv in rad/m are ISO's rounded 4^k values, 0.53 % below 2 pi n0^2 Gd(n0) (errata E2); class G's Ĝ_vv is printed 25.84 for 25.87 (errata E3).\n";
+    // ISO's rounded rad/m level of class A against 2 pi n0^2 Gd(n0) (errata E2), and the class G
+    // slope level that Table 2.1 misprints (errata E3)
+    let a = Road::from_class(Iso8608Class::A);
+    let rounding = 100.0 * (1.0 - TABLE_2_1[0].1 * 1e-6 / a.gd_omega0());
+    let (g_index, _) = Iso8608Class::ALL
+        .iter()
+        .enumerate()
+        .find(|(_, c)| **c == Iso8608Class::G)
+        .ok_or_else(|| anyhow::anyhow!("no class G"))?;
+    let g_printed = TABLE_2_1[g_index].4;
+    let g_computed = Road::from_class(Iso8608Class::G).slope_psd() * 1e3;
+    md += &format!("\nDeviations: r_rms is printed to one or two significant digits; G_d0 and G_vv in rad/m are ISO's rounded 4^k values, {rounding:.2} % below 2 pi n0^2 Gd(n0) (errata E2); class G's Ĝ_vv is printed {g_printed} for {g_computed:.2} (errata E3).\n");
     Ok((csv, md))
 }
 
