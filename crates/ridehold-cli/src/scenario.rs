@@ -5,15 +5,8 @@ use std::path::Path;
 
 use ridehold_response::{Correlation, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road, RoadError};
-use ridehold_vehicle::{
-    AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
-    RollHalfCar, RollHalfCarParameters, Vehicle, VehicleError, VehicleModel,
-};
-use serde::de::DeserializeOwned;
+use ridehold_vehicle::{Vehicle, VehicleError, VehicleModel};
 use toml::{Table, Value};
-
-/// The models a vehicle file may name.
-pub const MODELS: &[&str] = &["quarter-car", "half-car-roll", "half-car-pitch"];
 
 /// A vehicle on a road at a speed: what every command works on.
 #[derive(Debug, Clone)]
@@ -162,9 +155,10 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
             ))
         }
         None => {
-            return Err(
-                "model: missing key (one of quarter-car, half-car-roll, half-car-pitch)".into(),
-            )
+            return Err(format!(
+                "model: missing key (one of {})",
+                ridehold_vehicle::MODELS.join(", ")
+            ))
         }
     };
     let road_table = match table.remove("road") {
@@ -177,31 +171,18 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
         }
         None => return Err("road: missing table [road] (class or gd_n0, and speed)".into()),
     };
-    let vehicle: Vehicle = match model.as_str() {
-        "quarter-car" => QuarterCar::new(fields::<QuarterCarParameters>(table, "")?).map(Vehicle::from),
-        "half-car-roll" => RollHalfCar::new(fields::<RollHalfCarParameters>(table, "")?).map(Vehicle::from),
-        "half-car-pitch" => {
-            // Check each axle table on its own so that messages carry the `front.` prefix.
-            for axle in ["front", "rear"] {
-                match table.get(axle) {
-                    Some(Value::Table(t)) => {
-                        fields::<AxleParameters>(t.clone(), &format!("{axle}."))?;
-                    }
-                    Some(other) => return Err(format!("{axle}: expected a table [{axle}], found {}", other.type_str())),
-                    None => return Err(format!("{axle}: missing table [{axle}] (unsprung_mass, tyre_stiffness, spring_stiffness, damping)")),
-                }
-            }
-            PitchHalfCar::new(fields::<PitchHalfCarParameters>(table, "")?).map(Vehicle::from)
-        }
-        other => {
-            return Err(format!(
-                "model: unknown model {other:?}: expected one of {}",
-                MODELS.join(", ")
-            ))
-        }
-    }
+    let names = Vehicle::parameter_names_of(&model).ok_or_else(|| {
+        format!(
+            "model: unknown model {model:?}: expected one of {}",
+            ridehold_vehicle::MODELS.join(", ")
+        )
+    })?;
+    let values = parameter_values(table, names)?;
+    let vehicle = Vehicle::from_values(&model, |n| {
+        values.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
+    })
     .map_err(vehicle_message)?;
-    let (road, class, speed, correlation) = road_section(road_table, &model, overrides)?;
+    let (road, class, speed, correlation) = road_section(road_table, &vehicle, overrides)?;
     Ok(Scenario {
         vehicle,
         road,
@@ -223,52 +204,80 @@ fn vehicle_message(e: VehicleError) -> String {
     }
 }
 
-/// Deserialises a table into a parameter struct, with serde's message made to name the field.
-fn fields<T: DeserializeOwned>(table: Table, prefix: &str) -> Result<T, String> {
-    // Check types first so that the message names the key (serde's does not always).
-    check_numbers(&table, prefix)?;
-    Value::Table(table).try_into::<T>().map_err(|e| {
-        let msg = e.to_string();
-        let msg = msg.lines().next().unwrap_or("").trim().to_string();
-        // "missing field `damping`" -> "damping: missing key"
-        if let Some(name) = between(&msg, "missing field `", "`") {
-            format!("{prefix}{name}: missing key")
-        } else if let Some(name) = between(&msg, "unknown field `", "`") {
-            format!(
-                "{prefix}{name}: unknown key ({})",
-                msg.split(", expected")
-                    .nth(1)
-                    .map(|s| format!("expected{s}"))
-                    .unwrap_or_default()
-            )
-        } else {
-            msg
-        }
-    })
-}
-
-/// Every value must be a number (integers are accepted as floats) or, for axle tables, a table.
-fn check_numbers(table: &Table, prefix: &str) -> Result<(), String> {
-    for (k, v) in table {
-        match v {
-            Value::Float(_) => {}
-            Value::Integer(_) => {}
-            Value::Table(t) => check_numbers(t, &format!("{prefix}{k}."))?,
-            other => {
+/// The model's parameters from the file's keys: top-level numbers, and numbers in a section
+/// `[front]` as `front.NAME`. One line naming the key for a missing section, a value that is
+/// not a number, an unknown key, or a missing one (checked in that order).
+fn parameter_values(table: Table, names: &[&str]) -> Result<Vec<(String, f64)>, String> {
+    let sections: Vec<&str> = names
+        .iter()
+        .filter_map(|n| n.split_once('.').map(|p| p.0))
+        .collect();
+    for section in &sections {
+        match table.get(*section) {
+            Some(Value::Table(_)) => {}
+            Some(other) => {
                 return Err(format!(
-                    "{prefix}{k}: expected a number, found {}",
+                    "{section}: expected a table [{section}], found {}",
                     other.type_str()
                 ))
             }
+            None => {
+                let keys: Vec<&str> = names
+                    .iter()
+                    .filter_map(|n| n.strip_prefix(&format!("{section}.")))
+                    .collect();
+                return Err(format!(
+                    "{section}: missing table [{section}] ({})",
+                    keys.join(", ")
+                ));
+            }
         }
     }
-    Ok(())
-}
-
-fn between<'a>(s: &'a str, start: &str, end: &str) -> Option<&'a str> {
-    let i = s.find(start)? + start.len();
-    let j = s[i..].find(end)? + i;
-    Some(&s[i..j])
+    let mut values = Vec::new();
+    let mut entries: Vec<(String, Value)> = Vec::new();
+    for (k, v) in table {
+        match v {
+            Value::Table(t) if sections.contains(&k.as_str()) => {
+                entries.extend(t.into_iter().map(|(k2, v2)| (format!("{k}.{k2}"), v2)));
+            }
+            other => entries.push((k, other)),
+        }
+    }
+    for (key, v) in entries {
+        let value = match v {
+            Value::Float(f) => f,
+            Value::Integer(i) => i as f64,
+            other if names.contains(&key.as_str()) => {
+                return Err(format!(
+                    "{key}: expected a number, found {}",
+                    other.type_str()
+                ))
+            }
+            _ => f64::NAN,
+        };
+        if !names.contains(&key.as_str()) {
+            let prefix = key
+                .rsplit_once('.')
+                .map(|p| format!("{}.", p.0))
+                .unwrap_or_default();
+            let expected: Vec<&str> = names
+                .iter()
+                .filter(|n| n.starts_with(&prefix) && (!prefix.is_empty() || !n.contains('.')))
+                .map(|n| n.strip_prefix(&prefix).unwrap_or(n))
+                .collect();
+            return Err(format!(
+                "{key}: unknown key (expected one of {})",
+                expected.join(", ")
+            ));
+        }
+        values.push((key, value));
+    }
+    for n in names {
+        if !values.iter().any(|(k, _)| k == n) {
+            return Err(format!("{n}: missing key"));
+        }
+    }
+    Ok(values)
 }
 
 fn number(table: &Table, key: &str) -> Result<Option<f64>, String> {
@@ -294,8 +303,14 @@ fn road_message(prefix: &str, e: RoadError) -> String {
 
 type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation);
 
-fn road_section(t: Table, model: &str, o: &Overrides) -> Result<RoadSection, String> {
-    let allowed: &[&str] = if model == "half-car-pitch" {
+fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSection, String> {
+    // inputs can be correlated only where two wheels run in one track
+    let contacts = vehicle.contacts();
+    let shared_track = contacts
+        .iter()
+        .enumerate()
+        .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track));
+    let allowed: &[&str] = if shared_track {
         &["class", "gd_n0", "speed", "correlation"]
     } else {
         &["class", "gd_n0", "speed"]
@@ -303,7 +318,7 @@ fn road_section(t: Table, model: &str, o: &Overrides) -> Result<RoadSection, Str
     for k in t.keys() {
         if !allowed.contains(&k.as_str()) {
             let hint = if k == "correlation" {
-                " (only a half-car-pitch has correlated inputs)"
+                " (only a model with two wheels in one track, such as half-car-pitch, has correlated inputs)"
             } else {
                 ""
             };
@@ -362,14 +377,14 @@ fn road_section(t: Table, model: &str, o: &Overrides) -> Result<RoadSection, Str
         }
         (None, None) => return Err("road.speed: missing key (vehicle speed [m/s])".into()),
     };
-    let correlation = match (model, t.get("correlation")) {
-        ("half-car-pitch", None) => Correlation::Delayed,
-        ("half-car-pitch", Some(Value::String(s))) => match s.as_str() {
+    let correlation = match (shared_track, t.get("correlation")) {
+        (true, None) => Correlation::Delayed,
+        (true, Some(Value::String(s))) => match s.as_str() {
             "delayed" => Correlation::Delayed,
             "in-phase" => Correlation::InPhase,
             other => return Err(format!("road.correlation: unknown correlation {other:?}: expected \"delayed\" or \"in-phase\"")),
         },
-        ("half-car-pitch", Some(other)) => return Err(format!("road.correlation: expected a string, found {}", other.type_str())),
+        (true, Some(other)) => return Err(format!("road.correlation: expected a string, found {}", other.type_str())),
         _ => Correlation::Uncorrelated,
     };
     Ok((road, class, speed, correlation))

@@ -20,6 +20,20 @@ pub enum VehicleError {
         /// The value given.
         value: f64,
     },
+    /// A model name that is not one of [`crate::MODELS`].
+    #[error("unknown model {name:?}: expected one of {known}")]
+    UnknownModel {
+        /// The name given.
+        name: String,
+        /// The models, comma separated.
+        known: String,
+    },
+    /// A parameter the model needs was not given.
+    #[error("{name}: missing parameter")]
+    MissingParameter {
+        /// The parameter's name, as written in a vehicle file.
+        name: String,
+    },
     /// A parameter name the model does not have.
     #[error("unknown parameter {name:?} for the {model} model; known: {known}")]
     UnknownParameter {

@@ -41,4 +41,4 @@ pub use pitch_half_car::{AxleParameters, PitchHalfCar, PitchHalfCarParameters};
 pub use quarter_car::{QuarterCar, QuarterCarParameters};
 pub use roll_half_car::{RollHalfCar, RollHalfCarParameters};
 pub use system::{Contact, MechanicalSystem, Output, Quantity, Role};
-pub use vehicle::Vehicle;
+pub use vehicle::{Vehicle, MODELS};

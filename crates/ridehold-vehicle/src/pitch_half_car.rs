@@ -49,7 +49,7 @@ pub struct PitchHalfCar {
     p: PitchHalfCarParameters,
 }
 
-const NAMES: &[&str] = &[
+pub(crate) const NAMES: &[&str] = &[
     "sprung_mass",
     "pitch_inertia",
     "cg_to_front_axle",

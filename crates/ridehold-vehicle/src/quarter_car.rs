@@ -32,7 +32,7 @@ pub struct QuarterCar {
     p: QuarterCarParameters,
 }
 
-const NAMES: &[&str] = &[
+pub(crate) const NAMES: &[&str] = &[
     "sprung_mass",
     "unsprung_mass",
     "tyre_stiffness",

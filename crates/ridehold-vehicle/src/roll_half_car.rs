@@ -41,7 +41,7 @@ pub struct RollHalfCar {
     p: RollHalfCarParameters,
 }
 
-const NAMES: &[&str] = &[
+pub(crate) const NAMES: &[&str] = &[
     "sprung_mass",
     "roll_inertia",
     "unsprung_mass",

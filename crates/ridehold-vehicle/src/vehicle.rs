@@ -84,3 +84,114 @@ impl From<PitchHalfCar> for Vehicle {
         Vehicle::PitchHalfCar(v)
     }
 }
+
+/// The models a vehicle file may name (`model = "..."`), in the order the CLI lists them.
+pub const MODELS: &[&str] = &["quarter-car", "half-car-roll", "half-car-pitch"];
+
+impl Vehicle {
+    /// The parameter names of the model named `model` (as written in a vehicle file, axle
+    /// parameters as `front.damping`), or `None` for an unknown model.
+    pub fn parameter_names_of(model: &str) -> Option<&'static [&'static str]> {
+        match model {
+            "quarter-car" => Some(crate::quarter_car::NAMES),
+            "half-car-roll" => Some(crate::roll_half_car::NAMES),
+            "half-car-pitch" => Some(crate::pitch_half_car::NAMES),
+            _ => None,
+        }
+    }
+
+    /// Builds the model named `model` from `value(name)` for each of its parameter names
+    /// ([`Self::parameter_names_of`]), validated by the model's constructor: the one place that
+    /// maps a model's name to its type (a vehicle file, the Python bindings).
+    ///
+    /// # Errors
+    /// [`VehicleError::UnknownModel`], [`VehicleError::MissingParameter`] for the first name
+    /// `value` does not give, and the constructor's validation errors.
+    pub fn from_values(
+        model: &str,
+        value: impl Fn(&str) -> Option<f64>,
+    ) -> Result<Vehicle, VehicleError> {
+        let get = |name: &str| {
+            value(name).ok_or_else(|| VehicleError::MissingParameter {
+                name: name.to_string(),
+            })
+        };
+        Ok(match model {
+            "quarter-car" => Vehicle::from(QuarterCar::new(crate::QuarterCarParameters {
+                sprung_mass: get("sprung_mass")?,
+                unsprung_mass: get("unsprung_mass")?,
+                tyre_stiffness: get("tyre_stiffness")?,
+                spring_stiffness: get("spring_stiffness")?,
+                damping: get("damping")?,
+            })?),
+            "half-car-roll" => Vehicle::from(RollHalfCar::new(crate::RollHalfCarParameters {
+                sprung_mass: get("sprung_mass")?,
+                roll_inertia: get("roll_inertia")?,
+                unsprung_mass: get("unsprung_mass")?,
+                tyre_stiffness: get("tyre_stiffness")?,
+                half_track: get("half_track")?,
+                head_height: get("head_height")?,
+                spring_stiffness: get("spring_stiffness")?,
+                damping: get("damping")?,
+                anti_roll_bar_stiffness: get("anti_roll_bar_stiffness")?,
+            })?),
+            "half-car-pitch" => {
+                let axle = |a: &str| -> Result<crate::AxleParameters, VehicleError> {
+                    Ok(crate::AxleParameters {
+                        unsprung_mass: get(&format!("{a}.unsprung_mass"))?,
+                        tyre_stiffness: get(&format!("{a}.tyre_stiffness"))?,
+                        spring_stiffness: get(&format!("{a}.spring_stiffness"))?,
+                        damping: get(&format!("{a}.damping"))?,
+                    })
+                };
+                Vehicle::from(PitchHalfCar::new(crate::PitchHalfCarParameters {
+                    sprung_mass: get("sprung_mass")?,
+                    pitch_inertia: get("pitch_inertia")?,
+                    cg_to_front_axle: get("cg_to_front_axle")?,
+                    cg_to_rear_axle: get("cg_to_rear_axle")?,
+                    head_height: get("head_height")?,
+                    front: axle("front")?,
+                    rear: axle("rear")?,
+                })?)
+            }
+            other => {
+                return Err(VehicleError::UnknownModel {
+                    name: other.to_string(),
+                    known: MODELS.join(", "),
+                })
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod registry_tests {
+    use super::*;
+
+    /// Every model rebuilds itself from its own parameters, and the registry's names are the
+    /// model's.
+    #[test]
+    fn every_model_round_trips_through_its_values() {
+        let cars: Vec<Vehicle> = vec![
+            crate::thesis::section_3_5(16e3, 1200.0).unwrap().into(),
+            crate::thesis::table_4_1(10e3, 770.0, 7500.0)
+                .unwrap()
+                .into(),
+            crate::thesis::table_5_2_road_holding().unwrap().into(),
+        ];
+        for car in cars {
+            let names = Vehicle::parameter_names_of(car.model_name()).unwrap();
+            assert_eq!(names, car.parameter_names());
+            let again = Vehicle::from_values(car.model_name(), |n| car.parameter(n).ok()).unwrap();
+            assert_eq!(again, car);
+        }
+        assert!(matches!(
+            Vehicle::from_values("bicycle", |_| Some(1.0)),
+            Err(VehicleError::UnknownModel { .. })
+        ));
+        assert!(matches!(
+            Vehicle::from_values("half-car-pitch", |n| (n != "rear.damping").then_some(1.0)),
+            Err(VehicleError::MissingParameter { name }) if name == "rear.damping"
+        ));
+    }
+}
