@@ -1,8 +1,8 @@
 //! End-to-end tests of the facade crate: the three models through `ridehold::*` only.
 
 use approx::assert_relative_eq;
-use ridehold::response::{evaluate, evaluate_with, Correlation, RoadExcitation, Solver};
-use ridehold::road::{Iso8608Class, Road};
+use ridehold::response::{evaluate, evaluate_with, Correlation, Solver};
+use ridehold::road::Iso8608Class;
 use ridehold::vehicle::closed_form::quarter_car as qc;
 use ridehold::vehicle::{
     thesis, AxleParameters, PitchHalfCar, PitchHalfCarParameters, QuarterCar, QuarterCarParameters,
@@ -18,22 +18,12 @@ fn rms_scales_with_the_square_root_of_roughness_times_speed() {
     let car = qcm();
     let r1 = evaluate(
         &car,
-        &RoadExcitation::new(
-            Road::from_class(Iso8608Class::B),
-            10.0,
-            Correlation::Uncorrelated,
-        )
-        .unwrap(),
+        &ridehold_testkit::class_road(Iso8608Class::B, 10.0, Correlation::Uncorrelated),
     )
     .unwrap();
     let r2 = evaluate(
         &car,
-        &RoadExcitation::new(
-            Road::from_class(Iso8608Class::D),
-            40.0,
-            Correlation::Uncorrelated,
-        )
-        .unwrap(),
+        &ridehold_testkit::class_road(Iso8608Class::D, 40.0, Correlation::Uncorrelated),
     )
     .unwrap();
     assert_relative_eq!(r2.j1, 8.0 * r1.j1, max_relative = 1e-12);
@@ -45,12 +35,7 @@ fn rms_scales_with_the_square_root_of_roughness_times_speed() {
 #[test]
 fn roll_car_heave_is_half_a_quarter_car_variance() {
     let car = thesis::table_4_1(20e3, 1500.0, 0.0).unwrap();
-    let ex = RoadExcitation::new(
-        Road::from_class(Iso8608Class::C),
-        20.0,
-        Correlation::Uncorrelated,
-    )
-    .unwrap();
+    let ex = ridehold_testkit::class_road(Iso8608Class::C, 20.0, Correlation::Uncorrelated);
     let r = evaluate(&car, &ex).unwrap();
     let quarter = QuarterCarParameters {
         sprung_mass: 300.0,
@@ -88,12 +73,7 @@ fn pitch_car_decouples_into_two_quarter_cars_at_dynamic_index_one() {
         rear: axle,
     })
     .unwrap();
-    let ex = RoadExcitation::new(
-        Road::from_class(Iso8608Class::B),
-        25.0,
-        Correlation::Delayed,
-    )
-    .unwrap();
+    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
     let r = evaluate_with(&car, &ex, Solver::BartelsStewart).unwrap();
     let q = ex.intensity();
     for (wheel, ms) in [(0, 600.0 * 1.3 / 2.5), (1, 600.0 * 1.2 / 2.5)] {

@@ -2,8 +2,8 @@
 
 use ridehold_optim::studies::grid;
 use ridehold_optim::OptimError;
-use ridehold_response::{evaluate_with, Correlation, Index, RoadExcitation, Solver};
-use ridehold_road::{Iso8608Class, Road};
+use ridehold_response::{evaluate_with, Correlation, Index, Solver};
+use ridehold_road::Iso8608Class;
 use ridehold_vehicle::*;
 
 /// The prepared-evaluator grid (design parameters) and the general grid (a mass) agree with
@@ -11,12 +11,7 @@ use ridehold_vehicle::*;
 #[test]
 fn grids_match_pointwise_evaluation() {
     let car = thesis::table_5_2_road_holding().unwrap();
-    let ex = RoadExcitation::new(
-        Road::from_class(Iso8608Class::B),
-        25.0,
-        Correlation::Delayed,
-    )
-    .unwrap();
+    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
     let xs = [4e3, 9e3, 30e3];
     let ys = [500.0, 1500.0];
     for (index, (xname, yname)) in [

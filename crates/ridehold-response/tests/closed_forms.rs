@@ -7,7 +7,7 @@ use approx::assert_relative_eq;
 use common::*;
 use proptest::prelude::*;
 use ridehold_response::{covariance, evaluate_with, Correlation, RoadExcitation, Solver};
-use ridehold_road::{Iso8608Class, Road};
+use ridehold_road::Iso8608Class;
 use ridehold_testkit::log_derivative;
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::*;
@@ -15,7 +15,7 @@ use ridehold_vehicle::*;
 const SOLVERS: [Solver; 3] = [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct];
 
 fn excitation(gd: f64, v: f64) -> RoadExcitation {
-    RoadExcitation::new(Road::from_gd_n0(gd).unwrap(), v, Correlation::Uncorrelated).unwrap()
+    ridehold_testkit::level_road(gd, v, Correlation::Uncorrelated)
 }
 
 /// J of the numerics as a function of (ks, cs) for a quarter car.

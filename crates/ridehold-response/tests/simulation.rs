@@ -18,7 +18,7 @@ fn check<V: VehicleModel>(car: &V, class_: Iso8608Class, speed: f64, corr: Corre
         history_every: 0,
     };
     let s = simulate(car, &ex, &opts).unwrap();
-    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    use ridehold_testkit::rel;
     let (c, m) = (&s.covariance, &s.simulated);
     println!(
         "{} {corr:?} {speed} m/s: J1 sim {:.5} cov {:.5} ({:+.2} %), J2 sim {:.3} cov {:.3} ({:+.2} %), dt {:.2e}, band {:?}",
