@@ -133,14 +133,14 @@ pub fn all(shared: &Shared) -> Result<Vec<(String, String)>> {
     let case3 = optimise(&sym, &ex, &Options::new(Index::Comfort))?;
     row(
         "case 3 comfort optimum c_f / c_f,QCM at 25 m/s",
-        "1.197",
+        &format!("{}", thesis::FIG_5_7_COMFORT_MINIMUM.0),
         case3.vehicle.parameter("front.damping")? / c_ref,
         "-",
         "Fig. 5.7",
     )?;
     row(
         "case 3 comfort optimum c_r / c_r,QCM at 25 m/s",
-        "1.097",
+        &format!("{}", thesis::FIG_5_7_COMFORT_MINIMUM.1),
         case3.vehicle.parameter("rear.damping")? / c_ref,
         "-",
         "Fig. 5.7",
