@@ -8,7 +8,16 @@ use crate::vehicles::Shared;
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
+pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    out.extend(fig_2_1()?);
+    out.extend(figs_2_2_and_2_3()?);
+    out.extend(road_psd()?);
+    Ok(out)
+}
+
+/// Fig. 2.1: a class B profile, 100 m.
+fn fig_2_1() -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
     let mut push = |files: Vec<Artifact>| {
         for a in files {
@@ -16,7 +25,7 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
             out.push(a);
         }
     };
-    // Fig. 2.1: a class B profile, 100 m.
+
     let road_b = Road::from_class(Iso8608Class::B);
     let p = synthesize(&road_b, 100.0, 0.05, (0.011, 2.83), 1)?;
     let pts: Vec<(f64, f64)> = p
@@ -43,7 +52,19 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    // Fig. 2.2 and 2.3: class PSDs of displacement and of its slope.
+    Ok(out)
+}
+
+/// Fig. 2.2 and 2.3: class PSDs of displacement and of its slope.
+fn figs_2_2_and_2_3() -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
+    };
+
     let ns = log_grid(0.01, 10.0, 60);
     let disp: Vec<Line> = Iso8608Class::ALL
         .iter()
@@ -100,7 +121,21 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    // Issue 4: the estimated PSD of a long synthesised class B profile on the class lines.
+    Ok(out)
+}
+
+/// Issue 4: the estimated PSD of a long synthesised class B profile on the class lines.
+fn road_psd() -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
+    };
+
+    let road_b = Road::from_class(Iso8608Class::B);
+    let ns = log_grid(0.01, 10.0, 60);
     let long = synthesize(&road_b, 50_000.0, 0.05, (0.011, 10.0), 2)?;
     let est: Vec<(f64, f64)> = welch_psd(&long.heights, long.dx, 8192)
         .into_iter()

@@ -32,7 +32,14 @@ fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
 }
 
 /// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
+pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    out.extend(figs_3_4_and_3_6()?);
+    Ok(out)
+}
+
+/// Figs. 3.4 and 3.6: the QCM of section 3.5.
+fn figs_3_4_and_3_6() -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
     let mut push = |files: Vec<Artifact>| {
         for a in files {
@@ -45,7 +52,6 @@ pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
         25.0,
         Correlation::Uncorrelated,
     )?;
-    // Figs. 3.4 and 3.6: the QCM of section 3.5.
     {
         let (ms, mu, kt) = crate::vehicles::qcm_corner()?;
         let ks: Vec<f64> = (1..=60).map(|i| 1000.0 * i as f64).collect();

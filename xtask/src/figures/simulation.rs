@@ -13,7 +13,43 @@ use crate::Artifact;
 
 /// The figures of the simulation check, and the largest |simulated/covariance - 1| of
 /// `fig-sim-rms.svg` (quoted by the README).
-pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
+pub(crate) fn figures(shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
+    let mut out = Vec::new();
+    let mut largest = 0.0f64;
+    let (files, l) = simulated_rms()?;
+    out.extend(files);
+    largest = largest.max(l);
+    out.extend(simulated_psd()?);
+    out.extend(simulated_j2()?);
+    Ok((out, largest))
+}
+
+/// The three models of the simulation check: the section 3.5 QCM, the Table 4.1 roll car with
+/// the 7.5 kN/m bar, and the symmetric pitch car at its QCM road-holding rates with the delay.
+fn models() -> Result<Vec<(&'static str, Vehicle, Correlation)>> {
+    let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();
+    let roll_car = RollHalfCar::new(RollHalfCarParameters {
+        damping: 770.0,
+        anti_roll_bar_stiffness: 7500.0,
+        ..base
+    })?;
+    Ok(vec![
+        (
+            "QCM",
+            thesis::section_3_5(16e3, 1200.0)?.into(),
+            Correlation::Uncorrelated,
+        ),
+        ("roll half car", roll_car.into(), Correlation::Uncorrelated),
+        (
+            "pitch half car (delayed)",
+            table_5_1_road_holding()?.into(),
+            Correlation::Delayed,
+        ),
+    ])
+}
+
+/// Issue 4: every model, simulated against covariance, over speed.
+fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
     let mut out = Vec::new();
     let mut push = |files: Vec<Artifact>| {
         for a in files {
@@ -21,24 +57,7 @@ pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
             out.push(a);
         }
     };
-    let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();
-    let sym_rh = table_5_1_road_holding()?;
-    // Issue 4: every model, simulated against covariance, over speed.
-    let qcm_car = thesis::section_3_5(16e3, 1200.0)?;
-    let roll_car = RollHalfCar::new(RollHalfCarParameters {
-        damping: 770.0,
-        anti_roll_bar_stiffness: 7500.0,
-        ..base
-    })?;
-    let models: Vec<(&str, Vehicle, Correlation)> = vec![
-        ("QCM", qcm_car.into(), Correlation::Uncorrelated),
-        ("roll half car", roll_car.into(), Correlation::Uncorrelated),
-        (
-            "pitch half car (delayed)",
-            sym_rh.into(),
-            Correlation::Delayed,
-        ),
-    ];
+    let models = models()?;
     let mut dev = Vec::new();
     let mut largest = 0.0f64;
     for (mi, (name, car, corr)) in models.iter().enumerate() {
@@ -85,7 +104,19 @@ pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
         )?,
     ));
 
-    // Issue 4: PSD of the body acceleration of every model, simulated against |H|^2 S.
+    Ok((out, largest))
+}
+
+/// Issue 4: PSD of the body acceleration of every model, simulated against |H|^2 S.
+fn simulated_psd() -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
+    };
+    let models = models()?;
     for (mi, (name, car, corr)) in models.iter().enumerate() {
         let ex25 = RoadExcitation::new(Road::from_class(Iso8608Class::C), 25.0, *corr)?;
         let s = simulate(
@@ -141,7 +172,18 @@ pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
         ));
     }
 
-    // Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
+    Ok(out)
+}
+
+/// Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
+fn simulated_j2() -> Result<Vec<Artifact>> {
+    let mut out = Vec::new();
+    let mut push = |files: Vec<Artifact>| {
+        for a in files {
+            println!("  figure {}", a.name);
+            out.push(a);
+        }
+    };
     let t52 = thesis::table_5_2_road_holding()?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
@@ -185,5 +227,5 @@ pub(crate) fn figures(_shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
             false,
         )?,
     ));
-    Ok((out, largest))
+    Ok(out)
 }
