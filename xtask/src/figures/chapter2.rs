@@ -4,11 +4,10 @@ use anyhow::Result;
 use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 
 use crate::plot::{chart, log_grid, svg, Line};
-use crate::vehicles::Shared;
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
+pub(crate) fn figures() -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
     out.extend(fig_2_1()?);
     out.extend(figs_2_2_and_2_3()?);

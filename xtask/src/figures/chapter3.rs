@@ -9,7 +9,6 @@ use ridehold_vehicle::{thesis, QuarterCarParameters, VehicleModel};
 
 use crate::maps::Note;
 use crate::plot::{chart, log_grid, svg, Line};
-use crate::vehicles::Shared;
 use crate::Artifact;
 
 /// Points on the Fig. 3.6 front.
@@ -32,7 +31,7 @@ fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
 }
 
 /// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
+pub(crate) fn figures() -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
     out.extend(figs_3_4_and_3_6()?);
     Ok(out)

@@ -7,11 +7,10 @@ use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters};
 
 use crate::plot::{chart, svg, Line};
-use crate::vehicles::Shared;
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
-pub(crate) fn figures(_shared: &Shared) -> Result<Vec<Artifact>> {
+pub(crate) fn figures() -> Result<Vec<Artifact>> {
     let mut out = Vec::new();
     let mut push = |files: Vec<Artifact>| {
         for a in files {

@@ -17,11 +17,11 @@ use crate::Artifact;
 /// Every figure, in a fixed order, and the numbers the README quotes from them.
 pub fn all(shared: &Shared) -> Result<(Vec<Artifact>, Facts)> {
     register_fonts()?;
-    let mut out = chapter2::figures(shared)?;
-    out.extend(chapter4::figures(shared)?);
-    out.extend(chapter3::figures(shared)?);
+    let mut out = chapter2::figures()?;
+    out.extend(chapter4::figures()?);
+    out.extend(chapter3::figures()?);
     out.extend(chapter5::figures(shared)?);
-    let (sim, simulation_deviation) = simulation::figures(shared)?;
+    let (sim, simulation_deviation) = simulation::figures()?;
     out.extend(sim);
     Ok((
         out,

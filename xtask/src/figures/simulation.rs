@@ -8,12 +8,12 @@ use ridehold_road::{welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel};
 
 use crate::plot::{chart, log_grid, svg, Line};
-use crate::vehicles::{class_b, table_5_1_road_holding, Shared};
+use crate::vehicles::{class_b, table_5_1_road_holding};
 use crate::Artifact;
 
 /// The figures of the simulation check, and the largest |simulated/covariance - 1| of
 /// `fig-sim-rms.svg` (quoted by the README).
-pub(crate) fn figures(shared: &Shared) -> Result<(Vec<Artifact>, f64)> {
+pub(crate) fn figures() -> Result<(Vec<Artifact>, f64)> {
     let mut out = Vec::new();
     let mut largest = 0.0f64;
     let (files, l) = simulated_rms()?;
