@@ -25,6 +25,20 @@ pub(crate) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("plotting: {e:?}")
 }
 
+/// The files a figure module writes, each announced as it is added.
+#[derive(Default)]
+pub(crate) struct Files(pub(crate) Vec<Artifact>);
+
+impl Files {
+    /// Adds `files` (a figure and its CSV), printing their names.
+    pub(crate) fn push(&mut self, files: Vec<Artifact>) {
+        for a in files {
+            println!("  figure {}", a.name);
+            self.0.push(a);
+        }
+    }
+}
+
 /// A point in data coordinates.
 pub(crate) type Point = (f64, f64);
 

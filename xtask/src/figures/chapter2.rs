@@ -3,7 +3,7 @@
 use anyhow::Result;
 use ridehold_road::{synthesize, welch_psd, Iso8608Class, Road};
 
-use crate::plot::{chart, log_grid, svg, Line};
+use crate::plot::{chart, log_grid, svg, Files, Line};
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
@@ -17,13 +17,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
 
 /// Fig. 2.1: a class B profile, 100 m.
 fn fig_2_1() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
 
     let road_b = Road::from_class(Iso8608Class::B);
     let p = synthesize(&road_b, 100.0, 0.05, (0.011, 2.83), 1)?;
@@ -34,7 +28,7 @@ fn fig_2_1() -> Result<Vec<Artifact>> {
         .take(2001)
         .map(|(j, h)| (j as f64 * p.dx, 1e3 * h))
         .collect();
-    push(svg(
+    out.push(svg(
         "fig-2-1.svg",
         chart(
             "Fig. 2.1: ISO 8608 class B road profile (seed 1)",
@@ -51,18 +45,12 @@ fn fig_2_1() -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    Ok(out)
+    Ok(out.0)
 }
 
 /// Fig. 2.2 and 2.3: class PSDs of displacement and of its slope.
 fn figs_2_2_and_2_3() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
 
     let ns = log_grid(0.01, 10.0, 60);
     let disp: Vec<Line> = Iso8608Class::ALL
@@ -76,7 +64,7 @@ fn figs_2_2_and_2_3() -> Result<Vec<Artifact>> {
             }
         })
         .collect();
-    push(svg(
+    out.push(svg(
         "fig-2-2.svg",
         chart(
             "Fig. 2.2: ISO 8608 displacement PSD by class (geometric means)",
@@ -107,7 +95,7 @@ fn figs_2_2_and_2_3() -> Result<Vec<Artifact>> {
             }
         })
         .collect();
-    push(svg(
+    out.push(svg(
         "fig-2-3.svg",
         chart(
             "Fig. 2.3: PSD of the road slope (flat: white road velocity)",
@@ -120,18 +108,12 @@ fn figs_2_2_and_2_3() -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    Ok(out)
+    Ok(out.0)
 }
 
 /// Issue 4: the estimated PSD of a long synthesised class B profile on the class lines.
 fn road_psd() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
 
     let road_b = Road::from_class(Iso8608Class::B);
     let ns = log_grid(0.01, 10.0, 60);
@@ -146,7 +128,7 @@ fn road_psd() -> Result<Vec<Artifact>> {
             .map(|&n| (n, gd * (n / 0.1).powi(-2)))
             .collect()
     };
-    push(svg(
+    out.push(svg(
         "fig-2-1-psd.svg",
         chart(
             "Welch estimate of a synthesised class B profile (50 km) on the class lines",
@@ -180,5 +162,5 @@ fn road_psd() -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    Ok(out)
+    Ok(out.0)
 }

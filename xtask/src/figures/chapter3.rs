@@ -8,7 +8,7 @@ use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, QuarterCarParameters, VehicleModel};
 
 use crate::maps::Note;
-use crate::plot::{chart, log_grid, svg, Line};
+use crate::plot::{chart, log_grid, svg, Files, Line};
 use crate::Artifact;
 
 /// Points on the Fig. 3.6 front.
@@ -39,13 +39,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
 
 /// Figs. 3.4 and 3.6: the QCM of section 3.5.
 fn figs_3_4_and_3_6() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     let ex_c = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
         25.0,
@@ -58,7 +52,7 @@ fn figs_3_4_and_3_6() -> Result<Vec<Artifact>> {
             .iter()
             .map(|&k| (k / 1e3, qc::comfort_optimal_damping(ms, mu, kt, k)))
             .collect();
-        push(svg(
+        out.push(svg(
             "fig-3-4.svg",
             chart(
                 "Fig. 3.4: comfort-optimal damping against stiffness, Eq. (3.30)",
@@ -124,7 +118,7 @@ fn figs_3_4_and_3_6() -> Result<Vec<Artifact>> {
                 dashed: false,
             },
         );
-        push(svg(
+        out.push(svg(
             "fig-3-6.svg",
             chart(
                 "Fig. 3.6: comfort / road-holding front of the section 3.5 QCM",
@@ -138,7 +132,7 @@ fn figs_3_4_and_3_6() -> Result<Vec<Artifact>> {
         ));
     }
 
-    Ok(out)
+    Ok(out.0)
 }
 
 /// Fig. 3.2: the QCM's frequency responses to the road velocity (Eqs. 3.22, 3.23), normalised

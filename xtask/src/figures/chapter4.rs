@@ -6,18 +6,12 @@ use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters};
 
-use crate::plot::{chart, svg, Line};
+use crate::plot::{chart, svg, Files, Line};
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     // Figs. 4.4 and 4.7: the Table 4.1 vehicle against the bar stiffness.
     let base = *thesis::table_4_1(10e3, 1000.0, 0.0)?.parameters();
     let ex_c = RoadExcitation::new(
@@ -73,7 +67,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
             )
         })
         .collect();
-    push(svg(
+    out.push(svg(
         "fig-4-4.svg",
         chart(
             "Fig. 4.4: comfort against the anti-roll bar (k_s = 10 kN/m)",
@@ -163,7 +157,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
             )
         })
         .collect();
-    push(svg(
+    out.push(svg(
         "fig-4-7.svg",
         chart(
             &format!(
@@ -307,7 +301,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
                 ),
             ));
         }
-        push(svg(
+        out.push(svg(
             "fig-4-3.svg",
             chart(
                 "Fig. 4.3: comfort against damping, Table 4.1, k_s = 10 kN/m",
@@ -319,7 +313,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
                 false,
             )?,
         ));
-        push(svg(
+        out.push(svg(
             "fig-4-5.svg",
             chart(
                 "Fig. 4.5: road holding against stiffness (at this model's optimal damping)",
@@ -331,7 +325,7 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
                 false,
             )?,
         ));
-        push(svg(
+        out.push(svg(
             "fig-4-6.svg",
             chart(
                 "Fig. 4.6: road holding against damping (at this model's optimal spring)",
@@ -345,5 +339,5 @@ pub(crate) fn figures() -> Result<Vec<Artifact>> {
         ));
     }
 
-    Ok(out)
+    Ok(out.0)
 }

@@ -5,19 +5,13 @@ use ridehold_response::{evaluate, Correlation, Index};
 use ridehold_vehicle::{thesis, PitchHalfCar};
 
 use crate::maps::Note;
-use crate::plot::{chart, svg, Figure, Line};
+use crate::plot::{chart, svg, Figure, Files, Line};
 use crate::vehicles::{class_b, table_5_1_qcm_comfort_damping, table_5_1_road_holding, Shared};
 use crate::Artifact;
 
 /// The figures of this chapter, in the order they are written.
 pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     // Figs. 5.8 and 5.10: optima of the symmetric car against speed, delayed input.
     let sweep = &shared.comfort_sweep;
     let c_ref = table_5_1_qcm_comfort_damping()?;
@@ -27,7 +21,7 @@ pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
             .map(|p| (p.speed, p.optimum.parameters[k].1 / c_ref))
             .collect()
     };
-    push(svg(
+    out.push(svg(
         "fig-5-8.svg",
         chart(
             "Fig. 5.8: comfort-optimal damping against speed (Table 5.1, delayed)",
@@ -60,7 +54,7 @@ pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
             .map(|p| (p.speed, p.optimum.parameters[k].1 / r))
             .collect()
     };
-    push(svg(
+    out.push(svg(
         "fig-5-10.svg",
         chart(
             "Fig. 5.10: road-holding optima against speed (Table 5.1, delayed)",
@@ -94,7 +88,7 @@ pub(crate) fn figures(shared: &Shared) -> Result<Vec<Artifact>> {
         )?,
     ));
 
-    Ok(out)
+    Ok(out.0)
 }
 
 /// Figs. 5.11-5.15: the Table 5.2 car over speed with the HCM optima of 25 m/s against the QCM

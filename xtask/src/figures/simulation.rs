@@ -7,7 +7,7 @@ use ridehold_response::{
 use ridehold_road::{welch_psd, Iso8608Class, Road};
 use ridehold_vehicle::{thesis, RollHalfCar, RollHalfCarParameters, Vehicle, VehicleModel};
 
-use crate::plot::{chart, log_grid, svg, Line};
+use crate::plot::{chart, log_grid, svg, Files, Line};
 use crate::vehicles::{class_b, table_5_1_road_holding};
 use crate::Artifact;
 
@@ -50,13 +50,7 @@ fn models() -> Result<Vec<(&'static str, Vehicle, Correlation)>> {
 
 /// Issue 4: every model, simulated against covariance, over speed.
 fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     let models = models()?;
     let mut dev = Vec::new();
     let mut largest = 0.0f64;
@@ -91,7 +85,7 @@ fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
             dashed: true,
         });
     }
-    push(svg(
+    out.push(svg(
         "fig-sim-rms.svg",
         chart(
             "Simulated (300 s) minus covariance RMS, class C, every model",
@@ -104,18 +98,12 @@ fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
         )?,
     ));
 
-    Ok((out, largest))
+    Ok((out.0, largest))
 }
 
 /// Issue 4: PSD of the body acceleration of every model, simulated against |H|^2 S.
 fn simulated_psd() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     let models = models()?;
     for (mi, (name, car, corr)) in models.iter().enumerate() {
         let ex25 = RoadExcitation::new(Road::from_class(Iso8608Class::C), 25.0, *corr)?;
@@ -145,7 +133,7 @@ fn simulated_psd() -> Result<Vec<Artifact>> {
             "fig-sim-psd-roll.svg",
             "fig-sim-psd-pitch.svg",
         ][mi];
-        push(svg(
+        out.push(svg(
             file,
             chart(
                 &format!(
@@ -172,18 +160,12 @@ fn simulated_psd() -> Result<Vec<Artifact>> {
         ));
     }
 
-    Ok(out)
+    Ok(out.0)
 }
 
 /// Issue 4: simulated against covariance RMS over speed, Table 5.2 delayed.
 fn simulated_j2() -> Result<Vec<Artifact>> {
-    let mut out = Vec::new();
-    let mut push = |files: Vec<Artifact>| {
-        for a in files {
-            println!("  figure {}", a.name);
-            out.push(a);
-        }
-    };
+    let mut out = Files::default();
     let t52 = thesis::table_5_2_road_holding()?;
     let mut simd = Vec::new();
     for (i, v) in [5.0, 10.0, 20.0, 30.0, 45.0, 60.0].into_iter().enumerate() {
@@ -211,7 +193,7 @@ fn simulated_j2() -> Result<Vec<Artifact>> {
             ))
         })
         .collect::<Result<Vec<(f64, f64)>>>()?;
-    push(svg(
+    out.push(svg(
         "fig-sim-j2.svg",
         chart(
             "Simulated (dots, 300 s) against covariance J2, Table 5.2, class B, delayed",
@@ -227,5 +209,5 @@ fn simulated_j2() -> Result<Vec<Artifact>> {
             false,
         )?,
     ));
-    Ok(out)
+    Ok(out.0)
 }
