@@ -228,17 +228,30 @@ impl SecondOrderWork {
         for &(dest, src, sign) in &self.h_terms {
             L[dest] += sign * hr[src];
         }
-        if !(L.iter().all(|v| v.is_finite()) && rhs.iter().all(|v| v.is_finite())) {
-            return Err(ResponseError::NotFinite {
-                quantity: "the reduced Lyapunov system",
-            });
-        }
         self.lhs_copy.copy_from_slice(L);
         self.rhs_copy.copy_from_slice(rhs);
-        lu_factor_into(L, m, &mut self.piv)?;
+        // a failed factorisation or a non-finite solution is an overflow when the reduced
+        // system itself is not finite (checked only then, on the copy), else singular
+        let overflow = |copy: &[f64], b: &[f64]| {
+            !(copy.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite()))
+        };
+        let not_finite = ResponseError::NotFinite {
+            quantity: "the reduced Lyapunov system",
+        };
+        if lu_factor_into(L, m, &mut self.piv).is_err() {
+            return Err(if overflow(&self.lhs_copy, &self.rhs_copy) {
+                not_finite
+            } else {
+                ResponseError::Singular
+            });
+        }
         lu_solve(L, &self.piv, m, rhs);
         if !rhs.iter().all(|v| v.is_finite()) {
-            return Err(ResponseError::Singular);
+            return Err(if overflow(&self.lhs_copy, &self.rhs_copy) {
+                not_finite
+            } else {
+                ResponseError::Singular
+            });
         }
         // The accuracy estimate: one step of iterative refinement. The correction
         // d = L^-1 (b - L x) estimates the forward error of x (of order cond(L) eps |x| when
