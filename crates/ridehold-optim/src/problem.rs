@@ -256,7 +256,9 @@ impl<V: VehicleModel> Problem<'_, V> {
                 | ResponseError::StabilityUncertain { .. }
                 | ResponseError::Singular,
             )) => Ok((REFUSED_TRIAL, vec![0.0; x.len()])),
-            Err(e) => Err(ArgminError::msg(e.to_string())),
+            // the typed error travels through argmin (its Error is anyhow's) and is recovered
+            // by `minimise`
+            Err(e) => Err(ArgminError::from(e)),
         }
     }
 }
@@ -292,6 +294,15 @@ const COST_TOLERANCE: f64 = 1e-13;
 /// $10^{-7}/h$ of the optimum in log scale; `converged` uses the same bound.
 pub(crate) const GRADIENT_TOLERANCE: f64 = 1e-7;
 
+/// An error out of argmin as the [`OptimError`] that caused it (a failed evaluation passes
+/// through argmin unchanged, argmin's `Error` being anyhow's), or argmin's own failure.
+pub(crate) fn typed(e: ArgminError) -> OptimError {
+    match e.downcast::<OptimError>() {
+        Ok(o) => o,
+        Err(e) => OptimError::Solver(e.to_string()),
+    }
+}
+
 /// argmin's L-BFGS (memory 8, More-Thuente line search) on `problem` from `x0`: the best point,
 /// the number of iterations and why it stopped.
 pub(crate) fn minimise<V: VehicleModel>(
@@ -307,11 +318,30 @@ pub(crate) fn minimise<V: VehicleModel>(
     let result = Executor::new(problem, solver)
         .configure(|state| state.param(x0.clone()).max_iters(max_iterations))
         .run()
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
+        .map_err(typed)?;
     let state = result.state();
     Ok((
         state.get_best_param().cloned().unwrap_or(x0),
         state.get_iter(),
         state.get_termination_status().clone(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A typed error of an evaluation comes out of argmin as itself, not as a string.
+    #[test]
+    fn errors_pass_through_argmin_typed() {
+        let through = ArgminError::from(OptimError::Response(ResponseError::ZeroMeasure));
+        assert!(matches!(
+            typed(through),
+            OptimError::Response(ResponseError::ZeroMeasure)
+        ));
+        assert!(matches!(
+            typed(ArgminError::msg("line search failed")),
+            OptimError::Solver(_)
+        ));
+    }
 }

@@ -46,6 +46,17 @@ pub enum ResponseError {
     /// on or right of the imaginary axis.
     #[error("the Lyapunov equation is singular to working precision")]
     Singular,
+    /// $J = 0$: no excitation reaches the measure, so the gradient of its square root is
+    /// undefined.
+    #[error("the measure is zero (no road input reaches it): its gradient is undefined")]
+    ZeroMeasure,
+    /// $i\omega I - A$ is singular at the frequency asked for: an eigenvalue of an undamped
+    /// system lies exactly there.
+    #[error("the frequency response is singular at {frequency} Hz (an undamped eigenfrequency)")]
+    SingularAtFrequency {
+        /// The frequency \[Hz\].
+        frequency: f64,
+    },
     /// The real Schur decomposition did not converge in the allowed iterations (a finite
     /// matrix; non-finite ones are [`ResponseError::NotFinite`]).
     #[error(

@@ -111,7 +111,7 @@ pub struct IndexGradient {
 ///
 /// # Errors
 /// [`ResponseError::Vehicle`] for a name that is not a design parameter; the errors of
-/// [`crate::covariance`]; [`ResponseError::Singular`] when $J = 0$ (no excitation reaches the
+/// [`crate::covariance`]; [`ResponseError::ZeroMeasure`] when $J = 0$ (no excitation reaches the
 /// outputs, so the gradient of the square root is undefined).
 #[allow(non_snake_case)]
 pub fn index_gradient<V: VehicleModel>(
@@ -157,7 +157,7 @@ pub fn measure_gradient<V: VehicleModel>(
             ),
         })?;
     if value.is_nan() || value <= 0.0 {
-        return Err(ResponseError::Singular);
+        return Err(ResponseError::ZeroMeasure);
     }
     let n = state.dof();
     let s2 = 2 * n;

@@ -13,8 +13,8 @@ use crate::{ResponseError, StateSpace, Track};
 /// ($\ddot z_s/\dot r$, and $k_t$ times $(r - z_u)/\dot r$ for the tyre load).
 ///
 /// # Errors
-/// [`ResponseError::Dimension`] for an output index out of range, [`ResponseError::Singular`] at
-/// an eigenfrequency of an undamped system.
+/// [`ResponseError::Dimension`] for an output index out of range,
+/// [`ResponseError::SingularAtFrequency`] at an eigenfrequency of an undamped system.
 pub fn frequency_response(
     state: &StateSpace,
     tracks: &[Track],
@@ -49,7 +49,9 @@ pub fn frequency_response(
                 u[k] += phase * state.b[(k, j)];
             }
         }
-        let x = lu.solve(&u).ok_or(ResponseError::Singular)?;
+        let x = lu
+            .solve(&u)
+            .ok_or(ResponseError::SingularAtFrequency { frequency: f })?;
         out.push(row.iter().zip(x.iter()).map(|(c, xi)| xi * *c).sum());
     }
     Ok(out)
