@@ -3,18 +3,9 @@
 
 mod common;
 
-use std::path::PathBuf;
-
 use common::*;
 
-/// Writes `text` to a fresh file and returns its path.
-fn file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ridehold-cli-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+use common::temp_file as file;
 
 const QCM: &str = r#"model = "quarter-car"
 sprung_mass = 250.0

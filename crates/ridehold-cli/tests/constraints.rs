@@ -57,10 +57,7 @@ fn a_constrained_optimum_meets_every_limit_when_re_evaluated() {
             _ => out += &format!("{line}\n"),
         }
     }
-    let dir = std::env::temp_dir().join(format!("ridehold-constraints-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("optimum.toml");
-    std::fs::write(&file, out).unwrap();
+    let file = temp_file("optimum.toml", &out);
     let e = json(&run(&["eval", file.to_str().unwrap(), "--json"]));
     assert!(e["j2"].as_f64().unwrap() <= 700.0 * (1.0 + 1e-6));
     for w in e["wheels"].as_array().unwrap() {

@@ -142,10 +142,7 @@ fn null_keys(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
 
 /// The checks of one run.
 fn check(args: &[String], file_text: &str) -> Result<(), TestCaseError> {
-    let dir = std::env::temp_dir().join(format!("ridehold-fuzz-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("vehicle.toml");
-    std::fs::write(&path, file_text).unwrap();
+    let path = common::temp_file("fuzz-vehicle.toml", file_text);
     let mut full: Vec<String> = vec![args[0].clone(), path.to_string_lossy().into_owned()];
     full.extend(args[1..].iter().cloned());
     let mut child = Command::new(env!("CARGO_BIN_EXE_ridehold"))

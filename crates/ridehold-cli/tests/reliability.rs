@@ -10,13 +10,9 @@ use std::time::{Duration, Instant};
 
 use common::*;
 
-/// Writes `text` to a fresh temporary vehicle file and returns its path.
+/// [`temp_file`] as a string argument.
 fn vehicle_file(name: &str, text: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("ridehold-reliability-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path.to_string_lossy().into_owned()
+    temp_file(name, text).to_string_lossy().into_owned()
 }
 
 fn quarter_car(ms: &str, mu: &str, kt: &str, ks: &str, c: &str, road: &str) -> String {

@@ -260,8 +260,8 @@ pub fn optimise<V: VehicleModel>(
 }
 
 /// The varied parameters that end on a bound: within 0.1 % of a given bound, or, for the implicit
-/// lower bound 0 of a rate, collapsed below $10^{-6}$ of their start (the optimiser's log
-/// parameter ran away towards 0).
+/// lower bound 0 of a rate, within 0.1 % of their start, or of 1 for a start at 0 (the
+/// optimiser's log parameter ran away towards 0).
 fn on_bound(parameters: &[(String, f64)], transforms: &[Transform], start: &[f64]) -> Vec<String> {
     parameters
         .iter()
@@ -271,7 +271,9 @@ fn on_bound(parameters: &[(String, f64)], transforms: &[Transform], start: &[f64
             let near_lo = if t.lo > 0.0 {
                 (*v - t.lo) <= 1e-3 * t.lo
             } else {
-                *v <= 1e-6 * s.abs().max(f64::MIN_POSITIVE)
+                // 0.1 % of the start, as for a given bound, or of 1 (SI) for a rate that
+                // starts at 0 (a bar), whose start the optimiser moves to 1e-3
+                *v <= 1e-3 * s.abs().max(1.0)
             };
             let near_hi = t.hi.is_some_and(|hi| (hi - *v) <= 1e-3 * hi.abs());
             near_lo || near_hi

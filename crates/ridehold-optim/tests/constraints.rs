@@ -8,6 +8,18 @@ use ridehold_vehicle::*;
 
 use ridehold_testkit::class_road as road;
 
+/// The four springs and dampers of a pitch car.
+fn all_rates() -> Vec<String> {
+    [
+        "front.spring_stiffness",
+        "front.damping",
+        "rear.spring_stiffness",
+        "rear.damping",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
 /// Quarter car, comfort over the damper with the RMS travel limited to `s`.
 ///
 /// The RMS suspension travel of the quarter car on a white-velocity road is
@@ -70,16 +82,7 @@ fn pitch_car_constrained_comfort_matches_slsqp() {
     let car = thesis::table_5_2_road_holding().unwrap();
     let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
     let mut o = Options::new(Index::Comfort);
-    o.vary = Some(
-        [
-            "front.spring_stiffness",
-            "front.damping",
-            "rear.spring_stiffness",
-            "rear.damping",
-        ]
-        .map(String::from)
-        .to_vec(),
-    );
+    o.vary = Some(all_rates());
     let limits = [
         ("suspension_deflection.front", 0.012),
         ("suspension_deflection.rear", 0.012),
@@ -140,16 +143,7 @@ fn free_springs_for_comfort_are_flagged_degenerate_and_a_travel_limit_cures_it()
     let car = thesis::table_5_2_road_holding().unwrap();
     let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
     let mut o = Options::new(Index::Comfort);
-    o.vary = Some(
-        [
-            "front.spring_stiffness",
-            "front.damping",
-            "rear.spring_stiffness",
-            "rear.damping",
-        ]
-        .map(String::from)
-        .to_vec(),
-    );
+    o.vary = Some(all_rates());
     let free = optimise(&car, &ex, &o).unwrap();
     assert!(
         free.on_bound
@@ -194,6 +188,14 @@ fn a_roll_bar_driven_to_zero_is_flagged() {
         .as_deref()
         .unwrap_or("")
         .contains("anti_roll_bar"));
+    // a bar that starts at 0 and stays there is on the implicit bound too
+    let no_bar = thesis::table_4_1(10e3, 770.0, 0.0).unwrap();
+    let from_zero = optimise(&no_bar, &ex, &o).unwrap();
+    assert!(
+        from_zero.on_bound.contains(&"anti_roll_bar_stiffness".to_string()),
+        "{:?}",
+        from_zero.parameters
+    );
     // a lower bound on the bar is the user's choice: then it is on that bound, not degenerate
     o.bounds = vec![(
         "anti_roll_bar_stiffness".into(),

@@ -113,7 +113,6 @@ pub struct IndexGradient {
 /// [`ResponseError::Vehicle`] for a name that is not a design parameter; the errors of
 /// [`crate::covariance`]; [`ResponseError::ZeroMeasure`] when $J = 0$ (no excitation reaches the
 /// outputs, so the gradient of the square root is undefined).
-#[allow(non_snake_case)]
 pub fn index_gradient<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
