@@ -192,7 +192,9 @@ fn a_roll_bar_driven_to_zero_is_flagged() {
     let no_bar = thesis::table_4_1(10e3, 770.0, 0.0).unwrap();
     let from_zero = optimise(&no_bar, &ex, &o).unwrap();
     assert!(
-        from_zero.on_bound.contains(&"anti_roll_bar_stiffness".to_string()),
+        from_zero
+            .on_bound
+            .contains(&"anti_roll_bar_stiffness".to_string()),
         "{:?}",
         from_zero.parameters
     );
