@@ -11,17 +11,21 @@ use ridehold_response::{
 use ridehold_road::Iso8608Class;
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
-/// Every design parameter of `car` set to `values` through the model, evaluated by the
-/// Bartels-Stewart path (nalgebra's Schur form, no shared kernel with the evaluator), against the
-/// evaluator prepared at `car`'s own values. Both are backward stable: agreement to 1e-9 relative
-/// leaves four orders of magnitude for the conditioning of the 8-state problems.
+/// Every design parameter of `car` set to `values` through the model, evaluated by the thesis's
+/// direct method (faer's LU on the $n(n+1)/2$ unknowns of $P$: no kernel shared with the
+/// evaluator's second-order reduction), against the evaluator prepared at `car`'s own values.
+/// Agreement to 1e-9 relative leaves four orders of magnitude for the conditioning of the
+/// 8-state problems. The reference was Bartels-Stewart until a random case found its limit: on a
+/// heavily overdamped quarter car ($k_s$ = 2399 N/m, $c_s$ = 16420 N s/m, 1 m/s; kept in the
+/// regressions file) its Schur-form rounding puts the RMS travel 2.4e-9 off the closed form
+/// $\sqrt{q(m_s + m_u)/(2c_s)}$, the direct method 2.4e-11 and the evaluator 4e-16.
 fn agree<V: VehicleModel>(car: &V, ex: &RoadExcitation, values: &[f64]) {
     let names = car.design_parameters();
     let mut moved = car.clone();
     for (n, &v) in names.iter().zip(values) {
         moved = moved.with_parameter(n, v).unwrap();
     }
-    let reference = evaluate_with(&moved, ex, Solver::BartelsStewart).unwrap();
+    let reference = evaluate_with(&moved, ex, Solver::Direct).unwrap();
     let mut eval = Evaluator::new(car, ex, names).unwrap();
     let fast = eval.evaluate(values).unwrap();
     let full = eval.response(values).unwrap();
@@ -64,17 +68,17 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     #[test]
-    fn quarter_car_matches_bartels_stewart(ks in 1e3f64..1e5, cs in 50.0f64..2e4, v in 1.0f64..70.0) {
+    fn quarter_car_matches_the_direct_method(ks in 1e3f64..1e5, cs in 50.0f64..2e4, v in 1.0f64..70.0) {
         agree(&qcm(16e3, 1200.0), &class(Iso8608Class::C, v, Correlation::Uncorrelated), &[ks, cs]);
     }
 
     #[test]
-    fn roll_car_matches_bartels_stewart(ks in 1e3f64..1e5, cs in 50.0f64..2e4, kr in 0.0f64..1e5, v in 1.0f64..70.0) {
+    fn roll_car_matches_the_direct_method(ks in 1e3f64..1e5, cs in 50.0f64..2e4, kr in 0.0f64..1e5, v in 1.0f64..70.0) {
         agree(&roll(10e3, 1000.0, 7.5e3), &class(Iso8608Class::B, v, Correlation::Uncorrelated), &[ks, cs, kr]);
     }
 
     #[test]
-    fn pitch_car_matches_bartels_stewart(
+    fn pitch_car_matches_the_direct_method(
         kf in 1e3f64..1e5, cf in 50.0f64..2e4, kr in 1e3f64..1e5, cr in 50.0f64..2e4,
         v in 1.0f64..70.0, delayed in any::<bool>(),
     ) {
