@@ -276,10 +276,7 @@ pub fn all() -> Result<(Vec<Artifact>, String)> {
             let rear = spring_roll(&p.rear) + 4.0 * kr * t * t;
             100.0 * front / (front + rear)
         };
-        let file_value = match index {
-            Index::Comfort => driver.j1,
-            Index::RoadHolding => driver.j2,
-        };
+        let file_value = index.of(&driver);
         map_notes.push(format!(
             "- {what}: optimum bars {:.2} kN/m front, {:.2} kN/m rear ({}; {:.1} % of the roll stiffness on the front axle), {what} = {:.6} against {:.6} with the file's bars ({:.1} % front), {:.3} % lower; {} evaluations. [map]({file}) ([csv]({csv}))",
             bf / 1e3,

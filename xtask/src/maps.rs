@@ -80,6 +80,7 @@ fn pitch_map(m: PitchMap) -> Result<(Vec<Artifact>, Note)> {
     let (j_name, unit) = match m.index {
         Index::Comfort => ("J1", "m/s^2"),
         Index::RoadHolding => ("J2", "N"),
+        Index::ComfortIso2631 => ("ISO 2631-1 total", "m/s^2"),
     };
     let (sym, what) = if m.springs {
         ("k", "stiffness")
@@ -90,6 +91,7 @@ fn pitch_map(m: PitchMap) -> Result<(Vec<Artifact>, Note)> {
         (Index::Comfort, true) => "k_susp (0.5 Hz)",
         (Index::Comfort, false) => "the QCM comfort optimum",
         (Index::RoadHolding, _) => "the QCM road-holding optimum",
+        (Index::ComfortIso2631, _) => "the QCM comfort optimum",
     };
     let svg = heat_map(
         &format!("{}: {} over {what}, {}", m.figure, j_name, m.case),

@@ -3,7 +3,6 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use ridehold_optim::studies::{grid_with_progress, speed_sweep_with_progress};
 use ridehold_optim::{optimise, pareto_front, Bounds, DesignSummary, OptimError, Options};
-use ridehold_response::Index;
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
 use crate::output::{fixed, short};
@@ -130,10 +129,7 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     if a.json {
         return to_json(&optimum_json(&o));
     }
-    let unit = match o.index {
-        Index::Comfort => "m/s^2",
-        Index::RoadHolding => "N",
-    };
+    let unit = ridehold_cli::report::index_unit(o.index);
     let mut out = format!(
         "{} optimum of {} at {} m/s: J = {} {unit} ({} iterations, {} evaluations, {})\n",
         index_name(o.index),
@@ -285,13 +281,7 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
             .map_err(|e| format!("cannot format the JSON output: {e}"));
     }
     // the header names what it holds: the two parameters and the index
-    let mut out = format!(
-        "{xn},{yn},{}\n",
-        match idx {
-            Index::Comfort => "j1",
-            Index::RoadHolding => "j2",
-        }
-    );
+    let mut out = format!("{xn},{yn},{}\n", ridehold_cli::report::index_column(idx));
     for (iy, yv) in ys.iter().enumerate() {
         for (ix, xv) in xs.iter().enumerate() {
             out += &format!("{xv},{yv},{}\n", j[iy * xs.len() + ix]);
@@ -304,8 +294,16 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
 pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
+    let comfort = ridehold_cli::report::index(&a.comfort)
+        .map_err(|e| e.replace("--objective", "--comfort"))?;
+    if comfort == ridehold_response::Index::RoadHolding {
+        return Err(
+            "--comfort: expected \"comfort\" or \"comfort-iso2631\", got \"road-holding\" (the front's other end)"
+                .into(),
+        );
+    }
     let design = DesignArgs {
-        objective: "road-holding".into(),
+        objective: a.comfort.clone(),
         vary: a.vary.clone(),
         min: a.min.clone(),
         max: a.max.clone(),
@@ -326,7 +324,12 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         .iter()
         .map(|(n, _)| n.as_str())
         .collect();
-    let mut out = format!("weight,j1,j2,{},converged", names.join(","));
+    let iso = front[0].iso2631_total.is_some();
+    let mut out = format!(
+        "weight,j1,j2,{}{},converged",
+        if iso { "iso2631_total," } else { "" },
+        names.join(",")
+    );
     for w in &front[0].design.wheels {
         out += &format!(",suspension_deflection.{0},tyre_load_ratio.{0}", w.wheel);
     }
@@ -334,10 +337,11 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
     for p in &front {
         let vals: Vec<String> = p.parameters.iter().map(|(_, v)| format!("{v}")).collect();
         out += &format!(
-            "{},{},{},{},{}",
+            "{},{},{},{}{},{}",
             p.weight,
             p.j1,
             p.j2,
+            p.iso2631_total.map_or(String::new(), |t| format!("{t},")),
             vals.join(","),
             p.converged
         );

@@ -15,7 +15,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use ridehold_response::{evaluate, RideResponse, RoadExcitation};
+use ridehold_response::{evaluate, RideResponse};
 use ridehold_vehicle::VehicleModel;
 use serde_json::json;
 
@@ -138,6 +138,10 @@ struct ParetoArgs {
     /// Number of points on the front.
     #[arg(long, default_value_t = 20)]
     points: usize,
+    /// The comfort measure of the front: comfort (J1) or comfort-iso2631 (the ISO 2631-1
+    /// weighted total), against road-holding (J2).
+    #[arg(long, default_value = "comfort")]
+    comfort: String,
     /// Parameters to vary, comma separated (default: every spring and damper).
     #[arg(
         long,
@@ -398,7 +402,8 @@ fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
     let speeds = ranges::stepped_range("--speeds", text)?;
     let mut rows = Vec::with_capacity(speeds.len());
     for &v in &speeds {
-        let ex = RoadExcitation::new(scenario.road, v, scenario.correlation)
+        let ex = scenario
+            .excitation_at(v)
             .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
         let r = evaluate(&scenario.vehicle, &ex)
             .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?;
@@ -505,10 +510,17 @@ fn eval_table(
     r: &RideResponse,
     iso: &Result<ridehold_response::Iso2631, ridehold_response::ResponseError>,
 ) -> String {
-    let road = match s.class {
+    let mut road = match s.class {
         Some(c) => format!("ISO 8608 class {c} (Gd(n0) = {:.3e} m^3)", s.road.gd_n0()),
         None => format!("Gd(n0) = {:.3e} m^3", s.road.gd_n0()),
     };
+    if !s.shape.is_white() {
+        road += &format!(
+            ", waviness {}, cut-off {} cycle/m",
+            crate::output::short(s.shape.waviness()),
+            crate::output::short(s.shape.cutoff())
+        );
+    }
     let mut out = format!(
         "{} on {road} at {} m/s, {} inputs{}\n",
         s.vehicle.model_name(),

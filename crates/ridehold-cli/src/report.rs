@@ -56,10 +56,12 @@ pub fn eval_json(
             "correlation": correlation_name(s.correlation),
             "delay": delay(s),
             "intensity": r.intensity,
+            "waviness": s.shape.waviness(),
+            "cutoff": s.shape.cutoff(),
         },
         "units": {
             "j1": "m/s^2", "j2": "N", "iso2631": "m/s^2", "tyre_load_rms": "N", "suspension_deflection_rms": "m",
-            "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s",
+            "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s", "cutoff": "cycle/m",
         },
     });
     if let Err(e) = iso {
@@ -90,7 +92,7 @@ pub fn iso2631_or_refusal<V: ridehold_vehicle::VehicleModel>(
     }
 }
 
-/// The objective named on the command line (`comfort`, `road-holding`).
+/// The objective named on the command line (`comfort`, `road-holding`, `comfort-iso2631`).
 ///
 /// # Errors
 /// One line naming `--objective` for another name.
@@ -98,8 +100,9 @@ pub fn index(name: &str) -> Result<Index, String> {
     match name {
         "comfort" => Ok(Index::Comfort),
         "road-holding" => Ok(Index::RoadHolding),
+        "comfort-iso2631" => Ok(Index::ComfortIso2631),
         other => Err(format!(
-            "--objective: unknown objective {other:?}: expected \"comfort\" or \"road-holding\""
+            "--objective: unknown objective {other:?}: expected \"comfort\", \"road-holding\" or \"comfort-iso2631\""
         )),
     }
 }
@@ -109,6 +112,24 @@ pub fn index_name(i: Index) -> &'static str {
     match i {
         Index::Comfort => "comfort",
         Index::RoadHolding => "road-holding",
+        Index::ComfortIso2631 => "comfort-iso2631",
+    }
+}
+
+/// The SI unit of an index.
+pub fn index_unit(i: Index) -> &'static str {
+    match i {
+        Index::Comfort | Index::ComfortIso2631 => "m/s^2",
+        Index::RoadHolding => "N",
+    }
+}
+
+/// The column name of an index in CSV output.
+pub fn index_column(i: Index) -> &'static str {
+    match i {
+        Index::Comfort => "j1",
+        Index::RoadHolding => "j2",
+        Index::ComfortIso2631 => "iso2631_total",
     }
 }
 
@@ -176,7 +197,7 @@ pub fn optimum_json(o: &Optimum<Vehicle>) -> Value {
     json!({
         "objective": index_name(o.index),
         "j": o.j,
-        "unit": match o.index { Index::Comfort => "m/s^2", Index::RoadHolding => "N" },
+        "unit": index_unit(o.index),
         "parameters": object(&o.parameters),
         "evaluations": o.evaluations,
         "iterations": o.iterations,
@@ -231,7 +252,13 @@ pub fn sweep_json(points: &[ridehold_optim::studies::SweepPoint<Vehicle>]) -> Va
 pub fn pareto_json(front: &[ridehold_optim::ParetoPoint], initial: &DesignSummary) -> Value {
     let v: Vec<Value> = front
         .iter()
-        .map(|p| json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "constraints": p.constraints, "design": summary_json(&p.design)}))
+        .map(|p| {
+            let mut v = json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "constraints": p.constraints, "design": summary_json(&p.design)});
+            if let Some(t) = p.iso2631_total {
+                v["iso2631_total"] = json!(t);
+            }
+            v
+        })
         .collect();
     json!({"points": v, "initial": summary_json(initial)})
 }

@@ -3,7 +3,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use ridehold_response::{Correlation, RoadExcitation};
+use ridehold_response::{Correlation, RoadExcitation, RoadShape};
 use ridehold_road::{Iso8608Class, Road, RoadError};
 use ridehold_vehicle::{Vehicle, VehicleError, VehicleModel};
 use toml::{Table, Value};
@@ -21,12 +21,21 @@ pub struct Scenario {
     pub speed: f64,
     /// Correlation of the wheel inputs.
     pub correlation: Correlation,
+    /// The spectrum's shape: `[road] waviness` and `cutoff` (white velocity by default).
+    pub shape: RoadShape,
 }
 
 impl Scenario {
     /// The road excitation.
     pub fn excitation(&self) -> Result<RoadExcitation, String> {
-        RoadExcitation::new(self.road, self.speed, self.correlation).map_err(|e| e.to_string())
+        self.excitation_at(self.speed)
+    }
+
+    /// The road excitation at `speed` \[m/s\] (the file's road, correlation and shape).
+    pub fn excitation_at(&self, speed: f64) -> Result<RoadExcitation, String> {
+        RoadExcitation::new(self.road, speed, self.correlation)
+            .map(|e| e.with_shape(self.shape))
+            .map_err(|e| e.to_string())
     }
 }
 
@@ -186,13 +195,14 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
         values.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
     })
     .map_err(vehicle_message)?;
-    let (road, class, speed, correlation) = road_section(road_table, &vehicle, overrides)?;
+    let (road, class, speed, correlation, shape) = road_section(road_table, &vehicle, overrides)?;
     Ok(Scenario {
         vehicle,
         road,
         class,
         speed,
         correlation,
+        shape,
     })
 }
 
@@ -305,7 +315,7 @@ fn road_message(prefix: &str, e: RoadError) -> String {
     }
 }
 
-type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation);
+type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation, RoadShape);
 
 fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSection, String> {
     // inputs can be correlated only where two wheels run in one track
@@ -315,9 +325,16 @@ fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSectio
         .enumerate()
         .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track));
     let allowed: &[&str] = if shared_track {
-        &["class", "gd_n0", "speed", "correlation"]
+        &[
+            "class",
+            "gd_n0",
+            "speed",
+            "correlation",
+            "waviness",
+            "cutoff",
+        ]
     } else {
-        &["class", "gd_n0", "speed"]
+        &["class", "gd_n0", "speed", "waviness", "cutoff"]
     };
     for k in t.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -391,5 +408,19 @@ fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSectio
         (true, Some(other)) => return Err(format!("road.correlation: expected a string, found {}", other.type_str())),
         _ => Correlation::Uncorrelated,
     };
-    Ok((road, class, speed, correlation))
+    // G_d(n) = G_d(n0) (n0^2 / (n^2 + cutoff^2))^(waviness/2): ISO 8608's w, a low cut-off
+    let waviness = number(&t, "waviness")?.unwrap_or(2.0);
+    if !(waviness > 1.0 && waviness < 5.0) {
+        return Err(format!(
+            "road.waviness: must be in (1, 5) (ISO 8608's w; 2 is a white road velocity), got {waviness}"
+        ));
+    }
+    let cutoff = number(&t, "cutoff")?.unwrap_or(0.0);
+    if !(cutoff.is_finite() && cutoff >= 0.0) {
+        return Err(format!(
+            "road.cutoff: must be a finite number >= 0 [cycle/m], got {cutoff}"
+        ));
+    }
+    let shape = RoadShape::new(waviness, cutoff).map_err(|e| format!("road: {e}"))?;
+    Ok((road, class, speed, correlation, shape))
 }

@@ -5,12 +5,12 @@
 use std::cell::Cell;
 
 use argmin::core::{TerminationReason, TerminationStatus};
-use ridehold_response::{evaluate, Index, RoadExcitation};
+use ridehold_response::{Index, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
-use crate::problem::{transforms, Objective, Setup, Transform, GRADIENT_TOLERANCE};
+use crate::problem::{respond, transforms, Objective, Setup, Transform, GRADIENT_TOLERANCE};
 use crate::qcm::qcm_optimum;
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
@@ -117,7 +117,7 @@ pub fn default_parameters<V: VehicleModel>(v: &V, index: Index) -> Vec<String> {
         .iter()
         .filter(|n| match index {
             Index::RoadHolding => n.ends_with("spring_stiffness") || n.ends_with("damping"),
-            Index::Comfort => n.ends_with("damping"),
+            Index::Comfort | Index::ComfortIso2631 => n.ends_with("damping"),
         })
         .map(|n| n.to_string())
         .collect()
@@ -189,10 +189,18 @@ pub fn optimise<V: VehicleModel>(
         let lo = transforms[names.iter().position(|m| m == n).unwrap_or(0)].lo;
         qcm_vehicle = qcm_vehicle.with_parameter(n, v.max(lo).max(f64::MIN_POSITIVE))?;
     }
-    let j_qcm = options.index.of(&evaluate(&qcm_vehicle, excitation)?);
+    let j_qcm = options
+        .index
+        .of(&respond(&qcm_vehicle, excitation, options.index)?);
 
     let counter = Cell::new(0);
-    let setup = Setup::new(vehicle, excitation, names.clone(), transforms.clone())?;
+    let setup = Setup::new(
+        vehicle,
+        excitation,
+        names.clone(),
+        transforms.clone(),
+        options.index == Index::ComfortIso2631,
+    )?;
     let objective = Objective::Index(options.index);
     let problem =
         |scale: f64, penalty: Option<Penalty>| setup.problem(objective, scale, penalty, &counter);
@@ -210,7 +218,7 @@ pub fn optimise<V: VehicleModel>(
     let x = solved.x;
     let (_, g) = report.eval(&x)?;
     let (best, _) = report.vehicle_at(&x)?;
-    let best_response = evaluate(&best, excitation)?;
+    let best_response = respond(&best, excitation, options.index)?;
     let j = options.index.of(&best_response);
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     let termination = solved.termination;
@@ -244,7 +252,7 @@ pub fn optimise<V: VehicleModel>(
         degenerate,
         constraints: reports(&options.constraints, &solved.multipliers, &best_response),
         design: DesignSummary::new(&best, &best_response),
-        initial: DesignSummary::new(vehicle, &evaluate(vehicle, excitation)?),
+        initial: DesignSummary::new(vehicle, &respond(vehicle, excitation, options.index)?),
         qcm: QcmBaseline {
             parameters: names.iter().cloned().zip(qcm_values).collect(),
             j: j_qcm,

@@ -3,12 +3,12 @@
 use std::cell::Cell;
 
 use argmin::core::{TerminationReason, TerminationStatus};
-use ridehold_response::{evaluate, Index, RoadExcitation};
+use ridehold_response::{Index, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::ConstraintReport;
-use crate::problem::{transforms, vehicle_at, Objective, Setup};
+use crate::problem::{respond, transforms, vehicle_at, Objective, Setup};
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
 use crate::{optimise, OptimError, Options};
@@ -22,6 +22,10 @@ pub struct ParetoPoint {
     pub j1: f64,
     /// $J_2$ \[N\] at the point.
     pub j2: f64,
+    /// The ISO 2631-1 vibration total value [m/s$^2$] at the point, when the front's comfort
+    /// measure is [`Index::ComfortIso2631`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iso2631_total: Option<f64>,
     /// The varied parameters at the point.
     pub parameters: Vec<(String, f64)>,
     /// Whether L-BFGS reported convergence (and, with constraints, the KKT conditions hold).
@@ -35,7 +39,9 @@ pub struct ParetoPoint {
 /// The $J_1$-$J_2$ Pareto front (Fig. 3.6) by the weighted-sum method on normalised indices:
 /// for $w = 0, 1/N, \dots, (N-1)/N$ minimise $wJ_1/r_1 + (1 - w)J_2/r_2$, with $r_1$, $r_2$ the
 /// indices at the road-holding optimum (the front's $w = 0$ end), each point warm-started from
-/// its neighbour. `options.index` is ignored; `options.vary` defaults to the road-holding set.
+/// its neighbour. `options.index` chooses the comfort measure: [`Index::ComfortIso2631`] puts the
+/// ISO 2631-1 weighted total in place of $J_1$ (exact gradients by the composed engine), any
+/// other index keeps $J_1$; `options.vary` defaults to the road-holding set.
 ///
 /// # Errors
 /// Those of [`optimise`]; [`OptimError::BadRange`] for fewer than 2 points.
@@ -54,8 +60,13 @@ pub fn pareto_front<V: VehicleModel>(
     let mut rh = options.clone();
     rh.index = Index::RoadHolding;
     let anchor = optimise(vehicle, excitation, &rh)?;
-    let r = evaluate(&anchor.vehicle, excitation)?;
-    let (r1, r2) = (r.j1, r.j2);
+    let comfort = if options.index == Index::ComfortIso2631 {
+        Index::ComfortIso2631
+    } else {
+        Index::Comfort
+    };
+    let r = respond(&anchor.vehicle, excitation, comfort)?;
+    let (r1, r2) = (comfort.of(&r), r.j2);
     let names: Vec<String> = anchor.parameters.iter().map(|(n, _)| n.clone()).collect();
     let transforms = transforms(&names, &options.bounds)?;
     let mut x: Vec<f64> = anchor
@@ -66,10 +77,16 @@ pub fn pareto_front<V: VehicleModel>(
         .collect();
     let mut out = Vec::with_capacity(points);
     let pareto_counter = Cell::new(0);
-    let setup = Setup::new(vehicle, excitation, names.clone(), transforms.clone())?;
+    let setup = Setup::new(
+        vehicle,
+        excitation,
+        names.clone(),
+        transforms.clone(),
+        comfort == Index::ComfortIso2631,
+    )?;
     for i in 0..points {
         let w = i as f64 / points as f64;
-        let objective = Objective::Weighted { w, r1, r2 };
+        let objective = Objective::Weighted { comfort, w, r1, r2 };
         let make = |penalty| setup.problem(objective, 1.0, penalty, &pareto_counter);
         let solved = solve(make, x, &options.constraints, options.max_iterations)?;
         let (best, termination) = (solved.x, solved.termination);
@@ -80,7 +97,7 @@ pub fn pareto_front<V: VehicleModel>(
                 TerminationStatus::Terminated(TerminationReason::SolverConverged)
             );
         let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
-        let rr = evaluate(&v, excitation)?;
+        let rr = respond(&v, excitation, comfort)?;
         let parameters = names
             .iter()
             .map(|n| Ok((n.clone(), v.parameter(n)?)))
@@ -89,6 +106,7 @@ pub fn pareto_front<V: VehicleModel>(
             weight: w,
             j1: rr.j1,
             j2: rr.j2,
+            iso2631_total: rr.iso2631.as_ref().map(|w| w.total),
             parameters,
             converged,
             constraints: reports(&options.constraints, &solved.multipliers, &rr),

@@ -10,7 +10,10 @@ use argmin::core::{
 };
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
-use ridehold_response::{Evaluator, Index, Measure, ResponseError, RoadExcitation};
+use ridehold_response::{
+    evaluate, evaluate_weighted, Composed, Evaluator, Index, Measure, ResponseError, RideResponse,
+    RoadExcitation,
+};
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
 use crate::constraints::Penalty;
@@ -115,8 +118,90 @@ fn logistic(x: f64) -> (f64, f64) {
 pub(crate) enum Objective {
     /// One index.
     Index(Index),
-    /// $wJ_1/r_1 + (1 - w)J_2/r_2$ (a point of the Pareto front).
-    Weighted { w: f64, r1: f64, r2: f64 },
+    /// $wJ_c/r_1 + (1 - w)J_2/r_2$ (a point of the Pareto front), $J_c$ the comfort index
+    /// `comfort` ($J_1$ or the ISO 2631-1 total).
+    Weighted {
+        comfort: Index,
+        w: f64,
+        r1: f64,
+        r2: f64,
+    },
+}
+
+/// The prepared engine of an optimisation: the second-order evaluator on a white road, the
+/// composed engine (`ridehold_response::Composed`) when the objective is the ISO 2631-1 total
+/// or the road has a cut-off. Both give exact gradients.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // one per optimisation or per grid thread, never in bulk
+pub(crate) enum Engine<V: VehicleModel> {
+    SecondOrder(Evaluator<V>),
+    Composed(Composed<V>),
+}
+
+impl<V: VehicleModel> Engine<V> {
+    /// The engine for `vehicle` on `excitation` over `names`, with the weighting filters when
+    /// `weighted`.
+    ///
+    /// # Errors
+    /// The engines' own; [`ResponseError::NeedsSpectralRoute`] for a waviness other than 2.
+    pub(crate) fn new(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        names: &[&str],
+        weighted: bool,
+    ) -> Result<Self, ResponseError> {
+        if weighted || !excitation.shape().is_white() {
+            Ok(Engine::Composed(Composed::new(
+                vehicle, excitation, names, weighted,
+            )?))
+        } else {
+            Ok(Engine::SecondOrder(Evaluator::new(
+                vehicle, excitation, names,
+            )?))
+        }
+    }
+
+    /// The response at `values`.
+    ///
+    /// # Errors
+    /// The engine's.
+    pub(crate) fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        match self {
+            Engine::SecondOrder(e) => e.response(values),
+            Engine::Composed(e) => e.response(values),
+        }
+    }
+
+    /// The value and exact gradient of a weighted sum of measures at the last point.
+    ///
+    /// # Errors
+    /// The engine's.
+    pub(crate) fn gradient(
+        &mut self,
+        combination: &[(Measure, f64)],
+    ) -> Result<(f64, Vec<f64>), ResponseError> {
+        match self {
+            Engine::SecondOrder(e) => e.gradient(combination),
+            Engine::Composed(e) => e.gradient(combination),
+        }
+    }
+}
+
+/// The response of `vehicle` on `excitation` with what `index` needs: the ISO 2631-1 weighted
+/// values for [`Index::ComfortIso2631`].
+///
+/// # Errors
+/// The response's.
+pub(crate) fn respond<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    index: Index,
+) -> Result<RideResponse, ResponseError> {
+    if index == Index::ComfortIso2631 {
+        evaluate_weighted(vehicle, excitation)
+    } else {
+        evaluate(vehicle, excitation)
+    }
 }
 
 /// What every [`Problem`] of one optimisation shares: the vehicle, the road, the varied
@@ -127,22 +212,24 @@ pub(crate) struct Setup<'a, V: VehicleModel> {
     pub(crate) excitation: &'a RoadExcitation,
     pub(crate) names: Vec<String>,
     pub(crate) transforms: Vec<Transform>,
-    evaluator: Evaluator<V>,
+    evaluator: Engine<V>,
 }
 
 impl<'a, V: VehicleModel> Setup<'a, V> {
-    /// Prepares the evaluator of `vehicle` on `excitation` over `names`.
+    /// Prepares the engine of `vehicle` on `excitation` over `names`, with the ISO 2631-1
+    /// weighting filters when `weighted`.
     ///
     /// # Errors
-    /// The evaluator's ([`Evaluator::new`]).
+    /// The engine's ([`Engine::new`]).
     pub(crate) fn new(
         vehicle: &'a V,
         excitation: &'a RoadExcitation,
         names: Vec<String>,
         transforms: Vec<Transform>,
+        weighted: bool,
     ) -> Result<Self, OptimError> {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let evaluator = Evaluator::new(vehicle, excitation, &refs)?;
+        let evaluator = Engine::new(vehicle, excitation, &refs, weighted)?;
         Ok(Setup {
             vehicle,
             excitation,
@@ -190,8 +277,8 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) penalty: Option<Penalty>,
     pub(crate) cache: RefCell<Option<Cached>>,
     pub(crate) evaluations: &'a Cell<u64>,
-    /// The prepared evaluator: every value and gradient of the optimisation.
-    pub(crate) evaluator: RefCell<Evaluator<V>>,
+    /// The prepared engine: every value and gradient of the optimisation.
+    pub(crate) evaluator: RefCell<Engine<V>>,
 }
 
 /// The vehicle at transformed parameters `x`, and $d\theta/dx$.
@@ -235,8 +322,8 @@ impl<V: VehicleModel> Problem<'_, V> {
         // that one adjoint solve gives the whole gradient
         let mut combination: Vec<(Measure, f64)> = match self.objective {
             Objective::Index(index) => vec![(Measure::Index(index), 1.0 / self.scale)],
-            Objective::Weighted { w, r1, r2 } => vec![
-                (Measure::Index(Index::Comfort), w / (r1 * self.scale)),
+            Objective::Weighted { comfort, w, r1, r2 } => vec![
+                (Measure::Index(comfort), w / (r1 * self.scale)),
                 (
                     Measure::Index(Index::RoadHolding),
                     (1.0 - w) / (r2 * self.scale),

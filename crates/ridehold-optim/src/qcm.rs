@@ -42,13 +42,13 @@ pub fn qcm_optimum<V: VehicleModel>(
                 if name == c.spring {
                     return Ok(match index {
                         Index::RoadHolding => qc::road_holding_optimal_stiffness(ms, mu, kt),
-                        Index::Comfort => v.parameter(name)?,
+                        Index::Comfort | Index::ComfortIso2631 => v.parameter(name)?,
                     });
                 }
                 if name == c.damper {
                     return Ok(match index {
                         Index::RoadHolding => qc::road_holding_optimal_damping(ms, mu, kt),
-                        Index::Comfort => {
+                        Index::Comfort | Index::ComfortIso2631 => {
                             qc::comfort_optimal_damping(ms, mu, kt, v.parameter(c.spring)?)
                         }
                     });

@@ -2,9 +2,10 @@
 //! grids of an index over two parameters (Figs. 3.3, 3.5, 5.2-5.9).
 
 use rayon::prelude::*;
-use ridehold_response::{evaluate, Evaluator, Index, ResponseError, RoadExcitation};
+use ridehold_response::{Index, ResponseError, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 
+use crate::problem::{respond, Engine};
 use crate::{optimise, OptimError, Optimum, Options};
 
 /// The most points of one range (a sweep, one axis of a grid).
@@ -50,7 +51,8 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
     let mut out: Vec<SweepPoint<V>> = Vec::with_capacity(speeds.len());
     let mut opts = options.clone();
     for &speed in speeds {
-        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?;
+        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?
+            .with_shape(excitation.shape());
         let optimum = optimise(vehicle, &ex, &opts)?;
         opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
         opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
@@ -109,51 +111,62 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
         });
     }
     let design = vehicle.design_parameters();
-    let rows: Vec<Result<Vec<f64>, OptimError>> = if design.contains(&x.0)
-        && design.contains(&y.0)
-        && x.0 != y.0
-    {
-        // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
-        // computed from the same prepared state, so the result does not depend on the threads.
-        let prepared = Evaluator::new(vehicle, excitation, &[x.0, y.0])?;
-        y.1.par_iter()
-            .map_init(
-                || prepared.clone(),
-                |eval, &yv| {
+    let rows: Vec<Result<Vec<f64>, OptimError>> =
+        if design.contains(&x.0) && design.contains(&y.0) && x.0 != y.0 {
+            // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
+            // computed from the same prepared state, so the result does not depend on the threads.
+            let prepared = Engine::new(
+                vehicle,
+                excitation,
+                &[x.0, y.0],
+                index == Index::ComfortIso2631,
+            )?;
+            y.1.par_iter()
+                .map_init(
+                    || prepared.clone(),
+                    |eval, &yv| {
+                        let row =
+                            x.1.iter()
+                                .map(|&xv| {
+                                    // a value the model rejects is a vehicle error, as on the
+                                    // general path
+                                    let typed = |e| match e {
+                                        ResponseError::Vehicle(v) => OptimError::Vehicle(v),
+                                        e => OptimError::Response(e),
+                                    };
+                                    match eval {
+                                        // the indices alone, without assembling the wheels
+                                        Engine::SecondOrder(e) => {
+                                            let j = e.evaluate(&[xv, yv]).map_err(typed)?;
+                                            Ok(if index == Index::Comfort { j.j1 } else { j.j2 })
+                                        }
+                                        Engine::Composed(e) => {
+                                            Ok(index.of(&e.response(&[xv, yv]).map_err(typed)?))
+                                        }
+                                    }
+                                })
+                                .collect::<Result<Vec<f64>, OptimError>>();
+                        progress();
+                        row
+                    },
+                )
+                .collect()
+        } else {
+            y.1.par_iter()
+                .map(|&yv| {
+                    let base = vehicle.with_parameter(y.0, yv)?;
                     let row =
                         x.1.iter()
                             .map(|&xv| {
-                                // a value the model rejects is a vehicle error, as on the
-                                // general path
-                                let j = eval.evaluate(&[xv, yv]).map_err(|e| match e {
-                                    ResponseError::Vehicle(v) => OptimError::Vehicle(v),
-                                    e => OptimError::Response(e),
-                                })?;
-                                Ok(match index {
-                                    Index::Comfort => j.j1,
-                                    Index::RoadHolding => j.j2,
-                                })
+                                let v = base.with_parameter(x.0, xv)?;
+                                Ok(index.of(&respond(&v, excitation, index)?))
                             })
                             .collect::<Result<Vec<f64>, OptimError>>();
                     progress();
                     row
-                },
-            )
-            .collect()
-    } else {
-        y.1.par_iter()
-            .map(|&yv| {
-                let base = vehicle.with_parameter(y.0, yv)?;
-                let row = x
-                    .1
-                    .iter()
-                    .map(|&xv| Ok(index.of(&evaluate(&base.with_parameter(x.0, xv)?, excitation)?)))
-                    .collect::<Result<Vec<f64>, OptimError>>();
-                progress();
-                row
-            })
-            .collect()
-    };
+                })
+                .collect()
+        };
     let mut out = Vec::with_capacity(x.1.len() * y.1.len());
     for r in rows {
         out.extend(r?);

@@ -42,6 +42,19 @@ pub enum ResponseError {
         /// The tolerance it was held to.
         tolerance: f64,
     },
+    /// The road's waviness is not 2: no finite state realises its spectrum, so only the
+    /// spectral route computes it.
+    #[error("a road of waviness {waviness} has no finite shaping filter: only the spectral route computes it")]
+    NeedsSpectralRoute {
+        /// The waviness $w$.
+        waviness: f64,
+    },
+    /// The prepared second-order evaluator was given a road beyond the white velocity.
+    #[error("the prepared second-order evaluator takes a white road velocity: a road with a waviness other than 2 or a cut-off goes through the composed engine or the spectral route")]
+    WhiteRoadOnly,
+    /// A prepared evaluator was asked for the ISO 2631-1 weighted total without its filters.
+    #[error("the ISO 2631-1 weighted comfort was asked of an engine prepared without the weighting filters")]
+    NotWeighted,
     /// The Lyapunov operator is singular to working precision although no eigenvalue was found
     /// on or right of the imaginary axis.
     #[error("the Lyapunov equation is singular to working precision")]

@@ -163,12 +163,17 @@ impl<V: VehicleModel> Evaluator<V> {
     /// # Errors
     /// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's
     /// [`VehicleModel::design_parameters`]; [`ResponseError::MassNotPositiveDefinite`],
-    /// [`ResponseError::Shape`], [`ResponseError::OutputLength`], [`ResponseError::BadDelay`].
+    /// [`ResponseError::Shape`], [`ResponseError::OutputLength`], [`ResponseError::BadDelay`];
+    /// [`ResponseError::WhiteRoadOnly`] for a road beyond the white velocity (see
+    /// [`crate::Composed`] and [`crate::spectral_response`]).
     pub fn new(
         vehicle: &V,
         excitation: &RoadExcitation,
         parameters: &[&str],
     ) -> Result<Self, ResponseError> {
+        if !excitation.shape().is_white() {
+            return Err(ResponseError::WhiteRoadOnly);
+        }
         let mut names = Vec::with_capacity(parameters.len());
         for p in parameters {
             match vehicle.design_parameters().iter().find(|d| *d == p) {

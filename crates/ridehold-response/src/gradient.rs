@@ -30,6 +30,9 @@ pub enum Index {
     Comfort,
     /// Road holding, $J_2$ \[N\].
     RoadHolding,
+    /// Comfort as ISO 2631-1 weighs it: the vibration total value of the weighted head
+    /// accelerations [m/s$^2$] ([`crate::Iso2631::total`]).
+    ComfortIso2631,
 }
 
 impl Index {
@@ -38,6 +41,8 @@ impl Index {
         match self {
             Index::Comfort => r.j1,
             Index::RoadHolding => r.j2,
+            // NaN when the response was computed without the weighting filters
+            Index::ComfortIso2631 => r.iso2631.as_ref().map_or(f64::NAN, |w| w.total),
         }
     }
 }

@@ -6,7 +6,7 @@ use ridehold_vehicle::Contact;
 use serde::{Deserialize, Serialize};
 
 use crate::expm::ExpmWork;
-use crate::ResponseError;
+use crate::{ResponseError, RoadShape};
 
 /// How the road inputs of wheels in the same track are related.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -26,6 +26,7 @@ pub struct RoadExcitation {
     road: Road,
     speed: f64,
     correlation: Correlation,
+    shape: RoadShape,
 }
 
 /// One statistically independent road track: the inputs on it and their delays \[s\].
@@ -42,7 +43,19 @@ impl RoadExcitation {
             road,
             speed,
             correlation,
+            shape: RoadShape::white(),
         })
+    }
+
+    /// The same road with the spectrum's shape `shape` (waviness and cut-off, ISO 8608 beyond
+    /// the white velocity); the class's $G_d(n_0)$ is kept.
+    pub fn with_shape(&self, shape: RoadShape) -> Self {
+        RoadExcitation { shape, ..*self }
+    }
+
+    /// The spectrum's shape ([`RoadShape::white`] unless set).
+    pub fn shape(&self) -> RoadShape {
+        self.shape
     }
 
     /// The road.

@@ -33,7 +33,8 @@ use serde::Serialize;
 
 use crate::lyapunov::CERTIFIED_TOLERANCE;
 use crate::{
-    noise_term, spectral_variances, ResponseError, RoadExcitation, StateOutput, StateSpace,
+    noise_term, spectral_variances, ResponseError, RideResponse, RoadExcitation, StateOutput,
+    StateSpace,
 };
 
 /// One of ISO 2631-1's frequency weightings.
@@ -191,6 +192,31 @@ fn weighted_variance(
     weighting: Weighting,
     tracks: &[crate::Track],
 ) -> Result<(f64, f64), ResponseError> {
+    let (augmented, q) = augmented(state, row, weighting, tracks)?;
+    // stability: the plant's is certified by the unweighted evaluation, the filters' poles are
+    // fixed in the left half-plane, and the augmented matrix is block triangular
+    let p = crate::lyapunov::RealSchur::new(&augmented.a)?.solve_stable(&q)?;
+    let c = &augmented.outputs[0].row;
+    let variance = (c.transpose() * &p * c)[(0, 0)];
+    // the certificate: the spectral route of the augmented system
+    let spectral = spectral_variances(&augmented, tracks, 1e-10)?.variances[0];
+    if !(variance.is_finite() && spectral.is_finite()) {
+        return Err(ResponseError::NotFinite {
+            quantity: "a weighted variance",
+        });
+    }
+    Ok((variance.max(0.0), spectral.max(0.0)))
+}
+
+/// The plant `state` with the weighting's filter on the acceleration `row` appended, its one
+/// output the weighted acceleration, and the noise term of the white road on `tracks` at unit
+/// intensity.
+fn augmented(
+    state: &StateSpace,
+    row: &DVector<f64>,
+    weighting: Weighting,
+    tracks: &[crate::Track],
+) -> Result<(StateSpace, DMatrix<f64>), ResponseError> {
     let (af, bf, cf) = weighting.realisation();
     let (n, nf, m) = (state.a.nrows(), af.nrows(), state.inputs());
     let w = n + nf;
@@ -204,11 +230,6 @@ fn weighted_variance(
     let mut c = DVector::<f64>::zeros(w);
     c.rows_mut(n, nf).copy_from(&cf);
     let q = noise_term(&a, &b, 1.0, tracks)?;
-    // stability: the plant's is certified by the unweighted evaluation, the filters' poles are
-    // fixed in the left half-plane, and the augmented matrix is block triangular
-    let p = crate::lyapunov::RealSchur::new(&a)?.solve_stable(&q)?;
-    let variance = (c.transpose() * &p * &c)[(0, 0)];
-    // the certificate: the spectral route of the augmented system
     let augmented = StateSpace {
         a,
         b,
@@ -225,13 +246,7 @@ fn weighted_variance(
             road_scale: DVector::zeros(m),
         }],
     };
-    let spectral = spectral_variances(&augmented, tracks, 1e-10)?.variances[0];
-    if !(variance.is_finite() && spectral.is_finite()) {
-        return Err(ResponseError::NotFinite {
-            quantity: "a weighted variance",
-        });
-    }
-    Ok((variance.max(0.0), spectral.max(0.0)))
+    Ok((augmented, q))
 }
 
 /// The ISO 2631-1 weighted comfort of `vehicle` on `excitation`: $W_k$ on the vertical
@@ -258,6 +273,9 @@ pub fn iso2631<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
 ) -> Result<Iso2631, ResponseError> {
+    if !excitation.shape().is_white() {
+        return iso2631_shaped(vehicle, excitation);
+    }
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
     let tracks = excitation.tracks(&vehicle.contacts());
     // the unweighted route certifies stability and the outputs first
@@ -304,6 +322,77 @@ pub fn iso2631<V: VehicleModel>(
         total,
         comfort: comfort_reaction(total),
     })
+}
+
+/// [`iso2631`] on a road beyond the white velocity: the spectral route of each augmented
+/// system on the road's shape (error control to $10^{-10}$), and for waviness 2 with a cut-off
+/// also the composed engine's exact covariance, which must agree to the certified tolerance.
+fn iso2631_shaped<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+) -> Result<Iso2631, ResponseError> {
+    let shape = excitation.shape();
+    // stability and the plant's outputs, by the route the road needs
+    crate::evaluate(vehicle, excitation)?;
+    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let tracks = excitation.tracks(&vehicle.contacts());
+    let mut axes = [0.0f64; 3];
+    for out in &state.outputs {
+        let (axis, weighting) = match out.role {
+            Role::ComfortVertical => (0, Weighting::Wk),
+            Role::ComfortForeAft => (1, Weighting::Wd),
+            Role::ComfortLateral => (2, Weighting::Wd),
+            _ => continue,
+        };
+        if out.row.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        let (aug, _) = augmented(&state, &out.row, weighting, &tracks)?;
+        let s = crate::spectral_variances_on(&aug, &tracks, shape, excitation.speed(), 1e-10)?;
+        axes[axis] += s.variances[0].max(0.0);
+    }
+    let q = excitation.intensity();
+    let [vertical, fore_aft, lateral] = axes.map(|v| (q * v).sqrt());
+    let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+    if shape.is_rational() {
+        let exact = crate::Composed::new(vehicle, excitation, &[], true)?
+            .response(&[])?
+            .iso2631
+            .ok_or(ResponseError::NotWeighted)?;
+        let estimate = (exact.total - total).abs() / exact.total.max(f64::MIN_POSITIVE);
+        if estimate > CERTIFIED_TOLERANCE {
+            return Err(ResponseError::Inaccurate {
+                estimate,
+                tolerance: CERTIFIED_TOLERANCE,
+            });
+        }
+    }
+    Ok(Iso2631 {
+        vertical,
+        fore_aft,
+        lateral,
+        total,
+        comfort: comfort_reaction(total),
+    })
+}
+
+/// The response of `vehicle` on `excitation` with the ISO 2631-1 weighted values
+/// ([`RideResponse::iso2631`]): by the composed engine for waviness 2 (white or with a
+/// cut-off, certified by its dual), by the spectral route otherwise.
+///
+/// # Errors
+/// The errors of [`crate::evaluate`], [`crate::Composed`] and [`iso2631`].
+pub fn evaluate_weighted<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+) -> Result<RideResponse, ResponseError> {
+    if excitation.shape().is_rational() {
+        crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])
+    } else {
+        let mut r = crate::evaluate(vehicle, excitation)?;
+        r.iso2631 = Some(iso2631(vehicle, excitation)?);
+        Ok(r)
+    }
 }
 
 #[cfg(test)]

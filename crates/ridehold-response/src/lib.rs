@@ -28,6 +28,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod composed;
 mod error;
 mod evaluator;
 pub mod expm;
@@ -44,14 +45,15 @@ mod spectral;
 mod stability;
 mod state_space;
 
+pub use composed::Composed;
 pub use error::ResponseError;
 pub use evaluator::{Evaluator, Indices};
 pub use gradient::{index_gradient, measure_gradient, Index, IndexGradient, Measure};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
-pub use iso2631::{comfort_reaction, iso2631, Iso2631, Weighting};
+pub use iso2631::{comfort_reaction, evaluate_weighted, iso2631, Iso2631, Weighting};
 pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,
-    WheelResponse,
+    WheelResponse, SHAPED_TOLERANCE,
 };
 pub use road_height::RoadHeights;
 pub use simulate::{simulate, Simulation, SimulationOptions};

@@ -142,6 +142,10 @@ pub struct RideResponse {
     pub wheels: Vec<WheelResponse>,
     /// White-noise intensity $q$ of each wheel's road velocity [m$^2$/s].
     pub intensity: f64,
+    /// The ISO 2631-1 weighted values, when the engine that computed the response had the
+    /// weighting filters ([`crate::Composed`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iso2631: Option<crate::Iso2631>,
 }
 
 impl RideResponse {
@@ -271,6 +275,7 @@ impl RideResponse {
             lateral_acceleration_rms: lateral.sqrt(),
             wheels,
             intensity,
+            iso2631: None,
         }
     }
 }
@@ -339,7 +344,12 @@ pub fn evaluate<V: VehicleModel>(
     evaluate_with(vehicle, excitation, Solver::default())
 }
 
-/// [`evaluate`] with a chosen solver.
+/// The spectral route's relative tolerance on a road whose waviness is not 2 (issue 12: the
+/// quadrature's error control to $10^{-7}$ relative).
+pub const SHAPED_TOLERANCE: f64 = 1e-7;
+
+/// [`evaluate`] with a chosen solver (on a road beyond the white velocity the solver is the
+/// composed engine's or the spectral route's, whatever `solver` says).
 ///
 /// # Errors
 /// See [`covariance`].
@@ -348,6 +358,16 @@ pub fn evaluate_with<V: VehicleModel>(
     excitation: &RoadExcitation,
     solver: Solver,
 ) -> Result<RideResponse, ResponseError> {
+    let shape = excitation.shape();
+    if !shape.is_white() {
+        // beyond the white velocity: a cut-off on waviness 2 is exact in the composed state,
+        // any other waviness goes through the spectral route
+        return if shape.is_rational() {
+            crate::Composed::new(vehicle, excitation, &[], false)?.response(&[])
+        } else {
+            crate::spectral_response(vehicle, excitation, SHAPED_TOLERANCE)
+        };
+    }
     if solver == Solver::SecondOrder {
         return Evaluator::new(vehicle, excitation, &[])?.response(&[]);
     }

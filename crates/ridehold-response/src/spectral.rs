@@ -98,6 +98,36 @@ impl RoadShape {
         Ok(RoadShape { waviness, cutoff })
     }
 
+    /// The white road velocity: waviness 2, no cut-off (the thesis's road).
+    pub fn white() -> Self {
+        RoadShape {
+            waviness: 2.0,
+            cutoff: 0.0,
+        }
+    }
+
+    /// Whether this is the white road velocity.
+    pub fn is_white(&self) -> bool {
+        self.is_rational() && self.cutoff == 0.0
+    }
+
+    /// Whether a finite shaping filter realises the spectrum: waviness exactly 2 (with or
+    /// without a cut-off). Any other waviness is irrational in $\omega$.
+    #[allow(clippy::float_cmp)] // the defining value, not a computed one
+    pub fn is_rational(&self) -> bool {
+        self.waviness == 2.0
+    }
+
+    /// The waviness $w$.
+    pub fn waviness(&self) -> f64 {
+        self.waviness
+    }
+
+    /// The cut-off $n_c$ \[cycle/m\].
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
     /// $\rho$ at angular frequency `omega` [rad/s] and speed `speed` \[m/s\].
     pub fn velocity_ratio(&self, omega: f64, speed: f64) -> f64 {
         let n = omega / (2.0 * std::f64::consts::PI * speed);
@@ -449,20 +479,40 @@ fn variances(
 }
 
 /// The response of `vehicle` on `excitation` by the spectral route, every variance to
-/// `tolerance` relative: the independent check of [`crate::evaluate`].
+/// `tolerance` relative, on the excitation's road shape ([`RoadExcitation::shape`]): the
+/// independent check of [`crate::evaluate`] on a white road, and the only route for a waviness
+/// other than 2.
 ///
 /// # Errors
-/// As [`spectral_variances`] and [`StateSpace::new`]. Stability is not certified here (an
-/// unstable system has a finite but meaningless integral): the covariance route does that.
+/// As [`spectral_variances_on`] and [`StateSpace::new`]; [`ResponseError::Unstable`] or
+/// [`ResponseError::StabilityUncertain`] (an unstable system has a finite but meaningless
+/// integral): stability is certified by the modal certificate or the Schur form.
 pub fn spectral_response<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
     tolerance: f64,
 ) -> Result<RideResponse, ResponseError> {
-    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let system = vehicle.system();
+    let state = StateSpace::new(&system, &vehicle.outputs())?;
+    match crate::stability::modal_certificate(&system.mass, &system.damping, &system.stiffness) {
+        crate::stability::Modal::Stable => {}
+        crate::stability::Modal::Undamped { frequency } => {
+            return Err(ResponseError::Unstable {
+                eigenvalue: num_complex::Complex::new(0.0, frequency),
+            })
+        }
+        crate::stability::Modal::Undecided => {
+            crate::lyapunov::RealSchur::new(&state.a)?.check_stable()?;
+        }
+    }
     let contacts = vehicle.contacts();
     let tracks = excitation.tracks(&contacts);
-    let s = spectral_variances(&state, &tracks, tolerance)?;
+    let shape = excitation.shape();
+    let s = if shape.is_white() {
+        spectral_variances(&state, &tracks, tolerance)?
+    } else {
+        spectral_variances_on(&state, &tracks, shape, excitation.speed(), tolerance)?
+    };
     let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
     let mut r = RideResponse::from_variances(&state, &s.variances, &names, 1.0);
     r.check_finite()?;

@@ -14,6 +14,50 @@ pub struct RealSchur {
     blocks: Vec<(usize, usize)>,
 }
 
+/// nalgebra's real Schur form of `a`, restarted when the double-shift QR iteration stalls
+/// (nalgebra's iteration has no exceptional shifts). The full car with a road cut-off and the
+/// weighting filters, 42 states with eigenvalues from 2.5 to 900 rad/s, stalls with the
+/// deflation threshold at one ulp: a subdiagonal hovers at the rounding level of the small
+/// eigenvalues. The restarts loosen the threshold to 8 and 64 ulps (a backward error still at
+/// rounding level, and every result is certified afterwards), then try a Householder
+/// similarity $H = I - 2vv^T$ with a fixed dense $v$: $A = HU'T(HU')^T$ from the Schur form
+/// $U'TU'^T$ of $HAH$.
+///
+/// # Errors
+/// [`ResponseError::SchurDidNotConverge`] when three restarts stall too.
+fn schur_with_restarts(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), ResponseError> {
+    if let Some(s) = a.clone().try_schur(f64::EPSILON, SCHUR_MAX_ITERATIONS) {
+        return Ok(s.unpack());
+    }
+    // a deflation threshold a few ulps looser: a subdiagonal that hovers at the rounding
+    // level of a small eigenvalue beside large ones is then deflated
+    for factor in [8.0, 64.0] {
+        if let Some(s) = a
+            .clone()
+            .try_schur(factor * f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        {
+            return Ok(s.unpack());
+        }
+    }
+    let n = a.nrows();
+    for seed in 1..=3u32 {
+        // a dense unit vector from a fixed sequence (no randomness: results are reproducible)
+        let v = DVector::from_fn(n, |i, _| {
+            1.0 + ((i as f64 + 1.0) * (0.618_033_988_749_895 * f64::from(seed))).fract()
+        });
+        let v = &v / v.norm();
+        let h = DMatrix::<f64>::identity(n, n) - (&v * v.transpose()) * 2.0;
+        let similar = &h * a * &h;
+        if let Some(s) = similar.try_schur(f64::EPSILON, SCHUR_MAX_ITERATIONS) {
+            let (u, t) = s.unpack();
+            return Ok((h * u, t));
+        }
+    }
+    Err(ResponseError::SchurDidNotConverge {
+        iterations: SCHUR_MAX_ITERATIONS,
+    })
+}
+
 impl RealSchur {
     /// Decomposes `a` with a bounded number of QR iterations.
     ///
@@ -35,13 +79,7 @@ impl RealSchur {
                 quantity: "the state matrix A",
             });
         }
-        let schur = a
-            .clone()
-            .try_schur(f64::EPSILON, SCHUR_MAX_ITERATIONS)
-            .ok_or(ResponseError::SchurDidNotConverge {
-                iterations: SCHUR_MAX_ITERATIONS,
-            })?;
-        let (u, t) = schur.unpack();
+        let (u, t) = schur_with_restarts(a)?;
         let n = t.nrows();
         let mut blocks = Vec::with_capacity(n);
         let mut i = 0;
@@ -215,6 +253,73 @@ impl RealSchur {
         let mut P = &self.u * Y * self.u.transpose();
         symmetrize(&mut P);
         Ok(P)
+    }
+}
+
+impl RealSchur {
+    /// Solves the adjoint equation $A^TL + LA + W = 0$ with the same factors: $Y = U^TLU$
+    /// solves $T^TY + YT = -U^TWU$, block by block from the top left (the transposed order of
+    /// the Lyapunov solve), for a matrix whose stability the caller has certified.
+    ///
+    /// # Errors
+    /// [`ResponseError::Shape`] when `w` does not fit; [`ResponseError::Singular`] when a
+    /// block's Sylvester equation is singular.
+    #[allow(non_snake_case)]
+    pub fn solve_adjoint(&self, w: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+        let n = self.t.nrows();
+        if w.nrows() != n || w.ncols() != n {
+            return Err(ResponseError::Shape {
+                quantity: "W",
+                rows: w.nrows(),
+                cols: w.ncols(),
+                expected_rows: n,
+                expected_cols: n,
+            });
+        }
+        let T = &self.t;
+        let C = self.u.transpose() * w * &self.u;
+        let mut Y = DMatrix::<f64>::zeros(n, n);
+        let p = self.blocks.len();
+        for kb in 0..p {
+            let (k0, sk) = self.blocks[kb];
+            for lb in 0..=kb {
+                let (l0, sl) = self.blocks[lb];
+                // R = -C_kl - sum_{j<k} T_jk^T Y_jl - sum_{j<l} Y_kj T_jl
+                let mut R = -C.view((k0, l0), (sk, sl)).into_owned();
+                if k0 > 0 {
+                    R -= T.view((0, k0), (k0, sk)).transpose() * Y.view((0, l0), (k0, sl));
+                }
+                if l0 > 0 {
+                    R -= Y.view((k0, 0), (sk, l0)) * T.view((0, l0), (l0, sl));
+                }
+                // T_kk^T X + X T_ll = R as one small linear system in vec X
+                let m = sk * sl;
+                let mut S = DMatrix::<f64>::zeros(m, m);
+                for c in 0..sl {
+                    for r in 0..sk {
+                        let row = c * sk + r;
+                        for r2 in 0..sk {
+                            S[(row, c * sk + r2)] += T[(k0 + r2, k0 + r)];
+                        }
+                        for c2 in 0..sl {
+                            S[(row, c2 * sk + r)] += T[(l0 + c2, l0 + c)];
+                        }
+                    }
+                }
+                let rhs = DVector::from_iterator(m, R.iter().copied());
+                let x = S.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
+                for c in 0..sl {
+                    for r in 0..sk {
+                        let v = x[c * sk + r];
+                        Y[(k0 + r, l0 + c)] = v;
+                        Y[(l0 + c, k0 + r)] = v;
+                    }
+                }
+            }
+        }
+        let mut L = &self.u * Y * self.u.transpose();
+        symmetrize(&mut L);
+        Ok(L)
     }
 }
 

@@ -1,0 +1,701 @@
+//! The composed engine: a vehicle's plant, the shaping filters of a road with a cut-off and the
+//! ISO 2631-1 weighting filters on its head accelerations, as one first-order linear system
+//! driven by white noise, with its covariance, an independent certificate and the exact
+//! adjoint gradient.
+//!
+//! # How the parts compose
+//! The state is $z = [x;\ r;\ x_{f,1};\ \dots]$:
+//!
+//! - the plant $\dot x = Ax + B\dot r$ of [`StateSpace`] ($x = [q - Sr;\ \dot q]$);
+//! - with a cut-off $n_c > 0$ on a road of waviness 2, one road height per contact, each an
+//!   Ornstein-Uhlenbeck state $\dot r_j = -\omega_c r_j + v_j$ with $\omega_c = 2\pi n_cV$ and
+//!   $v_j$ the white velocity of the uncut road (same intensity $q$), delayed per track like the
+//!   white road: $|{\rm j}\omega/({\rm j}\omega + \omega_c)|^2 = n^2/(n^2 + n_c^2)$ is the
+//!   spectrum's factor ([`RoadShape`]). The plant then sees $\dot r = -\omega_cr + v$, so
+//!   $A_z$ gains the block $-\omega_cB$, and an output's road heights $g^Tr$ are states: the
+//!   warp of unequal half tracks, which has no stationary variance on a white velocity, is
+//!   finite and exact;
+//! - one weighting filter $\dot x_f = A_fx_f + b_fc^Tx$ per comfort output ([`Weighting`]),
+//!   driven by that head acceleration, strictly proper (no direct term).
+//!
+//! $A_z$ is block lower triangular, so its spectrum is the plant's, $-\omega_c$ and the fixed
+//! filters' poles; the noise term of the delayed inputs is [`crate::noise_term`] of
+//! $(A_z, B_z)$, $B_z = [B;\ I;\ 0]$, with $e^{A_z\tau}$.
+//!
+//! # The covariance and its certificate
+//! $A_zP + PA_z^T + Q = 0$ is solved by Bartels-Stewart. The certificate is the dual: with
+//! $A_z^TL + LA_z + W = 0$ for $W = \sum_g \big(\sum_{o\in g} c_oc_o^T\big)/v_g$ (each group $g$ of
+//! outputs, the ISO total, $J_1$'s accelerations, each tyre load and working space, normalised
+//! by its primal variance $v_g$), $\mathrm{tr}(LQ)$ must equal the number of groups: the primal
+//! and the dual solution are two solves whose rounding errors differ, and their disagreement
+//! estimates the error of both. Beyond [`CERTIFIED_TOLERANCE`] the result is refused.
+//!
+//! # The gradient
+//! For $V = \sum_o\alpha_o c_o^TPc_o$ and $L$ the adjoint solution for $W = \sum_o\alpha_oc_oc_o^T$,
+//!
+//! $$ \frac{\partial V}{\partial\theta} = \sum_o 2\alpha_o\,\partial c_o^TPc_o
+//!    + 2\,\mathrm{tr}(L\,\partial A_z\,P) + \mathrm{tr}(L\,\partial Q), $$
+//!
+//! and the delayed part of $\partial Q$, through $\partial e^{A_z\tau}$, is
+//! $\tau\,\mathrm{tr}(\partial A_z\,Z_\tau)$ with $Z_\tau = L_{\exp}(A_z\tau, N_\tau)$, the
+//! Fréchet derivative's adjoint, $N_\tau = \sum 2q\,b_jb_k^TL$ over the pairs of that delay: the
+//! upper right block of $\exp\begin{bmatrix}A_z\tau & N_\tau\\ 0 & A_z\tau\end{bmatrix}$. The
+//! design parameters enter $C$ and $K$ only (affinely, [`VehicleModel::sensitivity`]), so
+//! $\partial F = M^{-1}\partial K$, $\partial H = M^{-1}\partial C$, $\partial S = -K^{-1}\partial KS$.
+
+use nalgebra::{DMatrix, DVector};
+use ridehold_vehicle::{Quantity, Role, VehicleModel};
+
+use crate::input::{noise_pairs, NoisePair};
+use crate::iso2631::comfort_reaction;
+use crate::lyapunov::{RealSchur, CERTIFIED_TOLERANCE};
+use crate::stability::{modal_certificate, Modal};
+use crate::{
+    noise_term, Evaluator, Index, Iso2631, Measure, ResponseError, RideResponse, RoadExcitation,
+    RoadShape, StateSpace, Track, Weighting,
+};
+
+/// One weighting filter on one head acceleration.
+#[derive(Debug, Clone)]
+struct Filter {
+    /// The plant output it weighs.
+    output: usize,
+    /// 0 vertical, 1 fore-aft, 2 lateral.
+    axis: usize,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    c: DVector<f64>,
+    /// Its first state in $z$.
+    offset: usize,
+}
+
+/// One solved point.
+#[derive(Debug, Clone)]
+struct Solved {
+    state: StateSpace,
+    stiffness: DMatrix<f64>,
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    p: DMatrix<f64>,
+    schur: RealSchur,
+    /// The rows in $z$ of the plant outputs (road-height mode only) and of the filters.
+    plant_rows: Vec<DVector<f64>>,
+    filter_rows: Vec<DVector<f64>>,
+    /// The plant outputs' variances (road-height mode) at the road's intensity.
+    plant_variances: Vec<f64>,
+    /// The weighted variances per axis at the road's intensity.
+    weighted: [f64; 3],
+    response: RideResponse,
+}
+
+/// The composed engine of one vehicle on one road over a chosen set of design parameters
+/// (module docs): $J_1$, $J_2$, every output and, when asked, the ISO 2631-1 weighted values,
+/// on a white road velocity or on a road of waviness 2 with a cut-off, with exact gradients.
+///
+/// On a white road the plant's outputs come from the prepared second-order [`Evaluator`] (which
+/// also certifies stability) and only the weighting filters are composed; with a cut-off every
+/// output is a row of the composed state.
+///
+/// ```
+/// use ridehold_response::{Composed, Correlation, RoadExcitation, RoadShape};
+/// use ridehold_road::{Iso8608Class, Road};
+/// use ridehold_vehicle::thesis;
+///
+/// let car = thesis::table_5_2_road_holding()?;
+/// let road = RoadExcitation::new(Road::from_class(Iso8608Class::B), 25.0, Correlation::Delayed)?
+///     .with_shape(RoadShape::new(2.0, 0.011)?);
+/// let mut engine = Composed::new(&car, &road, &["front.damping"], true)?;
+/// let r = engine.response(&[1500.0])?;
+/// assert!(r.iso2631.unwrap().total > 0.0 && r.j2 > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Composed<V: VehicleModel> {
+    vehicle: V,
+    names: Vec<&'static str>,
+    slopes: Vec<Slope>,
+    mass_inverse: DMatrix<f64>,
+    tracks: Vec<Track>,
+    pairs: Vec<NoisePair>,
+    wheels: Vec<&'static str>,
+    intensity: f64,
+    /// $\omega_c$ [rad/s] when the road heights are states.
+    cutoff_rate: Option<f64>,
+    /// The plant's own evaluator on a white road.
+    plant: Option<Evaluator<V>>,
+    filters: Vec<Filter>,
+    width: usize,
+    /// The diagonal similarity $z = D\tilde z$ that balances $A_z$ at the prepared point
+    /// (the weighting filters' states span ten orders of magnitude unscaled); every solve
+    /// runs on $\tilde A = D^{-1}A_zD$, $\tilde B = D^{-1}B_z$, $\tilde c = Dc$.
+    scaling: DVector<f64>,
+    last: Option<Solved>,
+}
+
+/// $(\partial C, \partial K)$ of one design parameter.
+type Slope = (DMatrix<f64>, DMatrix<f64>);
+
+/// The design slopes of `vehicle` in `names`.
+fn slopes<V: VehicleModel>(
+    vehicle: &V,
+    names: &[&'static str],
+) -> Result<Vec<Slope>, ResponseError> {
+    names
+        .iter()
+        .map(|n| vehicle.sensitivity(n).map_err(ResponseError::from))
+        .collect()
+}
+
+impl<V: VehicleModel> Composed<V> {
+    /// Prepares `vehicle` on `excitation` with `parameters` free, and the ISO 2631-1 weighting
+    /// filters when `weighted`.
+    ///
+    /// # Errors
+    /// [`ResponseError::NotADesignParameter`]; [`ResponseError::NeedsSpectralRoute`] for a
+    /// waviness other than 2 (no finite state realises it); the errors of [`StateSpace::new`]
+    /// and [`Evaluator::new`].
+    pub fn new(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        parameters: &[&str],
+        weighted: bool,
+    ) -> Result<Self, ResponseError> {
+        let shape = excitation.shape();
+        if !shape.is_rational() {
+            return Err(ResponseError::NeedsSpectralRoute {
+                waviness: shape.waviness(),
+            });
+        }
+        let mut names = Vec::with_capacity(parameters.len());
+        for p in parameters {
+            match vehicle.design_parameters().iter().find(|d| *d == p) {
+                Some(d) => names.push(*d),
+                None => {
+                    return Err(ResponseError::NotADesignParameter {
+                        name: (*p).to_string(),
+                        model: vehicle.model_name(),
+                        known: vehicle.design_parameters().join(", "),
+                    })
+                }
+            }
+        }
+        let system = vehicle.system();
+        let state = StateSpace::new(&system, &vehicle.outputs())?;
+        let mass_inverse = system
+            .mass
+            .clone()
+            .cholesky()
+            .ok_or(ResponseError::MassNotPositiveDefinite)?
+            .inverse();
+        let contacts = vehicle.contacts();
+        let tracks = excitation.tracks(&contacts);
+        let (n2, m) = (state.a.nrows(), state.inputs());
+        let pairs = noise_pairs(&tracks, m)?;
+        let cutoff_rate = (shape.cutoff() > 0.0)
+            .then(|| 2.0 * std::f64::consts::PI * shape.cutoff() * excitation.speed());
+        let plant = match cutoff_rate {
+            None => Some(Evaluator::new(
+                vehicle,
+                &excitation.with_shape(RoadShape::white()),
+                parameters,
+            )?),
+            Some(_) => None,
+        };
+        let mut width = n2 + if cutoff_rate.is_some() { m } else { 0 };
+        let mut filters = Vec::new();
+        if weighted {
+            for (o, out) in state.outputs.iter().enumerate() {
+                let (axis, weighting) = match out.role {
+                    Role::ComfortVertical => (0, Weighting::Wk),
+                    Role::ComfortForeAft => (1, Weighting::Wd),
+                    Role::ComfortLateral => (2, Weighting::Wd),
+                    _ => continue,
+                };
+                let (a, b, c) = weighting.realisation();
+                let nf = a.nrows();
+                filters.push(Filter {
+                    output: o,
+                    axis,
+                    a,
+                    b,
+                    c,
+                    offset: width,
+                });
+                width += nf;
+            }
+        }
+        let mut engine = Composed {
+            vehicle: vehicle.clone(),
+            slopes: slopes(vehicle, &names)?,
+            names,
+            mass_inverse,
+            tracks,
+            pairs,
+            wheels: contacts.iter().map(|c| c.wheel).collect(),
+            intensity: excitation.intensity(),
+            cutoff_rate,
+            plant,
+            filters,
+            width,
+            scaling: DVector::from_element(width, 1.0),
+            last: None,
+        };
+        // the outputs' kinds are checked once here
+        for out in vehicle.outputs() {
+            if !matches!(
+                out.quantity,
+                Quantity::Kinematic { .. } | Quantity::Velocity(_) | Quantity::Acceleration(_)
+            ) {
+                return Err(ResponseError::UnsupportedOutput {
+                    name: out.name.to_string(),
+                });
+            }
+        }
+        let (a, _) = engine.assemble(&state);
+        engine.scaling = crate::expm::balance(&a).1;
+        Ok(engine)
+    }
+
+    /// The free parameters, in the order [`Self::response`] takes their values.
+    pub fn parameters(&self) -> &[&'static str] {
+        &self.names
+    }
+
+    /// The size of the composed state $z$.
+    pub fn states(&self) -> usize {
+        self.width
+    }
+
+    /// The response at `values` of the free parameters \[SI\], with
+    /// [`RideResponse::iso2631`] when the engine is weighted.
+    ///
+    /// # Errors
+    /// [`ResponseError::Count`]; the model's validation error; [`ResponseError::Unstable`];
+    /// [`ResponseError::Inaccurate`] when the primal and the dual solution disagree beyond
+    /// [`CERTIFIED_TOLERANCE`]; the errors of the plant's evaluator.
+    pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        self.last = None;
+        if values.len() != self.names.len() {
+            return Err(ResponseError::Count {
+                quantity: "parameter values",
+                got: values.len(),
+                expected: self.names.len(),
+            });
+        }
+        let mut vehicle = self.vehicle.clone();
+        for (name, &v) in self.names.iter().zip(values) {
+            vehicle = vehicle.with_parameter(name, v)?;
+        }
+        let mut plant_response = match &mut self.plant {
+            Some(e) => Some(e.response(values)?),
+            None => None,
+        };
+        let system = vehicle.system();
+        // with the road heights as states the plant's stability is certified here: by the
+        // modal certificate, or else by the Schur form's eigenvalues
+        let modal = self
+            .plant
+            .is_none()
+            .then(|| modal_certificate(&system.mass, &system.damping, &system.stiffness));
+        if let Some(Modal::Undamped { frequency }) = modal {
+            return Err(ResponseError::Unstable {
+                eigenvalue: num_complex::Complex::new(0.0, frequency),
+            });
+        }
+        let state = StateSpace::new(&system, &vehicle.outputs())?;
+        let (a, b) = self.assemble(&state);
+        let q = noise_term(&a, &b, self.intensity, &self.tracks)?;
+        let schur = RealSchur::new(&a)?;
+        if matches!(modal, Some(Modal::Undecided)) {
+            schur.check_stable()?;
+        }
+        let p = schur.solve_stable(&q)?;
+        let n2 = state.a.nrows();
+        let m = state.inputs();
+        let plant_rows: Vec<DVector<f64>> = if self.cutoff_rate.is_some() {
+            state
+                .outputs
+                .iter()
+                .map(|o| {
+                    let mut c = DVector::zeros(self.width);
+                    c.rows_mut(0, n2).copy_from(&o.row);
+                    c.rows_mut(n2, m).copy_from(&o.road);
+                    self.scale_row(c)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let filter_rows: Vec<DVector<f64>> = self
+            .filters
+            .iter()
+            .map(|f| {
+                let mut c = DVector::zeros(self.width);
+                c.rows_mut(f.offset, f.c.len()).copy_from(&f.c);
+                self.scale_row(c)
+            })
+            .collect();
+        let quad = |c: &DVector<f64>| (c.transpose() * &p * c)[(0, 0)];
+        let plant_variances: Vec<f64> = plant_rows.iter().map(quad).collect();
+        let mut weighted = [0.0f64; 3];
+        for (f, c) in self.filters.iter().zip(&filter_rows) {
+            weighted[f.axis] += quad(c);
+        }
+        // the dual certificate over groups of outputs
+        let mut groups: Vec<(Vec<&DVector<f64>>, f64)> = Vec::new();
+        let iso_total: f64 = weighted.iter().sum();
+        if !filter_rows.is_empty() {
+            groups.push((filter_rows.iter().collect(), iso_total));
+        }
+        if !plant_rows.is_empty() {
+            let comfort: Vec<usize> = (0..state.outputs.len())
+                .filter(|&o| {
+                    matches!(
+                        state.outputs[o].role,
+                        Role::ComfortVertical | Role::ComfortForeAft | Role::ComfortLateral
+                    )
+                })
+                .collect();
+            let v: f64 = comfort.iter().map(|&o| plant_variances[o]).sum();
+            groups.push((comfort.iter().map(|&o| &plant_rows[o]).collect(), v));
+            for (o, out) in state.outputs.iter().enumerate() {
+                if matches!(out.role, Role::TyreLoad(_) | Role::SuspensionDeflection(_)) {
+                    groups.push((vec![&plant_rows[o]], plant_variances[o]));
+                }
+            }
+        }
+        let all = [plant_variances.as_slice(), weighted.as_slice()].concat();
+        if !all.iter().all(|v| v.is_finite()) {
+            return Err(ResponseError::NotFinite {
+                quantity: "a composed variance",
+            });
+        }
+        let mut w = DMatrix::<f64>::zeros(self.width, self.width);
+        let mut count = 0.0;
+        for (rows, v) in &groups {
+            if *v > 0.0 {
+                count += 1.0;
+                for c in rows {
+                    w += (*c * c.transpose()) / *v;
+                }
+            }
+        }
+        if count > 0.0 {
+            let l = schur.solve_adjoint(&w)?;
+            let dual = (l.component_mul(&q)).sum();
+            let estimate = (dual - count).abs() / count;
+            if estimate.is_nan() || estimate > CERTIFIED_TOLERANCE {
+                return Err(ResponseError::Inaccurate {
+                    estimate,
+                    tolerance: CERTIFIED_TOLERANCE,
+                });
+            }
+        }
+        let mut response = match plant_response.take() {
+            Some(r) => r,
+            None => {
+                let r = RideResponse::from_variances(
+                    &state,
+                    &plant_variances,
+                    &self.wheels,
+                    self.intensity,
+                );
+                r.check_finite()?;
+                r
+            }
+        };
+        if !self.filters.is_empty() {
+            let [vertical, fore_aft, lateral] = weighted.map(|v| v.max(0.0).sqrt());
+            let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+            response.iso2631 = Some(Iso2631 {
+                vertical,
+                fore_aft,
+                lateral,
+                total,
+                comfort: comfort_reaction(total),
+            });
+        }
+        self.last = Some(Solved {
+            stiffness: system.stiffness.clone(),
+            state,
+            a,
+            b,
+            p,
+            schur,
+            plant_rows,
+            filter_rows,
+            plant_variances,
+            weighted,
+            response: response.clone(),
+        });
+        self.vehicle = vehicle;
+        Ok(response)
+    }
+
+    /// $A_z$ and $B_z$ of the plant `state` (module docs).
+    fn assemble(&self, state: &StateSpace) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (n2, m, w) = (state.a.nrows(), state.inputs(), self.width);
+        let mut a = DMatrix::<f64>::zeros(w, w);
+        a.view_mut((0, 0), (n2, n2)).copy_from(&state.a);
+        let mut b = DMatrix::<f64>::zeros(w, m);
+        b.view_mut((0, 0), (n2, m)).copy_from(&state.b);
+        if let Some(wc) = self.cutoff_rate {
+            a.view_mut((0, n2), (n2, m)).copy_from(&(&state.b * -wc));
+            for j in 0..m {
+                a[(n2 + j, n2 + j)] = -wc;
+                b[(n2 + j, j)] = 1.0;
+            }
+        }
+        for f in &self.filters {
+            let nf = f.a.nrows();
+            a.view_mut((f.offset, f.offset), (nf, nf)).copy_from(&f.a);
+            let row = &state.outputs[f.output].row;
+            a.view_mut((f.offset, 0), (nf, n2))
+                .copy_from(&(&f.b * row.transpose()));
+        }
+        (self.similar(&a), self.scale_inputs(&b))
+    }
+
+    /// $D^{-1}XD$.
+    fn similar(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let d = &self.scaling;
+        DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * d[j] / d[i])
+    }
+
+    /// $D^{-1}X$.
+    fn scale_inputs(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let d = &self.scaling;
+        DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / d[i])
+    }
+
+    /// $Dc$.
+    fn scale_row(&self, c: DVector<f64>) -> DVector<f64> {
+        c.component_mul(&self.scaling)
+    }
+
+    /// The value and exact gradient of $\sum_i w_i\,\text{measure}_i$ at the last
+    /// evaluation's point, in the order of [`Self::parameters`]; the measures may include
+    /// [`Index::ComfortIso2631`] when the engine is weighted.
+    ///
+    /// # Errors
+    /// [`ResponseError::NotEvaluated`] before a successful [`Self::response`];
+    /// [`ResponseError::ZeroMeasure`]; [`ResponseError::NotWeighted`] for the ISO total of an
+    /// engine without the filters; the adjoint solve's errors.
+    #[allow(non_snake_case)]
+    pub fn gradient(
+        &mut self,
+        combination: &[(Measure, f64)],
+    ) -> Result<(f64, Vec<f64>), ResponseError> {
+        let Some(s) = self.last.as_ref() else {
+            return Err(ResponseError::NotEvaluated);
+        };
+        let np = self.names.len();
+        let mut value = 0.0;
+        let mut grad = vec![0.0; np];
+        // the weights alpha of each composed row's variance
+        let mut plant_alpha = vec![0.0; s.plant_rows.len()];
+        let mut filter_alpha = vec![0.0; s.filter_rows.len()];
+        let mut plant_part = Vec::new();
+        for &(measure, weight) in combination {
+            if weight == 0.0 {
+                continue;
+            }
+            match measure {
+                Measure::Index(Index::ComfortIso2631) => {
+                    if self.filters.is_empty() {
+                        return Err(ResponseError::NotWeighted);
+                    }
+                    let total = s.response.iso2631.as_ref().map_or(0.0, |w| w.total);
+                    if total.is_nan() || total <= 0.0 {
+                        return Err(ResponseError::ZeroMeasure);
+                    }
+                    value += weight * total;
+                    for a in filter_alpha.iter_mut() {
+                        *a += weight / (2.0 * total);
+                    }
+                }
+                _ if self.plant.is_some() => plant_part.push((measure, weight)),
+                _ => {
+                    let v = measure.of(&s.response).ok_or(ResponseError::OutOfRange {
+                        item: "wheel",
+                        index: measure.wheel().unwrap_or(0),
+                        count: s.response.wheels.len(),
+                    })?;
+                    if v.is_nan() || v <= 0.0 {
+                        return Err(ResponseError::ZeroMeasure);
+                    }
+                    value += weight * v;
+                    for (a, out) in plant_alpha.iter_mut().zip(&s.state.outputs) {
+                        *a += weight * measure.weight(out.role, v, &s.response);
+                    }
+                }
+            }
+        }
+        if let Some(plant) = self.plant.as_mut() {
+            if !plant_part.is_empty() {
+                let (v, g) = plant.gradient(&plant_part)?;
+                value += v;
+                for (x, y) in grad.iter_mut().zip(g) {
+                    *x += y;
+                }
+            }
+        }
+        let rows: Vec<(&DVector<f64>, f64)> = s
+            .plant_rows
+            .iter()
+            .zip(&plant_alpha)
+            .chain(s.filter_rows.iter().zip(&filter_alpha))
+            .filter(|(_, a)| **a != 0.0)
+            .map(|(r, a)| (r, *a))
+            .collect();
+        if rows.is_empty() {
+            return Ok((value, grad));
+        }
+        let w = self.width;
+        let (n2, m) = (s.state.a.nrows(), s.state.inputs());
+        let n = n2 / 2;
+        let mut W = DMatrix::<f64>::zeros(w, w);
+        for (c, alpha) in &rows {
+            W += (*c * c.transpose()) * *alpha;
+        }
+        let L = s.schur.solve_adjoint(&W)?;
+        let P = &s.p;
+        let q = self.intensity;
+        // G collects tr(dA G^T-pairing): dV += sum_ab dA_ab G_ba
+        let mut G = (P * &L) * 2.0;
+        // the delayed pairs: N_tau and the block exponential per delay; e^{A tau} from its
+        // diagonal block
+        let mut exps: Vec<(f64, DMatrix<f64>)> = Vec::new();
+        let mut delays: Vec<f64> = self
+            .pairs
+            .iter()
+            .filter_map(|p| match p {
+                NoisePair::Delayed { delay, .. } => Some(*delay),
+                NoisePair::Same { .. } => None,
+            })
+            .collect();
+        delays.dedup_by(|x, y| x.to_bits() == y.to_bits());
+        for &tau in &delays {
+            let mut N = DMatrix::<f64>::zeros(w, w);
+            for p in &self.pairs {
+                if let NoisePair::Delayed { j, k, delay } = *p {
+                    if delay.to_bits() == tau.to_bits() {
+                        N += (s.b.column(j) * s.b.column(k).transpose() * &L) * (2.0 * q);
+                    }
+                }
+            }
+            let mut big = DMatrix::<f64>::zeros(2 * w, 2 * w);
+            let at = &s.a * tau;
+            big.view_mut((0, 0), (w, w)).copy_from(&at);
+            big.view_mut((w, w), (w, w)).copy_from(&at);
+            big.view_mut((0, w), (w, w)).copy_from(&N);
+            let e = crate::expm::expm(&big)?;
+            G += e.view((0, w), (w, w)) * tau;
+            exps.push((tau, e.view((0, 0), (w, w)).into_owned()));
+        }
+        let exp_of = |tau: f64| -> &DMatrix<f64> {
+            &exps
+                .iter()
+                .find(|(t, _)| t.to_bits() == tau.to_bits())
+                .expect("every delay has its exponential")
+                .1
+        };
+        let lu = s.stiffness.clone().lu();
+        let S = &s.state.static_response;
+        for (k, (dc, dk)) in self.slopes.iter().enumerate() {
+            let dF = &self.mass_inverse * dk;
+            let dH = &self.mass_inverse * dc;
+            let dS = -lu
+                .solve(&(dk * S))
+                .ok_or(ResponseError::StiffnessSingular)?;
+            // dA_z
+            let mut dA = DMatrix::<f64>::zeros(w, w);
+            dA.view_mut((n, 0), (n, n)).copy_from(&(-&dF));
+            dA.view_mut((n, n), (n, n)).copy_from(&(-&dH));
+            let mut dB = DMatrix::<f64>::zeros(w, m);
+            dB.view_mut((0, 0), (n, m)).copy_from(&(-&dS));
+            if let Some(wc) = self.cutoff_rate {
+                // A_z[x, r] = -wc B
+                dA.view_mut((0, n2), (n, m)).copy_from(&(&dS * wc));
+            }
+            // d of an acceleration row [-F^T c; -H^T c]
+            let d_acc = |c: &DVector<f64>| -> DVector<f64> {
+                let mut r = DVector::zeros(n2);
+                r.rows_mut(0, n).copy_from(&(-dF.transpose() * c));
+                r.rows_mut(n, n).copy_from(&(-dH.transpose() * c));
+                r
+            };
+            let outputs = self.vehicle.outputs();
+            for f in &self.filters {
+                if let Quantity::Acceleration(c) = &outputs[f.output].quantity {
+                    let nf = f.a.nrows();
+                    dA.view_mut((f.offset, 0), (nf, n2))
+                        .copy_from(&(&f.b * d_acc(c).transpose()));
+                }
+            }
+            let dA = self.similar(&dA);
+            let dB = self.scale_inputs(&dB);
+            let mut d = (dA.component_mul(&G.transpose())).sum();
+            // the rows' own slopes (plant outputs in the road-height mode)
+            for ((c, alpha), out) in s.plant_rows.iter().zip(&plant_alpha).zip(&outputs) {
+                if *alpha == 0.0 {
+                    continue;
+                }
+                let mut dc_row = DVector::<f64>::zeros(w);
+                match &out.quantity {
+                    Quantity::Kinematic { coordinates, .. } => {
+                        dc_row
+                            .rows_mut(n2, m)
+                            .copy_from(&(dS.transpose() * coordinates));
+                    }
+                    Quantity::Acceleration(cq) => {
+                        dc_row.rows_mut(0, n2).copy_from(&d_acc(cq));
+                    }
+                    _ => {}
+                }
+                let dc_row = self.scale_row(dc_row);
+                d += 2.0 * alpha * (dc_row.transpose() * P * c)[(0, 0)];
+            }
+            // the noise term's input slopes
+            for p in &self.pairs {
+                match *p {
+                    NoisePair::Same { j, k: kk } => {
+                        let (bj, bk) = (s.b.column(j), s.b.column(kk));
+                        let (dbj, dbk) = (dB.column(j), dB.column(kk));
+                        d += q
+                            * ((bk.transpose() * &L * dbj)[(0, 0)]
+                                + (dbk.transpose() * &L * bj)[(0, 0)]);
+                    }
+                    NoisePair::Delayed { j, k: kk, delay } => {
+                        let e = exp_of(delay);
+                        let phi = e * s.b.column(j);
+                        let bk = s.b.column(kk);
+                        let dphi = e * dB.column(j);
+                        d += 2.0
+                            * q
+                            * ((bk.transpose() * &L * dphi)[(0, 0)]
+                                + (dB.column(kk).transpose() * &L * phi)[(0, 0)]);
+                    }
+                }
+            }
+            grad[k] += d;
+        }
+        // the variance-weighted sum: value so far holds the measures; the gradient of each
+        // measure is sum alpha dV
+        Ok((value, grad))
+    }
+
+    /// The weighted variances per axis (vertical, fore-aft, lateral) of the last evaluation
+    /// at the road's intensity \[m$^2$/s$^4$\].
+    pub fn weighted_variances(&self) -> Option<[f64; 3]> {
+        self.last.as_ref().map(|s| s.weighted)
+    }
+
+    /// The plant outputs' variances of the last evaluation when the road heights are states.
+    pub fn plant_variances(&self) -> Option<&[f64]> {
+        self.last
+            .as_ref()
+            .filter(|_| self.cutoff_rate.is_some())
+            .map(|s| s.plant_variances.as_slice())
+    }
+}

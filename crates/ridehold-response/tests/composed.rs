@@ -1,0 +1,191 @@
+//! The composed engine (plant + road shaping filters + ISO 2631-1 weighting filters) against
+//! the independent routes: the spectral-certified `iso2631`, the spectral route on a road with
+//! a cut-off, the prepared second-order evaluator, and its exact gradients against central
+//! finite differences.
+
+mod common;
+
+use common::*;
+use ridehold_response::{
+    evaluate, iso2631, spectral_response, Composed, Correlation, Evaluator, Index, Measure,
+    RoadShape, SPECTRAL_TOLERANCE,
+};
+use ridehold_road::Iso8608Class;
+use ridehold_testkit::rel;
+use ridehold_vehicle::{FullCar, VehicleModel};
+
+fn models() -> Vec<(&'static str, ridehold_vehicle::Vehicle)> {
+    vec![
+        ("quarter", qcm(20e3, 1500.0).into()),
+        ("roll", roll(20e3, 1500.0, 8e3).into()),
+        ("pitch", pitch_table_5_2().into()),
+        ("full", FullCar::example().into()),
+    ]
+}
+
+/// On a white road the composed weighting equals `iso2631` (Bartels-Stewart on the augmented
+/// system certified by the spectral route, itself held to an independent |W|^2 |H|^2 integral
+/// in `tests/iso2631.rs`) to 1e-9 per axis, and the plant part is the prepared evaluator's.
+#[test]
+fn weighted_values_match_iso2631_on_every_model() {
+    for corr in [Correlation::Delayed, Correlation::InPhase] {
+        for (name, car) in models() {
+            let ex = class(Iso8608Class::B, 25.0, corr);
+            let mut engine = Composed::new(&car, &ex, &[], true).unwrap();
+            let r = engine.response(&[]).unwrap();
+            let w = r.iso2631.clone().unwrap();
+            let want = iso2631(&car, &ex).unwrap();
+            for (axis, got, want) in [
+                ("vertical", w.vertical, want.vertical),
+                ("fore_aft", w.fore_aft, want.fore_aft),
+                ("lateral", w.lateral, want.lateral),
+            ] {
+                // an axis iso2631 calls unexcited (rounding) is below 1e-6 of the total here
+                if want == 0.0 {
+                    assert!(got <= 1e-6 * w.total, "{name} {corr:?} {axis}: {got}");
+                } else {
+                    assert!(
+                        rel(got, want) < 1e-9,
+                        "{name} {corr:?} {axis}: {got} {want}"
+                    );
+                }
+            }
+            let plain = evaluate(&car, &ex).unwrap();
+            assert_eq!(r.j1.to_bits(), plain.j1.to_bits());
+            assert_eq!(r.j2.to_bits(), plain.j2.to_bits());
+        }
+    }
+}
+
+/// Waviness 2 with a cut-off: every RMS value of the composed state (road heights as
+/// Ornstein-Uhlenbeck states) equals the spectral route on the same road to 1e-8, on every
+/// model and on the full car with unequal half tracks, whose warp only the cut-off makes
+/// finite; and `evaluate` dispatches to it.
+#[test]
+fn cutoff_road_matches_the_spectral_route() {
+    let shape = RoadShape::new(2.0, 0.011).unwrap();
+    let mut cars = models();
+    cars.push((
+        "full, unequal tracks",
+        FullCar::example()
+            .with_parameter("rear.half_track", 0.70)
+            .unwrap()
+            .into(),
+    ));
+    for corr in [Correlation::Delayed, Correlation::InPhase] {
+        for (name, car) in &cars {
+            let ex = class(Iso8608Class::B, 25.0, corr).with_shape(shape);
+            let composed = Composed::new(car, &ex, &[], false)
+                .unwrap()
+                .response(&[])
+                .unwrap();
+            let spectral = spectral_response(car, &ex, SPECTRAL_TOLERANCE).unwrap();
+            assert!(rel(composed.j1, spectral.j1) < 1e-8, "{name} {corr:?} J1");
+            assert!(rel(composed.j2, spectral.j2) < 1e-8, "{name} {corr:?} J2");
+            for (a, b) in composed.wheels.iter().zip(&spectral.wheels) {
+                assert!(
+                    rel(a.tyre_load_rms, b.tyre_load_rms) < 1e-8,
+                    "{name} {}",
+                    a.wheel
+                );
+                assert!(
+                    rel(a.suspension_deflection_rms, b.suspension_deflection_rms) < 1e-8,
+                    "{name} {}",
+                    a.wheel
+                );
+            }
+            assert_eq!(evaluate(car, &ex).unwrap(), composed);
+            // a cut-off lowers every value (it removes long-wavelength content)
+            let white = class(Iso8608Class::B, 25.0, corr);
+            if let Ok(w) = evaluate(car, &white) {
+                assert!(composed.j2 < w.j2, "{name}");
+            }
+        }
+    }
+}
+
+/// The prepared second-order evaluator refuses a shaped road instead of ignoring its shape.
+#[test]
+fn the_second_order_evaluator_refuses_a_shaped_road() {
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed)
+        .with_shape(RoadShape::new(2.0, 0.01).unwrap());
+    assert!(matches!(
+        Evaluator::new(&pitch_table_5_2(), &ex, &[]),
+        Err(ridehold_response::ResponseError::WhiteRoadOnly)
+    ));
+    let wavy = ex.with_shape(RoadShape::new(2.5, 0.0).unwrap());
+    assert!(matches!(
+        Composed::new(&pitch_table_5_2(), &wavy, &[], true),
+        Err(ridehold_response::ResponseError::NeedsSpectralRoute { .. })
+    ));
+}
+
+/// The exact gradient of a weighted sum of measures (the ISO total, J1, J2, a tyre load)
+/// against central differences of the composed engine's own values, on the delayed pitch car
+/// and the full car, white and with a cut-off. The fourth-order stencil at a step of 1e-4
+/// relative: its truncation error (~h^4) and the values' rounding (~1e-13 relative, over h)
+/// are both far below the 1e-6 tolerance.
+#[test]
+fn gradients_match_finite_differences() {
+    let cases: Vec<(ridehold_vehicle::Vehicle, Vec<&str>)> = vec![
+        (
+            pitch_table_5_2().into(),
+            vec![
+                "front.spring_stiffness",
+                "front.damping",
+                "rear.spring_stiffness",
+                "rear.damping",
+            ],
+        ),
+        (
+            FullCar::example().into(),
+            vec![
+                "front.damping",
+                "rear.spring_stiffness",
+                "front.anti_roll_bar_stiffness",
+                "rear.damping",
+            ],
+        ),
+    ];
+    let combination = [
+        (Measure::Index(Index::ComfortIso2631), 1.0),
+        (Measure::Index(Index::Comfort), 0.3),
+        (Measure::Index(Index::RoadHolding), 2e-4),
+        (Measure::TyreLoad(1), 1e-4),
+    ];
+    for (car, names) in &cases {
+        for cutoff in [0.0, 0.02] {
+            let ex = class(Iso8608Class::C, 20.0, Correlation::Delayed)
+                .with_shape(RoadShape::new(2.0, cutoff).unwrap());
+            let mut engine = Composed::new(car, &ex, names, true).unwrap();
+            let x0: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+            let value = |e: &mut Composed<_>, x: &[f64]| {
+                let r = e.response(x).unwrap();
+                combination
+                    .iter()
+                    .map(|(m, w)| w * m.of(&r).unwrap())
+                    .sum::<f64>()
+            };
+            let f0 = value(&mut engine, &x0);
+            let (v, g) = engine.gradient(&combination).unwrap();
+            assert!(rel(v, f0) < 1e-14, "value {v} {f0}");
+            for k in 0..names.len() {
+                let h = 1e-4 * x0[k];
+                let mut at = |t: f64| {
+                    let mut x = x0.clone();
+                    x[k] += t * h;
+                    value(&mut engine, &x)
+                };
+                // the fourth-order central stencil
+                let fd = (8.0 * (at(1.0) - at(-1.0)) - (at(2.0) - at(-2.0))) / (12.0 * h);
+                assert!(
+                    (g[k] - fd).abs() <= 1e-6 * fd.abs().max(1e-3 * f0 / x0[k]),
+                    "{} cutoff {cutoff} {}: exact {:e} fd {fd:e}",
+                    car.model_name(),
+                    names[k],
+                    g[k]
+                );
+            }
+        }
+    }
+}
