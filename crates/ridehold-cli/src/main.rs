@@ -100,6 +100,13 @@ struct RoadProfileArgs {
     /// Number of independent tracks (1 or 2).
     #[arg(long, default_value_t = 1)]
     tracks: usize,
+    /// Waviness w of Gd(n) = Gd(n0) (n0^2 / (n^2 + cutoff^2))^(w/2) (ISO 8608's; 2 is the
+    /// classes' white road velocity).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    waviness: f64,
+    /// Low-frequency cut-off [cycle/m] of the same spectrum (0: none).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    cutoff: f64,
     /// CSV output (the only format; accepted for symmetry with the other commands).
     #[arg(long)]
     csv: bool,

@@ -3,7 +3,9 @@
 use std::io::Write;
 
 use ridehold_response::{simulate, SimulationOptions};
-use ridehold_road::{synthesize, Iso8608Class, Road, RoadError, ISO_BAND, MAX_SAMPLES};
+use ridehold_road::{
+    synthesize_shaped, Iso8608Class, Road, RoadError, RoadShape, ISO_BAND, MAX_SAMPLES,
+};
 use ridehold_vehicle::VehicleModel;
 
 use crate::output::{fixed, Failure};
@@ -46,6 +48,21 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
         (None, Some(g)) => Road::from_gd_n0(g).map_err(road_error)?,
         (None, None) => return Err(Failure::from("--class or --gd-n0 is required".to_string())),
     };
+    if !(a.waviness > 1.0 && a.waviness < 5.0) {
+        return Err(format!(
+            "--waviness: must be in (1, 5) (ISO 8608's w; 2 is a white road velocity), got {}",
+            a.waviness
+        )
+        .into());
+    }
+    if !(a.cutoff.is_finite() && a.cutoff >= 0.0) {
+        return Err(format!(
+            "--cutoff: must be a finite number >= 0 [cycle/m], got {}",
+            a.cutoff
+        )
+        .into());
+    }
+    let shape = RoadShape::new(a.waviness, a.cutoff).map_err(road_error)?;
     if !(1..=2).contains(&a.tracks) {
         return Err(format!("--tracks: 1 or 2, got {}", a.tracks).into());
     }
@@ -74,7 +91,16 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
         a.n_max.unwrap_or(ISO_BAND.1.min(0.5 / a.dx)),
     );
     let profiles: Vec<_> = (0..a.tracks)
-        .map(|t| synthesize(&road, a.length, a.dx, band, a.seed.wrapping_add(t as u64)))
+        .map(|t| {
+            synthesize_shaped(
+                &road,
+                shape,
+                a.length,
+                a.dx,
+                band,
+                a.seed.wrapping_add(t as u64),
+            )
+        })
         .collect::<Result<_, _>>()
         .map_err(road_error)?;
     let count = (a.length / a.dx + 1e-9).floor() as usize + 1;

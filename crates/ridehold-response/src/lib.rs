@@ -55,11 +55,13 @@ pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,
     WheelResponse, SHAPED_TOLERANCE,
 };
+/// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
+pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
 pub use simulate::{simulate, Simulation, SimulationOptions};
 pub use spectra::{frequency_response, output_psd};
 pub use spectral::{
-    spectral_response, spectral_variances, spectral_variances_on, RoadShape, SpectralVariances,
+    spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,
     SPECTRAL_TOLERANCE,
 };
 pub use state_space::{StateOutput, StateSpace};

@@ -10,7 +10,7 @@
 //! synthesised road and the finite record.
 
 use nalgebra::{DMatrix, DVector};
-use ridehold_road::{synthesize, MAX_SAMPLES};
+use ridehold_road::{synthesize_shaped, MAX_SAMPLES};
 use ridehold_vehicle::{Role, VehicleModel};
 
 use crate::expm::expm;
@@ -215,8 +215,9 @@ pub fn simulate<V: VehicleModel>(
     let length = (total + max_offset + 2) as f64 * dx;
     let mut profiles = Vec::with_capacity(tracks.len());
     for ti in 0..tracks.len() {
-        profiles.push(synthesize(
+        profiles.push(synthesize_shaped(
             excitation.road(),
+            excitation.shape(),
             length,
             dx,
             band,

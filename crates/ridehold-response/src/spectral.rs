@@ -32,6 +32,7 @@ use num_complex::Complex;
 use ridehold_vehicle::VehicleModel;
 
 use crate::spectra::height_window;
+use crate::RoadShape;
 use crate::{ResponseError, RideResponse, RoadExcitation, RoadHeights, StateSpace, Track};
 
 /// Gauss-Kronrod (7, 15) nodes on $[0, 1]$ (the rule is symmetric), as tabulated in
@@ -66,77 +67,6 @@ const WG: [f64; 4] = [
 ];
 
 /// The shape of a road's displacement PSD beyond ISO 8608's white velocity,
-/// $G_d(n) = G_d(n_0)\,\big(n_0^2/(n^2 + n_c^2)\big)^{w/2}$ with $n_0$ = 0.1 cycle/m: the waviness
-/// $w$ (ISO 8608's; 2 is a white road velocity) and a low-frequency cut-off $n_c$
-/// \[cycle/m\] (real roads flatten at long wavelengths). The road velocity's PSD is then the
-/// white one times $\rho(n) = n^2n_0^{w-2}/(n^2 + n_c^2)^{w/2}$, $n = \omega/(2\pi V)$.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RoadShape {
-    waviness: f64,
-    cutoff: f64,
-}
-
-impl RoadShape {
-    /// A shape of waviness `waviness` (in (1, 5)) and cut-off `cutoff` \[cycle/m\] (finite,
-    /// $\ge 0$).
-    ///
-    /// # Errors
-    /// [`ResponseError::Road`] naming the field that is out of range.
-    pub fn new(waviness: f64, cutoff: f64) -> Result<Self, ResponseError> {
-        if !(waviness.is_finite() && waviness > 1.0 && waviness < 5.0) {
-            return Err(ResponseError::Road(ridehold_road::RoadError::NotPositive {
-                field: "waviness (in (1, 5))",
-                value: waviness,
-            }));
-        }
-        if !(cutoff.is_finite() && cutoff >= 0.0) {
-            return Err(ResponseError::Road(ridehold_road::RoadError::NotPositive {
-                field: "cutoff (>= 0)",
-                value: cutoff,
-            }));
-        }
-        Ok(RoadShape { waviness, cutoff })
-    }
-
-    /// The white road velocity: waviness 2, no cut-off (the thesis's road).
-    pub fn white() -> Self {
-        RoadShape {
-            waviness: 2.0,
-            cutoff: 0.0,
-        }
-    }
-
-    /// Whether this is the white road velocity.
-    pub fn is_white(&self) -> bool {
-        self.is_rational() && self.cutoff == 0.0
-    }
-
-    /// Whether a finite shaping filter realises the spectrum: waviness exactly 2 (with or
-    /// without a cut-off). Any other waviness is irrational in $\omega$.
-    #[allow(clippy::float_cmp)] // the defining value, not a computed one
-    pub fn is_rational(&self) -> bool {
-        self.waviness == 2.0
-    }
-
-    /// The waviness $w$.
-    pub fn waviness(&self) -> f64 {
-        self.waviness
-    }
-
-    /// The cut-off $n_c$ \[cycle/m\].
-    pub fn cutoff(&self) -> f64 {
-        self.cutoff
-    }
-
-    /// $\rho$ at angular frequency `omega` [rad/s] and speed `speed` \[m/s\].
-    pub fn velocity_ratio(&self, omega: f64, speed: f64) -> f64 {
-        let n = omega / (2.0 * std::f64::consts::PI * speed);
-        let n0: f64 = 0.1;
-        n * n * n0.powf(self.waviness - 2.0)
-            / (n * n + self.cutoff * self.cutoff).powf(0.5 * self.waviness)
-    }
-}
-
 /// The tolerance of [`spectral_response`]'s default: every variance to $10^{-10}$ relative.
 pub const SPECTRAL_TOLERANCE: f64 = 1e-10;
 
@@ -231,7 +161,7 @@ impl Integrand<'_> {
     /// $\omega_0 = 2\pi Vn_0$ (where $\rho \approx (\omega_0/\omega)^{w-2}$).
     fn leading_integral_or_tail(&self, top: f64) -> Vec<f64> {
         if let Some((shape, speed)) = self.shape {
-            let w = shape.waviness;
+            let w = shape.waviness();
             let omega0 = 2.0 * std::f64::consts::PI * speed * 0.1;
             return (0..self.state.outputs.len())
                 .map(|i| {
@@ -344,7 +274,7 @@ pub fn spectral_variances_on(
     speed: f64,
     tolerance: f64,
 ) -> Result<SpectralVariances, ResponseError> {
-    if shape.cutoff == 0.0 {
+    if shape.cutoff() == 0.0 {
         RoadHeights::new(state, tracks, 1.0)?;
     }
     if !(speed.is_finite() && speed > 0.0) {
@@ -417,13 +347,13 @@ fn variances(
                                         * integrand.leading[(i, k)])
                                         .abs()
                                         * 2.0
-                                        * a.powf(-s.waviness)
+                                        * a.powf(-s.waviness())
                                         / d;
                                 }
                             }
                         }
                     }
-                    bound * omega0.powf(s.waviness - 2.0) + omega_c / a * closed[i].abs()
+                    bound * omega0.powf(s.waviness() - 2.0) + omega_c / a * closed[i].abs()
                 })
                 .collect()
         }

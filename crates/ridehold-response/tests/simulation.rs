@@ -4,12 +4,23 @@
 mod common;
 
 use common::*;
-use ridehold_response::{simulate, Correlation, SimulationOptions};
+use ridehold_response::{simulate, Correlation, RoadShape, SimulationOptions};
 use ridehold_road::Iso8608Class;
 use ridehold_vehicle::VehicleModel;
 
 fn check<V: VehicleModel>(car: &V, class_: Iso8608Class, speed: f64, corr: Correlation, seed: u64) {
-    let ex = class(class_, speed, corr);
+    check_on(car, class_, speed, corr, seed, RoadShape::white());
+}
+
+fn check_on<V: VehicleModel>(
+    car: &V,
+    class_: Iso8608Class,
+    speed: f64,
+    corr: Correlation,
+    seed: u64,
+    shape: RoadShape,
+) {
+    let ex = class(class_, speed, corr).with_shape(shape);
     let opts = SimulationOptions {
         duration: 1200.0,
         transient: 20.0,
@@ -172,4 +183,39 @@ fn bad_simulations_are_errors() {
         simulate(&car, &ex, &o),
         Err(ridehold_response::ResponseError::BadTransient { .. })
     ));
+}
+
+/// Roads beyond the white velocity: the profiles synthesised from the shaped spectrum against
+/// the composed covariance (waviness 2 with a cut-off, road heights as Ornstein-Uhlenbeck
+/// states) and the spectral route (waviness 3), within the same 2 %; and the full car with
+/// unequal half tracks, whose warp only the cut-off makes stationary.
+#[test]
+fn shaped_roads_simulation_matches_covariance() {
+    let cutoff = RoadShape::new(2.0, 0.02).unwrap();
+    check_on(
+        &pitch_table_5_2(),
+        Iso8608Class::B,
+        25.0,
+        Correlation::Delayed,
+        21,
+        cutoff,
+    );
+    check_on(
+        &pitch_table_5_2(),
+        Iso8608Class::B,
+        25.0,
+        Correlation::Delayed,
+        22,
+        RoadShape::new(3.0, 0.0).unwrap(),
+    );
+    check_on(
+        &ridehold_vehicle::FullCar::example()
+            .with_parameter("rear.half_track", 0.70)
+            .unwrap(),
+        Iso8608Class::B,
+        25.0,
+        Correlation::Delayed,
+        23,
+        cutoff,
+    );
 }

@@ -36,6 +36,6 @@ mod welch;
 
 pub use class::Iso8608Class;
 pub use error::RoadError;
-pub use spectrum::{Road, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
-pub use synthesis::{synthesize, RoadProfile, MAX_SAMPLES};
+pub use spectrum::{Road, RoadShape, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
+pub use synthesis::{synthesize, synthesize_shaped, RoadProfile, MAX_SAMPLES};
 pub use welch::welch_psd;

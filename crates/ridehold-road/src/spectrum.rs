@@ -133,6 +133,87 @@ impl Road {
 /// RMS displacements are taken.
 pub const ISO_BAND: (f64, f64) = (0.011, 2.83);
 
+/// $G_d(n) = G_d(n_0)\,\big(n_0^2/(n^2 + n_c^2)\big)^{w/2}$ with $n_0$ = 0.1 cycle/m: the waviness
+/// $w$ (ISO 8608's; 2 is a white road velocity) and a low-frequency cut-off $n_c$
+/// \[cycle/m\] (real roads flatten at long wavelengths). The road velocity's PSD is then the
+/// white one times $\rho(n) = n^2n_0^{w-2}/(n^2 + n_c^2)^{w/2}$, $n = \omega/(2\pi V)$.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadShape {
+    waviness: f64,
+    cutoff: f64,
+}
+
+impl RoadShape {
+    /// A shape of waviness `waviness` (in (1, 5)) and cut-off `cutoff` \[cycle/m\] (finite,
+    /// $\ge 0$).
+    ///
+    /// # Errors
+    /// [`RoadError::NotPositive`] naming the field that is out of range.
+    pub fn new(waviness: f64, cutoff: f64) -> Result<Self, RoadError> {
+        if !(waviness.is_finite() && waviness > 1.0 && waviness < 5.0) {
+            return Err(RoadError::NotPositive {
+                field: "waviness (in (1, 5))",
+                value: waviness,
+            });
+        }
+        if !(cutoff.is_finite() && cutoff >= 0.0) {
+            return Err(RoadError::NotPositive {
+                field: "cutoff (>= 0)",
+                value: cutoff,
+            });
+        }
+        Ok(RoadShape { waviness, cutoff })
+    }
+
+    /// The white road velocity: waviness 2, no cut-off (the thesis's road).
+    pub fn white() -> Self {
+        RoadShape {
+            waviness: 2.0,
+            cutoff: 0.0,
+        }
+    }
+
+    /// Whether this is the white road velocity.
+    pub fn is_white(&self) -> bool {
+        self.is_rational() && self.cutoff == 0.0
+    }
+
+    /// Whether a finite shaping filter realises the spectrum: waviness exactly 2 (with or
+    /// without a cut-off). Any other waviness is irrational in $\omega$.
+    #[allow(clippy::float_cmp)] // the defining value, not a computed one
+    pub fn is_rational(&self) -> bool {
+        self.waviness == 2.0
+    }
+
+    /// The waviness $w$.
+    pub fn waviness(&self) -> f64 {
+        self.waviness
+    }
+
+    /// The cut-off $n_c$ \[cycle/m\].
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
+    /// $\rho$ at angular frequency `omega` [rad/s] and speed `speed` \[m/s\].
+    pub fn velocity_ratio(&self, omega: f64, speed: f64) -> f64 {
+        let n = omega / (2.0 * std::f64::consts::PI * speed);
+        let n0: f64 = 0.1;
+        n * n * n0.powf(self.waviness - 2.0)
+            / (n * n + self.cutoff * self.cutoff).powf(0.5 * self.waviness)
+    }
+}
+
+impl Road {
+    /// The displacement PSD of this road's level on a spectrum of shape `shape` [m$^3$]:
+    /// $G_d(n) = G_d(n_0)\,\big(n_0^2/(n^2 + n_c^2)\big)^{w/2}$ (`n > 0` \[cycle/m\]); the
+    /// white shape gives [`Road::displacement_psd`].
+    pub fn shaped_displacement_psd(&self, n: f64, shape: RoadShape) -> f64 {
+        let n0 = REFERENCE_SPATIAL_FREQUENCY;
+        self.gd_n0() * (n0 * n0 / (n * n + shape.cutoff * shape.cutoff)).powf(0.5 * shape.waviness)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

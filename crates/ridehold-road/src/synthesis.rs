@@ -15,7 +15,7 @@ use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
 use crate::error::positive;
-use crate::{Road, RoadError};
+use crate::{Road, RoadError, RoadShape};
 
 /// A sampled road profile.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,6 +63,23 @@ pub fn synthesize(
     band: (f64, f64),
     seed: u64,
 ) -> Result<RoadProfile, RoadError> {
+    synthesize_shaped(road, RoadShape::white(), length, dx, band, seed)
+}
+
+/// [`synthesize`] on a spectrum of shape `shape` (waviness and cut-off,
+/// [`Road::shaped_displacement_psd`]): the same harmonics, amplitudes
+/// $a_k = \sqrt{2G_d(n_k)\Delta n}$ of the shaped $G_d$, and the same phases for the same seed.
+///
+/// # Errors
+/// As [`synthesize`].
+pub fn synthesize_shaped(
+    road: &Road,
+    shape: RoadShape,
+    length: f64,
+    dx: f64,
+    band: (f64, f64),
+    seed: u64,
+) -> Result<RoadProfile, RoadError> {
     positive("length", length)?;
     positive("dx", dx)?;
     positive("n_min", band.0)?;
@@ -92,7 +109,7 @@ pub fn synthesize(
     let mut spectrum = vec![Complex::new(0.0, 0.0); n];
     for (k, s) in spectrum.iter_mut().enumerate().take(k_hi + 1).skip(k_lo) {
         let nk = k as f64 * dn;
-        let a = (2.0 * road.displacement_psd(nk) * dn).sqrt();
+        let a = (2.0 * road.shaped_displacement_psd(nk, shape) * dn).sqrt();
         let phi = 2.0 * PI * rng.gen::<f64>();
         *s = Complex::from_polar(a, phi);
     }
@@ -122,6 +139,36 @@ mod tests {
             "{} vs {integral}",
             p.mean_square()
         );
+    }
+
+    /// A shaped spectrum: the mean square is the Riemann sum of the shaped G_d exactly (to
+    /// rounding), and that sum is the band integral to 0.1 % (Simpson on a fine log grid);
+    /// the white shape reproduces `synthesize` bit for bit.
+    #[test]
+    fn shaped_variance_equals_band_integral() {
+        let road = Road::from_class(Iso8608Class::B);
+        for (w, nc) in [(2.0, 0.02), (3.0, 0.0), (1.5, 0.01)] {
+            let shape = RoadShape::new(w, nc).unwrap();
+            let p = synthesize_shaped(&road, shape, 20_000.0, 0.05, (0.05, 5.0), 7).unwrap();
+            let n = 4000;
+            let (a, b) = (p.band.0.ln(), p.band.1.ln());
+            let h = (b - a) / n as f64;
+            let f = |u: f64| road.shaped_displacement_psd(u.exp(), shape) * u.exp();
+            let mut integral = f(a) + f(b);
+            for k in 1..n {
+                integral += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            integral *= h / 3.0;
+            assert!(
+                (p.mean_square() / integral - 1.0).abs() < 1e-3,
+                "w {w} nc {nc}: {} vs {integral}",
+                p.mean_square()
+            );
+        }
+        let white = synthesize(&road, 1000.0, 0.1, (0.01, 2.0), 3).unwrap();
+        let shaped =
+            synthesize_shaped(&road, RoadShape::white(), 1000.0, 0.1, (0.01, 2.0), 3).unwrap();
+        assert_eq!(white, shaped);
     }
 
     #[test]
