@@ -1,11 +1,13 @@
-//! ISO 2631-1 weighted comfort beyond the thesis (issue 12): the weighting curves against the
-//! standard's printed values, and the Table 5.2 car's comfort dampers for $J_1$ against those
-//! for the weighted total.
+//! ISO 2631-1 weighted comfort and roads beyond the white velocity (issue 12): the weighting
+//! curves against the standard's printed values, the Table 5.2 car's comfort dampers for $J_1$
+//! against those for the weighted total (`comfort-iso2631`, L-BFGS with exact gradients,
+//! checked by a refined grid), and $J_1$, $J_2$ of the bundled cars against the road's
+//! waviness.
 
 use anyhow::{Context, Result};
 use ridehold_optim::{optimise, Options};
-use ridehold_response::{iso2631, Correlation, Index, Weighting};
-use ridehold_vehicle::{thesis, VehicleModel};
+use ridehold_response::{evaluate, iso2631, Correlation, Index, RoadShape, Weighting};
+use ridehold_vehicle::{thesis, FullCar, Vehicle, VehicleModel};
 
 use crate::heat_map::{heat_map, linspace, MapStyle};
 use crate::plot::{chart, Line};
@@ -106,6 +108,19 @@ pub fn all() -> Result<(Vec<Artifact>, String)> {
     }
     // the refined grid's spacing, as a fraction of the J1-optimal dampers
     let resolution = 100.0 * 2.0 * step / (FINE - 1) as f64;
+    // the objective itself: L-BFGS on the ISO total with the composed engine's exact gradients
+    let mut iso_opts = Options::new(Index::ComfortIso2631);
+    iso_opts.vary = opts.vary.clone();
+    let iso_best = optimise(&car, &road, &iso_opts)
+        .context("while optimising the dampers for the ISO total")?;
+    let (of, or) = (iso_best.parameters[0].1, iso_best.parameters[1].1);
+    if !(iso_best.converged && iso_best.j <= best.0 * (1.0 + 1e-9)) {
+        anyhow::bail!(
+            "the comfort-iso2631 optimum ({of}, {or}: {}) is not below the grid's minimum {}",
+            iso_best.j,
+            best.0
+        );
+    }
     let at_j1 = total(cf, cr)?;
     let fig = heat_map(
         "Table 5.2 car, class B at 25 m/s: ISO 2631-1 total / minimum over the two dampers",
@@ -139,7 +154,17 @@ pub fn all() -> Result<(Vec<Artifact>, String)> {
          {FINE} x {FINE} one (spacing {resolution:.1} % of them), is at $c_f$ = {bf:.1} N s/m \
          ({rf:+.1} %), $c_r$ = {br:.1} N s/m ({rr:+.1} %), where the total is {bt:.5} m/s$^2$, \
          {gain:.2} % lower. {why} What a designer tunes for $J_1$ is not what ISO 2631-1 rates \
-         best.\n",
+         best.\n\n\
+         The objective `comfort-iso2631` (L-BFGS, exact adjoint gradients of the composed state, \
+         {iters} iterations, {evals} evaluations) finds $c_f$ = {of:.1} N s/m ({orf:+.1} % from \
+         the $J_1$ optimum), $c_r$ = {or:.1} N s/m ({orr:+.1} %), total {oj:.6} m/s$^2$: within \
+         the refined grid's spacing of its minimum, and {below:.2e} below it.\n",
+        iters = iso_best.iterations,
+        evals = iso_best.evaluations,
+        orf = 100.0 * (of / cf - 1.0),
+        orr = 100.0 * (or / cr - 1.0),
+        oj = iso_best.j,
+        below = 1.0 - iso_best.j / best.0,
         why = if best.1 < 1.0 && best.2 < 1.0 {
             "Softer: $W_k$ weighs the body mode near 1 Hz by about half and the 4-8 Hz band \
              fully, so less damping of the body mode buys less transmission where the weighting \
@@ -154,6 +179,110 @@ pub fn all() -> Result<(Vec<Artifact>, String)> {
         rr = 100.0 * (best.2 - 1.0),
         bt = best.0,
         gain = 100.0 * (1.0 - best.0 / at_j1),
+    );
+    let (wav_artifacts, wav_md) = waviness()?;
+    artifacts.extend(wav_artifacts);
+    Ok((artifacts, md + "\n" + &wav_md))
+}
+
+/// Waviness from 1.5 to 3.5 (ISO 8608's $w$; 2 is the classes' white velocity).
+const WAVINESS: (f64, f64, usize) = (1.5, 3.5, 21);
+
+/// The cut-off of the waviness study \[cycle/m\]: ISO 8608's fitted band starts at 0.011. Without
+/// one the full car's warp (a road-height difference on one track) has no stationary variance
+/// for $w \ge 3$.
+const CUTOFF: f64 = 0.011;
+
+/// $J_1$ and $J_2$ of the bundled cars against the waviness, relative to $w = 2$, all with the
+/// cut-off [`CUTOFF`]: the spectral route (error control $10^{-7}$) at every $w \ne 2$, the
+/// composed covariance (road heights as Ornstein-Uhlenbeck states) at $w = 2$.
+fn waviness() -> Result<(Vec<Artifact>, String)> {
+    let cars: Vec<(&str, Vehicle)> = vec![
+        (
+            "quarter car (Sec. 3.5)",
+            thesis::section_3_5(16e3, 1200.0)?.into(),
+        ),
+        (
+            "roll car (Table 4.1)",
+            thesis::table_4_1(20e3, 1500.0, 8e3)?.into(),
+        ),
+        (
+            "pitch car (Table 5.2)",
+            thesis::table_5_2_road_holding()?.into(),
+        ),
+        ("full car (example)", FullCar::example().into()),
+    ];
+    let (lo, hi, count) = WAVINESS;
+    let ws: Vec<f64> = (0..count)
+        .map(|i| lo + (hi - lo) * i as f64 / (count - 1) as f64)
+        .collect();
+    let mut j1_lines = Vec::new();
+    let mut j2_lines = Vec::new();
+    let mut rows = Vec::new();
+    for (k, (name, car)) in cars.iter().enumerate() {
+        let base = class_b(25.0, Correlation::Delayed)?;
+        let white = evaluate(car, &base.with_shape(RoadShape::new(2.0, CUTOFF)?))?;
+        let mut p1 = Vec::new();
+        let mut p2 = Vec::new();
+        for &w in &ws {
+            let ex = base.with_shape(RoadShape::new(w, CUTOFF)?);
+            let r = evaluate(car, &ex).with_context(|| format!("{name} at waviness {w}"))?;
+            p1.push((w, r.j1 / white.j1));
+            p2.push((w, r.j2 / white.j2));
+        }
+        let at = |p: &[(f64, f64)], w: f64| {
+            p.iter()
+                .find(|q| (q.0 - w).abs() < 1e-9)
+                .map_or(f64::NAN, |q| q.1)
+        };
+        rows.push(format!(
+            "| {name} | {:.4} | {:.4} | {:.4} | {:.4} |",
+            at(&p1, 1.5),
+            at(&p1, 3.5),
+            at(&p2, 1.5),
+            at(&p2, 3.5)
+        ));
+        j1_lines.push(Line {
+            label: (*name).into(),
+            points: p1,
+            dashed: k % 2 == 1,
+        });
+        j2_lines.push(Line {
+            label: (*name).into(),
+            points: p2,
+            dashed: k % 2 == 1,
+        });
+    }
+    let mut artifacts = Vec::new();
+    for (file, what, lines) in [
+        ("fig-waviness-j1.svg", "J1", &j1_lines),
+        ("fig-waviness-j2.svg", "J2", &j2_lines),
+    ] {
+        let fig = chart(
+            &format!("{what} against the road's waviness, class B at 25 m/s (relative to w = 2)"),
+            "waviness w",
+            &format!("{what}(w) / {what}(2)"),
+            lines,
+            &[],
+            false,
+            false,
+        )?;
+        artifacts.extend(fig.artifacts(file));
+    }
+    let md = format!(
+        "## Roads beyond the white velocity: the waviness\n\n\
+         ![J1](fig-waviness-j1.svg) ([csv](fig-waviness-j1.csv)) \
+         ![J2](fig-waviness-j2.svg) ([csv](fig-waviness-j2.csv))\n\n\
+         $G_d(n) = G_d(n_0)\\,(n_0^2/(n^2 + n_c^2))^{{w/2}}$ with the class's $G_d(n_0)$ and \
+         the cut-off $n_c$ = {CUTOFF} cycle/m where ISO 8608's fitted band starts (class B, \
+         25 m/s, delayed inputs): at every $w \\ne 2$ the spectral route with its error control \
+         to $10^{{-7}}$, at $w = 2$ the composed covariance, the reference of each curve. \
+         Without a cut-off the full car's warp has no stationary variance from $w = 3$ on. All spectra cross at $n_0$ = 0.1 cycle/m (2.5 Hz at 25 m/s): \
+         a larger $w$ moves road energy below $n_0$, where the body mode (about 1-1.5 Hz) lies, \
+         and takes it from above, where the wheel hop (about 10 Hz) and the tyre loads lie.\n\n\
+         | car | J1(1.5)/J1(2) | J1(3.5)/J1(2) | J2(1.5)/J2(2) | J2(3.5)/J2(2) |\n\
+         |---|---|---|---|---|\n{}\n",
+        rows.join("\n")
     );
     Ok((artifacts, md))
 }

@@ -209,6 +209,10 @@ impl Road {
     /// $G_d(n) = G_d(n_0)\,\big(n_0^2/(n^2 + n_c^2)\big)^{w/2}$ (`n > 0` \[cycle/m\]); the
     /// white shape gives [`Road::displacement_psd`].
     pub fn shaped_displacement_psd(&self, n: f64, shape: RoadShape) -> f64 {
+        if shape.is_white() {
+            // the same rounding as the classes' own spectrum
+            return self.displacement_psd(n);
+        }
         let n0 = REFERENCE_SPATIAL_FREQUENCY;
         self.gd_n0() * (n0 * n0 / (n * n + shape.cutoff * shape.cutoff)).powf(0.5 * shape.waviness)
     }
