@@ -7,7 +7,8 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridehold_response::lyapunov::{bartels_stewart, RealSchur};
 use ridehold_response::{
-    evaluate_with, noise_term, Correlation, Evaluator, RoadExcitation, Solver, StateSpace,
+    evaluate_with, iso2631, noise_term, Composed, Correlation, Evaluator, Index, Measure,
+    RoadExcitation, Solver, StateSpace,
 };
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{thesis, VehicleModel};
@@ -104,6 +105,29 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("baseline: Bartels-Stewart on nalgebra Schur", |b| {
         b.iter(|| evaluate_with(black_box(&full), &delayed, Solver::BartelsStewart).unwrap())
+    });
+    g.finish();
+
+    // ISO 2631-1 weighted comfort (issue 12): the composed engine (plant + Wk + Wd filters, 22
+    // states), against the prepared unweighted value and the spectral-certified `iso2631`
+    let mut g = c.benchmark_group("pitch half car, delayed input: ISO 2631-1 weighted");
+    let mut unweighted = Evaluator::new(&car, &delayed, names).unwrap();
+    g.bench_function("baseline: prepared unweighted J1, J2", |b| {
+        b.iter(|| unweighted.evaluate(black_box(&values)).unwrap())
+    });
+    let mut composed = Composed::new(&car, &delayed, names, true).unwrap();
+    g.bench_function("composed engine, weighted, 4 design parameters", |b| {
+        b.iter(|| composed.response(black_box(&values)).unwrap())
+    });
+    let iso = [(Measure::Index(Index::ComfortIso2631), 1.0)];
+    g.bench_function("composed engine, weighted value and 4-parameter gradient", |b| {
+        b.iter(|| {
+            composed.response(black_box(&values)).unwrap();
+            composed.gradient(&iso).unwrap()
+        })
+    });
+    g.bench_function("iso2631 with its spectral certificate", |b| {
+        b.iter(|| iso2631(black_box(&car), &delayed).unwrap())
     });
     g.finish();
 
