@@ -239,6 +239,11 @@ fn bad_vehicle_files() {
         ("axle unknown key", PITCH.replace("[front]\n", "[front]\nbump_stop = 1.0\n"), vec!["front", "bump_stop", "unknown"]),
         ("missing axle", PITCH.replace("[rear]", "[back]"), vec!["rear", "missing table"]),
         ("unknown correlation", PITCH.replace("\"delayed\"", "\"sideways\""), vec!["road.correlation", "sideways"]),
+        ("waviness too large", QCM.replace("speed = 25.0", "speed = 25.0\nwaviness = 6.0"), vec!["road.waviness", "(1, 5)"]),
+        ("waviness nan", QCM.replace("speed = 25.0", "speed = 25.0\nwaviness = nan"), vec!["road.waviness", "NaN"]),
+        ("waviness string", QCM.replace("speed = 25.0", "speed = 25.0\nwaviness = \"high\""), vec!["road.waviness", "number"]),
+        ("negative cutoff", QCM.replace("speed = 25.0", "speed = 25.0\ncutoff = -0.01"), vec!["road.cutoff", ">= 0"]),
+        ("infinite cutoff", QCM.replace("speed = 25.0", "speed = 25.0\ncutoff = inf"), vec!["road.cutoff", "inf"]),
     ];
     for (name, text, needles) in cases {
         let p = file(&format!("{}.toml", name.replace(' ', "-")), &text);

@@ -112,7 +112,12 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
     }
     let design = vehicle.design_parameters();
     let rows: Vec<Result<Vec<f64>, OptimError>> =
-        if design.contains(&x.0) && design.contains(&y.0) && x.0 != y.0 {
+        // a waviness other than 2 has no prepared engine: every point by the spectral route
+        if design.contains(&x.0)
+            && design.contains(&y.0)
+            && x.0 != y.0
+            && excitation.shape().is_rational()
+        {
             // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
             // computed from the same prepared state, so the result does not depend on the threads.
             let prepared = Engine::new(

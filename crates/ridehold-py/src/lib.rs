@@ -241,18 +241,29 @@ impl PyVehicle {
         Ok(out)
     }
 
-    /// A copy on another road: an ISO 8608 class (`"A"` ... `"H"`), or `gd_n0` [m^3], and a
-    /// speed [m/s]; `None` keeps the current value.
-    #[pyo3(signature = (speed=None, road=None, gd_n0=None, correlation=None))]
+    /// A copy on another road: an ISO 8608 class (`"A"` ... `"H"`), or `gd_n0` [m^3], a
+    /// speed [m/s], the correlation, and the spectrum's `waviness` and `cutoff` [cycle/m] (the
+    /// `[road]` keys); `None` keeps the current value.
+    #[pyo3(signature = (speed=None, road=None, gd_n0=None, correlation=None, waviness=None, cutoff=None))]
+    #[allow(clippy::too_many_arguments)]
     fn with_road(
         &self,
         speed: Option<f64>,
         road: Option<String>,
         gd_n0: Option<f64>,
         correlation: Option<String>,
+        waviness: Option<f64>,
+        cutoff: Option<f64>,
     ) -> PyResult<Self> {
         let mut out = self.clone();
         let s = &mut out.scenario;
+        if waviness.is_some() || cutoff.is_some() {
+            s.shape = ridehold_road::RoadShape::new(
+                waviness.unwrap_or(s.shape.waviness()),
+                cutoff.unwrap_or(s.shape.cutoff()),
+            )
+            .map_err(|e| PyValueError::new_err(format!("road: {e}")))?;
+        }
         if let Some(c) = road {
             let class: ridehold_road::Iso8608Class =
                 c.parse().map_err(|e: ridehold_road::RoadError| {
@@ -375,8 +386,9 @@ impl PyVehicle {
     }
 
     /// The comfort / road-holding front of `points` weights: the dict of
-    /// `ridehold pareto --json`.
-    #[pyo3(signature = (points=11, vary=None, bounds=None, constraints=None))]
+    /// `ridehold pareto --json`; `comfort` is `"comfort"` (J1) or `"comfort-iso2631"` (the
+    /// ISO 2631-1 weighted total).
+    #[pyo3(signature = (points=11, vary=None, bounds=None, constraints=None, comfort="comfort"))]
     fn pareto(
         &self,
         py: Python<'_>,
@@ -384,9 +396,15 @@ impl PyVehicle {
         vary: Option<Vec<String>>,
         bounds: Option<BoundsArg>,
         constraints: Option<Vec<String>>,
+        comfort: &str,
     ) -> PyResult<PyObject> {
         let v = &self.scenario.vehicle;
-        let o = options(v, "road-holding", vary, bounds, constraints)?;
+        if !matches!(comfort, "comfort" | "comfort-iso2631") {
+            return Err(PyValueError::new_err(format!(
+                "comfort: expected \"comfort\" or \"comfort-iso2631\", got {comfort:?}"
+            )));
+        }
+        let o = options(v, comfort, vary, bounds, constraints)?;
         let ex = self.excitation()?;
         let front = py
             .allow_threads(|| ridehold_optim::pareto_front(v, &ex, &o, points))
@@ -529,9 +547,11 @@ impl PyEvaluator {
 /// A synthesised ISO 8608 road profile, as `ridehold road`: the heights [m] of `length` [m]
 /// of road at spacing `dx` [m] (a numpy array, `x_j = j dx`), for an ISO 8608 class or
 /// `gd_n0` [m^3], over the band `(n_min, n_max)` [cycle/m] (default: ISO 8608's fitted band,
-/// up to the grid's Nyquist frequency), from `seed`.
+/// up to the grid's Nyquist frequency), from `seed`, on a spectrum of `waviness` and `cutoff`
+/// [cycle/m] (default 2 and 0: the classes' white road velocity).
 #[pyfunction]
-#[pyo3(signature = (length, dx, road=None, gd_n0=None, band=None, seed=1))]
+#[pyo3(signature = (length, dx, road=None, gd_n0=None, band=None, seed=1, waviness=2.0, cutoff=0.0))]
+#[allow(clippy::too_many_arguments)]
 fn road_profile<'py>(
     py: Python<'py>,
     length: f64,
@@ -540,7 +560,11 @@ fn road_profile<'py>(
     gd_n0: Option<f64>,
     band: Option<(f64, f64)>,
     seed: u64,
+    waviness: f64,
+    cutoff: f64,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let shape = ridehold_road::RoadShape::new(waviness, cutoff)
+        .map_err(|e| PyValueError::new_err(format!("road: {e}")))?;
     let surface = match (road, gd_n0) {
         (Some(c), None) => ridehold_road::Road::from_class(
             c.parse::<ridehold_road::Iso8608Class>()
@@ -564,7 +588,7 @@ fn road_profile<'py>(
         ridehold_road::ISO_BAND.1.min(0.5 / dx),
     ));
     let profile = py
-        .allow_threads(|| ridehold_road::synthesize(&surface, length, dx, band, seed))
+        .allow_threads(|| ridehold_road::synthesize_shaped(&surface, shape, length, dx, band, seed))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let count = ((length / dx + 1e-9).floor() as usize + 1).min(profile.heights.len());
     Ok(numpy::PyArray1::from_slice(py, &profile.heights[..count]))

@@ -196,3 +196,33 @@ def test_numpy_integer_speeds_and_rows():
     assert [p["speed"] for p in s] == [10.0, 11.0, 12.0]
     j = car.evaluator(["front.damping"]).evaluate(np.array([[1400.0]]))
     assert j.shape == (1, 2)
+
+
+def test_shaped_roads_and_the_iso_objective_equal_the_cli(tmp_path):
+    """A road with a cut-off (the [road] keys or with_road), the comfort-iso2631 objective and
+    the ISO front: the same numbers as the command line."""
+    text = open(PITCH).read().replace("[road]", "[road]\ncutoff = 0.011\nwaviness = 2.0", 1)
+    shaped = tmp_path / "shaped.toml"
+    shaped.write_text(text)
+    car = ridehold.Vehicle.from_toml(PITCH).with_road(cutoff=0.011)
+    same(car.evaluate(), cli("eval", str(shaped), "--json"))
+    assert car.evaluate()["road"]["cutoff"] == 0.011
+    same(car.optimise("comfort-iso2631"), cli("optimise", str(shaped), "--objective", "comfort-iso2631", "--json"))
+    same(
+        car.pareto(points=3, comfort="comfort-iso2631"),
+        cli("pareto", str(shaped), "--points", "3", "--comfort", "comfort-iso2631", "--json"),
+    )
+    wavy = ridehold.Vehicle.from_toml(PITCH).with_road(waviness=2.5)
+    assert wavy.evaluate()["j2"] < ridehold.Vehicle.from_toml(PITCH).evaluate()["j2"]
+    with pytest.raises(ValueError, match="spectral route"):
+        wavy.optimise("road-holding")
+    with pytest.raises(ValueError, match="waviness"):
+        car.with_road(waviness=7.0)
+    a = ridehold.road_profile(100.0, 0.1, road="B", waviness=3.0, cutoff=0.01)
+    out = subprocess.run(
+        [binary(), "road", "--class", "B", "--length", "100", "--dx", "0.1", "--waviness", "3", "--cutoff", "0.01"],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    heights = np.array([float(l.split(",")[1]) for l in out.stdout.splitlines()[1:]])
+    assert np.allclose(a, heights, rtol=1e-8, atol=1e-14)

@@ -120,12 +120,15 @@ fn bench(c: &mut Criterion) {
         b.iter(|| composed.response(black_box(&values)).unwrap())
     });
     let iso = [(Measure::Index(Index::ComfortIso2631), 1.0)];
-    g.bench_function("composed engine, weighted value and 4-parameter gradient", |b| {
-        b.iter(|| {
-            composed.response(black_box(&values)).unwrap();
-            composed.gradient(&iso).unwrap()
-        })
-    });
+    g.bench_function(
+        "composed engine, weighted value and 4-parameter gradient",
+        |b| {
+            b.iter(|| {
+                composed.response(black_box(&values)).unwrap();
+                composed.gradient(&iso).unwrap()
+            })
+        },
+    );
     g.bench_function("iso2631 with its spectral certificate", |b| {
         b.iter(|| iso2631(black_box(&car), &delayed).unwrap())
     });

@@ -45,8 +45,11 @@ class Vehicle:
         road: Optional[str] = None,
         gd_n0: Optional[float] = None,
         correlation: Optional[str] = None,
+        waviness: Optional[float] = None,
+        cutoff: Optional[float] = None,
     ) -> "Vehicle":
-        """A copy on another road (ISO 8608 class or Gd(n0) [m^3]) or at another speed."""
+        """A copy on another road (ISO 8608 class or Gd(n0) [m^3], waviness, cut-off
+        [cycle/m]) or at another speed."""
     def evaluate(self) -> Dict[str, Any]:
         """J1, J2, the head's components and every wheel, as ``ridehold eval --json``."""
     def evaluator(self, parameters: Sequence[str], threads: Optional[int] = None) -> "Evaluator":
@@ -74,8 +77,10 @@ class Vehicle:
         vary: Optional[Sequence[str]] = None,
         bounds: Optional[Bounds] = None,
         constraints: Optional[Sequence[str]] = None,
+        comfort: str = "comfort",
     ) -> Dict[str, Any]:
-        """The comfort / road-holding front, as ``ridehold pareto --json``."""
+        """The comfort ("comfort" J1 or "comfort-iso2631") / road-holding front, as
+        ``ridehold pareto --json``."""
     def grid(
         self,
         objective: str,
@@ -103,5 +108,7 @@ def road_profile(
     gd_n0: Optional[float] = None,
     band: Optional[Tuple[float, float]] = None,
     seed: int = 1,
+    waviness: float = 2.0,
+    cutoff: float = 0.0,
 ) -> npt.NDArray[np.float64]:
     """A synthesised ISO 8608 road profile [m] at spacing dx [m], as ``ridehold road``."""

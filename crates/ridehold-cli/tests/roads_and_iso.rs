@@ -1,0 +1,191 @@
+//! Issue 12 end to end: the `[road]` keys `waviness` and `cutoff` in every subcommand, the
+//! `comfort-iso2631` objective, `pareto --comfort`, and `road --waviness --cutoff`.
+
+mod common;
+
+use common::*;
+
+/// The bundled Table 5.2 file with extra `[road]` lines.
+fn shaped(name: &str, extra: &str) -> String {
+    let text = std::fs::read_to_string(example("table-5-2")).unwrap();
+    let text = text.replacen("[road]", &format!("[road]\n{extra}"), 1);
+    temp_file(name, &text).to_str().unwrap().to_string()
+}
+
+/// A cut-off lowers J1 and J2 against the white road of the same class, `eval --json` reports
+/// the shape, and the defaults reproduce the white road exactly.
+#[test]
+fn road_keys_in_eval() {
+    let white = json(&run(&["eval", &example("table-5-2"), "--json"]));
+    let defaults = json(&run(&[
+        "eval",
+        &shaped("defaults.toml", "waviness = 2.0\ncutoff = 0.0"),
+        "--json",
+    ]));
+    assert_eq!(white, defaults);
+    let cut = json(&run(&[
+        "eval",
+        &shaped("cut.toml", "cutoff = 0.011"),
+        "--json",
+    ]));
+    assert_eq!(cut["road"]["cutoff"], 0.011);
+    assert_eq!(cut["road"]["waviness"], 2.0);
+    for key in ["j1", "j2"] {
+        assert!(
+            cut[key].as_f64().unwrap() < white[key].as_f64().unwrap(),
+            "{key}"
+        );
+    }
+    assert!(cut["iso2631"]["total"].as_f64().unwrap() > 0.0);
+    // the text names the shape
+    let out = run(&["eval", &shaped("cut-text.toml", "cutoff = 0.011")]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("cut-off 0.011 cycle/m"));
+    // any waviness through the spectral route: w = 3 moves energy to long waves, lowering J2
+    let wavy = json(&run(&[
+        "eval",
+        &shaped("wavy.toml", "waviness = 3.0\ncutoff = 0.005"),
+        "--json",
+    ]));
+    assert!(wavy["j2"].as_f64().unwrap() < white["j2"].as_f64().unwrap());
+    assert!(wavy["iso2631"]["total"].as_f64().unwrap() > 0.0);
+}
+
+/// `comfort-iso2631` in optimise, sweep, grid and pareto, on a white road and with a cut-off:
+/// the optimum equals the grid's value at it and is below every grid point around it.
+#[test]
+fn comfort_iso2631_in_every_design_subcommand() {
+    for f in [
+        example("table-5-2"),
+        shaped("iso-cut.toml", "cutoff = 0.011"),
+    ] {
+        let o = json(&run(&[
+            "optimise",
+            &f,
+            "--objective",
+            "comfort-iso2631",
+            "--json",
+        ]));
+        assert_eq!(o["objective"], "comfort-iso2631");
+        assert_eq!(o["unit"], "m/s^2");
+        assert_eq!(o["converged"], true);
+        let j = o["j"].as_f64().unwrap();
+        let cf = o["parameters"]["front.damping"].as_f64().unwrap();
+        let cr = o["parameters"]["rear.damping"].as_f64().unwrap();
+        // a 3 x 3 grid of +-5 % around the optimum: none lower
+        let g = json(&run(&[
+            "grid",
+            &f,
+            "--objective",
+            "comfort-iso2631",
+            "--x",
+            &format!("front.damping={}:{}:3", 0.95 * cf, 1.05 * cf),
+            "--y",
+            &format!("rear.damping={}:{}:3", 0.95 * cr, 1.05 * cr),
+            "--json",
+        ]));
+        let values: Vec<f64> = g["j"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!((values[4] / j - 1.0).abs() < 1e-9, "{} vs {j}", values[4]);
+        assert!(values.iter().all(|&v| v >= j * (1.0 - 1e-12)), "{values:?}");
+        let sweep = json(&run(&[
+            "sweep",
+            &f,
+            "--objective",
+            "comfort-iso2631",
+            "--speeds",
+            "20:30:10",
+            "--json",
+        ]));
+        assert_eq!(sweep.as_array().unwrap().len(), 2);
+        let front = json(&run(&[
+            "pareto",
+            &f,
+            "--points",
+            "3",
+            "--comfort",
+            "comfort-iso2631",
+            "--json",
+        ]));
+        let points = front["points"].as_array().unwrap();
+        // from the road-holding end, the ISO total falls as its weight grows
+        let totals: Vec<f64> = points
+            .iter()
+            .map(|p| p["iso2631_total"].as_f64().unwrap())
+            .collect();
+        assert!(totals.windows(2).all(|w| w[1] < w[0]), "{totals:?}");
+    }
+    let out = run(&["pareto", &example("table-5-2"), "--comfort", "road-holding"]);
+    fails_with(out, &["--comfort"]);
+    let out = run(&["optimise", &example("table-5-2"), "--objective", "iso"]);
+    fails_with(out, &["--objective", "comfort-iso2631"]);
+}
+
+/// Optimising on a waviness other than 2 is refused by name; `eval` and `grid` compute it.
+#[test]
+fn other_waviness_is_refused_for_optimisation() {
+    let f = shaped("w25.toml", "waviness = 2.5");
+    fails_with(
+        run(&["optimise", &f, "--objective", "road-holding"]),
+        &["waviness 2.5", "spectral route"],
+    );
+    let g = json(&run(&[
+        "grid",
+        &f,
+        "--objective",
+        "road-holding",
+        "--x",
+        "front.damping=1000:1500:2",
+        "--y",
+        "rear.damping=1800:2400:2",
+        "--json",
+    ]));
+    assert_eq!(g["j"].as_array().unwrap().len(), 4);
+}
+
+/// `road --waviness --cutoff`: a larger waviness puts more of the profile's variance in long
+/// waves; bad values are one line naming the flag.
+#[test]
+fn road_synthesis_of_shaped_spectra() {
+    let rms = |extra: &[&str]| -> f64 {
+        let mut args = vec!["road", "--class", "C", "--length", "2000", "--dx", "0.1"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        let h: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        (h.iter().map(|v| v * v).sum::<f64>() / h.len() as f64).sqrt()
+    };
+    let white = rms(&[]);
+    let cut = rms(&["--cutoff", "0.05"]);
+    let wavy = rms(&["--waviness", "3"]);
+    assert!(cut < white, "{cut} {white}");
+    assert!(wavy > white, "{wavy} {white}");
+    fails_with(
+        run(&[
+            "road",
+            "--class",
+            "C",
+            "--length",
+            "100",
+            "--waviness",
+            "0.5",
+        ]),
+        &["--waviness"],
+    );
+    fails_with(
+        run(&["road", "--class", "C", "--length", "100", "--cutoff", "-1"]),
+        &["--cutoff"],
+    );
+}
