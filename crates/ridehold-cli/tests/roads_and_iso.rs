@@ -124,26 +124,53 @@ fn comfort_iso2631_in_every_design_subcommand() {
     fails_with(out, &["--objective", "comfort-iso2631"]);
 }
 
-/// Optimising on a waviness other than 2 is refused by name; `eval` and `grid` compute it.
+/// A waviness other than 2 through the spectral engine: `optimise` converges with its
+/// polarisation gradients and no point of a grid around the optimum is lower; the full car's
+/// warp on w >= 3 without a cut-off is refused naming the output and the cure.
 #[test]
-fn other_waviness_is_refused_for_optimisation() {
+fn other_waviness_optimises_through_the_spectral_route() {
     let f = shaped("w25.toml", "waviness = 2.5");
-    fails_with(
-        run(&["optimise", &f, "--objective", "road-holding"]),
-        &["waviness 2.5", "spectral route"],
-    );
+    let o = json(&run(&[
+        "optimise",
+        &f,
+        "--objective",
+        "road-holding",
+        "--vary",
+        "front.damping,rear.damping",
+        "--json",
+    ]));
+    assert_eq!(o["converged"], true);
+    let j = o["j"].as_f64().unwrap();
+    let cf = o["parameters"]["front.damping"].as_f64().unwrap();
+    let cr = o["parameters"]["rear.damping"].as_f64().unwrap();
     let g = json(&run(&[
         "grid",
         &f,
         "--objective",
         "road-holding",
         "--x",
-        "front.damping=1000:1500:2",
+        &format!("front.damping={}:{}:3", 0.97 * cf, 1.03 * cf),
         "--y",
-        "rear.damping=1800:2400:2",
+        &format!("rear.damping={}:{}:3", 0.97 * cr, 1.03 * cr),
         "--json",
     ]));
-    assert_eq!(g["j"].as_array().unwrap().len(), 4);
+    let values: Vec<f64> = g["j"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!((values[4] / j - 1.0).abs() < 1e-9, "{} vs {j}", values[4]);
+    assert!(values.iter().all(|&v| v >= j * (1.0 - 1e-9)), "{values:?}");
+    let text = std::fs::read_to_string(example("full-car")).unwrap();
+    let full = temp_file(
+        "full-w35.toml",
+        &text.replacen("[road]", "[road]\nwaviness = 3.5", 1),
+    );
+    fails_with(
+        run(&["eval", full.to_str().unwrap()]),
+        &["waviness 3.5", "cut-off"],
+    );
 }
 
 /// `road --waviness --cutoff`: a larger waviness puts more of the profile's variance in long

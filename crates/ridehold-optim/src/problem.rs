@@ -12,7 +12,7 @@ use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use ridehold_response::{
     evaluate, evaluate_weighted, Composed, Evaluator, Index, Measure, ResponseError, RideResponse,
-    RoadExcitation,
+    RoadExcitation, SpectralEngine,
 };
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
@@ -130,12 +130,14 @@ pub(crate) enum Objective {
 
 /// The prepared engine of an optimisation: the second-order evaluator on a white road, the
 /// composed engine (`ridehold_response::Composed`) when the objective is the ISO 2631-1 total
-/// or the road has a cut-off. Both give exact gradients.
+/// or the road has a cut-off, the spectral engine (`ridehold_response::SpectralEngine`) for a
+/// waviness other than 2. All give exact gradients.
 #[derive(Debug, Clone)]
 #[allow(clippy::large_enum_variant)] // one per optimisation or per grid thread, never in bulk
 pub(crate) enum Engine<V: VehicleModel> {
     SecondOrder(Evaluator<V>),
     Composed(Composed<V>),
+    Spectral(SpectralEngine<V>),
 }
 
 impl<V: VehicleModel> Engine<V> {
@@ -150,7 +152,11 @@ impl<V: VehicleModel> Engine<V> {
         names: &[&str],
         weighted: bool,
     ) -> Result<Self, ResponseError> {
-        if weighted || !excitation.shape().is_white() {
+        if !excitation.shape().is_rational() {
+            Ok(Engine::Spectral(SpectralEngine::new(
+                vehicle, excitation, names, weighted,
+            )?))
+        } else if weighted || !excitation.shape().is_white() {
             Ok(Engine::Composed(Composed::new(
                 vehicle, excitation, names, weighted,
             )?))
@@ -169,6 +175,7 @@ impl<V: VehicleModel> Engine<V> {
         match self {
             Engine::SecondOrder(e) => e.response(values),
             Engine::Composed(e) => e.response(values),
+            Engine::Spectral(e) => e.response(values),
         }
     }
 
@@ -183,6 +190,7 @@ impl<V: VehicleModel> Engine<V> {
         match self {
             Engine::SecondOrder(e) => e.gradient(combination),
             Engine::Composed(e) => e.gradient(combination),
+            Engine::Spectral(e) => e.gradient(combination),
         }
     }
 }

@@ -111,67 +111,63 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
         });
     }
     let design = vehicle.design_parameters();
-    let rows: Vec<Result<Vec<f64>, OptimError>> =
-        // a waviness other than 2 has no prepared engine: every point by the spectral route
-        if design.contains(&x.0)
-            && design.contains(&y.0)
-            && x.0 != y.0
-            && excitation.shape().is_rational()
-        {
-            // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
-            // computed from the same prepared state, so the result does not depend on the threads.
-            let prepared = Engine::new(
-                vehicle,
-                excitation,
-                &[x.0, y.0],
-                index == Index::ComfortIso2631,
-            )?;
-            y.1.par_iter()
-                .map_init(
-                    || prepared.clone(),
-                    |eval, &yv| {
-                        let row =
-                            x.1.iter()
-                                .map(|&xv| {
-                                    // a value the model rejects is a vehicle error, as on the
-                                    // general path
-                                    let typed = |e| match e {
-                                        ResponseError::Vehicle(v) => OptimError::Vehicle(v),
-                                        e => OptimError::Response(e),
-                                    };
-                                    match eval {
-                                        // the indices alone, without assembling the wheels
-                                        Engine::SecondOrder(e) => {
-                                            let j = e.evaluate(&[xv, yv]).map_err(typed)?;
-                                            Ok(if index == Index::Comfort { j.j1 } else { j.j2 })
-                                        }
-                                        Engine::Composed(e) => {
-                                            Ok(index.of(&e.response(&[xv, yv]).map_err(typed)?))
-                                        }
-                                    }
-                                })
-                                .collect::<Result<Vec<f64>, OptimError>>();
-                        progress();
-                        row
-                    },
-                )
-                .collect()
-        } else {
-            y.1.par_iter()
-                .map(|&yv| {
-                    let base = vehicle.with_parameter(y.0, yv)?;
-                    let row =
-                        x.1.iter()
-                            .map(|&xv| {
-                                let v = base.with_parameter(x.0, xv)?;
-                                Ok(index.of(&respond(&v, excitation, index)?))
-                            })
-                            .collect::<Result<Vec<f64>, OptimError>>();
+    let rows: Vec<Result<Vec<f64>, OptimError>> = if design.contains(&x.0)
+        && design.contains(&y.0)
+        && x.0 != y.0
+    {
+        // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
+        // computed from the same prepared state, so the result does not depend on the threads.
+        let prepared = Engine::new(
+            vehicle,
+            excitation,
+            &[x.0, y.0],
+            index == Index::ComfortIso2631,
+        )?;
+        y.1.par_iter()
+            .map_init(
+                || prepared.clone(),
+                |eval, &yv| {
+                    let row = x
+                        .1
+                        .iter()
+                        .map(|&xv| {
+                            // a value the model rejects is a vehicle error, as on the
+                            // general path
+                            let typed = |e| match e {
+                                ResponseError::Vehicle(v) => OptimError::Vehicle(v),
+                                e => OptimError::Response(e),
+                            };
+                            match &mut *eval {
+                                // the indices alone, without assembling the wheels
+                                Engine::SecondOrder(e) => {
+                                    let j = e.evaluate(&[xv, yv]).map_err(typed)?;
+                                    Ok(if index == Index::Comfort { j.j1 } else { j.j2 })
+                                }
+                                other => Ok(index.of(&other.response(&[xv, yv]).map_err(typed)?)),
+                            }
+                        })
+                        .collect::<Result<Vec<f64>, OptimError>>();
                     progress();
                     row
-                })
-                .collect()
-        };
+                },
+            )
+            .collect()
+    } else {
+        y.1.par_iter()
+            .map(|&yv| {
+                let base = vehicle.with_parameter(y.0, yv)?;
+                let row =
+                    x.1.iter()
+                        .map(|&xv| {
+                            let v = base.with_parameter(x.0, xv)?;
+                            Ok(index.of(&respond(&v, excitation, index)?))
+                        })
+                        .collect::<Result<Vec<f64>, OptimError>>();
+                progress();
+                row
+            })
+            .collect()
+    };
     let mut out = Vec::with_capacity(x.1.len() * y.1.len());
     for r in rows {
         out.extend(r?);

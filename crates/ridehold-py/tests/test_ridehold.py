@@ -214,8 +214,7 @@ def test_shaped_roads_and_the_iso_objective_equal_the_cli(tmp_path):
     )
     wavy = ridehold.Vehicle.from_toml(PITCH).with_road(waviness=2.5)
     assert wavy.evaluate()["j2"] < ridehold.Vehicle.from_toml(PITCH).evaluate()["j2"]
-    with pytest.raises(ValueError, match="spectral route"):
-        wavy.optimise("road-holding")
+    assert wavy.optimise("road-holding", vary=["front.damping", "rear.damping"])["converged"]
     with pytest.raises(ValueError, match="waviness"):
         car.with_road(waviness=7.0)
     a = ridehold.road_profile(100.0, 0.1, road="B", waviness=3.0, cutoff=0.01)

@@ -133,10 +133,35 @@ pub struct Composed<V: VehicleModel> {
 }
 
 /// $(\partial C, \partial K)$ of one design parameter.
-type Slope = (DMatrix<f64>, DMatrix<f64>);
+pub(crate) type Slope = (DMatrix<f64>, DMatrix<f64>);
+
+/// `parameters` as the model's own names.
+///
+/// # Errors
+/// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's.
+pub(crate) fn design_names<V: VehicleModel>(
+    vehicle: &V,
+    parameters: &[&str],
+) -> Result<Vec<&'static str>, ResponseError> {
+    parameters
+        .iter()
+        .map(|p| {
+            vehicle
+                .design_parameters()
+                .iter()
+                .find(|d| *d == p)
+                .copied()
+                .ok_or_else(|| ResponseError::NotADesignParameter {
+                    name: (*p).to_string(),
+                    model: vehicle.model_name(),
+                    known: vehicle.design_parameters().join(", "),
+                })
+        })
+        .collect()
+}
 
 /// The design slopes of `vehicle` in `names`.
-fn slopes<V: VehicleModel>(
+pub(crate) fn slopes<V: VehicleModel>(
     vehicle: &V,
     names: &[&'static str],
 ) -> Result<Vec<Slope>, ResponseError> {
@@ -166,19 +191,7 @@ impl<V: VehicleModel> Composed<V> {
                 waviness: shape.waviness(),
             });
         }
-        let mut names = Vec::with_capacity(parameters.len());
-        for p in parameters {
-            match vehicle.design_parameters().iter().find(|d| *d == p) {
-                Some(d) => names.push(*d),
-                None => {
-                    return Err(ResponseError::NotADesignParameter {
-                        name: (*p).to_string(),
-                        model: vehicle.model_name(),
-                        known: vehicle.design_parameters().join(", "),
-                    })
-                }
-            }
-        }
+        let names = design_names(vehicle, parameters)?;
         let system = vehicle.system();
         let state = StateSpace::new(&system, &vehicle.outputs())?;
         let mass_inverse = system

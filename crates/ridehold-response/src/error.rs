@@ -143,6 +143,16 @@ pub enum ResponseError {
         /// The output's name.
         name: String,
     },
+    /// An output of road-height differences (the full car's warp) on a road of waviness
+    /// $w \ge 3$ without a cut-off: the difference's PSD $\propto \omega^{2-w}$ at
+    /// $\omega \to 0$ has no finite integral.
+    #[error("output {name:?} has no stationary variance on a road of waviness {waviness} without a cut-off: its road-height difference has a spectrum ~ omega^(2 - w) at long wavelengths (set road.cutoff, or a waviness below 3)")]
+    NonStationaryOnWaviness {
+        /// The output's name.
+        name: String,
+        /// The waviness $w$.
+        waviness: f64,
+    },
     /// An output of a kind this version of the engine does not know (the model's quantity
     /// enum is non-exhaustive).
     #[error("output {name:?} is of a kind this engine cannot evaluate")]

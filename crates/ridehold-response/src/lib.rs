@@ -42,6 +42,7 @@ mod road_height;
 mod simulate;
 mod spectra;
 mod spectral;
+mod spectral_engine;
 mod stability;
 mod state_space;
 
@@ -64,4 +65,5 @@ pub use spectral::{
     spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,
     SPECTRAL_TOLERANCE,
 };
+pub use spectral_engine::SpectralEngine;
 pub use state_space::{StateOutput, StateSpace};

@@ -142,8 +142,10 @@ impl Integrand<'_> {
                     None => out[i] += h.norm_sqr() - lead.norm_sqr() / denominator,
                     Some((shape, speed)) => {
                         // g r with sum g != 0 (a road with a cut-off): the track's own height
-                        // (sum g) r_lead, r_lead = w / (i omega)
-                        if net != 0.0 {
+                        // (sum g) r_lead, r_lead = w / (i omega); without a cut-off the sums
+                        // were certified to cancel (`RoadHeights::new`) and `net` is rounding,
+                        // whose 1/omega would make a divergent integrand of nothing
+                        if net != 0.0 && shape.cutoff() > 0.0 {
                             h += Complex::new(0.0, -net / omega);
                         }
                         out[i] += shape.velocity_ratio(omega, speed) * h.norm_sqr();
@@ -276,6 +278,20 @@ pub fn spectral_variances_on(
 ) -> Result<SpectralVariances, ResponseError> {
     if shape.cutoff() == 0.0 {
         RoadHeights::new(state, tracks, 1.0)?;
+        // a road-height difference r(t) - r(t - tau) has the PSD |1 - e^{-i w tau}|^2 G_d,
+        // ~ tau^2 omega^(2 - w) at omega -> 0: no finite variance from w = 3 on
+        if shape.waviness() >= 3.0 {
+            if let Some(o) = state
+                .outputs
+                .iter()
+                .find(|o| o.road.iter().any(|&g| g != 0.0))
+            {
+                return Err(ResponseError::NonStationaryOnWaviness {
+                    name: o.name.to_string(),
+                    waviness: shape.waviness(),
+                });
+            }
+        }
     }
     if !(speed.is_finite() && speed > 0.0) {
         return Err(ResponseError::Road(ridehold_road::RoadError::NotPositive {

@@ -189,3 +189,87 @@ fn gradients_match_finite_differences() {
         }
     }
 }
+
+/// The spectral engine (values by the spectral route, gradients by polarisation of the tangent
+/// system): on waviness 2 with a cut-off it equals the composed engine, values to 1e-8 and
+/// gradients to 1e-6; on waviness 2.5 and 3 (with a cut-off for the full car's warp) its
+/// gradients equal the fourth-order stencil of its own values to 1e-5 (the values carry the
+/// quadrature's 1e-10, over a step of 1e-3).
+#[test]
+fn spectral_engine_values_and_gradients() {
+    use ridehold_response::SpectralEngine;
+    let pitch: ridehold_vehicle::Vehicle = pitch_table_5_2().into();
+    let full: ridehold_vehicle::Vehicle = FullCar::example().into();
+    let names = ["front.damping", "rear.spring_stiffness", "rear.damping"];
+    let combination = [
+        (Measure::Index(Index::ComfortIso2631), 1.0),
+        (Measure::Index(Index::RoadHolding), 2e-4),
+        (Measure::SuspensionDeflection(0), 10.0),
+    ];
+    for car in [&pitch, &full] {
+        let x0: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+        let base = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+        // against the composed engine
+        let ex = base.with_shape(RoadShape::new(2.0, 0.02).unwrap());
+        let mut spectral = SpectralEngine::new(car, &ex, &names, true).unwrap();
+        let mut composed = Composed::new(car, &ex, &names, true).unwrap();
+        let a = spectral.response(&x0).unwrap();
+        let b = composed.response(&x0).unwrap();
+        assert!(rel(a.j1, b.j1) < 1e-8 && rel(a.j2, b.j2) < 1e-8);
+        let (ia, ib) = (a.iso2631.unwrap(), b.iso2631.unwrap());
+        assert!(rel(ia.total, ib.total) < 1e-8, "{} {}", ia.total, ib.total);
+        let (_, ga) = spectral.gradient(&combination).unwrap();
+        let (_, gb) = composed.gradient(&combination).unwrap();
+        for k in 0..names.len() {
+            assert!(
+                (ga[k] - gb[k]).abs()
+                    <= 1e-6
+                        * gb[k]
+                            .abs()
+                            .max(1e-3 * gb.iter().map(|g| g.abs()).fold(0.0, f64::max)),
+                "{} {}: spectral {} composed {}",
+                car.model_name(),
+                names[k],
+                ga[k],
+                gb[k]
+            );
+        }
+        // against its own values on a road no state realises
+        for (w, nc) in [(2.5, 0.0), (3.0, 0.01)] {
+            let ex = base.with_shape(RoadShape::new(w, nc).unwrap());
+            let mut e = SpectralEngine::new(car, &ex, &names, true).unwrap();
+            let mut value = |x: &[f64]| {
+                let r = e.response(x).unwrap();
+                combination
+                    .iter()
+                    .map(|(m, c)| c * m.of(&r).unwrap())
+                    .sum::<f64>()
+            };
+            let f0 = value(&x0);
+            let mut g = vec![0.0; names.len()];
+            for k in 0..names.len() {
+                let h = 1e-3 * x0[k];
+                let mut at = |t: f64| {
+                    let mut x = x0.clone();
+                    x[k] += t * h;
+                    value(&x)
+                };
+                g[k] = (8.0 * (at(1.0) - at(-1.0)) - (at(2.0) - at(-2.0))) / (12.0 * h);
+            }
+            let mut e = SpectralEngine::new(car, &ex, &names, true).unwrap();
+            e.response(&x0).unwrap();
+            let (v, exact) = e.gradient(&combination).unwrap();
+            assert!(rel(v, f0) < 1e-14);
+            for k in 0..names.len() {
+                assert!(
+                    (exact[k] - g[k]).abs() <= 1e-5 * g[k].abs().max(1e-3 * f0 / x0[k]),
+                    "{} w {w} {}: exact {} stencil {}",
+                    car.model_name(),
+                    names[k],
+                    exact[k],
+                    g[k]
+                );
+            }
+        }
+    }
+}
