@@ -43,6 +43,8 @@
 //! design parameters enter $C$ and $K$ only (affinely, [`VehicleModel::sensitivity`]), so
 //! $\partial F = M^{-1}\partial K$, $\partial H = M^{-1}\partial C$, $\partial S = -K^{-1}\partial KS$.
 
+mod modal;
+
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
@@ -129,7 +131,12 @@ pub struct Composed<V: VehicleModel> {
     /// (the weighting filters' states span ten orders of magnitude unscaled); every solve
     /// runs on $\tilde A = D^{-1}A_zD$, $\tilde B = D^{-1}B_z$, $\tilde c = Dc$.
     scaling: DVector<f64>,
+    /// On a white road: each filter in modal coordinates with its output's acceleration
+    /// coefficients, for the fast path of the values ([`modal`]).
+    modal: Vec<(modal::ModalFilter, Vec<f64>)>,
     last: Option<Solved>,
+    /// The point of a fast-path evaluation, solved densely only if a gradient is asked.
+    pending: Option<Vec<f64>>,
 }
 
 /// $(\partial C, \partial K)$ of one design parameter.
@@ -251,7 +258,9 @@ impl<V: VehicleModel> Composed<V> {
             filters,
             width,
             scaling: DVector::from_element(width, 1.0),
+            modal: Vec::new(),
             last: None,
+            pending: None,
         };
         // the outputs' kinds are checked once here
         for out in vehicle.outputs() {
@@ -266,6 +275,26 @@ impl<V: VehicleModel> Composed<V> {
         }
         let (a, _) = engine.assemble(&state);
         engine.scaling = crate::expm::balance(&a).1;
+        if engine.plant.is_some() {
+            let outputs = vehicle.outputs();
+            let mut modal = Vec::with_capacity(engine.filters.len());
+            for f in &engine.filters {
+                let weighting = if f.axis == 0 {
+                    Weighting::Wk
+                } else {
+                    Weighting::Wd
+                };
+                let Quantity::Acceleration(c) = &outputs[f.output].quantity else {
+                    modal.clear();
+                    break;
+                };
+                modal.push((
+                    modal::ModalFilter::new(weighting)?,
+                    c.iter().copied().collect(),
+                ));
+            }
+            engine.modal = modal;
+        }
         Ok(engine)
     }
 
@@ -288,6 +317,85 @@ impl<V: VehicleModel> Composed<V> {
     /// [`CERTIFIED_TOLERANCE`]; the errors of the plant's evaluator.
     pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
         self.last = None;
+        self.pending = None;
+        if !self.modal.is_empty() {
+            match self.fast_response(values) {
+                Ok(r) => {
+                    self.pending = Some(values.to_vec());
+                    return Ok(r);
+                }
+                // a filter pole on a plant pole: the dense route
+                Err(ResponseError::Inaccurate { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        self.dense_response(values)
+    }
+
+    /// The white road's fast path: the plant by its prepared evaluator, the filters in modal
+    /// coordinates ([`modal`]).
+    fn fast_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        let Some(plant) = self.plant.as_mut() else {
+            return Err(ResponseError::NotWeighted);
+        };
+        let mut response = plant.response(values)?;
+        let (f, h) = plant.f_and_h();
+        let n = (f.len() as f64).sqrt().round() as usize;
+        let w = 2 * n;
+        let mut a = vec![0.0; w * w];
+        for i in 0..n {
+            a[i * w + n + i] = 1.0;
+            for j in 0..n {
+                a[(n + i) * w + j] = -f[i * n + j];
+                a[(n + i) * w + n + j] = -h[i * n + j];
+            }
+        }
+        let a_matrix = DMatrix::from_row_slice(w, w, &a);
+        let b = plant.input_columns();
+        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
+            let bj = DVector::from_column_slice(&b[j * w..(j + 1) * w]);
+            crate::expm::expm_action(&a_matrix, tau, &bj)
+                .map(|v| v.iter().copied().collect())
+                .unwrap_or_else(|_| vec![f64::NAN; w])
+        };
+        let p = plant.covariance();
+        let pairs = plant.noise();
+        let mut weighted = [0.0f64; 3];
+        let mut work = Vec::new();
+        for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
+            // the head acceleration's row [-F^T c; -H^T c]
+            let mut acc = vec![0.0; w];
+            for j in 0..n {
+                for i in 0..n {
+                    acc[j] -= f[i * n + j] * c[i];
+                    acc[n + j] -= h[i * n + j] * c[i];
+                }
+            }
+            let v = modal.variance(&a, p, b, &acc, pairs, self.intensity, &exp_b, &mut work)?;
+            if !v.is_finite() {
+                return Err(ResponseError::NotFinite {
+                    quantity: "a weighted variance",
+                });
+            }
+            weighted[filter.axis] += v.max(0.0);
+        }
+        let [vertical, fore_aft, lateral] = weighted.map(f64::sqrt);
+        let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+        response.iso2631 = Some(Iso2631 {
+            vertical,
+            fore_aft,
+            lateral,
+            total,
+            comfort: comfort_reaction(total),
+        });
+        for (name, &v) in self.names.iter().zip(values) {
+            self.vehicle = self.vehicle.with_parameter(name, v)?;
+        }
+        Ok(response)
+    }
+
+    /// [`Self::response`] by the dense composed state, certified by its dual.
+    fn dense_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
         if values.len() != self.names.len() {
             return Err(ResponseError::Count {
                 quantity: "parameter values",
@@ -499,6 +607,11 @@ impl<V: VehicleModel> Composed<V> {
         &mut self,
         combination: &[(Measure, f64)],
     ) -> Result<(f64, Vec<f64>), ResponseError> {
+        if self.last.is_none() {
+            if let Some(values) = self.pending.take() {
+                self.dense_response(&values)?;
+            }
+        }
         let Some(s) = self.last.as_ref() else {
             return Err(ResponseError::NotEvaluated);
         };

@@ -429,6 +429,21 @@ impl<V: VehicleModel> Evaluator<V> {
         &self.ws.variances
     }
 
+    /// $F = M^{-1}K$ and $H = M^{-1}C$ of the last evaluation, row-major $n\times n$.
+    pub(crate) fn f_and_h(&self) -> (&[f64], &[f64]) {
+        (&self.ws.f, &self.ws.h)
+    }
+
+    /// $B = [-S; 0]$ of the last evaluation, one column of $2n$ per input.
+    pub(crate) fn input_columns(&self) -> &[f64] {
+        &self.ws.b
+    }
+
+    /// The noise pairs of the road's tracks.
+    pub(crate) fn noise(&self) -> &[NoisePair] {
+        &self.noise
+    }
+
     /// The names of the outputs.
     pub fn output_names(&self) -> impl Iterator<Item = &'static str> + '_ {
         self.outputs.iter().map(|o| o.name)

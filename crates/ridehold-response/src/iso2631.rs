@@ -61,6 +61,19 @@ impl Section {
 }
 
 impl Weighting {
+    /// The poles of the weighting, those of its sections' denominators $s^2 + a_1s + a_0$ (the
+    /// eigenvalues of [`Self::realisation`]'s block triangular $A_f$, in its state order).
+    pub(crate) fn poles(self) -> Vec<Complex<f64>> {
+        self.sections()
+            .iter()
+            .flat_map(|s| {
+                let (a1, a0) = (s.a[1], s.a[0]);
+                let d = Complex::new(a1 * a1 - 4.0 * a0, 0.0).sqrt();
+                [(-a1 + d) * 0.5, (-a1 - d) * 0.5]
+            })
+            .collect()
+    }
+
     /// The four (or three) sections of the weighting (module docs).
     fn sections(self) -> Vec<Section> {
         let w = |f: f64| 2.0 * std::f64::consts::PI * f;

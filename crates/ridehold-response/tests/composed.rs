@@ -168,7 +168,9 @@ fn gradients_match_finite_differences() {
             };
             let f0 = value(&mut engine, &x0);
             let (v, g) = engine.gradient(&combination).unwrap();
-            assert!(rel(v, f0) < 1e-14, "value {v} {f0}");
+            // the values come from the fast modal path, the gradient from the dense state: the
+            // two agree to rounding
+            assert!(rel(v, f0) < 1e-12, "value {v} {f0}");
             for k in 0..names.len() {
                 let h = 1e-4 * x0[k];
                 let mut at = |t: f64| {
@@ -269,6 +271,59 @@ fn spectral_engine_values_and_gradients() {
                     exact[k],
                     g[k]
                 );
+            }
+        }
+    }
+}
+
+/// The white road's fast path (filters in modal coordinates on the prepared plant) against
+/// `iso2631` (Bartels-Stewart on each augmented system, certified by the spectral route), at
+/// designs across the range the optimiser visits (0.2 to 5 times the file's rates): every
+/// weighted axis to 1e-9.
+#[test]
+fn the_modal_fast_path_equals_the_dense_state() {
+    let cases: Vec<(ridehold_vehicle::Vehicle, Vec<&str>)> = vec![
+        (
+            pitch_table_5_2().into(),
+            vec!["front.damping", "rear.spring_stiffness"],
+        ),
+        (
+            FullCar::example().into(),
+            vec!["front.damping", "rear.anti_roll_bar_stiffness"],
+        ),
+        (
+            roll(20e3, 1500.0, 8e3).into(),
+            vec!["damping", "spring_stiffness"],
+        ),
+    ];
+    for (car, names) in &cases {
+        for corr in [Correlation::Delayed, Correlation::InPhase] {
+            let ex = class(Iso8608Class::B, 25.0, corr);
+            let mut fast = Composed::new(car, &ex, names, true).unwrap();
+            let x0: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+            for (fa, fb) in [(1.0, 1.0), (0.2, 5.0), (5.0, 0.2), (0.5, 0.5)] {
+                let x = [x0[0] * fa, x0[1] * fb];
+                let a = fast.response(&x).unwrap().iso2631.unwrap();
+                let mut v = car.clone();
+                for (n, xv) in names.iter().zip(x) {
+                    v = v.with_parameter(n, xv).unwrap();
+                }
+                let b = iso2631(&v, &ex).unwrap();
+                for (axis, p, q) in [
+                    ("vertical", a.vertical, b.vertical),
+                    ("fore_aft", a.fore_aft, b.fore_aft),
+                    ("lateral", a.lateral, b.lateral),
+                ] {
+                    if q == 0.0 {
+                        assert!(p <= 1e-6 * a.total, "{} {axis}", car.model_name());
+                    } else {
+                        assert!(
+                            rel(p, q) < 1e-9,
+                            "{} {corr:?} {axis} at {x:?}: {p} {q}",
+                            car.model_name()
+                        );
+                    }
+                }
             }
         }
     }

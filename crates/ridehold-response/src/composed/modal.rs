@@ -1,0 +1,259 @@
+//! The weighted variances on a white road without the augmented Lyapunov equation: the fixed
+//! filters in their own modal coordinates, coupled to the prepared plant covariance by one
+//! complex linear solve per filter pole.
+//!
+//! A filter $\dot x_f = A_fx_f + b_fa^Tx$, $y = c_f^Tx_f$, driven by the head acceleration
+//! $a^Tx$ of the plant, has $A_f = V\,\mathrm{diag}(\mu_r)V^{-1}$ (its poles are its sections'
+//! and distinct). In $\xi = V^{-1}x_f$, with $\beta = V^{-1}b_f$ and $\gamma = V^Tc_f$, the blocks of
+//! the composed Lyapunov equation (`docs/theory.md` 12.4) reduce to
+//!
+//! $$ s_r = E[\xi_r\,a^Tx] = -\big(\beta_r\,(Pa)^T + \textstyle\sum q\,\phi_{r,j}\,b_k^T\big)v_r,
+//!    \qquad (A^T + \mu_rI)\,v_r = a, $$
+//!
+//! where the sum runs over the delayed pairs $(j, k, \tau)$ and
+//! $\phi_{r,j} = \beta_r\,u_r^T(e^{A\tau}b_j - e^{\mu_r\tau}b_j)$ with $(A^T - \mu_rI)\,u_r = a$ is
+//! the modal filter state at $\tau$ after a unit plant state $b_j$, and
+//!
+//! $$ \sigma_y^2 = \sum_{r,s}\gamma_r\bar\gamma_s\,\Pi_{rs}, \qquad
+//!    \Pi_{rs} = -\frac{\beta_r\bar s_s + s_r\bar\beta_s}{\mu_r + \bar\mu_s}. $$
+//!
+//! Per evaluation: one solve with $A^T + \mu_rI$ (and one with $A^T - \mu_rI$ for a delay) per
+//! pole of positive imaginary part, the conjugate poles by conjugation ($A$ is real).
+//! $A^T + \mu_rI$ is never singular ($\mathrm{Re}\,\mu_r < 0$ and the plant is stable);
+//! $A^T - \mu_rI$ is singular where a filter pole equals a plant pole, and a solve whose pivots
+//! span more than $10^{8}$ is refused, for the dense route to take over.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex;
+
+use crate::input::NoisePair;
+use crate::{ResponseError, Weighting};
+
+type C = Complex<f64>;
+
+/// A weighting in its modal coordinates.
+#[derive(Debug, Clone)]
+pub(crate) struct ModalFilter {
+    /// The poles of non-negative imaginary part (each conjugate pair once; none is real).
+    mu: Vec<C>,
+    beta: Vec<C>,
+    /// Every pole with its $\beta$, $\gamma$ (the pairs unfolded), for the double sum.
+    all: Vec<(C, C, C)>,
+}
+
+/// The largest ratio of pivots a solve may have before it is refused.
+const PIVOT_RATIO: f64 = 1e8;
+
+impl ModalFilter {
+    /// The modal form of `weighting`, with its eigenvectors from the null spaces of
+    /// $A_f - \mu_rI$ (complex SVD) and checked: $\|V M V^{-1} - A_f\| \le 10^{-10}\|A_f\|$.
+    ///
+    /// # Errors
+    /// [`ResponseError::Inaccurate`] when the decomposition does not reproduce $A_f$.
+    pub(crate) fn new(weighting: Weighting) -> Result<Self, ResponseError> {
+        let (a, b, c) = weighting.realisation();
+        let n = a.nrows();
+        let poles = weighting.poles();
+        let ac: DMatrix<C> = a.map(|v| C::new(v, 0.0));
+        let mut v = DMatrix::<C>::zeros(n, n);
+        for (r, &mu) in poles.iter().enumerate() {
+            let mut m = ac.clone();
+            for k in 0..n {
+                m[(k, k)] -= mu;
+            }
+            let svd = m.svd(false, true);
+            let vt = svd.v_t.ok_or(ResponseError::Singular)?;
+            // the right singular vector of the smallest singular value
+            let (k, _) =
+                svd.singular_values
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::INFINITY),
+                        |b, (i, &s)| if s < b.1 { (i, s) } else { b },
+                    );
+            for i in 0..n {
+                v[(i, r)] = vt[(k, i)].conj();
+            }
+        }
+        let vinv = v.clone().try_inverse().ok_or(ResponseError::Singular)?;
+        let diag = DMatrix::<C>::from_diagonal(&DVector::from_vec(poles.clone()));
+        let back = &v * diag * &vinv;
+        let error = (back - &ac).norm() / ac.norm();
+        if error.is_nan() || error > 1e-10 {
+            return Err(ResponseError::Inaccurate {
+                estimate: error,
+                tolerance: 1e-10,
+            });
+        }
+        let beta = &vinv * b.map(|x| C::new(x, 0.0));
+        let gamma = v.transpose() * c.map(|x| C::new(x, 0.0));
+        let all: Vec<(C, C, C)> = (0..n).map(|r| (poles[r], beta[r], gamma[r])).collect();
+        let upper: Vec<usize> = (0..n).filter(|&r| poles[r].im > 0.0).collect();
+        if upper.len() * 2 != n {
+            return Err(ResponseError::Singular);
+        }
+        Ok(ModalFilter {
+            mu: upper.iter().map(|&r| poles[r]).collect(),
+            beta: upper.iter().map(|&r| beta[r]).collect(),
+            all,
+        })
+    }
+
+    /// The weighted variance of the acceleration row `acc` (length $w$) of a plant with state
+    /// matrix `a` (row-major $w\times w$), covariance `p` (row-major) and input columns `b` (one
+    /// block of $w$ per input), on the noise `pairs` at `intensity`, with `exp_b(j, tau)`
+    /// $= e^{A\tau}b_j$.
+    ///
+    /// # Errors
+    /// [`ResponseError::Inaccurate`] for a solve too near singular (a filter pole on a plant
+    /// pole).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn variance(
+        &self,
+        a: &[f64],
+        p: &[f64],
+        b: &[f64],
+        acc: &[f64],
+        pairs: &[NoisePair],
+        intensity: f64,
+        exp_b: &dyn Fn(usize, f64) -> Vec<f64>,
+        work: &mut Vec<C>,
+    ) -> Result<f64, ResponseError> {
+        let w = acc.len();
+        let pa: Vec<f64> = (0..w)
+            .map(|i| (0..w).map(|j| p[i * w + j] * acc[j]).sum())
+            .collect();
+        let delayed: Vec<(usize, usize, f64, Vec<f64>)> = pairs
+            .iter()
+            .filter_map(|pair| match *pair {
+                NoisePair::Delayed { j, k, delay } => Some((j, k, delay, exp_b(j, delay))),
+                NoisePair::Same { .. } => None,
+            })
+            .collect();
+        let column = |j: usize| &b[j * w..(j + 1) * w];
+        // s_r for the upper poles; the lower ones are their conjugates
+        let mut s_upper = Vec::with_capacity(self.mu.len());
+        for (r, &mu) in self.mu.iter().enumerate() {
+            let v = solve_transposed_shift(a, w, mu, acc, work)?;
+            let mut s = self.beta[r] * dot_real(&pa, &v);
+            if !delayed.is_empty() {
+                let u = solve_transposed_shift(a, w, -mu, acc, work)?;
+                for (j, k, tau, phi) in &delayed {
+                    let growth = (mu * *tau).exp();
+                    let bj = column(*j);
+                    let mut x = C::new(0.0, 0.0);
+                    for i in 0..w {
+                        x += u[i] * (phi[i] - growth * bj[i]);
+                    }
+                    let phi_r = self.beta[r] * x;
+                    s += phi_r * dot_real(column(*k), &v) * intensity;
+                }
+            }
+            s_upper.push(-s);
+        }
+        // every pole's s: the upper ones, then the conjugates, matched to `all`
+        let s_of = |mu: C| -> C {
+            for (r, &m) in self.mu.iter().enumerate() {
+                if m == mu {
+                    return s_upper[r];
+                }
+                if m.conj() == mu {
+                    return s_upper[r].conj();
+                }
+            }
+            C::new(f64::NAN, 0.0)
+        };
+        let s: Vec<C> = self.all.iter().map(|&(mu, _, _)| s_of(mu)).collect();
+        let mut var = C::new(0.0, 0.0);
+        for (r, &(mr, br, gr)) in self.all.iter().enumerate() {
+            for (q, &(ms, bs, gs)) in self.all.iter().enumerate() {
+                let pi = -(br * s[q].conj() + s[r] * bs.conj()) / (mr + ms.conj());
+                var += gr * gs.conj() * pi;
+            }
+        }
+        // the sum is real to rounding (it is c^T P_ff c of a real P_ff)
+        if var.im.is_nan() || var.im.abs() > 1e-9 * var.re.abs().max(f64::MIN_POSITIVE) {
+            return Err(ResponseError::Inaccurate {
+                estimate: var.im.abs() / var.re.abs().max(f64::MIN_POSITIVE),
+                tolerance: 1e-9,
+            });
+        }
+        Ok(var.re)
+    }
+}
+
+/// $\sum_i x_iv_i$ for a real $x$.
+fn dot_real(x: &[f64], v: &[C]) -> C {
+    x.iter().zip(v).map(|(x, v)| v * *x).sum()
+}
+
+/// Solves $(A^T + \mu I)v = r$ for the real row-major $A$ ($w\times w$) by Gaussian elimination
+/// with partial pivoting in `work`.
+///
+/// # Errors
+/// [`ResponseError::Inaccurate`] when the pivots span more than [`PIVOT_RATIO`].
+fn solve_transposed_shift(
+    a: &[f64],
+    w: usize,
+    mu: C,
+    r: &[f64],
+    work: &mut Vec<C>,
+) -> Result<Vec<C>, ResponseError> {
+    work.clear();
+    work.resize(w * w, C::new(0.0, 0.0));
+    let m = work;
+    for i in 0..w {
+        for j in 0..w {
+            m[i * w + j] = C::new(a[j * w + i], 0.0);
+        }
+        m[i * w + i] += mu;
+    }
+    let mut x: Vec<C> = r.iter().map(|&v| C::new(v, 0.0)).collect();
+    let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
+    for col in 0..w {
+        let (piv, size) = (col..w)
+            .map(|i| (i, m[i * w + col].norm()))
+            .fold((col, -1.0), |b, x| if x.1 > b.1 { x } else { b });
+        largest = largest.max(size);
+        smallest = smallest.min(size);
+        if size == 0.0 {
+            return Err(ResponseError::Inaccurate {
+                estimate: f64::INFINITY,
+                tolerance: 1.0 / PIVOT_RATIO,
+            });
+        }
+        if piv != col {
+            for j in 0..w {
+                m.swap(piv * w + j, col * w + j);
+            }
+            x.swap(piv, col);
+        }
+        let d = m[col * w + col];
+        for i in col + 1..w {
+            let f = m[i * w + col] / d;
+            if f != C::new(0.0, 0.0) {
+                for j in col..w {
+                    let v = m[col * w + j];
+                    m[i * w + j] -= f * v;
+                }
+                let v = x[col];
+                x[i] -= f * v;
+            }
+        }
+    }
+    if smallest * PIVOT_RATIO < largest {
+        return Err(ResponseError::Inaccurate {
+            estimate: largest / smallest,
+            tolerance: PIVOT_RATIO,
+        });
+    }
+    for col in (0..w).rev() {
+        let mut v = x[col];
+        for j in col + 1..w {
+            v -= m[col * w + j] * x[j];
+        }
+        x[col] = v / m[col * w + col];
+    }
+    Ok(x)
+}
