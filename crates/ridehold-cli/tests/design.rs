@@ -5,10 +5,10 @@ mod common;
 use common::*;
 
 #[test]
-fn optimise_every_bundled_vehicle_both_objectives() {
+fn optimise_every_bundled_vehicle_every_objective() {
     for p in examples() {
         let f = p.to_str().unwrap();
-        for objective in ["comfort", "road-holding"] {
+        for objective in ["comfort", "road-holding", "comfort-iso2631"] {
             let v = json(&run(&["optimise", f, "--objective", objective, "--json"]));
             for key in [
                 "objective",
@@ -26,7 +26,7 @@ fn optimise_every_bundled_vehicle_both_objectives() {
             assert!(v["j"].as_f64().unwrap() <= v["qcm"]["j"].as_f64().unwrap() * (1.0 + 1e-9));
             let params = v["parameters"].as_object().unwrap();
             assert!(!params.is_empty());
-            if objective == "comfort" {
+            if objective != "road-holding" {
                 assert!(params.keys().all(|k| k.ends_with("damping")));
             }
         }

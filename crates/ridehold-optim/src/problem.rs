@@ -10,9 +10,9 @@ use argmin::core::{
 };
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
+pub(crate) use ridehold_response::Engine;
 use ridehold_response::{
-    evaluate, evaluate_weighted, Composed, Evaluator, Index, Measure, ResponseError, RideResponse,
-    RoadExcitation, SpectralEngine,
+    evaluate, evaluate_weighted, Index, Measure, ResponseError, RideResponse, RoadExcitation,
 };
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
@@ -126,73 +126,6 @@ pub(crate) enum Objective {
         r1: f64,
         r2: f64,
     },
-}
-
-/// The prepared engine of an optimisation: the second-order evaluator on a white road, the
-/// composed engine (`ridehold_response::Composed`) when the objective is the ISO 2631-1 total
-/// or the road has a cut-off, the spectral engine (`ridehold_response::SpectralEngine`) for a
-/// waviness other than 2. All give exact gradients.
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)] // one per optimisation or per grid thread, never in bulk
-pub(crate) enum Engine<V: VehicleModel> {
-    SecondOrder(Evaluator<V>),
-    Composed(Composed<V>),
-    Spectral(SpectralEngine<V>),
-}
-
-impl<V: VehicleModel> Engine<V> {
-    /// The engine for `vehicle` on `excitation` over `names`, with the weighting filters when
-    /// `weighted`.
-    ///
-    /// # Errors
-    /// The engines' own; [`ResponseError::NeedsSpectralRoute`] for a waviness other than 2.
-    pub(crate) fn new(
-        vehicle: &V,
-        excitation: &RoadExcitation,
-        names: &[&str],
-        weighted: bool,
-    ) -> Result<Self, ResponseError> {
-        if !excitation.shape().is_rational() {
-            Ok(Engine::Spectral(SpectralEngine::new(
-                vehicle, excitation, names, weighted,
-            )?))
-        } else if weighted || !excitation.shape().is_white() {
-            Ok(Engine::Composed(Composed::new(
-                vehicle, excitation, names, weighted,
-            )?))
-        } else {
-            Ok(Engine::SecondOrder(Evaluator::new(
-                vehicle, excitation, names,
-            )?))
-        }
-    }
-
-    /// The response at `values`.
-    ///
-    /// # Errors
-    /// The engine's.
-    pub(crate) fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
-        match self {
-            Engine::SecondOrder(e) => e.response(values),
-            Engine::Composed(e) => e.response(values),
-            Engine::Spectral(e) => e.response(values),
-        }
-    }
-
-    /// The value and exact gradient of a weighted sum of measures at the last point.
-    ///
-    /// # Errors
-    /// The engine's.
-    pub(crate) fn gradient(
-        &mut self,
-        combination: &[(Measure, f64)],
-    ) -> Result<(f64, Vec<f64>), ResponseError> {
-        match self {
-            Engine::SecondOrder(e) => e.gradient(combination),
-            Engine::Composed(e) => e.gradient(combination),
-            Engine::Spectral(e) => e.gradient(combination),
-        }
-    }
 }
 
 /// The response of `vehicle` on `excitation` with what `index` needs: the ISO 2631-1 weighted

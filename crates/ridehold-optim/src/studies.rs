@@ -111,63 +111,59 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
         });
     }
     let design = vehicle.design_parameters();
-    let rows: Vec<Result<Vec<f64>, OptimError>> = if design.contains(&x.0)
-        && design.contains(&y.0)
-        && x.0 != y.0
-    {
-        // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
-        // computed from the same prepared state, so the result does not depend on the threads.
-        let prepared = Engine::new(
-            vehicle,
-            excitation,
-            &[x.0, y.0],
-            index == Index::ComfortIso2631,
-        )?;
-        y.1.par_iter()
-            .map_init(
-                || prepared.clone(),
-                |eval, &yv| {
-                    let row = x
-                        .1
-                        .iter()
-                        .map(|&xv| {
-                            // a value the model rejects is a vehicle error, as on the
-                            // general path
-                            let typed = |e| match e {
-                                ResponseError::Vehicle(v) => OptimError::Vehicle(v),
-                                e => OptimError::Response(e),
-                            };
-                            match &mut *eval {
-                                // the indices alone, without assembling the wheels
-                                Engine::SecondOrder(e) => {
-                                    let j = e.evaluate(&[xv, yv]).map_err(typed)?;
-                                    Ok(if index == Index::Comfort { j.j1 } else { j.j2 })
-                                }
-                                other => Ok(index.of(&other.response(&[xv, yv]).map_err(typed)?)),
-                            }
-                        })
-                        .collect::<Result<Vec<f64>, OptimError>>();
+    let rows: Vec<Result<Vec<f64>, OptimError>> =
+        if design.contains(&x.0) && design.contains(&y.0) && x.0 != y.0 {
+            // Springs and dampers: one prepared evaluator, cloned per thread. Every point is
+            // computed from the same prepared state, so the result does not depend on the threads.
+            let prepared = Engine::new(
+                vehicle,
+                excitation,
+                &[x.0, y.0],
+                index == Index::ComfortIso2631,
+            )?;
+            y.1.par_iter()
+                .map_init(
+                    || prepared.clone(),
+                    |eval, &yv| {
+                        let row =
+                            x.1.iter()
+                                .map(|&xv| {
+                                    // a value the model rejects is a vehicle error, as on the
+                                    // general path
+                                    let typed = |e| match e {
+                                        ResponseError::Vehicle(v) => OptimError::Vehicle(v),
+                                        e => OptimError::Response(e),
+                                    };
+                                    if index == Index::ComfortIso2631 {
+                                        Ok(index.of(&eval.response(&[xv, yv]).map_err(typed)?))
+                                    } else {
+                                        // the indices alone, without assembling the wheels
+                                        let j = eval.evaluate(&[xv, yv]).map_err(typed)?;
+                                        Ok(if index == Index::Comfort { j.j1 } else { j.j2 })
+                                    }
+                                })
+                                .collect::<Result<Vec<f64>, OptimError>>();
+                        progress();
+                        row
+                    },
+                )
+                .collect()
+        } else {
+            y.1.par_iter()
+                .map(|&yv| {
+                    let base = vehicle.with_parameter(y.0, yv)?;
+                    let row =
+                        x.1.iter()
+                            .map(|&xv| {
+                                let v = base.with_parameter(x.0, xv)?;
+                                Ok(index.of(&respond(&v, excitation, index)?))
+                            })
+                            .collect::<Result<Vec<f64>, OptimError>>();
                     progress();
                     row
-                },
-            )
-            .collect()
-    } else {
-        y.1.par_iter()
-            .map(|&yv| {
-                let base = vehicle.with_parameter(y.0, yv)?;
-                let row =
-                    x.1.iter()
-                        .map(|&xv| {
-                            let v = base.with_parameter(x.0, xv)?;
-                            Ok(index.of(&respond(&v, excitation, index)?))
-                        })
-                        .collect::<Result<Vec<f64>, OptimError>>();
-                progress();
-                row
-            })
-            .collect()
-    };
+                })
+                .collect()
+        };
     let mut out = Vec::with_capacity(x.1.len() * y.1.len());
     for r in rows {
         out.extend(r?);

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use ridehold_cli::report;
 use ridehold_cli::scenario::{self, Overrides, Scenario};
 use ridehold_optim::{Bounds, OptimError, Options};
-use ridehold_response::{Correlation, Evaluator, ResponseError, RoadExcitation};
+use ridehold_response::{Correlation, Engine, ResponseError, RoadExcitation};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
 create_exception!(
@@ -313,19 +313,21 @@ impl PyVehicle {
         to_python(py, &report::eval_json(&self.scenario, &r, &iso))
     }
 
-    /// A vectorised evaluator of J1 and J2 over the named design parameters.
+    /// A vectorised evaluator of J1 and J2 over the named design parameters, on the vehicle's
+    /// road whatever its shape (the engine the road needs: `ridehold_response::Engine`).
     #[pyo3(signature = (parameters, threads=None))]
     fn evaluator(&self, parameters: Vec<String>, threads: Option<usize>) -> PyResult<PyEvaluator> {
         let ex = self.excitation()?;
         let names: Vec<&str> = parameters.iter().map(String::as_str).collect();
         let v = &self.scenario.vehicle;
         let evaluator =
-            Evaluator::new(v, &ex, &names).map_err(|e| response_error(&self.source, v, &e))?;
+            Engine::new(v, &ex, &names, false).map_err(|e| response_error(&self.source, v, &e))?;
         if threads == Some(0) {
             return Err(PyValueError::new_err("threads: must be at least 1"));
         }
         Ok(PyEvaluator {
             evaluator,
+            vehicle: v.clone(),
             parameters,
             threads,
             source: self.source.clone(),
@@ -472,7 +474,8 @@ impl PyVehicle {
 /// J1 and J2 over chosen design parameters, for many designs at once.
 #[pyclass(module = "ridehold", name = "Evaluator")]
 struct PyEvaluator {
-    evaluator: Evaluator<Vehicle>,
+    evaluator: Engine<Vehicle>,
+    vehicle: Vehicle,
     parameters: Vec<String>,
     threads: Option<usize>,
     source: PathBuf,
@@ -528,7 +531,7 @@ impl PyEvaluator {
             match r {
                 Ok([j1, j2]) => out.extend([j1, j2]),
                 Err((i, e)) => {
-                    let err = response_error(&self.source, prototype.vehicle(), &e);
+                    let err = response_error(&self.source, &self.vehicle, &e);
                     let message = format!("row {i}: {}", err.value(py));
                     return Err(if is_numerical(&e) {
                         NumericalError::new_err(message)

@@ -212,6 +212,12 @@ def test_shaped_roads_and_the_iso_objective_equal_the_cli(tmp_path):
         car.pareto(points=3, comfort="comfort-iso2631"),
         cli("pareto", str(shaped), "--points", "3", "--comfort", "comfort-iso2631", "--json"),
     )
+    # the vectorised evaluator on the shaped road equals grid
+    ev = car.evaluator(["front.damping", "rear.damping"])
+    rows = np.array([[1000.0, 1800.0], [1500.0, 1800.0], [1000.0, 2400.0], [1500.0, 2400.0]])
+    grid = cli("grid", str(shaped), "--objective", "road-holding", "--x", "front.damping=1000:1500:2",
+               "--y", "rear.damping=1800:2400:2", "--json")
+    assert np.allclose(ev.evaluate(rows)[:, 1], grid["j"], rtol=1e-12, atol=0.0)
     wavy = ridehold.Vehicle.from_toml(PITCH).with_road(waviness=2.5)
     assert wavy.evaluate()["j2"] < ridehold.Vehicle.from_toml(PITCH).evaluate()["j2"]
     assert wavy.optimise("road-holding", vary=["front.damping", "rear.damping"])["converged"]

@@ -29,6 +29,7 @@
 //! ```
 
 mod composed;
+mod engine;
 mod error;
 mod evaluator;
 pub mod expm;
@@ -47,6 +48,7 @@ mod stability;
 mod state_space;
 
 pub use composed::Composed;
+pub use engine::Engine;
 pub use error::ResponseError;
 pub use evaluator::{Evaluator, Indices};
 pub use gradient::{index_gradient, measure_gradient, Index, IndexGradient, Measure};
