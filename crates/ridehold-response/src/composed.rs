@@ -135,8 +135,9 @@ pub struct Composed<V: VehicleModel> {
     /// coefficients, for the fast path of the values ([`modal`]).
     modal: Vec<(modal::ModalFilter, Vec<f64>)>,
     last: Option<Solved>,
-    /// The point of a fast-path evaluation, solved densely only if a gradient is asked.
-    pending: Option<Vec<f64>>,
+    /// The point and response of a fast-path evaluation, solved densely only if a gradient is
+    /// asked (the gradient then reports the fast path's values, which the caller saw).
+    pending: Option<(Vec<f64>, RideResponse)>,
 }
 
 /// $(\partial C, \partial K)$ of one design parameter.
@@ -321,7 +322,7 @@ impl<V: VehicleModel> Composed<V> {
         if !self.modal.is_empty() {
             match self.fast_response(values) {
                 Ok(r) => {
-                    self.pending = Some(values.to_vec());
+                    self.pending = Some((values.to_vec(), r.clone()));
                     return Ok(r);
                 }
                 // a filter pole on a plant pole: the dense route
@@ -608,8 +609,11 @@ impl<V: VehicleModel> Composed<V> {
         combination: &[(Measure, f64)],
     ) -> Result<(f64, Vec<f64>), ResponseError> {
         if self.last.is_none() {
-            if let Some(values) = self.pending.take() {
+            if let Some((values, fast)) = self.pending.take() {
                 self.dense_response(&values)?;
+                if let Some(s) = self.last.as_mut() {
+                    s.response = fast;
+                }
             }
         }
         let Some(s) = self.last.as_ref() else {

@@ -168,9 +168,8 @@ fn gradients_match_finite_differences() {
             };
             let f0 = value(&mut engine, &x0);
             let (v, g) = engine.gradient(&combination).unwrap();
-            // the values come from the fast modal path, the gradient from the dense state: the
-            // two agree to rounding
-            assert!(rel(v, f0) < 1e-12, "value {v} {f0}");
+            // the gradient reports the values the response gave (the fast modal path's)
+            assert!(rel(v, f0) < 1e-14, "value {v} {f0}");
             for k in 0..names.len() {
                 let h = 1e-4 * x0[k];
                 let mut at = |t: f64| {
