@@ -62,13 +62,63 @@ use crate::{
 struct Filter {
     /// The plant output it weighs.
     output: usize,
-    /// 0 vertical, 1 fore-aft, 2 lateral.
+    /// 0 vertical, 1 fore-aft, 2 lateral, for an ISO 2631-1 weighting; 3 + k for the k-th
+    /// [`OutputFilter`] of [`Composed::with_filters`].
     axis: usize,
     a: DMatrix<f64>,
     b: DVector<f64>,
     c: DVector<f64>,
     /// Its first state in $z$.
     offset: usize,
+}
+
+/// The first axis number of a user's filter ([`Filter::axis`]).
+const CUSTOM: usize = 3;
+
+/// A strictly proper linear filter on one of the model's outputs $y$:
+/// $\dot x_f = A_fx_f + b_fy$, $y_f = c_f^Tx_f$, appended to the composed state
+/// ([`Composed::with_filters`]): a seat, a human-body model, a sensor. $y_f$'s RMS is
+/// [`Composed::filtered`] and its gradient [`Measure::Filtered`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFilter {
+    /// The filtered output's name.
+    pub name: String,
+    /// The name of the model's output that drives it (one of [`VehicleModel::outputs`]).
+    pub output: String,
+    /// $A_f$ ($n_f\times n_f$, asymptotically stable).
+    pub a: DMatrix<f64>,
+    /// $b_f$ ($n_f$).
+    pub b: DVector<f64>,
+    /// $c_f$ ($n_f$).
+    pub c: DVector<f64>,
+}
+
+impl OutputFilter {
+    /// Checks the shapes and that $A_f$ is asymptotically stable.
+    ///
+    /// # Errors
+    /// [`ResponseError::Shape`]; [`ResponseError::Unstable`] or
+    /// [`ResponseError::StabilityUncertain`] for $A_f$.
+    fn check(&self) -> Result<(), ResponseError> {
+        let n = self.a.nrows();
+        for (quantity, rows, cols) in [
+            ("the filter's A_f", self.a.nrows(), self.a.ncols()),
+            ("the filter's b_f", self.b.nrows(), 1),
+            ("the filter's c_f", self.c.nrows(), 1),
+        ] {
+            let expected_cols = if quantity == "the filter's A_f" { n } else { 1 };
+            if rows != n || cols != expected_cols || n == 0 {
+                return Err(ResponseError::Shape {
+                    quantity,
+                    rows,
+                    cols,
+                    expected_rows: n.max(1),
+                    expected_cols,
+                });
+            }
+        }
+        RealSchur::new(&self.a)?.check_stable()
+    }
 }
 
 /// One solved point.
@@ -87,6 +137,8 @@ struct Solved {
     plant_variances: Vec<f64>,
     /// The weighted variances per axis at the road's intensity.
     weighted: [f64; 3],
+    /// The user's filters' variances at the road's intensity.
+    custom: Vec<f64>,
     response: RideResponse,
 }
 
@@ -134,6 +186,8 @@ pub struct Composed<V: VehicleModel> {
     /// On a white road: each filter in modal coordinates with its output's acceleration
     /// coefficients, for the fast path of the values ([`modal`]).
     modal: Vec<(modal::ModalFilter, Vec<f64>)>,
+    /// The names of the user's filters ([`OutputFilter::name`]).
+    custom_names: Vec<String>,
     last: Option<Solved>,
     /// The point and response of a fast-path evaluation, solved densely only if a gradient is
     /// asked (the gradient then reports the fast path's values, which the caller saw).
@@ -193,6 +247,50 @@ impl<V: VehicleModel> Composed<V> {
         parameters: &[&str],
         weighted: bool,
     ) -> Result<Self, ResponseError> {
+        Self::with_filters(vehicle, excitation, parameters, weighted, &[])
+    }
+
+    /// [`Self::new`] with the user's `filters` appended, each on one of the model's outputs
+    /// (module docs: how a filter plugs in). On a white road a filter's output must be a row
+    /// of the state (not the warp's road heights, which only a cut-off makes states).
+    ///
+    /// ```
+    /// use nalgebra::{DMatrix, DVector};
+    /// use ridehold_response::{Composed, Correlation, Measure, OutputFilter, RoadExcitation};
+    /// use ridehold_road::{Iso8608Class, Road};
+    /// use ridehold_vehicle::thesis;
+    ///
+    /// // a first-order seat low pass at 4 Hz on the head's vertical acceleration
+    /// let wc = 2.0 * std::f64::consts::PI * 4.0;
+    /// let seat = OutputFilter {
+    ///     name: "seat".into(),
+    ///     output: "vertical_acceleration".into(),
+    ///     a: DMatrix::from_element(1, 1, -wc),
+    ///     b: DVector::from_element(1, wc),
+    ///     c: DVector::from_element(1, 1.0),
+    /// };
+    /// let car = thesis::table_5_2_road_holding()?;
+    /// let road = RoadExcitation::new(Road::from_class(Iso8608Class::B), 25.0, Correlation::Delayed)?;
+    /// let mut e = Composed::with_filters(&car, &road, &["front.damping"], false, &[seat])?;
+    /// let r = e.response(&[1400.0])?;
+    /// let rms = e.filtered()[0].1;
+    /// assert!(rms > 0.0 && rms < r.vertical_acceleration_rms);
+    /// let (v, g) = e.gradient(&[(Measure::Filtered(0), 1.0)])?;
+    /// assert!(v == rms && g[0].is_finite());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Self::new`]; [`ResponseError::UnknownOutput`] for a filter on an output the model
+    /// does not have; [`ResponseError::NonStationaryOutput`] for one on the warp of a white
+    /// road; the filter's own shape and stability errors.
+    pub fn with_filters(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        parameters: &[&str],
+        weighted: bool,
+        custom: &[OutputFilter],
+    ) -> Result<Self, ResponseError> {
         let shape = excitation.shape();
         if !shape.is_rational() {
             return Err(ResponseError::NeedsSpectralRoute {
@@ -245,6 +343,37 @@ impl<V: VehicleModel> Composed<V> {
                 width += nf;
             }
         }
+        for (k, f) in custom.iter().enumerate() {
+            f.check()?;
+            let o = state
+                .outputs
+                .iter()
+                .position(|s| s.name == f.output)
+                .ok_or_else(|| ResponseError::UnknownOutput {
+                    name: f.output.clone(),
+                    known: state
+                        .outputs
+                        .iter()
+                        .map(|s| s.name)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
+            if cutoff_rate.is_none() && state.outputs[o].road.iter().any(|&g| g != 0.0) {
+                return Err(ResponseError::NonStationaryOutput {
+                    name: f.output.clone(),
+                });
+            }
+            let nf = f.a.nrows();
+            filters.push(Filter {
+                output: o,
+                axis: CUSTOM + k,
+                a: f.a.clone(),
+                b: f.b.clone(),
+                c: f.c.clone(),
+                offset: width,
+            });
+            width += nf;
+        }
         let mut engine = Composed {
             vehicle: vehicle.clone(),
             slopes: slopes(vehicle, &names)?,
@@ -260,6 +389,7 @@ impl<V: VehicleModel> Composed<V> {
             width,
             scaling: DVector::from_element(width, 1.0),
             modal: Vec::new(),
+            custom_names: custom.iter().map(|f| f.name.clone()).collect(),
             last: None,
             pending: None,
         };
@@ -276,7 +406,7 @@ impl<V: VehicleModel> Composed<V> {
         }
         let (a, _) = engine.assemble(&state);
         engine.scaling = crate::expm::balance(&a).1;
-        if engine.plant.is_some() {
+        if engine.plant.is_some() && custom.is_empty() {
             let outputs = vehicle.outputs();
             let mut modal = Vec::with_capacity(engine.filters.len());
             for f in &engine.filters {
@@ -460,14 +590,31 @@ impl<V: VehicleModel> Composed<V> {
         let quad = |c: &DVector<f64>| (c.transpose() * &p * c)[(0, 0)];
         let plant_variances: Vec<f64> = plant_rows.iter().map(quad).collect();
         let mut weighted = [0.0f64; 3];
+        let mut custom = vec![0.0; self.filters.len()];
         for (f, c) in self.filters.iter().zip(&filter_rows) {
-            weighted[f.axis] += quad(c);
+            match f.axis {
+                axis @ 0..CUSTOM => weighted[axis] += quad(c),
+                k => custom[k - CUSTOM] = quad(c),
+            }
         }
+        custom.truncate(self.filters.iter().filter(|f| f.axis >= CUSTOM).count());
         // the dual certificate over groups of outputs
         let mut groups: Vec<(Vec<&DVector<f64>>, f64)> = Vec::new();
         let iso_total: f64 = weighted.iter().sum();
-        if !filter_rows.is_empty() {
-            groups.push((filter_rows.iter().collect(), iso_total));
+        let iso_rows: Vec<&DVector<f64>> = self
+            .filters
+            .iter()
+            .zip(&filter_rows)
+            .filter(|(f, _)| f.axis < CUSTOM)
+            .map(|(_, c)| c)
+            .collect();
+        if !iso_rows.is_empty() {
+            groups.push((iso_rows, iso_total));
+        }
+        for (f, c) in self.filters.iter().zip(&filter_rows) {
+            if f.axis >= CUSTOM {
+                groups.push((vec![c], custom[f.axis - CUSTOM]));
+            }
         }
         if !plant_rows.is_empty() {
             let comfort: Vec<usize> = (0..state.outputs.len())
@@ -486,7 +633,12 @@ impl<V: VehicleModel> Composed<V> {
                 }
             }
         }
-        let all = [plant_variances.as_slice(), weighted.as_slice()].concat();
+        let all = [
+            plant_variances.as_slice(),
+            weighted.as_slice(),
+            custom.as_slice(),
+        ]
+        .concat();
         if !all.iter().all(|v| v.is_finite()) {
             return Err(ResponseError::NotFinite {
                 quantity: "a composed variance",
@@ -526,7 +678,7 @@ impl<V: VehicleModel> Composed<V> {
                 r
             }
         };
-        if !self.filters.is_empty() {
+        if self.filters.iter().any(|f| f.axis < CUSTOM) {
             let [vertical, fore_aft, lateral] = weighted.map(|v| v.max(0.0).sqrt());
             let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
             response.iso2631 = Some(Iso2631 {
@@ -548,6 +700,7 @@ impl<V: VehicleModel> Composed<V> {
             filter_rows,
             plant_variances,
             weighted,
+            custom,
             response: response.clone(),
         });
         self.vehicle = vehicle;
@@ -571,9 +724,14 @@ impl<V: VehicleModel> Composed<V> {
         for f in &self.filters {
             let nf = f.a.nrows();
             a.view_mut((f.offset, f.offset), (nf, nf)).copy_from(&f.a);
-            let row = &state.outputs[f.output].row;
+            let out = &state.outputs[f.output];
             a.view_mut((f.offset, 0), (nf, n2))
-                .copy_from(&(&f.b * row.transpose()));
+                .copy_from(&(&f.b * out.row.transpose()));
+            if self.cutoff_rate.is_some() {
+                // the output's road heights are states: the warp drives the filter too
+                a.view_mut((f.offset, n2), (nf, m))
+                    .copy_from(&(&f.b * out.road.transpose()));
+            }
         }
         (self.similar(&a), self.scale_inputs(&b))
     }
@@ -631,8 +789,28 @@ impl<V: VehicleModel> Composed<V> {
                 continue;
             }
             match measure {
+                Measure::Filtered(k) => {
+                    let Some((i, _)) = self
+                        .filters
+                        .iter()
+                        .enumerate()
+                        .find(|(_, f)| f.axis == CUSTOM + k)
+                    else {
+                        return Err(ResponseError::OutOfRange {
+                            item: "filter",
+                            index: k,
+                            count: self.custom_names.len(),
+                        });
+                    };
+                    let sigma = s.custom[k].max(0.0).sqrt();
+                    if sigma.is_nan() || sigma <= 0.0 {
+                        return Err(ResponseError::ZeroMeasure);
+                    }
+                    value += weight * sigma;
+                    filter_alpha[i] += weight / (2.0 * sigma);
+                }
                 Measure::Index(Index::ComfortIso2631) => {
-                    if self.filters.is_empty() {
+                    if !self.filters.iter().any(|f| f.axis < CUSTOM) {
                         return Err(ResponseError::NotWeighted);
                     }
                     let total = s.response.iso2631.as_ref().map_or(0.0, |w| w.total);
@@ -640,8 +818,10 @@ impl<V: VehicleModel> Composed<V> {
                         return Err(ResponseError::ZeroMeasure);
                     }
                     value += weight * total;
-                    for a in filter_alpha.iter_mut() {
-                        *a += weight / (2.0 * total);
+                    for (a, f) in filter_alpha.iter_mut().zip(&self.filters) {
+                        if f.axis < CUSTOM {
+                            *a += weight / (2.0 * total);
+                        }
                     }
                 }
                 _ if self.plant.is_some() => plant_part.push((measure, weight)),
@@ -757,10 +937,19 @@ impl<V: VehicleModel> Composed<V> {
             };
             let outputs = self.vehicle.outputs();
             for f in &self.filters {
-                if let Quantity::Acceleration(c) = &outputs[f.output].quantity {
-                    let nf = f.a.nrows();
-                    dA.view_mut((f.offset, 0), (nf, n2))
-                        .copy_from(&(&f.b * d_acc(c).transpose()));
+                let nf = f.a.nrows();
+                match &outputs[f.output].quantity {
+                    Quantity::Acceleration(c) => {
+                        dA.view_mut((f.offset, 0), (nf, n2))
+                            .copy_from(&(&f.b * d_acc(c).transpose()));
+                    }
+                    Quantity::Kinematic { coordinates, .. } if self.cutoff_rate.is_some() => {
+                        // the road part g = S^T c_q + c_r of its input
+                        let dg = dS.transpose() * coordinates;
+                        dA.view_mut((f.offset, n2), (nf, m))
+                            .copy_from(&(&f.b * dg.transpose()));
+                    }
+                    _ => {}
                 }
             }
             let dA = self.similar(&dA);
@@ -813,6 +1002,20 @@ impl<V: VehicleModel> Composed<V> {
         // the variance-weighted sum: value so far holds the measures; the gradient of each
         // measure is sum alpha dV
         Ok((value, grad))
+    }
+
+    /// The name and RMS value of every user's filter ([`Self::with_filters`]) at the last
+    /// evaluation, in their order (empty before one).
+    pub fn filtered(&self) -> Vec<(&str, f64)> {
+        match &self.last {
+            Some(s) => self
+                .custom_names
+                .iter()
+                .zip(&s.custom)
+                .map(|(n, v)| (n.as_str(), v.max(0.0).sqrt()))
+                .collect(),
+            None => Vec::new(),
+        }
     }
 
     /// The weighted variances per axis (vertical, fore-aft, lateral) of the last evaluation

@@ -153,6 +153,14 @@ pub enum ResponseError {
         /// The waviness $w$.
         waviness: f64,
     },
+    /// A filter was asked on an output the model does not have.
+    #[error("no output {name:?}: the model's outputs are {known}")]
+    UnknownOutput {
+        /// The name asked for.
+        name: String,
+        /// The model's output names.
+        known: String,
+    },
     /// An output of a kind this version of the engine does not know (the model's quantity
     /// enum is non-exhaustive).
     #[error("output {name:?} is of a kind this engine cannot evaluate")]

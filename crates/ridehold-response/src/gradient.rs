@@ -57,13 +57,16 @@ pub enum Measure {
     TyreLoad(usize),
     /// The RMS suspension deflection (working space) of wheel `i` \[m\].
     SuspensionDeflection(usize),
+    /// The RMS output of the `k`-th [`crate::OutputFilter`] given to
+    /// [`crate::Composed::with_filters`] (in the filter's own unit; only that engine has it).
+    Filtered(usize),
 }
 
 impl Measure {
     /// The wheel a per-wheel measure names; `None` for an index.
     pub fn wheel(self) -> Option<usize> {
         match self {
-            Measure::Index(_) => None,
+            Measure::Index(_) | Measure::Filtered(_) => None,
             Measure::TyreLoad(w) | Measure::SuspensionDeflection(w) => Some(w),
         }
     }
@@ -76,6 +79,8 @@ impl Measure {
             Measure::SuspensionDeflection(w) => {
                 r.wheels.get(w).map(|w| w.suspension_deflection_rms)
             }
+            // a filtered output is not part of the response (`Composed::filtered`)
+            Measure::Filtered(_) => None,
         }
     }
 

@@ -47,7 +47,7 @@ mod spectral_engine;
 mod stability;
 mod state_space;
 
-pub use composed::Composed;
+pub use composed::{Composed, OutputFilter};
 pub use engine::Engine;
 pub use error::ResponseError;
 pub use evaluator::{Evaluator, Indices};

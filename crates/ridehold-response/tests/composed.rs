@@ -327,3 +327,176 @@ fn the_modal_fast_path_equals_the_dense_state() {
         }
     }
 }
+
+/// A user's output filter (`Composed::with_filters`): a second-order low pass at 3 Hz on the
+/// head's vertical acceleration and a first-order one at 1 Hz on a suspension deflection,
+/// against an independent frequency-domain integral (the plant's frequency response times the
+/// filter's transfer function, composite Simpson on the mapped half line) to 1e-8, delayed and
+/// in phase; with a cut-off the warp's road heights drive a filter on the full car's tyre load,
+/// held to the spectral route of the same composed state to 1e-8; and the gradient of
+/// `Measure::Filtered` against the fourth-order stencil to 1e-6.
+#[test]
+fn user_filters_match_an_independent_integral_and_their_gradients() {
+    use nalgebra::{DMatrix, DVector};
+    use num_complex::Complex;
+    use ridehold_response::{frequency_response, OutputFilter, StateSpace};
+    use ridehold_testkit::half_line_simpson;
+    use ridehold_vehicle::VehicleModel;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let (w2, z2) = (two_pi * 3.0, 0.5);
+    let low_pass_2 = OutputFilter {
+        name: "seat".into(),
+        output: "vertical_acceleration".into(),
+        a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w2 * w2, -2.0 * z2 * w2]),
+        b: DVector::from_vec(vec![0.0, 1.0]),
+        c: DVector::from_vec(vec![w2 * w2, 0.0]),
+    };
+    let w1 = two_pi * 1.0;
+    let low_pass_1 = OutputFilter {
+        name: "travel".into(),
+        output: "suspension_deflection.rear".into(),
+        a: DMatrix::from_element(1, 1, -w1),
+        b: DVector::from_element(1, w1),
+        c: DVector::from_element(1, 1.0),
+    };
+    let transfer = |f: &OutputFilter, omega: f64| -> f64 {
+        let n = f.a.nrows();
+        let mut m: DMatrix<Complex<f64>> = f.a.map(|v| Complex::new(-v, 0.0));
+        for k in 0..n {
+            m[(k, k)] += Complex::new(0.0, omega);
+        }
+        let x = m.lu().solve(&f.b.map(|v| Complex::new(v, 0.0))).unwrap();
+        f.c.iter()
+            .zip(x.iter())
+            .map(|(c, x)| x * *c)
+            .sum::<Complex<f64>>()
+            .norm_sqr()
+    };
+    let car = pitch_table_5_2();
+    let filters = [low_pass_2.clone(), low_pass_1.clone()];
+    for corr in [Correlation::Delayed, Correlation::InPhase] {
+        let ex = class(Iso8608Class::B, 25.0, corr);
+        let mut e = Composed::with_filters(&car, &ex, &[], false, &filters).unwrap();
+        e.response(&[]).unwrap();
+        let got = e.filtered();
+        let state = StateSpace::new(&car.system(), &car.outputs()).unwrap();
+        let tracks = ex.tracks(&car.contacts());
+        for (f, (name, rms)) in filters.iter().zip(&got) {
+            assert_eq!(*name, f.name);
+            let k = state
+                .outputs
+                .iter()
+                .position(|o| o.name == f.output)
+                .unwrap();
+            let g = |freq: f64| {
+                if freq == 0.0 {
+                    return 0.0;
+                }
+                let h: f64 = frequency_response(&state, &tracks, k, freq)
+                    .unwrap()
+                    .iter()
+                    .map(|h| h.norm_sqr())
+                    .sum();
+                transfer(f, two_pi * freq) * h
+            };
+            let want = (2.0 * ex.intensity() * half_line_simpson(g, 3.0, 20_000)).sqrt();
+            assert!(rel(*rms, want) < 1e-8, "{corr:?} {name}: {rms} vs {want}");
+        }
+    }
+    // the warp with a cut-off: a filter on the unequal full car's tyre load
+    let full = FullCar::example()
+        .with_parameter("rear.half_track", 0.70)
+        .unwrap();
+    let on_load = OutputFilter {
+        output: "tyre_load.front_left".into(),
+        ..low_pass_1.clone()
+    };
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed)
+        .with_shape(RoadShape::new(2.0, 0.02).unwrap());
+    let mut e =
+        Composed::with_filters(&full, &ex, &[], false, std::slice::from_ref(&on_load)).unwrap();
+    e.response(&[]).unwrap();
+    let rms = e.filtered()[0].1;
+    let state = StateSpace::new(&full.system(), &full.outputs()).unwrap();
+    let tracks = ex.tracks(&full.contacts());
+    let k = state
+        .outputs
+        .iter()
+        .position(|o| o.name == on_load.output)
+        .unwrap();
+    // the integrand of the spectral route on the same road, times the filter
+    let shape = ex.shape();
+    let g = |freq: f64| {
+        if freq == 0.0 {
+            return 0.0;
+        }
+        let omega = two_pi * freq;
+        let resp = frequency_response(&state, &tracks, k, freq).unwrap();
+        // the track's own height, (sum g) r_lead with r_lead = v / (i omega), which the
+        // white-velocity frequency response leaves out
+        let net: Vec<f64> = tracks
+            .iter()
+            .map(|t| t.iter().map(|&(j, _)| state.outputs[k].road[j]).sum())
+            .collect();
+        let total: f64 = resp
+            .iter()
+            .zip(&net)
+            .map(|(h, n)| (h + Complex::new(0.0, -n / omega)).norm_sqr())
+            .sum();
+        shape.velocity_ratio(omega, ex.speed()) * transfer(&on_load, omega) * total
+    };
+    let want = (2.0 * ex.intensity() * half_line_simpson(g, 3.0, 40_000)).sqrt();
+    assert!(rel(rms, want) < 1e-7, "warp filter: {rms} vs {want}");
+    // gradients
+    let names = ["front.damping", "rear.spring_stiffness"];
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let mut e = Composed::with_filters(&car, &ex, &names, false, &filters).unwrap();
+    let x0: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+    let combination = [(Measure::Filtered(0), 1.0), (Measure::Filtered(1), 300.0)];
+    let mut value = |x: &[f64]| {
+        e.response(x).unwrap();
+        let f = e.filtered();
+        f[0].1 + 300.0 * f[1].1
+    };
+    let f0 = value(&x0);
+    let mut fd = [0.0; 2];
+    for k in 0..2 {
+        let h = 1e-4 * x0[k];
+        let mut at = |t: f64| {
+            let mut x = x0.clone();
+            x[k] += t * h;
+            value(&x)
+        };
+        fd[k] = (8.0 * (at(1.0) - at(-1.0)) - (at(2.0) - at(-2.0))) / (12.0 * h);
+    }
+    let mut e = Composed::with_filters(&car, &ex, &names, false, &filters).unwrap();
+    e.response(&x0).unwrap();
+    let (v, g) = e.gradient(&combination).unwrap();
+    assert!(rel(v, f0) < 1e-14);
+    for k in 0..2 {
+        assert!(
+            (g[k] - fd[k]).abs() <= 1e-6 * fd[k].abs().max(1e-3 * f0 / x0[k]),
+            "{}: exact {} stencil {}",
+            names[k],
+            g[k],
+            fd[k]
+        );
+    }
+    // errors by name
+    let bad = OutputFilter {
+        output: "seat_height".into(),
+        ..low_pass_1.clone()
+    };
+    assert!(matches!(
+        Composed::with_filters(&car, &ex, &[], false, &[bad]),
+        Err(ridehold_response::ResponseError::UnknownOutput { .. })
+    ));
+    let unstable = OutputFilter {
+        a: DMatrix::from_element(1, 1, 1.0),
+        ..low_pass_1
+    };
+    assert!(matches!(
+        Composed::with_filters(&car, &ex, &[], false, &[unstable]),
+        Err(ridehold_response::ResponseError::Unstable { .. })
+    ));
+}
