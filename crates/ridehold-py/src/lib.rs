@@ -313,20 +313,27 @@ impl PyVehicle {
         to_python(py, &report::eval_json(&self.scenario, &r, &iso))
     }
 
-    /// A vectorised evaluator of J1 and J2 over the named design parameters, on the vehicle's
-    /// road whatever its shape (the engine the road needs: `ridehold_response::Engine`).
-    #[pyo3(signature = (parameters, threads=None))]
-    fn evaluator(&self, parameters: Vec<String>, threads: Option<usize>) -> PyResult<PyEvaluator> {
+    /// A vectorised evaluator of J1 and J2 (and, when `weighted`, the ISO 2631-1 weighted
+    /// total) over the named design parameters, on the vehicle's road whatever its shape (the
+    /// engine the road needs: `ridehold_response::Engine`).
+    #[pyo3(signature = (parameters, threads=None, weighted=false))]
+    fn evaluator(
+        &self,
+        parameters: Vec<String>,
+        threads: Option<usize>,
+        weighted: bool,
+    ) -> PyResult<PyEvaluator> {
         let ex = self.excitation()?;
         let names: Vec<&str> = parameters.iter().map(String::as_str).collect();
         let v = &self.scenario.vehicle;
-        let evaluator =
-            Engine::new(v, &ex, &names, false).map_err(|e| response_error(&self.source, v, &e))?;
+        let evaluator = Engine::new(v, &ex, &names, weighted)
+            .map_err(|e| response_error(&self.source, v, &e))?;
         if threads == Some(0) {
             return Err(PyValueError::new_err("threads: must be at least 1"));
         }
         Ok(PyEvaluator {
             evaluator,
+            weighted,
             vehicle: v.clone(),
             parameters,
             threads,
@@ -471,10 +478,12 @@ impl PyVehicle {
     }
 }
 
-/// J1 and J2 over chosen design parameters, for many designs at once.
+/// J1 and J2 (and the ISO 2631-1 total) over chosen design parameters, for many designs at once.
 #[pyclass(module = "ridehold", name = "Evaluator")]
 struct PyEvaluator {
     evaluator: Engine<Vehicle>,
+    /// Whether a third column holds the ISO 2631-1 weighted total.
+    weighted: bool,
     vehicle: Vehicle,
     parameters: Vec<String>,
     threads: Option<usize>,
@@ -490,7 +499,8 @@ impl PyEvaluator {
     }
 
     /// J1 [m/s^2] and J2 [N] of every row of `values` (N x len(parameters), SI): an (N, 2)
-    /// array. Releases the GIL and runs the rows in parallel.
+    /// array, (N, 3) with the ISO 2631-1 weighted total [m/s^2] for a weighted evaluator.
+    /// Releases the GIL and runs the rows in parallel.
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
@@ -507,12 +517,23 @@ impl PyEvaluator {
         }
         let data: Vec<f64> = view.iter().copied().collect();
         let prototype = &self.evaluator;
-        let run = || -> Vec<Result<[f64; 2], (usize, ResponseError)>> {
+        let weighted = self.weighted;
+        let width = if weighted { 3 } else { 2 };
+        let run = || -> Vec<Result<[f64; 3], (usize, ResponseError)>> {
             data.par_chunks(cols.max(1))
                 .enumerate()
                 .map_init(
                     || prototype.clone(),
-                    |ev, (i, row)| ev.evaluate(row).map(|r| [r.j1, r.j2]).map_err(|e| (i, e)),
+                    |ev, (i, row)| {
+                        if weighted {
+                            ev.response(row).map(|r| {
+                                [r.j1, r.j2, r.iso2631.as_ref().map_or(f64::NAN, |w| w.total)]
+                            })
+                        } else {
+                            ev.evaluate(row).map(|r| [r.j1, r.j2, 0.0])
+                        }
+                        .map_err(|e| (i, e))
+                    },
                 )
                 .collect()
         };
@@ -526,10 +547,10 @@ impl PyEvaluator {
                 None => run(),
             })
         })?;
-        let mut out = Vec::with_capacity(2 * rows);
+        let mut out = Vec::with_capacity(width * rows);
         for r in results {
             match r {
-                Ok([j1, j2]) => out.extend([j1, j2]),
+                Ok(v) => out.extend(&v[..width]),
                 Err((i, e)) => {
                     let err = response_error(&self.source, &self.vehicle, &e);
                     let message = format!("row {i}: {}", err.value(py));
@@ -541,7 +562,7 @@ impl PyEvaluator {
                 }
             }
         }
-        let array = Array2::from_shape_vec((rows, 2), out)
+        let array = Array2::from_shape_vec((rows, width), out)
             .map_err(|e| Error::new_err(format!("cannot shape the result: {e}")))?;
         Ok(array.into_pyarray(py))
     }

@@ -218,6 +218,17 @@ def test_shaped_roads_and_the_iso_objective_equal_the_cli(tmp_path):
     grid = cli("grid", str(shaped), "--objective", "road-holding", "--x", "front.damping=1000:1500:2",
                "--y", "rear.damping=1800:2400:2", "--json")
     assert np.allclose(ev.evaluate(rows)[:, 1], grid["j"], rtol=1e-12, atol=0.0)
+    # weighted: a third column, the ISO total of `grid --objective comfort-iso2631`
+    iso = cli("grid", str(shaped), "--objective", "comfort-iso2631", "--x", "front.damping=1000:1500:2",
+              "--y", "rear.damping=1800:2400:2", "--json")
+    out = car.evaluator(["front.damping", "rear.damping"], weighted=True).evaluate(rows)
+    assert out.shape == (4, 3)
+    assert np.allclose(out[:, 2], iso["j"], rtol=1e-12, atol=0.0)
+    white = ridehold.Vehicle.from_toml(PITCH)
+    iso_white = cli("grid", PITCH, "--objective", "comfort-iso2631", "--x", "front.damping=1000:1500:2",
+                    "--y", "rear.damping=1800:2400:2", "--json")
+    out = white.evaluator(["front.damping", "rear.damping"], weighted=True, threads=1).evaluate(rows)
+    assert np.allclose(out[:, 2], iso_white["j"], rtol=1e-12, atol=0.0)
     wavy = ridehold.Vehicle.from_toml(PITCH).with_road(waviness=2.5)
     assert wavy.evaluate()["j2"] < ridehold.Vehicle.from_toml(PITCH).evaluate()["j2"]
     assert wavy.optimise("road-holding", vary=["front.damping", "rear.damping"])["converged"]

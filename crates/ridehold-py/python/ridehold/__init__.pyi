@@ -52,8 +52,11 @@ class Vehicle:
         [cycle/m]) or at another speed."""
     def evaluate(self) -> Dict[str, Any]:
         """J1, J2, the head's components and every wheel, as ``ridehold eval --json``."""
-    def evaluator(self, parameters: Sequence[str], threads: Optional[int] = None) -> "Evaluator":
-        """A vectorised evaluator of J1 and J2 over the named design parameters."""
+    def evaluator(
+        self, parameters: Sequence[str], threads: Optional[int] = None, weighted: bool = False
+    ) -> "Evaluator":
+        """A vectorised evaluator of J1 and J2 (and the ISO 2631-1 total when ``weighted``)
+        over the named design parameters."""
     def optimise(
         self,
         objective: str,
@@ -98,8 +101,9 @@ class Evaluator:
     def parameters(self) -> List[str]:
         """The columns of :meth:`evaluate`'s input."""
     def evaluate(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """J1 [m/s^2] and J2 [N] of every row: an (N, 2) array; releases the GIL and runs
-        the rows in parallel."""
+        """J1 [m/s^2] and J2 [N] of every row: an (N, 2) array, (N, 3) with the ISO 2631-1
+        weighted total [m/s^2] for a weighted evaluator; releases the GIL and runs the rows in
+        parallel."""
 
 def road_profile(
     length: float,
