@@ -222,6 +222,56 @@ pub(crate) fn design_names<V: VehicleModel>(
         .collect()
 }
 
+/// Checks the rule the prepared engines rely on (rule 2 of [`VehicleModel`]): along each design
+/// parameter $C$ and $K$ move by their slopes ([`VehicleModel::sensitivity`]) and $M$, $F_r$ do
+/// not move. One step of half the parameter's value (at least 0.5 in SI), to $10^{-9}$.
+///
+/// # Errors
+/// [`ResponseError::ModelRule`] naming the parameter and the broken rule; the model's own
+/// validation error for the step.
+pub(crate) fn check_design_linearity<V: VehicleModel>(
+    vehicle: &V,
+    names: &[&'static str],
+) -> Result<(), ResponseError> {
+    let base = vehicle.system();
+    let size = |m: &DMatrix<f64>| m.norm().max(f64::MIN_POSITIVE);
+    for &name in names {
+        let (dc, dk) = vehicle.sensitivity(name)?;
+        let v = vehicle.parameter(name)?;
+        let step = 0.5 * v.abs().max(1.0);
+        let moved = vehicle.with_parameter(name, v + step)?.system();
+        let broken = |rule: &'static str| ResponseError::ModelRule {
+            parameter: name.to_string(),
+            rule,
+        };
+        if moved.mass.shape() != base.mass.shape()
+            || (&moved.mass - &base.mass).norm() > 1e-12 * size(&base.mass)
+        {
+            return Err(broken(
+                "the mass matrix must not depend on a design parameter",
+            ));
+        }
+        if moved.road_input.shape() != base.road_input.shape()
+            || (&moved.road_input - &base.road_input).norm() > 1e-12 * size(&base.road_input)
+        {
+            return Err(broken(
+                "the road-input matrix must not depend on a design parameter",
+            ));
+        }
+        let off = |now: &DMatrix<f64>, was: &DMatrix<f64>, slope: &DMatrix<f64>| {
+            now.shape() != was.shape()
+                || slope.shape() != was.shape()
+                || (now - was - slope * step).norm() > 1e-9 * size(was).max(size(now))
+        };
+        if off(&moved.damping, &base.damping, &dc) || off(&moved.stiffness, &base.stiffness, &dk) {
+            return Err(broken(
+                "C and K must be affine in a design parameter, with the slopes its sensitivity gives",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The design slopes of `vehicle` in `names`.
 pub(crate) fn slopes<V: VehicleModel>(
     vehicle: &V,
@@ -298,6 +348,7 @@ impl<V: VehicleModel> Composed<V> {
             });
         }
         let names = design_names(vehicle, parameters)?;
+        check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
         let state = StateSpace::new(&system, &vehicle.outputs())?;
         let mass_inverse = system

@@ -153,6 +153,17 @@ pub enum ResponseError {
         /// The waviness $w$.
         waviness: f64,
     },
+    /// A vehicle model breaks a rule of [`ridehold_vehicle::VehicleModel`] that the engine
+    /// relies on (a model of one's own, for example with a mass that depends on a spring).
+    #[error(
+        "the model breaks a rule the engine relies on, at design parameter {parameter:?}: {rule}"
+    )]
+    ModelRule {
+        /// The design parameter at which it was found.
+        parameter: String,
+        /// The rule.
+        rule: &'static str,
+    },
     /// A filter was asked on an output the model does not have.
     #[error("no output {name:?}: the model's outputs are {known}")]
     UnknownOutput {

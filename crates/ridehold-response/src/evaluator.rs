@@ -215,6 +215,8 @@ impl<V: VehicleModel> Evaluator<V> {
             damping_slopes.push(sparse(&dc));
             stiffness_slopes.push(sparse(&dk));
         }
+        // the rule the affine update and the gradients rely on, checked where it is relied on
+        crate::composed::check_design_linearity(vehicle, &names)?;
         let check = |name: &'static str, got: usize, want: usize| {
             if got == want {
                 Ok(())

@@ -83,6 +83,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
         weighted: bool,
     ) -> Result<Self, ResponseError> {
         let names = crate::composed::design_names(vehicle, parameters)?;
+        crate::composed::check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
         let mass_inverse = system
             .mass
