@@ -49,7 +49,6 @@ use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
 use crate::input::{noise_pairs, NoisePair};
-use crate::iso2631::comfort_reaction;
 use crate::lyapunov::{RealSchur, CERTIFIED_TOLERANCE};
 use crate::stability::{modal_certificate, Modal};
 use crate::{
@@ -222,6 +221,95 @@ pub(crate) fn design_names<V: VehicleModel>(
         .collect()
 }
 
+/// The slopes of $F = M^{-1}K$, $H = M^{-1}C$ and $S = K^{-1}F_r$ in one design parameter
+/// (rule 2 of [`VehicleModel`]: $\partial M = 0$, $\partial F_r = 0$), and of the state's parts
+/// built from them.
+#[allow(non_snake_case)]
+pub(crate) struct RateSlope {
+    pub(crate) dF: DMatrix<f64>,
+    pub(crate) dH: DMatrix<f64>,
+    pub(crate) dS: DMatrix<f64>,
+}
+
+impl RateSlope {
+    /// From $(\partial C, \partial K)$, $M^{-1}$, the LU factors of $K$ and $S$:
+    /// $\partial F = M^{-1}\partial K$, $\partial H = M^{-1}\partial C$,
+    /// $\partial S = -K^{-1}\partial K\,S$.
+    ///
+    /// # Errors
+    /// [`ResponseError::StiffnessSingular`].
+    pub(crate) fn new(
+        (dc, dk): &Slope,
+        mass_inverse: &DMatrix<f64>,
+        stiffness: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        static_response: &DMatrix<f64>,
+    ) -> Result<Self, ResponseError> {
+        Ok(RateSlope {
+            dF: mass_inverse * dk,
+            dH: mass_inverse * dc,
+            dS: -stiffness
+                .solve(&(dk * static_response))
+                .ok_or(ResponseError::StiffnessSingular)?,
+        })
+    }
+
+    /// The slope of an acceleration's row $[-F^Tc;\ -H^Tc]$ ($2n$).
+    pub(crate) fn acceleration_row(&self, c: &DVector<f64>) -> DVector<f64> {
+        let n = self.dF.nrows();
+        let mut r = DVector::zeros(2 * n);
+        r.rows_mut(0, n).copy_from(&(-self.dF.transpose() * c));
+        r.rows_mut(n, n).copy_from(&(-self.dH.transpose() * c));
+        r
+    }
+
+    /// $\partial A$ and $\partial B$ of the plant, in the top left of $w\times w$ and $w\times m$.
+    #[allow(non_snake_case)]
+    pub(crate) fn plant(&self, w: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (n, m) = (self.dF.nrows(), self.dS.ncols());
+        let mut dA = DMatrix::<f64>::zeros(w, w);
+        dA.view_mut((n, 0), (n, n)).copy_from(&(-&self.dF));
+        dA.view_mut((n, n), (n, n)).copy_from(&(-&self.dH));
+        let mut dB = DMatrix::<f64>::zeros(w, m);
+        dB.view_mut((0, 0), (n, m)).copy_from(&(-&self.dS));
+        (dA, dB)
+    }
+}
+
+/// `vehicle` with the design parameters `names` at `values`, each validated by the model.
+///
+/// # Errors
+/// [`ResponseError::Count`] for a wrong number of values; the model's validation error.
+pub(crate) fn with_values<V: VehicleModel>(
+    vehicle: &V,
+    names: &[&'static str],
+    values: &[f64],
+) -> Result<V, ResponseError> {
+    if values.len() != names.len() {
+        return Err(ResponseError::Count {
+            quantity: "parameter values",
+            got: values.len(),
+            expected: names.len(),
+        });
+    }
+    let mut out = vehicle.clone();
+    for (name, &v) in names.iter().zip(values) {
+        out = out.with_parameter(name, v)?;
+    }
+    Ok(out)
+}
+
+/// $M^{-1}$ of a positive definite mass matrix.
+///
+/// # Errors
+/// [`ResponseError::MassNotPositiveDefinite`].
+pub(crate) fn mass_inverse(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
+    Ok(mass
+        .clone()
+        .cholesky()
+        .ok_or(ResponseError::MassNotPositiveDefinite)?
+        .inverse())
+}
+
 /// Checks the rule the prepared engines rely on (rule 2 of [`VehicleModel`]): along each design
 /// parameter $C$ and $K$ move by their slopes ([`VehicleModel::sensitivity`]) and $M$, $F_r$ do
 /// not move. One step of half the parameter's value (at least 0.5 in SI), to $10^{-9}$.
@@ -351,12 +439,7 @@ impl<V: VehicleModel> Composed<V> {
         check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
         let state = StateSpace::new(&system, &vehicle.outputs())?;
-        let mass_inverse = system
-            .mass
-            .clone()
-            .cholesky()
-            .ok_or(ResponseError::MassNotPositiveDefinite)?
-            .inverse();
+        let mass_inverse = mass_inverse(&system.mass)?;
         let contacts = vehicle.contacts();
         let tracks = excitation.tracks(&contacts);
         let (n2, m) = (state.a.nrows(), state.inputs());
@@ -375,11 +458,8 @@ impl<V: VehicleModel> Composed<V> {
         let mut filters = Vec::new();
         if weighted {
             for (o, out) in state.outputs.iter().enumerate() {
-                let (axis, weighting) = match out.role {
-                    Role::ComfortVertical => (0, Weighting::Wk),
-                    Role::ComfortForeAft => (1, Weighting::Wd),
-                    Role::ComfortLateral => (2, Weighting::Wd),
-                    _ => continue,
+                let Some((axis, weighting)) = Weighting::of_role(out.role) else {
+                    continue;
                 };
                 let (a, b, c) = weighting.realisation();
                 let nf = a.nrows();
@@ -561,15 +641,7 @@ impl<V: VehicleModel> Composed<V> {
             }
             weighted[filter.axis] += v.max(0.0);
         }
-        let [vertical, fore_aft, lateral] = weighted.map(f64::sqrt);
-        let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
-        response.iso2631 = Some(Iso2631 {
-            vertical,
-            fore_aft,
-            lateral,
-            total,
-            comfort: comfort_reaction(total),
-        });
+        response.iso2631 = Some(Iso2631::from_rms(weighted.map(f64::sqrt)));
         for (name, &v) in self.names.iter().zip(values) {
             self.vehicle = self.vehicle.with_parameter(name, v)?;
         }
@@ -578,17 +650,7 @@ impl<V: VehicleModel> Composed<V> {
 
     /// [`Self::response`] by the dense composed state, certified by its dual.
     fn dense_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
-        if values.len() != self.names.len() {
-            return Err(ResponseError::Count {
-                quantity: "parameter values",
-                got: values.len(),
-                expected: self.names.len(),
-            });
-        }
-        let mut vehicle = self.vehicle.clone();
-        for (name, &v) in self.names.iter().zip(values) {
-            vehicle = vehicle.with_parameter(name, v)?;
-        }
+        let vehicle = with_values(&self.vehicle, &self.names, values)?;
         let mut plant_response = match &mut self.plant {
             Some(e) => Some(e.response(values)?),
             None => None,
@@ -730,15 +792,7 @@ impl<V: VehicleModel> Composed<V> {
             }
         };
         if self.filters.iter().any(|f| f.axis < CUSTOM) {
-            let [vertical, fore_aft, lateral] = weighted.map(|v| v.max(0.0).sqrt());
-            let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
-            response.iso2631 = Some(Iso2631 {
-                vertical,
-                fore_aft,
-                lateral,
-                total,
-                comfort: comfort_reaction(total),
-            });
+            response.iso2631 = Some(Iso2631::from_rms(weighted.map(|v| v.max(0.0).sqrt())));
         }
         self.last = Some(Solved {
             stiffness: system.stiffness.clone(),
@@ -963,29 +1017,15 @@ impl<V: VehicleModel> Composed<V> {
         };
         let lu = s.stiffness.clone().lu();
         let S = &s.state.static_response;
-        for (k, (dc, dk)) in self.slopes.iter().enumerate() {
-            let dF = &self.mass_inverse * dk;
-            let dH = &self.mass_inverse * dc;
-            let dS = -lu
-                .solve(&(dk * S))
-                .ok_or(ResponseError::StiffnessSingular)?;
-            // dA_z
-            let mut dA = DMatrix::<f64>::zeros(w, w);
-            dA.view_mut((n, 0), (n, n)).copy_from(&(-&dF));
-            dA.view_mut((n, n), (n, n)).copy_from(&(-&dH));
-            let mut dB = DMatrix::<f64>::zeros(w, m);
-            dB.view_mut((0, 0), (n, m)).copy_from(&(-&dS));
+        for (k, slope) in self.slopes.iter().enumerate() {
+            let rate = RateSlope::new(slope, &self.mass_inverse, &lu, S)?;
+            let dS = &rate.dS;
+            let (mut dA, dB) = rate.plant(w);
             if let Some(wc) = self.cutoff_rate {
                 // A_z[x, r] = -wc B
-                dA.view_mut((0, n2), (n, m)).copy_from(&(&dS * wc));
+                dA.view_mut((0, n2), (n, m)).copy_from(&(dS * wc));
             }
-            // d of an acceleration row [-F^T c; -H^T c]
-            let d_acc = |c: &DVector<f64>| -> DVector<f64> {
-                let mut r = DVector::zeros(n2);
-                r.rows_mut(0, n).copy_from(&(-dF.transpose() * c));
-                r.rows_mut(n, n).copy_from(&(-dH.transpose() * c));
-                r
-            };
+            let d_acc = |c: &DVector<f64>| rate.acceleration_row(c);
             let outputs = self.vehicle.outputs();
             for f in &self.filters {
                 let nf = f.a.nrows();

@@ -195,12 +195,7 @@ impl<V: VehicleModel> Evaluator<V> {
         let n = system.dof();
         let m = system.inputs();
         crate::state_space::check_shapes(&system)?;
-        let mass_inverse = system
-            .mass
-            .clone()
-            .cholesky()
-            .ok_or(ResponseError::MassNotPositiveDefinite)?
-            .inverse();
+        let mass_inverse = crate::composed::mass_inverse(&system.mass)?;
         let mut damping_slopes = Vec::with_capacity(names.len());
         let mut stiffness_slopes = Vec::with_capacity(names.len());
         for name in &names {

@@ -61,6 +61,17 @@ impl Section {
 }
 
 impl Weighting {
+    /// The comfort axis (0 vertical, 1 fore-aft, 2 lateral) and the weighting of an output of
+    /// role `role`; `None` for an output that is not a head acceleration.
+    pub(crate) fn of_role(role: Role) -> Option<(usize, Weighting)> {
+        match role {
+            Role::ComfortVertical => Some((0, Weighting::Wk)),
+            Role::ComfortForeAft => Some((1, Weighting::Wd)),
+            Role::ComfortLateral => Some((2, Weighting::Wd)),
+            _ => None,
+        }
+    }
+
     /// The poles of the weighting, those of its sections' denominators $s^2 + a_1s + a_0$ (the
     /// eigenvalues of [`Self::realisation`]'s block triangular $A_f$, in its state order).
     pub(crate) fn poles(self) -> Vec<Complex<f64>> {
@@ -196,6 +207,21 @@ pub struct Iso2631 {
     pub comfort: String,
 }
 
+impl Iso2631 {
+    /// The weighted values from the axes' RMS values (vertical, fore-aft, lateral)
+    /// [m/s$^2$]: their vibration total value and its likely reaction.
+    pub(crate) fn from_rms([vertical, fore_aft, lateral]: [f64; 3]) -> Self {
+        let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+        Iso2631 {
+            vertical,
+            fore_aft,
+            lateral,
+            total,
+            comfort: comfort_reaction(total),
+        }
+    }
+}
+
 /// The weighted variance of the acceleration `row` (a row of `state`) under `weighting`, at
 /// unit intensity, by two routes: the augmented Lyapunov equation by Bartels-Stewart, and the
 /// spectral route of the same augmented system (the caller certifies their agreement).
@@ -326,15 +352,7 @@ pub fn iso2631<V: VehicleModel>(
             });
         }
     }
-    let [vertical, fore_aft, lateral] = axes.map(|v| (q.sqrt()) * v.sqrt());
-    let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
-    Ok(Iso2631 {
-        vertical,
-        fore_aft,
-        lateral,
-        total,
-        comfort: comfort_reaction(total),
-    })
+    Ok(Iso2631::from_rms(axes.map(|v| (q.sqrt()) * v.sqrt())))
 }
 
 /// [`iso2631`] on a road beyond the white velocity: the spectral route of each augmented
@@ -351,11 +369,8 @@ fn iso2631_shaped<V: VehicleModel>(
     let tracks = excitation.tracks(&vehicle.contacts());
     let mut axes = [0.0f64; 3];
     for out in &state.outputs {
-        let (axis, weighting) = match out.role {
-            Role::ComfortVertical => (0, Weighting::Wk),
-            Role::ComfortForeAft => (1, Weighting::Wd),
-            Role::ComfortLateral => (2, Weighting::Wd),
-            _ => continue,
+        let Some((axis, weighting)) = Weighting::of_role(out.role) else {
+            continue;
         };
         if out.row.iter().all(|&v| v == 0.0) {
             continue;
@@ -365,8 +380,8 @@ fn iso2631_shaped<V: VehicleModel>(
         axes[axis] += s.variances[0].max(0.0);
     }
     let q = excitation.intensity();
-    let [vertical, fore_aft, lateral] = axes.map(|v| (q * v).sqrt());
-    let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+    let weighted = Iso2631::from_rms(axes.map(|v| (q * v).sqrt()));
+    let total = weighted.total;
     if shape.is_rational() {
         let exact = crate::Composed::new(vehicle, excitation, &[], true)?
             .response(&[])?
@@ -380,13 +395,7 @@ fn iso2631_shaped<V: VehicleModel>(
             });
         }
     }
-    Ok(Iso2631 {
-        vertical,
-        fore_aft,
-        lateral,
-        total,
-        comfort: comfort_reaction(total),
-    })
+    Ok(weighted)
 }
 
 /// The response of `vehicle` on `excitation` with the ISO 2631-1 weighted values

@@ -11,12 +11,12 @@
 
 use nalgebra::{DMatrix, DVector};
 use ridehold_road::{synthesize_shaped, MAX_SAMPLES};
-use ridehold_vehicle::{Role, VehicleModel};
+use ridehold_vehicle::VehicleModel;
 
 use crate::expm::expm;
 use crate::lyapunov::RealSchur;
 use crate::response::RideResponse;
-use crate::{comfort_reaction, Iso2631, ResponseError, RoadExcitation, StateSpace, Weighting};
+use crate::{Iso2631, ResponseError, RoadExcitation, StateSpace, Weighting};
 
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
@@ -143,11 +143,8 @@ pub fn simulate<V: VehicleModel>(
     let mut blocks = Vec::new();
     let mut n = plant;
     for out in &state.outputs {
-        let (axis, weighting) = match out.role {
-            Role::ComfortVertical => (0, Weighting::Wk),
-            Role::ComfortForeAft => (1, Weighting::Wd),
-            Role::ComfortLateral => (2, Weighting::Wd),
-            _ => continue,
+        let Some((axis, weighting)) = Weighting::of_role(out.role) else {
+            continue;
         };
         if out.row.iter().all(|&v| v == 0.0) {
             continue;
@@ -295,15 +292,7 @@ pub fn simulate<V: VehicleModel>(
     let variances: Vec<f64> = sums.iter().map(|s| s / steps as f64).collect();
     let simulated = RideResponse::from_variances(&state, &variances, &names, q);
     simulated.check_finite()?;
-    let [vertical, fore_aft, lateral] = weighted_sums.map(|s| (s / steps as f64).sqrt());
-    let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
-    let iso2631_simulated = Iso2631 {
-        vertical,
-        fore_aft,
-        lateral,
-        total,
-        comfort: comfort_reaction(total),
-    };
+    let iso2631_simulated = Iso2631::from_rms(weighted_sums.map(|s| (s / steps as f64).sqrt()));
     let iso2631_covariance = crate::iso2631(vehicle, excitation).ok();
     Ok(Simulation {
         simulated,

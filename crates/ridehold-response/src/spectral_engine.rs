@@ -24,10 +24,9 @@
 //! quadrature's tolerance.
 
 use nalgebra::{DMatrix, DVector};
-use ridehold_vehicle::{Quantity, Role, VehicleModel};
+use ridehold_vehicle::{Quantity, VehicleModel};
 
-use crate::composed::{slopes, Slope};
-use crate::iso2631::comfort_reaction;
+use crate::composed::{slopes, with_values, RateSlope, Slope};
 use crate::lyapunov::RealSchur;
 use crate::stability::{modal_certificate, Modal};
 use crate::{
@@ -85,12 +84,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
         let names = crate::composed::design_names(vehicle, parameters)?;
         crate::composed::check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
-        let mass_inverse = system
-            .mass
-            .clone()
-            .cholesky()
-            .ok_or(ResponseError::MassNotPositiveDefinite)?
-            .inverse();
+        let mass_inverse = crate::composed::mass_inverse(&system.mass)?;
         let contacts = vehicle.contacts();
         Ok(SpectralEngine {
             vehicle: vehicle.clone(),
@@ -118,11 +112,8 @@ impl<V: VehicleModel> SpectralEngine<V> {
         let mut out = Vec::new();
         if self.weighted {
             for (o, s) in state.outputs.iter().enumerate() {
-                let (axis, weighting) = match s.role {
-                    Role::ComfortVertical => (0, Weighting::Wk),
-                    Role::ComfortForeAft => (1, Weighting::Wd),
-                    Role::ComfortLateral => (2, Weighting::Wd),
-                    _ => continue,
+                let Some((axis, weighting)) = Weighting::of_role(s.role) else {
+                    continue;
                 };
                 let (a, b, c) = weighting.realisation();
                 let nf = a.nrows();
@@ -183,17 +174,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
     /// fails, [`ResponseError::NonStationaryOnWaviness`]).
     pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
         self.last = None;
-        if values.len() != self.names.len() {
-            return Err(ResponseError::Count {
-                quantity: "parameter values",
-                got: values.len(),
-                expected: self.names.len(),
-            });
-        }
-        let mut vehicle = self.vehicle.clone();
-        for (name, &v) in self.names.iter().zip(values) {
-            vehicle = vehicle.with_parameter(name, v)?;
-        }
+        let vehicle = with_values(&self.vehicle, &self.names, values)?;
         let system = vehicle.system();
         let state = StateSpace::new(&system, &vehicle.outputs())?;
         match modal_certificate(&system.mass, &system.damping, &system.stiffness) {
@@ -220,15 +201,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
             for (k, f) in filters.iter().enumerate() {
                 axes[f.1] += variances[plant + k].max(0.0);
             }
-            let [vertical, fore_aft, lateral] = axes.map(f64::sqrt);
-            let total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
-            response.iso2631 = Some(Iso2631 {
-                vertical,
-                fore_aft,
-                lateral,
-                total,
-                comfort: comfort_reaction(total),
-            });
+            response.iso2631 = Some(Iso2631::from_rms(axes.map(f64::sqrt)));
         }
         self.last = Some(Solved {
             stiffness: system.stiffness.clone(),
@@ -296,7 +269,6 @@ impl<V: VehicleModel> SpectralEngine<V> {
             return Ok((value, grad));
         }
         let (n2, m, w) = (s.state.a.nrows(), s.state.inputs(), s.z.a.nrows());
-        let n = n2 / 2;
         let lu = s.stiffness.clone().lu();
         let S = &s.state.static_response;
         let outputs = self.vehicle.outputs();
@@ -306,29 +278,17 @@ impl<V: VehicleModel> SpectralEngine<V> {
             .iter()
             .map(|name| self.vehicle.parameter(name))
             .collect::<Result<_, _>>()?;
-        for (k, (dc, dk)) in self.slopes.iter().enumerate() {
-            let dF = &self.mass_inverse * dk;
-            let dH = &self.mass_inverse * dc;
-            let dS = -lu
-                .solve(&(dk * S))
-                .ok_or(ResponseError::StiffnessSingular)?;
-            let d_acc = |c: &DVector<f64>| -> DVector<f64> {
-                let mut r = DVector::zeros(n2);
-                r.rows_mut(0, n).copy_from(&(-dF.transpose() * c));
-                r.rows_mut(n, n).copy_from(&(-dH.transpose() * c));
-                r
-            };
-            let mut dA = DMatrix::<f64>::zeros(w, w);
-            dA.view_mut((n, 0), (n, n)).copy_from(&(-&dF));
-            dA.view_mut((n, n), (n, n)).copy_from(&(-&dH));
+        for (k, slope) in self.slopes.iter().enumerate() {
+            let rate = RateSlope::new(slope, &self.mass_inverse, &lu, S)?;
+            let dS = &rate.dS;
+            let d_acc = |c: &DVector<f64>| rate.acceleration_row(c);
+            let (mut dA, dB) = rate.plant(w);
             for (o, _, af, bf, _, offset) in &filters {
                 if let Quantity::Acceleration(c) = &outputs[*o].quantity {
                     dA.view_mut((*offset, 0), (af.nrows(), n2))
                         .copy_from(&(bf * d_acc(c).transpose()));
                 }
             }
-            let mut dB = DMatrix::<f64>::zeros(w, m);
-            dB.view_mut((0, 0), (n, m)).copy_from(&(-&dS));
             // the tangent system [z; dz]
             let mut a = DMatrix::<f64>::zeros(2 * w, 2 * w);
             a.view_mut((0, 0), (w, w)).copy_from(&s.z.a);

@@ -225,29 +225,8 @@ impl RealSchur {
                     R -= Y.view((k0, lend), (sk, n - lend))
                         * T.view((l0, lend), (sl, n - lend)).transpose();
                 }
-                // Small Sylvester: T_kk X + X T_ll^T = R, as (I (x) T_kk + T_ll (x) I) vec X = vec R.
-                let m = sk * sl;
-                let mut S = DMatrix::<f64>::zeros(m, m);
-                for c in 0..sl {
-                    for r in 0..sk {
-                        let row = c * sk + r;
-                        for r2 in 0..sk {
-                            S[(row, c * sk + r2)] += T[(k0 + r, k0 + r2)];
-                        }
-                        for c2 in 0..sl {
-                            S[(row, c2 * sk + r)] += T[(l0 + c, l0 + c2)];
-                        }
-                    }
-                }
-                let rhs = DVector::from_iterator(m, R.iter().copied());
-                let x = S.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
-                for c in 0..sl {
-                    for r in 0..sk {
-                        let v = x[c * sk + r];
-                        Y[(k0 + r, l0 + c)] = v;
-                        Y[(l0 + c, k0 + r)] = v;
-                    }
-                }
+                // Small Sylvester: T_kk X + X T_ll^T = R
+                small_sylvester(T, (k0, sk), (l0, sl), &R, false, &mut Y)?;
             }
         }
         let mut P = &self.u * Y * self.u.transpose();
@@ -292,35 +271,56 @@ impl RealSchur {
                 if l0 > 0 {
                     R -= Y.view((k0, 0), (sk, l0)) * T.view((0, l0), (l0, sl));
                 }
-                // T_kk^T X + X T_ll = R as one small linear system in vec X
-                let m = sk * sl;
-                let mut S = DMatrix::<f64>::zeros(m, m);
-                for c in 0..sl {
-                    for r in 0..sk {
-                        let row = c * sk + r;
-                        for r2 in 0..sk {
-                            S[(row, c * sk + r2)] += T[(k0 + r2, k0 + r)];
-                        }
-                        for c2 in 0..sl {
-                            S[(row, c2 * sk + r)] += T[(l0 + c2, l0 + c)];
-                        }
-                    }
-                }
-                let rhs = DVector::from_iterator(m, R.iter().copied());
-                let x = S.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
-                for c in 0..sl {
-                    for r in 0..sk {
-                        let v = x[c * sk + r];
-                        Y[(k0 + r, l0 + c)] = v;
-                        Y[(l0 + c, k0 + r)] = v;
-                    }
-                }
+                // T_kk^T X + X T_ll = R
+                small_sylvester(T, (k0, sk), (l0, sl), &R, true, &mut Y)?;
             }
         }
         let mut L = &self.u * Y * self.u.transpose();
         symmetrize(&mut L);
         Ok(L)
     }
+}
+
+/// Solves one block equation of Bartels-Stewart, $T_{kk}X + XT_{ll}^T = R$ (or, `transposed`,
+/// $T_{kk}^TX + XT_{ll} = R$) for the $1\times1$ or $2\times2$ diagonal blocks at `k` and `l`
+/// (start, size), as one small linear system in $\mathrm{vec}\,X$, and writes $X$ and $X^T$ into
+/// `y` (the solution is symmetric).
+///
+/// # Errors
+/// [`ResponseError::Singular`] when the small system is.
+#[allow(non_snake_case)]
+fn small_sylvester(
+    T: &DMatrix<f64>,
+    (k0, sk): (usize, usize),
+    (l0, sl): (usize, usize),
+    R: &DMatrix<f64>,
+    transposed: bool,
+    y: &mut DMatrix<f64>,
+) -> Result<(), ResponseError> {
+    let t = |i: usize, j: usize| if transposed { T[(j, i)] } else { T[(i, j)] };
+    let m = sk * sl;
+    let mut S = DMatrix::<f64>::zeros(m, m);
+    for c in 0..sl {
+        for r in 0..sk {
+            let row = c * sk + r;
+            for r2 in 0..sk {
+                S[(row, c * sk + r2)] += t(k0 + r, k0 + r2);
+            }
+            for c2 in 0..sl {
+                S[(row, c2 * sk + r)] += t(l0 + c, l0 + c2);
+            }
+        }
+    }
+    let rhs = DVector::from_iterator(m, R.iter().copied());
+    let x = S.lu().solve(&rhs).ok_or(ResponseError::Singular)?;
+    for c in 0..sl {
+        for r in 0..sk {
+            let v = x[c * sk + r];
+            y[(k0 + r, l0 + c)] = v;
+            y[(l0 + c, k0 + r)] = v;
+        }
+    }
+    Ok(())
 }
 
 /// Replaces `p` by $(P + P^T)/2$.
