@@ -216,3 +216,38 @@ fn road_synthesis_of_shaped_spectra() {
         &["--cutoff"],
     );
 }
+
+/// The full car with unequal front and rear half tracks: refused on a white road (its warp
+/// has no stationary variance), computed with a cut-off, where its tyre loads are finite and
+/// the ISO objective optimises.
+#[test]
+fn unequal_half_tracks_need_a_cut_off() {
+    let text = std::fs::read_to_string(example("full-car")).unwrap();
+    // the second half_track line is the rear axle's
+    let at = text.rfind("half_track = 0.765").unwrap();
+    let unequal = format!(
+        "{}half_track = 0.70{}",
+        &text[..at],
+        &text[at + "half_track = 0.765".len()..]
+    );
+    let white = temp_file("unequal-white.toml", &unequal);
+    fails_with(
+        run(&["eval", white.to_str().unwrap()]),
+        &["no stationary variance", "tyre_load"],
+    );
+    let cut = temp_file(
+        "unequal-cut.toml",
+        &unequal.replacen("[road]", "[road]\ncutoff = 0.011", 1),
+    );
+    let r = json(&run(&["eval", cut.to_str().unwrap(), "--json"]));
+    assert!(r["j2"].as_f64().unwrap() > 0.0 && r["j2"].as_f64().unwrap().is_finite());
+    assert_eq!(r["wheels"].as_array().unwrap().len(), 4);
+    let o = json(&run(&[
+        "optimise",
+        cut.to_str().unwrap(),
+        "--objective",
+        "comfort-iso2631",
+        "--json",
+    ]));
+    assert_eq!(o["converged"], true);
+}
