@@ -12,6 +12,28 @@ fn shaped(name: &str, extra: &str) -> String {
     temp_file(name, &text).to_str().unwrap().to_string()
 }
 
+/// `grid` of `objective` over 3 x 3 dampers within `spread` (relative) of `(cf, cr)`.
+fn grid_around(f: &str, objective: &str, cf: f64, cr: f64, spread: f64) -> Vec<f64> {
+    let (lo, hi) = (1.0 - spread, 1.0 + spread);
+    let g = json(&run(&[
+        "grid",
+        f,
+        "--objective",
+        objective,
+        "--x",
+        &format!("front.damping={}:{}:3", lo * cf, hi * cf),
+        "--y",
+        &format!("rear.damping={}:{}:3", lo * cr, hi * cr),
+        "--json",
+    ]));
+    g["j"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
 /// A cut-off lowers J1 and J2 against the white road of the same class, `eval --json` reports
 /// the shape, and the defaults reproduce the white road exactly.
 #[test]
@@ -72,23 +94,7 @@ fn comfort_iso2631_in_every_design_subcommand() {
         let cf = o["parameters"]["front.damping"].as_f64().unwrap();
         let cr = o["parameters"]["rear.damping"].as_f64().unwrap();
         // a 3 x 3 grid of +-5 % around the optimum: none lower
-        let g = json(&run(&[
-            "grid",
-            &f,
-            "--objective",
-            "comfort-iso2631",
-            "--x",
-            &format!("front.damping={}:{}:3", 0.95 * cf, 1.05 * cf),
-            "--y",
-            &format!("rear.damping={}:{}:3", 0.95 * cr, 1.05 * cr),
-            "--json",
-        ]));
-        let values: Vec<f64> = g["j"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let values = grid_around(&f, "comfort-iso2631", cf, cr, 0.05);
         assert!((values[4] / j - 1.0).abs() < 1e-9, "{} vs {j}", values[4]);
         assert!(values.iter().all(|&v| v >= j * (1.0 - 1e-12)), "{values:?}");
         let sweep = json(&run(&[
@@ -143,23 +149,7 @@ fn other_waviness_optimises_through_the_spectral_route() {
     let j = o["j"].as_f64().unwrap();
     let cf = o["parameters"]["front.damping"].as_f64().unwrap();
     let cr = o["parameters"]["rear.damping"].as_f64().unwrap();
-    let g = json(&run(&[
-        "grid",
-        &f,
-        "--objective",
-        "road-holding",
-        "--x",
-        &format!("front.damping={}:{}:3", 0.97 * cf, 1.03 * cf),
-        "--y",
-        &format!("rear.damping={}:{}:3", 0.97 * cr, 1.03 * cr),
-        "--json",
-    ]));
-    let values: Vec<f64> = g["j"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let values = grid_around(&f, "road-holding", cf, cr, 0.03);
     assert!((values[4] / j - 1.0).abs() < 1e-9, "{} vs {j}", values[4]);
     assert!(values.iter().all(|&v| v >= j * (1.0 - 1e-9)), "{values:?}");
     let text = std::fs::read_to_string(example("full-car")).unwrap();

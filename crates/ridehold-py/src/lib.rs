@@ -8,18 +8,21 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
-use rayon::prelude::*;
 use ridehold_cli::report;
 use ridehold_cli::scenario::{self, Overrides, Scenario};
 use ridehold_optim::{Bounds, OptimError, Options};
 use ridehold_response::{Correlation, Engine, ResponseError, RoadExcitation};
 use ridehold_vehicle::{Vehicle, VehicleModel};
+
+mod evaluator;
+mod road;
+
+use evaluator::PyEvaluator;
+use road::road_profile;
 
 create_exception!(
     _ridehold,
@@ -37,7 +40,7 @@ create_exception!(
 );
 
 /// Whether a response error is a numerical refusal (rather than bad input).
-fn is_numerical(e: &ResponseError) -> bool {
+pub(crate) fn is_numerical(e: &ResponseError) -> bool {
     matches!(
         e,
         ResponseError::Unstable { .. }
@@ -53,7 +56,7 @@ fn is_numerical(e: &ResponseError) -> bool {
 }
 
 /// A response error as the exception the command line's message would be.
-fn response_error(source: &Path, vehicle: &Vehicle, e: &ResponseError) -> PyErr {
+pub(crate) fn response_error(source: &Path, vehicle: &Vehicle, e: &ResponseError) -> PyErr {
     let message = scenario::response_message(source, vehicle, e);
     if is_numerical(e) {
         NumericalError::new_err(message)
@@ -476,146 +479,6 @@ impl PyVehicle {
             self.scenario.speed
         )
     }
-}
-
-/// J1 and J2 (and the ISO 2631-1 total) over chosen design parameters, for many designs at once.
-#[pyclass(module = "ridehold", name = "Evaluator")]
-struct PyEvaluator {
-    evaluator: Engine<Vehicle>,
-    /// Whether a third column holds the ISO 2631-1 weighted total.
-    weighted: bool,
-    vehicle: Vehicle,
-    parameters: Vec<String>,
-    threads: Option<usize>,
-    source: PathBuf,
-}
-
-#[pymethods]
-impl PyEvaluator {
-    /// The free parameters, in the order of the columns of `evaluate`'s input.
-    #[getter]
-    fn parameters(&self) -> Vec<String> {
-        self.parameters.clone()
-    }
-
-    /// J1 [m/s^2] and J2 [N] of every row of `values` (N x len(parameters), SI): an (N, 2)
-    /// array, (N, 3) with the ISO 2631-1 weighted total [m/s^2] for a weighted evaluator.
-    /// Releases the GIL and runs the rows in parallel.
-    fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        values: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let view = values.as_array();
-        let (rows, cols) = view.dim();
-        if cols != self.parameters.len() {
-            return Err(PyValueError::new_err(format!(
-                "values: {cols} columns for the {} parameters {}",
-                self.parameters.len(),
-                self.parameters.join(", ")
-            )));
-        }
-        let data: Vec<f64> = view.iter().copied().collect();
-        let prototype = &self.evaluator;
-        let weighted = self.weighted;
-        let width = if weighted { 3 } else { 2 };
-        let run = || -> Vec<Result<[f64; 3], (usize, ResponseError)>> {
-            data.par_chunks(cols.max(1))
-                .enumerate()
-                .map_init(
-                    || prototype.clone(),
-                    |ev, (i, row)| {
-                        if weighted {
-                            ev.response(row).map(|r| {
-                                [r.j1, r.j2, r.iso2631.as_ref().map_or(f64::NAN, |w| w.total)]
-                            })
-                        } else {
-                            ev.evaluate(row).map(|r| [r.j1, r.j2, 0.0])
-                        }
-                        .map_err(|e| (i, e))
-                    },
-                )
-                .collect()
-        };
-        let results = py.allow_threads(|| -> PyResult<_> {
-            Ok(match self.threads {
-                Some(n) => rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .map_err(|e| Error::new_err(format!("cannot start {n} threads: {e}")))?
-                    .install(run),
-                None => run(),
-            })
-        })?;
-        let mut out = Vec::with_capacity(width * rows);
-        for r in results {
-            match r {
-                Ok(v) => out.extend(&v[..width]),
-                Err((i, e)) => {
-                    let err = response_error(&self.source, &self.vehicle, &e);
-                    let message = format!("row {i}: {}", err.value(py));
-                    return Err(if is_numerical(&e) {
-                        NumericalError::new_err(message)
-                    } else {
-                        PyValueError::new_err(message)
-                    });
-                }
-            }
-        }
-        let array = Array2::from_shape_vec((rows, width), out)
-            .map_err(|e| Error::new_err(format!("cannot shape the result: {e}")))?;
-        Ok(array.into_pyarray(py))
-    }
-}
-
-/// A synthesised ISO 8608 road profile, as `ridehold road`: the heights [m] of `length` [m]
-/// of road at spacing `dx` [m] (a numpy array, `x_j = j dx`), for an ISO 8608 class or
-/// `gd_n0` [m^3], over the band `(n_min, n_max)` [cycle/m] (default: ISO 8608's fitted band,
-/// up to the grid's Nyquist frequency), from `seed`, on a spectrum of `waviness` and `cutoff`
-/// [cycle/m] (default 2 and 0: the classes' white road velocity).
-#[pyfunction]
-#[pyo3(signature = (length, dx, road=None, gd_n0=None, band=None, seed=1, waviness=2.0, cutoff=0.0))]
-#[allow(clippy::too_many_arguments)]
-fn road_profile<'py>(
-    py: Python<'py>,
-    length: f64,
-    dx: f64,
-    road: Option<String>,
-    gd_n0: Option<f64>,
-    band: Option<(f64, f64)>,
-    seed: u64,
-    waviness: f64,
-    cutoff: f64,
-) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let shape = ridehold_road::RoadShape::new(waviness, cutoff)
-        .map_err(|e| PyValueError::new_err(format!("road: {e}")))?;
-    let surface = match (road, gd_n0) {
-        (Some(c), None) => ridehold_road::Road::from_class(
-            c.parse::<ridehold_road::Iso8608Class>()
-                .map_err(|e| PyValueError::new_err(format!("road: {e}")))?,
-        ),
-        (None, Some(g)) => ridehold_road::Road::from_gd_n0(g)
-            .map_err(|e| PyValueError::new_err(format!("gd_n0: {e}")))?,
-        _ => {
-            return Err(PyValueError::new_err(
-                "give road (an ISO 8608 class) or gd_n0",
-            ))
-        }
-    };
-    if !(dx.is_finite() && dx > 0.0 && length.is_finite() && dx < length) {
-        return Err(PyValueError::new_err(format!(
-            "dx: must be positive and below the length, got dx = {dx}, length = {length}"
-        )));
-    }
-    let band = band.unwrap_or((
-        ridehold_road::ISO_BAND.0,
-        ridehold_road::ISO_BAND.1.min(0.5 / dx),
-    ));
-    let profile = py
-        .allow_threads(|| ridehold_road::synthesize_shaped(&surface, shape, length, dx, band, seed))
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let count = ((length / dx + 1e-9).floor() as usize + 1).min(profile.heights.len());
-    Ok(numpy::PyArray1::from_slice(py, &profile.heights[..count]))
 }
 
 /// The compiled part of the `ridehold` package.

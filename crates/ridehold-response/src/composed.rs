@@ -43,82 +43,26 @@
 //! design parameters enter $C$ and $K$ only (affinely, [`VehicleModel::sensitivity`]), so
 //! $\partial F = M^{-1}\partial K$, $\partial H = M^{-1}\partial C$, $\partial S = -K^{-1}\partial KS$.
 
+mod filter;
+mod gradient;
 mod modal;
+
+pub use filter::OutputFilter;
+use filter::{Filter, CUSTOM};
 
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
+use crate::design::{
+    check_design_linearity, design_names, mass_inverse, slopes, with_values, Slope,
+};
 use crate::input::{noise_pairs, NoisePair};
 use crate::lyapunov::{RealSchur, CERTIFIED_TOLERANCE};
 use crate::stability::{modal_certificate, Modal};
 use crate::{
-    noise_term, Evaluator, Index, Iso2631, Measure, ResponseError, RideResponse, RoadExcitation,
-    RoadShape, StateSpace, Track, Weighting,
+    noise_term, Evaluator, Iso2631, ResponseError, RideResponse, RoadExcitation, RoadShape,
+    StateSpace, Track, Weighting,
 };
-
-/// One weighting filter on one head acceleration.
-#[derive(Debug, Clone)]
-struct Filter {
-    /// The plant output it weighs.
-    output: usize,
-    /// 0 vertical, 1 fore-aft, 2 lateral, for an ISO 2631-1 weighting; 3 + k for the k-th
-    /// [`OutputFilter`] of [`Composed::with_filters`].
-    axis: usize,
-    a: DMatrix<f64>,
-    b: DVector<f64>,
-    c: DVector<f64>,
-    /// Its first state in $z$.
-    offset: usize,
-}
-
-/// The first axis number of a user's filter ([`Filter::axis`]).
-const CUSTOM: usize = 3;
-
-/// A strictly proper linear filter on one of the model's outputs $y$:
-/// $\dot x_f = A_fx_f + b_fy$, $y_f = c_f^Tx_f$, appended to the composed state
-/// ([`Composed::with_filters`]): a seat, a human-body model, a sensor. $y_f$'s RMS is
-/// [`Composed::filtered`] and its gradient [`Measure::Filtered`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutputFilter {
-    /// The filtered output's name.
-    pub name: String,
-    /// The name of the model's output that drives it (one of [`VehicleModel::outputs`]).
-    pub output: String,
-    /// $A_f$ ($n_f\times n_f$, asymptotically stable).
-    pub a: DMatrix<f64>,
-    /// $b_f$ ($n_f$).
-    pub b: DVector<f64>,
-    /// $c_f$ ($n_f$).
-    pub c: DVector<f64>,
-}
-
-impl OutputFilter {
-    /// Checks the shapes and that $A_f$ is asymptotically stable.
-    ///
-    /// # Errors
-    /// [`ResponseError::Shape`]; [`ResponseError::Unstable`] or
-    /// [`ResponseError::StabilityUncertain`] for $A_f$.
-    fn check(&self) -> Result<(), ResponseError> {
-        let n = self.a.nrows();
-        for (quantity, rows, cols) in [
-            ("the filter's A_f", self.a.nrows(), self.a.ncols()),
-            ("the filter's b_f", self.b.nrows(), 1),
-            ("the filter's c_f", self.c.nrows(), 1),
-        ] {
-            let expected_cols = if quantity == "the filter's A_f" { n } else { 1 };
-            if rows != n || cols != expected_cols || n == 0 {
-                return Err(ResponseError::Shape {
-                    quantity,
-                    rows,
-                    cols,
-                    expected_rows: n.max(1),
-                    expected_cols,
-                });
-            }
-        }
-        RealSchur::new(&self.a)?.check_stable()
-    }
-}
 
 /// One solved point.
 #[derive(Debug, Clone)]
@@ -193,184 +137,6 @@ pub struct Composed<V: VehicleModel> {
     pending: Option<(Vec<f64>, RideResponse)>,
 }
 
-/// $(\partial C, \partial K)$ of one design parameter.
-pub(crate) type Slope = (DMatrix<f64>, DMatrix<f64>);
-
-/// `parameters` as the model's own names.
-///
-/// # Errors
-/// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's.
-pub(crate) fn design_names<V: VehicleModel>(
-    vehicle: &V,
-    parameters: &[&str],
-) -> Result<Vec<&'static str>, ResponseError> {
-    parameters
-        .iter()
-        .map(|p| {
-            vehicle
-                .design_parameters()
-                .iter()
-                .find(|d| *d == p)
-                .copied()
-                .ok_or_else(|| ResponseError::NotADesignParameter {
-                    name: (*p).to_string(),
-                    model: vehicle.model_name(),
-                    known: vehicle.design_parameters().join(", "),
-                })
-        })
-        .collect()
-}
-
-/// The slopes of $F = M^{-1}K$, $H = M^{-1}C$ and $S = K^{-1}F_r$ in one design parameter
-/// (rule 2 of [`VehicleModel`]: $\partial M = 0$, $\partial F_r = 0$), and of the state's parts
-/// built from them.
-#[allow(non_snake_case)]
-pub(crate) struct RateSlope {
-    pub(crate) dF: DMatrix<f64>,
-    pub(crate) dH: DMatrix<f64>,
-    pub(crate) dS: DMatrix<f64>,
-}
-
-impl RateSlope {
-    /// From $(\partial C, \partial K)$, $M^{-1}$, the LU factors of $K$ and $S$:
-    /// $\partial F = M^{-1}\partial K$, $\partial H = M^{-1}\partial C$,
-    /// $\partial S = -K^{-1}\partial K\,S$.
-    ///
-    /// # Errors
-    /// [`ResponseError::StiffnessSingular`].
-    pub(crate) fn new(
-        (dc, dk): &Slope,
-        mass_inverse: &DMatrix<f64>,
-        stiffness: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-        static_response: &DMatrix<f64>,
-    ) -> Result<Self, ResponseError> {
-        Ok(RateSlope {
-            dF: mass_inverse * dk,
-            dH: mass_inverse * dc,
-            dS: -stiffness
-                .solve(&(dk * static_response))
-                .ok_or(ResponseError::StiffnessSingular)?,
-        })
-    }
-
-    /// The slope of an acceleration's row $[-F^Tc;\ -H^Tc]$ ($2n$).
-    pub(crate) fn acceleration_row(&self, c: &DVector<f64>) -> DVector<f64> {
-        let n = self.dF.nrows();
-        let mut r = DVector::zeros(2 * n);
-        r.rows_mut(0, n).copy_from(&(-self.dF.transpose() * c));
-        r.rows_mut(n, n).copy_from(&(-self.dH.transpose() * c));
-        r
-    }
-
-    /// $\partial A$ and $\partial B$ of the plant, in the top left of $w\times w$ and $w\times m$.
-    #[allow(non_snake_case)]
-    pub(crate) fn plant(&self, w: usize) -> (DMatrix<f64>, DMatrix<f64>) {
-        let (n, m) = (self.dF.nrows(), self.dS.ncols());
-        let mut dA = DMatrix::<f64>::zeros(w, w);
-        dA.view_mut((n, 0), (n, n)).copy_from(&(-&self.dF));
-        dA.view_mut((n, n), (n, n)).copy_from(&(-&self.dH));
-        let mut dB = DMatrix::<f64>::zeros(w, m);
-        dB.view_mut((0, 0), (n, m)).copy_from(&(-&self.dS));
-        (dA, dB)
-    }
-}
-
-/// `vehicle` with the design parameters `names` at `values`, each validated by the model.
-///
-/// # Errors
-/// [`ResponseError::Count`] for a wrong number of values; the model's validation error.
-pub(crate) fn with_values<V: VehicleModel>(
-    vehicle: &V,
-    names: &[&'static str],
-    values: &[f64],
-) -> Result<V, ResponseError> {
-    if values.len() != names.len() {
-        return Err(ResponseError::Count {
-            quantity: "parameter values",
-            got: values.len(),
-            expected: names.len(),
-        });
-    }
-    let mut out = vehicle.clone();
-    for (name, &v) in names.iter().zip(values) {
-        out = out.with_parameter(name, v)?;
-    }
-    Ok(out)
-}
-
-/// $M^{-1}$ of a positive definite mass matrix.
-///
-/// # Errors
-/// [`ResponseError::MassNotPositiveDefinite`].
-pub(crate) fn mass_inverse(mass: &DMatrix<f64>) -> Result<DMatrix<f64>, ResponseError> {
-    Ok(mass
-        .clone()
-        .cholesky()
-        .ok_or(ResponseError::MassNotPositiveDefinite)?
-        .inverse())
-}
-
-/// Checks the rule the prepared engines rely on (rule 2 of [`VehicleModel`]): along each design
-/// parameter $C$ and $K$ move by their slopes ([`VehicleModel::sensitivity`]) and $M$, $F_r$ do
-/// not move. One step of half the parameter's value (at least 0.5 in SI), to $10^{-9}$.
-///
-/// # Errors
-/// [`ResponseError::ModelRule`] naming the parameter and the broken rule; the model's own
-/// validation error for the step.
-pub(crate) fn check_design_linearity<V: VehicleModel>(
-    vehicle: &V,
-    names: &[&'static str],
-) -> Result<(), ResponseError> {
-    let base = vehicle.system();
-    let size = |m: &DMatrix<f64>| m.norm().max(f64::MIN_POSITIVE);
-    for &name in names {
-        let (dc, dk) = vehicle.sensitivity(name)?;
-        let v = vehicle.parameter(name)?;
-        let step = 0.5 * v.abs().max(1.0);
-        let moved = vehicle.with_parameter(name, v + step)?.system();
-        let broken = |rule: &'static str| ResponseError::ModelRule {
-            parameter: name.to_string(),
-            rule,
-        };
-        if moved.mass.shape() != base.mass.shape()
-            || (&moved.mass - &base.mass).norm() > 1e-12 * size(&base.mass)
-        {
-            return Err(broken(
-                "the mass matrix must not depend on a design parameter",
-            ));
-        }
-        if moved.road_input.shape() != base.road_input.shape()
-            || (&moved.road_input - &base.road_input).norm() > 1e-12 * size(&base.road_input)
-        {
-            return Err(broken(
-                "the road-input matrix must not depend on a design parameter",
-            ));
-        }
-        let off = |now: &DMatrix<f64>, was: &DMatrix<f64>, slope: &DMatrix<f64>| {
-            now.shape() != was.shape()
-                || slope.shape() != was.shape()
-                || (now - was - slope * step).norm() > 1e-9 * size(was).max(size(now))
-        };
-        if off(&moved.damping, &base.damping, &dc) || off(&moved.stiffness, &base.stiffness, &dk) {
-            return Err(broken(
-                "C and K must be affine in a design parameter, with the slopes its sensitivity gives",
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// The design slopes of `vehicle` in `names`.
-pub(crate) fn slopes<V: VehicleModel>(
-    vehicle: &V,
-    names: &[&'static str],
-) -> Result<Vec<Slope>, ResponseError> {
-    names
-        .iter()
-        .map(|n| vehicle.sensitivity(n).map_err(ResponseError::from))
-        .collect()
-}
-
 impl<V: VehicleModel> Composed<V> {
     /// Prepares `vehicle` on `excitation` with `parameters` free, and the ISO 2631-1 weighting
     /// filters when `weighted`.
@@ -436,7 +202,6 @@ impl<V: VehicleModel> Composed<V> {
             });
         }
         let names = design_names(vehicle, parameters)?;
-        check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
         let state = StateSpace::new(&system, &vehicle.outputs())?;
         let mass_inverse = mass_inverse(&system.mass)?;
@@ -452,7 +217,12 @@ impl<V: VehicleModel> Composed<V> {
                 &excitation.with_shape(RoadShape::white()),
                 parameters,
             )?),
-            Some(_) => None,
+            // with the road heights as states the plant's evaluator is not built: check here
+            // the rule it would have checked
+            Some(_) => {
+                check_design_linearity(vehicle, &names)?;
+                None
+            }
         };
         let mut width = n2 + if cutoff_rate.is_some() { m } else { 0 };
         let mut filters = Vec::new();
@@ -475,35 +245,9 @@ impl<V: VehicleModel> Composed<V> {
             }
         }
         for (k, f) in custom.iter().enumerate() {
-            f.check()?;
-            let o = state
-                .outputs
-                .iter()
-                .position(|s| s.name == f.output)
-                .ok_or_else(|| ResponseError::UnknownOutput {
-                    name: f.output.clone(),
-                    known: state
-                        .outputs
-                        .iter()
-                        .map(|s| s.name)
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
-            if cutoff_rate.is_none() && state.outputs[o].road.iter().any(|&g| g != 0.0) {
-                return Err(ResponseError::NonStationaryOutput {
-                    name: f.output.clone(),
-                });
-            }
-            let nf = f.a.nrows();
-            filters.push(Filter {
-                output: o,
-                axis: CUSTOM + k,
-                a: f.a.clone(),
-                b: f.b.clone(),
-                c: f.c.clone(),
-                offset: width,
-            });
-            width += nf;
+            let filter = f.resolve(&state, CUSTOM + k, width, cutoff_rate.is_some())?;
+            width += filter.a.nrows();
+            filters.push(filter);
         }
         let mut engine = Composed {
             vehicle: vehicle.clone(),
@@ -592,60 +336,6 @@ impl<V: VehicleModel> Composed<V> {
             }
         }
         self.dense_response(values)
-    }
-
-    /// The white road's fast path: the plant by its prepared evaluator, the filters in modal
-    /// coordinates ([`modal`]).
-    fn fast_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
-        let Some(plant) = self.plant.as_mut() else {
-            return Err(ResponseError::NotWeighted);
-        };
-        let mut response = plant.response(values)?;
-        let (f, h) = plant.f_and_h();
-        let n = (f.len() as f64).sqrt().round() as usize;
-        let w = 2 * n;
-        let mut a = vec![0.0; w * w];
-        for i in 0..n {
-            a[i * w + n + i] = 1.0;
-            for j in 0..n {
-                a[(n + i) * w + j] = -f[i * n + j];
-                a[(n + i) * w + n + j] = -h[i * n + j];
-            }
-        }
-        let a_matrix = DMatrix::from_row_slice(w, w, &a);
-        let b = plant.input_columns();
-        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
-            let bj = DVector::from_column_slice(&b[j * w..(j + 1) * w]);
-            crate::expm::expm_action(&a_matrix, tau, &bj)
-                .map(|v| v.iter().copied().collect())
-                .unwrap_or_else(|_| vec![f64::NAN; w])
-        };
-        let p = plant.covariance();
-        let pairs = plant.noise();
-        let mut weighted = [0.0f64; 3];
-        let mut work = Vec::new();
-        for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
-            // the head acceleration's row [-F^T c; -H^T c]
-            let mut acc = vec![0.0; w];
-            for j in 0..n {
-                for i in 0..n {
-                    acc[j] -= f[i * n + j] * c[i];
-                    acc[n + j] -= h[i * n + j] * c[i];
-                }
-            }
-            let v = modal.variance(&a, p, b, &acc, pairs, self.intensity, &exp_b, &mut work)?;
-            if !v.is_finite() {
-                return Err(ResponseError::NotFinite {
-                    quantity: "a weighted variance",
-                });
-            }
-            weighted[filter.axis] += v.max(0.0);
-        }
-        response.iso2631 = Some(Iso2631::from_rms(weighted.map(f64::sqrt)));
-        for (name, &v) in self.names.iter().zip(values) {
-            self.vehicle = self.vehicle.with_parameter(name, v)?;
-        }
-        Ok(response)
     }
 
     /// [`Self::response`] by the dense composed state, certified by its dual.
@@ -856,243 +546,6 @@ impl<V: VehicleModel> Composed<V> {
     /// $Dc$.
     fn scale_row(&self, c: DVector<f64>) -> DVector<f64> {
         c.component_mul(&self.scaling)
-    }
-
-    /// The value and exact gradient of $\sum_i w_i\,\text{measure}_i$ at the last
-    /// evaluation's point, in the order of [`Self::parameters`]; the measures may include
-    /// [`Index::ComfortIso2631`] when the engine is weighted.
-    ///
-    /// # Errors
-    /// [`ResponseError::NotEvaluated`] before a successful [`Self::response`];
-    /// [`ResponseError::ZeroMeasure`]; [`ResponseError::NotWeighted`] for the ISO total of an
-    /// engine without the filters; the adjoint solve's errors.
-    #[allow(non_snake_case)]
-    pub fn gradient(
-        &mut self,
-        combination: &[(Measure, f64)],
-    ) -> Result<(f64, Vec<f64>), ResponseError> {
-        if self.last.is_none() {
-            if let Some((values, fast)) = self.pending.take() {
-                self.dense_response(&values)?;
-                if let Some(s) = self.last.as_mut() {
-                    s.response = fast;
-                }
-            }
-        }
-        let Some(s) = self.last.as_ref() else {
-            return Err(ResponseError::NotEvaluated);
-        };
-        let np = self.names.len();
-        let mut value = 0.0;
-        let mut grad = vec![0.0; np];
-        // the weights alpha of each composed row's variance
-        let mut plant_alpha = vec![0.0; s.plant_rows.len()];
-        let mut filter_alpha = vec![0.0; s.filter_rows.len()];
-        let mut plant_part = Vec::new();
-        for &(measure, weight) in combination {
-            if weight == 0.0 {
-                continue;
-            }
-            match measure {
-                Measure::Filtered(k) => {
-                    let Some((i, _)) = self
-                        .filters
-                        .iter()
-                        .enumerate()
-                        .find(|(_, f)| f.axis == CUSTOM + k)
-                    else {
-                        return Err(ResponseError::OutOfRange {
-                            item: "filter",
-                            index: k,
-                            count: self.custom_names.len(),
-                        });
-                    };
-                    let sigma = s.custom[k].max(0.0).sqrt();
-                    if sigma.is_nan() || sigma <= 0.0 {
-                        return Err(ResponseError::ZeroMeasure);
-                    }
-                    value += weight * sigma;
-                    filter_alpha[i] += weight / (2.0 * sigma);
-                }
-                Measure::Index(Index::ComfortIso2631) => {
-                    if !self.filters.iter().any(|f| f.axis < CUSTOM) {
-                        return Err(ResponseError::NotWeighted);
-                    }
-                    let total = s.response.iso2631.as_ref().map_or(0.0, |w| w.total);
-                    if total.is_nan() || total <= 0.0 {
-                        return Err(ResponseError::ZeroMeasure);
-                    }
-                    value += weight * total;
-                    for (a, f) in filter_alpha.iter_mut().zip(&self.filters) {
-                        if f.axis < CUSTOM {
-                            *a += weight / (2.0 * total);
-                        }
-                    }
-                }
-                _ if self.plant.is_some() => plant_part.push((measure, weight)),
-                _ => {
-                    let v = measure.of(&s.response).ok_or(ResponseError::OutOfRange {
-                        item: "wheel",
-                        index: measure.wheel().unwrap_or(0),
-                        count: s.response.wheels.len(),
-                    })?;
-                    if v.is_nan() || v <= 0.0 {
-                        return Err(ResponseError::ZeroMeasure);
-                    }
-                    value += weight * v;
-                    for (a, out) in plant_alpha.iter_mut().zip(&s.state.outputs) {
-                        *a += weight * measure.weight(out.role, v, &s.response);
-                    }
-                }
-            }
-        }
-        if let Some(plant) = self.plant.as_mut() {
-            if !plant_part.is_empty() {
-                let (v, g) = plant.gradient(&plant_part)?;
-                value += v;
-                for (x, y) in grad.iter_mut().zip(g) {
-                    *x += y;
-                }
-            }
-        }
-        let rows: Vec<(&DVector<f64>, f64)> = s
-            .plant_rows
-            .iter()
-            .zip(&plant_alpha)
-            .chain(s.filter_rows.iter().zip(&filter_alpha))
-            .filter(|(_, a)| **a != 0.0)
-            .map(|(r, a)| (r, *a))
-            .collect();
-        if rows.is_empty() {
-            return Ok((value, grad));
-        }
-        let w = self.width;
-        let (n2, m) = (s.state.a.nrows(), s.state.inputs());
-        let n = n2 / 2;
-        let mut W = DMatrix::<f64>::zeros(w, w);
-        for (c, alpha) in &rows {
-            W += (*c * c.transpose()) * *alpha;
-        }
-        let L = s.schur.solve_adjoint(&W)?;
-        let P = &s.p;
-        let q = self.intensity;
-        // G collects tr(dA G^T-pairing): dV += sum_ab dA_ab G_ba
-        let mut G = (P * &L) * 2.0;
-        // the delayed pairs: N_tau and the block exponential per delay; e^{A tau} from its
-        // diagonal block
-        let mut exps: Vec<(f64, DMatrix<f64>)> = Vec::new();
-        let mut delays: Vec<f64> = self
-            .pairs
-            .iter()
-            .filter_map(|p| match p {
-                NoisePair::Delayed { delay, .. } => Some(*delay),
-                NoisePair::Same { .. } => None,
-            })
-            .collect();
-        delays.dedup_by(|x, y| x.to_bits() == y.to_bits());
-        for &tau in &delays {
-            let mut N = DMatrix::<f64>::zeros(w, w);
-            for p in &self.pairs {
-                if let NoisePair::Delayed { j, k, delay } = *p {
-                    if delay.to_bits() == tau.to_bits() {
-                        N += (s.b.column(j) * s.b.column(k).transpose() * &L) * (2.0 * q);
-                    }
-                }
-            }
-            let mut big = DMatrix::<f64>::zeros(2 * w, 2 * w);
-            let at = &s.a * tau;
-            big.view_mut((0, 0), (w, w)).copy_from(&at);
-            big.view_mut((w, w), (w, w)).copy_from(&at);
-            big.view_mut((0, w), (w, w)).copy_from(&N);
-            let e = crate::expm::expm(&big)?;
-            G += e.view((0, w), (w, w)) * tau;
-            exps.push((tau, e.view((0, 0), (w, w)).into_owned()));
-        }
-        let exp_of = |tau: f64| -> &DMatrix<f64> {
-            &exps
-                .iter()
-                .find(|(t, _)| t.to_bits() == tau.to_bits())
-                .expect("every delay has its exponential")
-                .1
-        };
-        let lu = s.stiffness.clone().lu();
-        let S = &s.state.static_response;
-        for (k, slope) in self.slopes.iter().enumerate() {
-            let rate = RateSlope::new(slope, &self.mass_inverse, &lu, S)?;
-            let dS = &rate.dS;
-            let (mut dA, dB) = rate.plant(w);
-            if let Some(wc) = self.cutoff_rate {
-                // A_z[x, r] = -wc B
-                dA.view_mut((0, n2), (n, m)).copy_from(&(dS * wc));
-            }
-            let d_acc = |c: &DVector<f64>| rate.acceleration_row(c);
-            let outputs = self.vehicle.outputs();
-            for f in &self.filters {
-                let nf = f.a.nrows();
-                match &outputs[f.output].quantity {
-                    Quantity::Acceleration(c) => {
-                        dA.view_mut((f.offset, 0), (nf, n2))
-                            .copy_from(&(&f.b * d_acc(c).transpose()));
-                    }
-                    Quantity::Kinematic { coordinates, .. } if self.cutoff_rate.is_some() => {
-                        // the road part g = S^T c_q + c_r of its input
-                        let dg = dS.transpose() * coordinates;
-                        dA.view_mut((f.offset, n2), (nf, m))
-                            .copy_from(&(&f.b * dg.transpose()));
-                    }
-                    _ => {}
-                }
-            }
-            let dA = self.similar(&dA);
-            let dB = self.scale_inputs(&dB);
-            let mut d = (dA.component_mul(&G.transpose())).sum();
-            // the rows' own slopes (plant outputs in the road-height mode)
-            for ((c, alpha), out) in s.plant_rows.iter().zip(&plant_alpha).zip(&outputs) {
-                if *alpha == 0.0 {
-                    continue;
-                }
-                let mut dc_row = DVector::<f64>::zeros(w);
-                match &out.quantity {
-                    Quantity::Kinematic { coordinates, .. } => {
-                        dc_row
-                            .rows_mut(n2, m)
-                            .copy_from(&(dS.transpose() * coordinates));
-                    }
-                    Quantity::Acceleration(cq) => {
-                        dc_row.rows_mut(0, n2).copy_from(&d_acc(cq));
-                    }
-                    _ => {}
-                }
-                let dc_row = self.scale_row(dc_row);
-                d += 2.0 * alpha * (dc_row.transpose() * P * c)[(0, 0)];
-            }
-            // the noise term's input slopes
-            for p in &self.pairs {
-                match *p {
-                    NoisePair::Same { j, k: kk } => {
-                        let (bj, bk) = (s.b.column(j), s.b.column(kk));
-                        let (dbj, dbk) = (dB.column(j), dB.column(kk));
-                        d += q
-                            * ((bk.transpose() * &L * dbj)[(0, 0)]
-                                + (dbk.transpose() * &L * bj)[(0, 0)]);
-                    }
-                    NoisePair::Delayed { j, k: kk, delay } => {
-                        let e = exp_of(delay);
-                        let phi = e * s.b.column(j);
-                        let bk = s.b.column(kk);
-                        let dphi = e * dB.column(j);
-                        d += 2.0
-                            * q
-                            * ((bk.transpose() * &L * dphi)[(0, 0)]
-                                + (dB.column(kk).transpose() * &L * phi)[(0, 0)]);
-                    }
-                }
-            }
-            grad[k] += d;
-        }
-        // the variance-weighted sum: value so far holds the measures; the gradient of each
-        // measure is sum alpha dV
-        Ok((value, grad))
     }
 
     /// The name and RMS value of every user's filter ([`Self::with_filters`]) at the last

@@ -195,7 +195,7 @@ impl<V: VehicleModel> Evaluator<V> {
         let n = system.dof();
         let m = system.inputs();
         crate::state_space::check_shapes(&system)?;
-        let mass_inverse = crate::composed::mass_inverse(&system.mass)?;
+        let mass_inverse = crate::design::mass_inverse(&system.mass)?;
         let mut damping_slopes = Vec::with_capacity(names.len());
         let mut stiffness_slopes = Vec::with_capacity(names.len());
         for name in &names {
@@ -211,7 +211,7 @@ impl<V: VehicleModel> Evaluator<V> {
             stiffness_slopes.push(sparse(&dk));
         }
         // the rule the affine update and the gradients rely on, checked where it is relied on
-        crate::composed::check_design_linearity(vehicle, &names)?;
+        crate::design::check_design_linearity(vehicle, &names)?;
         let check = |name: &'static str, got: usize, want: usize| {
             if got == want {
                 Ok(())

@@ -84,6 +84,35 @@ impl Measure {
         }
     }
 
+    /// Adds `weight` times this measure of `r` to a gradient's combination: returns
+    /// `weight` $\times$ its value and adds to `alpha` (one entry per output, of the roles
+    /// `roles`) the weights of the outputs' variances ([`Self::weight`]).
+    ///
+    /// # Errors
+    /// [`ResponseError::OutOfRange`] for a wheel `r` does not have (or a measure it does not
+    /// carry); [`ResponseError::ZeroMeasure`] for a zero or NaN measure (its square root has no
+    /// derivative).
+    pub(crate) fn accumulate(
+        self,
+        weight: f64,
+        r: &RideResponse,
+        roles: impl Iterator<Item = Role>,
+        alpha: &mut [f64],
+    ) -> Result<f64, ResponseError> {
+        let v = self.of(r).ok_or(ResponseError::OutOfRange {
+            item: "wheel",
+            index: self.wheel().unwrap_or(0),
+            count: r.wheels.len(),
+        })?;
+        if v.is_nan() || v <= 0.0 {
+            return Err(ResponseError::ZeroMeasure);
+        }
+        for (a, role) in alpha.iter_mut().zip(roles) {
+            *a += weight * self.weight(role, v, r);
+        }
+        Ok(weight * v)
+    }
+
     /// The weight $\alpha$ of an output's variance in $d\,$measure: the measure is a sum of
     /// square roots of sums of variances, $d\sqrt{v} = dv/(2\sqrt v)$.
     pub(crate) fn weight(self, role: Role, value: f64, r: &RideResponse) -> f64 {

@@ -29,6 +29,7 @@
 //! ```
 
 mod composed;
+mod design;
 mod engine;
 mod error;
 mod evaluator;

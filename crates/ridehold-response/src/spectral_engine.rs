@@ -26,7 +26,7 @@
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, VehicleModel};
 
-use crate::composed::{slopes, with_values, RateSlope, Slope};
+use crate::design::{slopes, with_values, RateSlope, Slope};
 use crate::lyapunov::RealSchur;
 use crate::stability::{modal_certificate, Modal};
 use crate::{
@@ -81,10 +81,10 @@ impl<V: VehicleModel> SpectralEngine<V> {
         parameters: &[&str],
         weighted: bool,
     ) -> Result<Self, ResponseError> {
-        let names = crate::composed::design_names(vehicle, parameters)?;
-        crate::composed::check_design_linearity(vehicle, &names)?;
+        let names = crate::design::design_names(vehicle, parameters)?;
+        crate::design::check_design_linearity(vehicle, &names)?;
         let system = vehicle.system();
-        let mass_inverse = crate::composed::mass_inverse(&system.mass)?;
+        let mass_inverse = crate::design::mass_inverse(&system.mass)?;
         let contacts = vehicle.contacts();
         Ok(SpectralEngine {
             vehicle: vehicle.clone(),
@@ -250,18 +250,12 @@ impl<V: VehicleModel> SpectralEngine<V> {
                 }
                 continue;
             }
-            let v = measure.of(&s.response).ok_or(ResponseError::OutOfRange {
-                item: "wheel",
-                index: measure.wheel().unwrap_or(0),
-                count: s.response.wheels.len(),
-            })?;
-            if v.is_nan() || v <= 0.0 {
-                return Err(ResponseError::ZeroMeasure);
-            }
-            value += weight * v;
-            for (a, out) in alpha.iter_mut().zip(&s.state.outputs) {
-                *a += weight * measure.weight(out.role, v, &s.response);
-            }
+            value += measure.accumulate(
+                weight,
+                &s.response,
+                s.state.outputs.iter().map(|o| o.role),
+                &mut alpha,
+            )?;
         }
         let active: Vec<usize> = (0..alpha.len()).filter(|&o| alpha[o] != 0.0).collect();
         let mut grad = vec![0.0; self.names.len()];

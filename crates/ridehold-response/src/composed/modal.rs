@@ -26,8 +26,11 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex;
 
+use ridehold_vehicle::VehicleModel;
+
+use super::Composed;
 use crate::input::NoisePair;
-use crate::{ResponseError, Weighting};
+use crate::{Iso2631, ResponseError, RideResponse, Weighting};
 
 type C = Complex<f64>;
 
@@ -180,6 +183,62 @@ impl ModalFilter {
             });
         }
         Ok(var.re)
+    }
+}
+
+impl<V: VehicleModel> Composed<V> {
+    /// The white road's fast path: the plant by its prepared evaluator, the filters in modal
+    /// coordinates (module docs).
+    pub(super) fn fast_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        let Some(plant) = self.plant.as_mut() else {
+            return Err(ResponseError::NotWeighted);
+        };
+        let mut response = plant.response(values)?;
+        let (f, h) = plant.f_and_h();
+        let n = (f.len() as f64).sqrt().round() as usize;
+        let w = 2 * n;
+        let mut a = vec![0.0; w * w];
+        for i in 0..n {
+            a[i * w + n + i] = 1.0;
+            for j in 0..n {
+                a[(n + i) * w + j] = -f[i * n + j];
+                a[(n + i) * w + n + j] = -h[i * n + j];
+            }
+        }
+        let a_matrix = DMatrix::from_row_slice(w, w, &a);
+        let b = plant.input_columns();
+        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
+            let bj = DVector::from_column_slice(&b[j * w..(j + 1) * w]);
+            crate::expm::expm_action(&a_matrix, tau, &bj)
+                .map(|v| v.iter().copied().collect())
+                .unwrap_or_else(|_| vec![f64::NAN; w])
+        };
+        let p = plant.covariance();
+        let pairs = plant.noise();
+        let mut weighted = [0.0f64; 3];
+        let mut work = Vec::new();
+        for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
+            // the head acceleration's row [-F^T c; -H^T c]
+            let mut acc = vec![0.0; w];
+            for j in 0..n {
+                for i in 0..n {
+                    acc[j] -= f[i * n + j] * c[i];
+                    acc[n + j] -= h[i * n + j] * c[i];
+                }
+            }
+            let v = modal.variance(&a, p, b, &acc, pairs, self.intensity, &exp_b, &mut work)?;
+            if !v.is_finite() {
+                return Err(ResponseError::NotFinite {
+                    quantity: "a weighted variance",
+                });
+            }
+            weighted[filter.axis] += v.max(0.0);
+        }
+        response.iso2631 = Some(Iso2631::from_rms(weighted.map(f64::sqrt)));
+        for (name, &v) in self.names.iter().zip(values) {
+            self.vehicle = self.vehicle.with_parameter(name, v)?;
+        }
+        Ok(response)
     }
 }
 

@@ -70,18 +70,12 @@ impl<V: VehicleModel> Evaluator<V> {
             if weight == 0.0 {
                 continue;
             }
-            let v = measure.of(&unit).ok_or(ResponseError::OutOfRange {
-                item: "wheel",
-                index: measure.wheel().unwrap_or(0),
-                count: unit.wheels.len(),
-            })?;
-            if v.is_nan() || v <= 0.0 {
-                return Err(ResponseError::ZeroMeasure);
-            }
-            value += weight * v;
-            for (a, out) in alpha.iter_mut().zip(&self.outputs) {
-                *a += weight * measure.weight(out.role, v, &unit);
-            }
+            value += measure.accumulate(
+                weight,
+                &unit,
+                self.outputs.iter().map(|o| o.role),
+                &mut alpha,
+            )?;
         }
         let rows = DMatrix::from_row_slice(self.outputs.len(), w, &ws.rows);
         let row = |o: usize| rows.row(o).transpose();
