@@ -316,3 +316,60 @@ fn solve_transposed_shift(
     }
     Ok(x)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lyapunov::RealSchur;
+
+    /// The shifted solve against nalgebra's complex LU on a regular shift, and its guard: a
+    /// shift that makes A^T + mu I singular (a filter pole on a plant pole) is refused, for
+    /// the dense route to take over.
+    #[test]
+    fn shifted_solve_and_its_singularity_guard() {
+        let (re, im) = (-1.5, 7.0);
+        // eigenvalues re +- i im, and a third, real one
+        let a = [re, im, 0.3, -im, re, 0.1, 0.2, -0.4, -3.0];
+        let r = [1.0, -2.0, 0.5];
+        let mut work = Vec::new();
+        let mu = C::new(-0.4, 12.0);
+        let x = solve_transposed_shift(&a, 3, mu, &r, &mut work).unwrap();
+        let m = DMatrix::<C>::from_fn(3, 3, |i, j| {
+            C::new(a[j * 3 + i], 0.0) + if i == j { mu } else { C::new(0.0, 0.0) }
+        });
+        let want = m
+            .lu()
+            .solve(&DVector::from_iterator(
+                3,
+                r.iter().map(|&v| C::new(v, 0.0)),
+            ))
+            .unwrap();
+        for (x, w) in x.iter().zip(want.iter()) {
+            assert!((x - w).norm() <= 1e-14 * w.norm().max(1.0), "{x} {w}");
+        }
+        // -mu an eigenvalue of A (mu = -lambda): the pivots collapse
+        let eigen = RealSchur::new(&DMatrix::from_row_slice(3, 3, &a))
+            .unwrap()
+            .eigenvalues();
+        let lambda = eigen.iter().find(|z| z.im > 0.0).copied().unwrap();
+        assert!(matches!(
+            solve_transposed_shift(&a, 3, -lambda, &r, &mut work),
+            Err(ResponseError::Inaccurate { .. })
+        ));
+    }
+
+    /// Each weighting's modal form reproduces its transfer function (the decomposition is also
+    /// checked against A_f at construction): sum_r gamma_r beta_r / (s - mu_r) = W(s).
+    #[test]
+    fn modal_form_reproduces_the_weighting() {
+        for w in [Weighting::Wk, Weighting::Wd] {
+            let m = ModalFilter::new(w).unwrap();
+            for f in [0.3, 1.0, 4.0, 16.0, 90.0] {
+                let s = C::new(0.0, 2.0 * std::f64::consts::PI * f);
+                let h: C = m.all.iter().map(|&(mu, b, g)| g * b / (s - mu)).sum();
+                let want = w.response(f);
+                assert!((h - want).norm() <= 1e-10 * want.norm(), "{w:?} at {f} Hz");
+            }
+        }
+    }
+}
