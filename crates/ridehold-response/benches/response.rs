@@ -31,6 +31,14 @@ fn bench(c: &mut Criterion) {
     g.bench_function("prepared evaluator, 4 design parameters", |b| {
         b.iter(|| prepared.evaluate(black_box(&values)).unwrap())
     });
+    let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
+    let mut gradient = vec![0.0; names.len()];
+    g.bench_function("prepared value and 4-parameter gradient of J2", |b| {
+        b.iter(|| {
+            prepared.evaluate(black_box(&values)).unwrap();
+            prepared.gradient_into(&holding, &mut gradient).unwrap()
+        })
+    });
     g.bench_function("baseline: Bartels-Stewart on nalgebra Schur", |b| {
         b.iter(|| evaluate_with(black_box(&car), &delayed, Solver::BartelsStewart).unwrap())
     });

@@ -80,15 +80,8 @@ struct Workspace {
     /// Output variances at the road's intensity (may overflow where the RMS values do not).
     variances: Vec<f64>,
     expm: ExpmWork,
-    /// The block exponential of the gradient's Fréchet terms ($4n$), balanced at every call
-    /// (a design far from the prepared one, a spring near 0, needs its own balancing), and its
-    /// row-major input and output.
-    frechet: ExpmWork,
-    frechet_in: Vec<f64>,
-    frechet_out: Vec<f64>,
+    /// The covariance's solver; the gradient's adjoint equation reuses its factorisation.
     lyapunov: BlockSecondOrder,
-    /// The adjoint equation's solver (same $F$, $H$; its own right-hand side).
-    adjoint: BlockSecondOrder,
 }
 
 /// $J_1$, $J_2$ and the variance of every output of one vehicle on one road, as functions of a
@@ -150,6 +143,7 @@ pub struct Evaluator<V: VehicleModel> {
     /// Whether the buffers hold a successful evaluation (for [`Self::gradient`]).
     evaluated: bool,
     ws: Workspace,
+    gradient_work: adjoint::GradientWork,
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -304,14 +298,9 @@ impl<V: VehicleModel> Evaluator<V> {
             unit_variances: vec![0.0; outputs.len()],
             variances: vec![0.0; outputs.len()],
             expm: ExpmWork::new(w),
-            frechet: ExpmWork::new(2 * w),
-            frechet_in: vec![0.0; 4 * w * w],
-            frechet_out: vec![0.0; 4 * w * w],
-            // cross-checked like the covariance: an adjoint that two solves disagree on is
-            // refused, and the line search steps back from the point
-            adjoint: BlockSecondOrder::new(n, connected.iter().copied()),
             lyapunov: BlockSecondOrder::new(n, connected),
         };
+        let gradient_work = adjoint::GradientWork::new(n, m, outputs.len(), &noise, &delays);
         let is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || system.mass[(i, j)] == 0.0));
         let mass_inverse_diagonal =
             is_diagonal.then(|| (0..n).map(|i| 1.0 / system.mass[(i, i)]).collect());
@@ -345,6 +334,7 @@ impl<V: VehicleModel> Evaluator<V> {
             intensity: excitation.intensity(),
             evaluated: false,
             ws,
+            gradient_work,
         };
         if evaluator.needs_state_matrix {
             // Balance e^{A t_d} once, at the prepared point (deterministic: independent of the

@@ -129,6 +129,18 @@ pub(crate) struct ExpmWork {
     buf: Vec<f64>,
     s: i32,
     fixed_balance: bool,
+    /// The time of the last successful [`ExpmWork::prepare`] (NaN before the first).
+    t: f64,
+    /// What [`ExpmWork::adjoint_frechet`] differentiates: the ratio $r$ before any squaring,
+    /// and the polynomial parts $W_1 = b_{13}M_6 + b_{11}M_4 + b_9M_2$,
+    /// $W = M_6W_1 + b_7M_6 + b_5M_4 + b_3M_2 + b_1I$ (so $U = MW$) and
+    /// $Z_1 = b_{12}M_6 + b_{10}M_4 + b_8M_2$ of $V$.
+    ratio: Vec<f64>,
+    w1: Vec<f64>,
+    w: Vec<f64>,
+    z1: Vec<f64>,
+    /// Work space of the adjoint.
+    l: [Vec<f64>; 5],
 }
 
 impl ExpmWork {
@@ -151,6 +163,12 @@ impl ExpmWork {
             buf: vec![0.0; n],
             s: 0,
             fixed_balance: false,
+            t: f64::NAN,
+            ratio: vec![0.0; n * n],
+            w1: vec![0.0; n * n],
+            w: vec![0.0; n * n],
+            z1: vec![0.0; n * n],
+            l: std::array::from_fn(|_| vec![0.0; n * n]),
         }
     }
 
@@ -168,6 +186,7 @@ impl ExpmWork {
     /// Forms the factor of $e^{At}$ for the row-major `a` and `t > 0`.
     pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
         let n = self.n;
+        self.t = f64::NAN;
         if !a[..n * n].iter().all(|v| v.is_finite()) {
             return Err(ResponseError::NotFinite {
                 quantity: "the state matrix A",
@@ -210,6 +229,8 @@ impl ExpmWork {
         // r = (V - U)^{-1}(V + U) as a matrix (one solve with n right-hand sides), then
         // s - 4 squarings when s > 4: at most 16 products with a vector remain.
         lu_solve_rows(&self.lu, &self.piv, n, &mut self.num);
+        self.ratio.copy_from_slice(&self.num);
+        self.t = t;
         for _ in 0..(s - 4).max(0) {
             matmul_into(&self.num, &self.num, &mut self.t2, n);
             std::mem::swap(&mut self.num, &mut self.t2);
@@ -226,9 +247,12 @@ impl ExpmWork {
         matmul_into(&self.m4, &self.m2, &mut self.m6, n);
         // U = M [M6 (b13 M6 + b11 M4 + b9 M2) + b7 M6 + b5 M4 + b3 M2 + b1 I]
         self.even_part(13);
+        self.w1.copy_from_slice(&self.t1);
+        self.w.copy_from_slice(&self.t2);
         matmul_into(&self.m, &self.t2, &mut self.u, n);
         // V = M6 (b12 M6 + b10 M4 + b8 M2) + b6 M6 + b4 M4 + b2 M2 + b0 I
         self.even_part(12);
+        self.z1.copy_from_slice(&self.t1);
         for k in 0..n * n {
             self.num[k] = self.t2[k] + self.u[k];
             self.lu[k] = self.t2[k] - self.u[k];
@@ -275,6 +299,167 @@ impl ExpmWork {
             out[i] = self.y[i] * self.d[i];
         }
         Ok(())
+    }
+
+    /// `out` $= (e^{At})^Tv = D^{-1}(r^T)^{2^s}Dv$ with the factor of the last prepare.
+    pub(crate) fn apply_transpose(
+        &mut self,
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        for i in 0..n {
+            self.y[i] = v[i] * self.d[i];
+        }
+        let apps = 1usize << self.s.clamp(0, 4);
+        for _ in 0..apps {
+            self.buf.fill(0.0);
+            for (row, &yr) in self.num.chunks_exact(n).zip(&self.y) {
+                for (b, &x) in self.buf.iter_mut().zip(row) {
+                    *b += x * yr;
+                }
+            }
+            std::mem::swap(&mut self.y, &mut self.buf);
+        }
+        if !self.y.iter().all(|x| x.is_finite()) {
+            return Err(ResponseError::NotFinite {
+                quantity: "e^(A^T t_d) v",
+            });
+        }
+        for i in 0..n {
+            out[i] = self.y[i] / self.d[i];
+        }
+        Ok(())
+    }
+
+    /// The time $t$ of the last successful [`ExpmWork::prepare`] (NaN before the first).
+    pub(crate) fn prepared_time(&self) -> f64 {
+        self.t
+    }
+
+    /// The adjoint of the Fréchet derivative, for the factor of the last prepare: `out` $= G$
+    /// with $\operatorname{tr}(E\,\mathrm d e^{At}) = \operatorname{tr}(G\,\mathrm dA)$ for
+    /// every direction $\mathrm dA$, given the row-major `e` $= E$ (`docs/theory.md` §9).
+    ///
+    /// It differentiates the approximant actually used for the value,
+    /// $e^{At} \approx D\,r(M)^N D^{-1}$ with $M = D^{-1}AD\,t/N$, $N = 2^s$ and
+    /// $r = (V - U)^{-1}(V + U)$, in reverse (Al-Mohy & Higham 2009 give the forward
+    /// derivative of the same approximant, with the same backward-error bound):
+    ///
+    /// - the squarings: $\operatorname{tr}(\tilde E\,\mathrm d(R^N)) =
+    ///   \operatorname{tr}(\Gamma\,\mathrm dR)$ with $\tilde E = D^{-1}ED$ and
+    ///   $\Gamma = \sum_{k<N}R^k\tilde ER^{N-1-k}$, formed by doubling,
+    ///   $\Gamma_{2m} = \Gamma_mR^m + R^m\Gamma_m$;
+    /// - the Padé ratio: $\operatorname{tr}(\Gamma\,L_r(M, \mathrm dM)) =
+    ///   \operatorname{tr}(L_r(M, \Gamma)\,\mathrm dM)$ (true of every power series, so of
+    ///   $r$), with $L_r(M, \Gamma) = (V - U)^{-1}\bigl(L_V + L_U - (L_V - L_U)\,r\bigr)$ and
+    ///   $L_U$, $L_V$ the derivatives of the polynomials in the direction $\Gamma$ from the
+    ///   prepared powers;
+    /// - the balancing and scaling: $G = \tfrac tN DL_r(M,\Gamma)D^{-1}$.
+    ///
+    /// About 16 products of $n\times n$ matrices, against the $2n\times2n$ block exponential
+    /// $\exp\begin{bmatrix}At & Et\\ 0 & At\end{bmatrix}$ it replaces (tested against it).
+    ///
+    /// # Errors
+    /// [`ResponseError::NotFinite`] before a successful prepare or for a non-finite result.
+    pub(crate) fn adjoint_frechet(
+        &mut self,
+        e: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        let nn = n * n;
+        let not_finite = ResponseError::NotFinite {
+            quantity: "the derivative of the matrix exponential",
+        };
+        if !self.t.is_finite() {
+            return Err(not_finite);
+        }
+        let [g, rp, x, y, z] = &mut self.l;
+        // the squarings, reversed: Gamma from E~ = D^-1 E D
+        for i in 0..n {
+            for j in 0..n {
+                g[i * n + j] = e[i * n + j] * self.d[j] / self.d[i];
+            }
+        }
+        rp.copy_from_slice(&self.ratio);
+        for step in 0..self.s {
+            matmul_into(g, rp, x, n);
+            matmul_into(rp, g, y, n);
+            for k in 0..nn {
+                g[k] = x[k] + y[k];
+            }
+            if step + 1 < self.s {
+                matmul_into(rp, rp, x, n);
+                std::mem::swap(rp, x);
+            }
+        }
+        // the polynomials' derivatives in the direction Gamma; rp, x, y, z are free
+        // L2 = M G + G M (into rp), L4 = M2 L2 + L2 M2 (into x)
+        let (m, m2, m4, m6) = (&self.m, &self.m2, &self.m4, &self.m6);
+        matmul_into(m, g, y, n);
+        matmul_into(g, m, z, n);
+        for k in 0..nn {
+            rp[k] = y[k] + z[k];
+        }
+        matmul_into(m2, rp, y, n);
+        matmul_into(rp, m2, z, n);
+        for k in 0..nn {
+            x[k] = y[k] + z[k];
+        }
+        // L6 = M4 L2 + L4 M2 (into t1)
+        let l6 = &mut self.t1;
+        matmul_into(m4, rp, y, n);
+        matmul_into(x, m2, z, n);
+        for k in 0..nn {
+            l6[k] = y[k] + z[k];
+        }
+        let b = |k: usize| B13[k];
+        // L_W = L6 W1 + M6 L_W1 + L_W2, L_W1 = b13 L6 + b11 L4 + b9 L2, L_W2 = b7 L6 + b5 L4 + b3 L2
+        for k in 0..nn {
+            z[k] = b(13) * l6[k] + b(11) * x[k] + b(9) * rp[k];
+        }
+        matmul_into(m6, z, y, n);
+        matmul_into(l6, &self.w1, z, n);
+        for k in 0..nn {
+            y[k] += z[k] + b(7) * l6[k] + b(5) * x[k] + b(3) * rp[k];
+        }
+        // L_U = G W + M L_W (into u)
+        let lu_ = &mut self.u;
+        matmul_into(m, y, z, n);
+        matmul_into(g, &self.w, lu_, n);
+        for k in 0..nn {
+            lu_[k] += z[k];
+        }
+        // L_V = L6 Z1 + M6 L_Z1 + L_Z2, L_Z1 = b12 L6 + b10 L4 + b8 L2, L_Z2 = b6 L6 + b4 L4 + b2 L2
+        for k in 0..nn {
+            z[k] = b(12) * l6[k] + b(10) * x[k] + b(8) * rp[k];
+        }
+        matmul_into(m6, z, y, n);
+        matmul_into(l6, &self.z1, z, n);
+        for k in 0..nn {
+            y[k] += z[k] + b(6) * l6[k] + b(4) * x[k] + b(2) * rp[k];
+        }
+        // L_r = (V - U)^-1 (L_V + L_U - (L_V - L_U) r)
+        for k in 0..nn {
+            x[k] = y[k] - lu_[k];
+        }
+        matmul_into(x, &self.ratio, z, n);
+        for k in 0..nn {
+            g[k] = y[k] + lu_[k] - z[k];
+        }
+        lu_solve_rows(&self.lu, &self.piv, n, g);
+        let scale = self.t * 2f64.powi(-self.s);
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] = scale * g[i * n + j] * self.d[i] / self.d[j];
+            }
+        }
+        if out[..nn].iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(not_finite)
+        }
     }
 
     /// The full $e^{At}$ (row-major, into `out`) with the factor of the last prepare.
@@ -379,6 +564,69 @@ mod tests {
         let ours = expm(&big).unwrap();
         let reference = big.exp();
         assert!((&ours - &reference).norm() < 1e-12 * reference.norm());
+    }
+
+    /// The adjoint Fréchet derivative against nalgebra's exponential of the block matrix
+    /// [[At, dA t], [0, At]], whose top-right block is the derivative of e^{At} in the direction
+    /// dA: tr(E L) must equal tr(G dA), at times needing no, a few and more than four squarings (s = 0, 2, 4 and 7).
+    #[test]
+    fn adjoint_frechet_matches_the_block_exponential() {
+        #[rustfmt::skip]
+        let a = DMatrix::from_row_slice(4, 4, &[
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            -4000.0, 60.0, -50.0, 40.0,
+            25.0, -30.0, 3.0, -4.0,
+        ]);
+        let e = DMatrix::from_fn(4, 4, |i, j| ((3 * i + 5 * j) % 7) as f64 - 3.0);
+        let da = DMatrix::from_fn(4, 4, |i, j| ((2 * i + 3 * j) % 5) as f64 * 0.7 - 1.1);
+        for (t, balanced) in [(1e-3, false), (0.1, true), (0.5, false), (3.0, true)] {
+            let mut work = ExpmWork::new(4);
+            if balanced {
+                work.fix_balance(&row_major(&a));
+            }
+            work.prepare(&row_major(&a), t).unwrap();
+            let mut g = vec![0.0; 16];
+            work.adjoint_frechet(&row_major(&e), &mut g).unwrap();
+            let ours: f64 = (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|(i, j)| g[i * 4 + j] * da[(j, i)])
+                .sum();
+            let mut big = DMatrix::zeros(8, 8);
+            big.view_mut((0, 0), (4, 4)).copy_from(&(&a * t));
+            big.view_mut((4, 4), (4, 4)).copy_from(&(&a * t));
+            big.view_mut((0, 4), (4, 4)).copy_from(&(&da * t));
+            let l = big.exp().view((0, 4), (4, 4)).into_owned();
+            let reference = (&e * &l).trace();
+            let size = e.norm() * l.norm();
+            assert!(
+                (ours - reference).abs() < 1e-12 * size,
+                "t = {t} (s = {}): {ours} against {reference}",
+                work.s
+            );
+        }
+    }
+
+    #[test]
+    fn transposed_action_matches_nalgebra() {
+        #[rustfmt::skip]
+        let a = DMatrix::from_row_slice(4, 4, &[
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            -4000.0, 60.0, -50.0, 40.0,
+            25.0, -30.0, 3.0, -4.0,
+        ]);
+        let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
+        for t in [1e-3, 0.1, 3.0] {
+            let mut work = ExpmWork::new(4);
+            work.fix_balance(&row_major(&a));
+            work.prepare(&row_major(&a), t).unwrap();
+            let mut out = vec![0.0; 4];
+            work.apply_transpose(v.as_slice(), &mut out).unwrap();
+            let reference = (&a * t).exp().transpose() * &v;
+            let err = (DVector::from_vec(out) - &reference).norm() / reference.norm();
+            assert!(err < 1e-12, "t = {t}: relative error {err:e}");
+        }
     }
 
     #[test]

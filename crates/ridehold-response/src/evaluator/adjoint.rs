@@ -3,16 +3,185 @@
 //! evaluator's own $P$, $F$, $H$, $S$, lag integrals and prepared slopes of $C$ and $K$.
 //!
 //! The adjoint method of the module docs of `gradient.rs` ([`crate::measure_gradient`] runs on it;
-//! `docs/theory.md` §7 and §9): one adjoint Lyapunov solve in second-order form for the whole
-//! combination, one block exponential per distinct delay for every Fréchet term, and the
-//! parameters' sparse slopes contracted with the result.
+//! `docs/theory.md` §7 and §9), arranged so that its cost does not grow with the number of
+//! parameters and nothing allocates:
+//!
+//! 1. one adjoint Lyapunov solve $A^T\Lambda + \Lambda A + W = 0$ for the whole combination,
+//!    through $\Lambda = TYT$, $T = \mathrm{diag}(K, -M)$, which turns it into
+//!    $AY + YA^T + T^{-1}WT^{-1} = 0$ with the *same* $A$: the primal's factorisation of the
+//!    reduced system is reused, one pair of triangular solves;
+//! 2. every term of $\mathrm dJ$ written as a contraction with $\mathrm dA$ (whose only non-zero
+//!    rows are $[-\mathrm dF, -\mathrm dH]$) and with $\mathrm dB$ (whose only non-zero rows are
+//!    $K^{-1}\mathrm dK\,S$): two coefficient matrices $G_A$ ($n\times 2n$) and $G_B$
+//!    ($n\times m$), the delayed terms' Fréchet derivatives by one adjoint Fréchet derivative
+//!    per distinct delay ([`crate::expm`]'s `adjoint_frechet`, on the value's own Padé factor);
+//! 3. those mapped to the coefficients of $\mathrm dK$ and $\mathrm dC$,
+//!    $G_K = M^{-T}G_F + K^{-T}G_BS^T$, $G_C = M^{-T}G_H$ ($G_F$, $G_H$ the two halves of
+//!    $-G_A$), and contracted with each parameter's sparse slopes.
 
-use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::VehicleModel;
 
 use super::{Evaluator, Kind};
 use crate::input::NoisePair;
+use crate::linalg::lu_solve;
 use crate::{Measure, ResponseError, RideResponse};
+
+/// The delayed terms sharing one delay: one Fréchet derivative serves them all.
+#[derive(Debug, Clone)]
+struct DelayGroup {
+    delay: f64,
+    /// Delayed noise pairs $(j, k)$: input $k$ sees input $j$'s road `delay` later.
+    noise: Vec<(usize, usize)>,
+    /// Warp pairs $(j, k)$: input $j$ sees the road of input $k$ of its track `delay` later.
+    warp: Vec<(usize, usize)>,
+}
+
+/// The buffers of [`Evaluator::gradient`], allocated once.
+#[derive(Debug, Clone)]
+pub(super) struct GradientWork {
+    groups: Vec<DelayGroup>,
+    alpha: Vec<f64>,
+    /// $K^{-1}$, row-major.
+    kinv: Vec<f64>,
+    /// $T^{-1}WT^{-1}$, then $Y$, then $\Lambda$ ($2n\times 2n$), and a product buffer.
+    rhs: Vec<f64>,
+    y: Vec<f64>,
+    lambda: Vec<f64>,
+    product: Vec<f64>,
+    /// $G_A$: the coefficient of $\mathrm dA_{n+a,b}$ at `a * 2n + b`.
+    ga: Vec<f64>,
+    /// $G_B$: the coefficient of $\mathrm dB_{a,j}$ ($a < n$) at `a * m + j`.
+    gb: Vec<f64>,
+    /// $\Lambda b_k$ per input ($m$ blocks of $2n$).
+    lambda_b: Vec<f64>,
+    /// The warp's $v_j = A^{-T}u_j$ per input, and whether it is non-zero.
+    warp: Vec<f64>,
+    has_warp: Vec<bool>,
+    /// The direction $E$ of one delay's Fréchet term and its adjoint derivative ($2n\times 2n$).
+    direction: Vec<f64>,
+    frechet: Vec<f64>,
+    /// Vectors of $2n$.
+    u: Vec<f64>,
+    v: Vec<f64>,
+    /// $G_K$, $G_C$ and an $n\times n$ buffer.
+    gk: Vec<f64>,
+    gc: Vec<f64>,
+    nn: Vec<f64>,
+}
+
+impl GradientWork {
+    /// Buffers for $n$ degrees of freedom, $m$ inputs and `outputs` outputs on a road with the
+    /// noise pairs `noise` and the per-input `(track, delay)` of `delays`.
+    pub(super) fn new(
+        n: usize,
+        m: usize,
+        outputs: usize,
+        noise: &[NoisePair],
+        delays: &[(usize, f64)],
+    ) -> Self {
+        let w = 2 * n;
+        let mut groups: Vec<DelayGroup> = Vec::new();
+        let mut group = |delay: f64| -> usize {
+            match groups
+                .iter()
+                .position(|g| g.delay.to_bits() == delay.to_bits())
+            {
+                Some(i) => i,
+                None => {
+                    groups.push(DelayGroup {
+                        delay,
+                        noise: Vec::new(),
+                        warp: Vec::new(),
+                    });
+                    groups.len() - 1
+                }
+            }
+        };
+        let mut noise_pairs = Vec::new();
+        for p in noise {
+            if let NoisePair::Delayed { j, k, delay } = *p {
+                noise_pairs.push((group(delay), j, k));
+            }
+        }
+        let mut warp_pairs = Vec::new();
+        for (j, &(track, tau_j)) in delays.iter().enumerate() {
+            if tau_j == 0.0 {
+                continue;
+            }
+            for (k, &(track_k, tau_k)) in delays.iter().enumerate() {
+                if track_k == track && tau_k < tau_j {
+                    warp_pairs.push((group(tau_j - tau_k), j, k));
+                }
+            }
+        }
+        for (g, j, k) in noise_pairs {
+            groups[g].noise.push((j, k));
+        }
+        for (g, j, k) in warp_pairs {
+            groups[g].warp.push((j, k));
+        }
+        let (nn, ww) = (vec![0.0; n * n], vec![0.0; w * w]);
+        GradientWork {
+            groups,
+            alpha: vec![0.0; outputs],
+            kinv: nn.clone(),
+            rhs: ww.clone(),
+            y: ww.clone(),
+            lambda: ww.clone(),
+            product: ww.clone(),
+            ga: vec![0.0; n * w],
+            gb: vec![0.0; n * m],
+            lambda_b: vec![0.0; m * w],
+            warp: vec![0.0; m * w],
+            has_warp: vec![false; m],
+            direction: ww.clone(),
+            frechet: ww,
+            u: vec![0.0; w],
+            v: vec![0.0; w],
+            gk: nn.clone(),
+            gc: nn.clone(),
+            nn,
+        }
+    }
+}
+
+/// `out` $= TYT$ for $T = \mathrm{diag}(T_1, T_2)$ of two row-major $n\times n$ blocks and a
+/// row-major $2n\times 2n$ `y`, through `tmp`.
+fn sandwich(t1: &[f64], t2: &[f64], y: &[f64], tmp: &mut [f64], out: &mut [f64], n: usize) {
+    let w = 2 * n;
+    // tmp = Y T
+    for r in 0..w {
+        for c in 0..n {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for k in 0..n {
+                lo += y[r * w + k] * t1[k * n + c];
+                hi += y[r * w + n + k] * t2[k * n + c];
+            }
+            tmp[r * w + c] = lo;
+            tmp[r * w + n + c] = hi;
+        }
+    }
+    // out = T tmp
+    for r in 0..n {
+        for c in 0..w {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for k in 0..n {
+                lo += t1[r * n + k] * tmp[k * w + c];
+                hi += t2[r * n + k] * tmp[(n + k) * w + c];
+            }
+            out[r * w + c] = lo;
+            out[(n + r) * w + c] = hi;
+        }
+    }
+}
+
+/// `out` $= Xv$ for a row-major square `x`.
+fn matvec(x: &[f64], v: &[f64], out: &mut [f64]) {
+    let w = v.len();
+    for (o, row) in out.iter_mut().zip(x.chunks_exact(w)) {
+        *o = crate::linalg::dot(row, v);
+    }
+}
 
 impl<V: VehicleModel> Evaluator<V> {
     /// The value of $\sum_kw_kM_k$ for the `combination` of measures and weights $(M_k, w_k)$,
@@ -47,303 +216,327 @@ impl<V: VehicleModel> Evaluator<V> {
     /// root has no derivative); [`ResponseError::OutOfRange`] for a wheel the model does not
     /// have; [`ResponseError::NotEvaluated`] before any successful evaluation; the errors of
     /// the adjoint solve.
-    #[allow(non_snake_case)]
     pub fn gradient(
         &mut self,
         combination: &[(Measure, f64)],
     ) -> Result<(f64, Vec<f64>), ResponseError> {
+        let mut gradient = vec![0.0; self.names.len()];
+        let value = self.gradient_into(combination, &mut gradient)?;
+        Ok((value, gradient))
+    }
+
+    /// As [`Self::gradient`], writing the gradient into `gradient` (one entry per free
+    /// parameter) and returning the value: the optimiser's path, free of allocation.
+    ///
+    /// # Errors
+    /// As [`Self::gradient`]; [`ResponseError::Count`] for a `gradient` of the wrong length.
+    pub fn gradient_into(
+        &mut self,
+        combination: &[(Measure, f64)],
+        gradient: &mut [f64],
+    ) -> Result<f64, ResponseError> {
         if !self.evaluated {
             return Err(ResponseError::NotEvaluated);
         }
+        if gradient.len() != self.names.len() {
+            return Err(ResponseError::Count {
+                quantity: "gradient entries",
+                got: gradient.len(),
+                expected: self.names.len(),
+            });
+        }
         let (n, m, w) = (self.n, self.inputs, 2 * self.n);
-        let ws = &mut self.ws;
-        // the response at unit intensity, for the weights
+        let (ws, gw) = (&mut self.ws, &mut self.gradient_work);
+        // the weights of the output variances, from the response at unit intensity
         let unit = RideResponse::assemble(
             self.outputs.iter().map(|o| o.role),
             &ws.unit_variances,
             &self.wheels,
             1.0,
         );
-        let mut alpha = vec![0.0; self.outputs.len()];
+        gw.alpha.fill(0.0);
         let mut value = 0.0;
         for &(measure, weight) in combination {
-            if weight == 0.0 {
+            if weight != 0.0 {
+                value += measure.accumulate(
+                    weight,
+                    &unit,
+                    self.outputs.iter().map(|o| o.role),
+                    &mut gw.alpha,
+                )?;
+            }
+        }
+        let (lu, piv) = (&ws.stiffness_lu, &ws.stiffness_piv);
+        for c in 0..n {
+            let col = &mut gw.u[..n];
+            col.fill(0.0);
+            col[c] = 1.0;
+            lu_solve(lu, piv, n, col);
+            for r in 0..n {
+                gw.kinv[r * n + c] = col[r];
+            }
+        }
+        let (kinv, minv, mass) = (&gw.kinv, &self.mass_inverse, &self.mass_rows);
+        let row = |o: usize| &ws.rows[o * w..(o + 1) * w];
+
+        // 1. the adjoint: right-hand side T^-1 W T^-1 = sum_o alpha_o t_o t_o^T with
+        // t_o = T^-1 r_o (K, M symmetric: model rule 1), then Y, then Lambda = T Y T
+        gw.rhs.fill(0.0);
+        for (o, &a) in gw.alpha.iter().enumerate() {
+            if a == 0.0 {
                 continue;
             }
-            value += measure.accumulate(
-                weight,
-                &unit,
-                self.outputs.iter().map(|o| o.role),
-                &mut alpha,
-            )?;
-        }
-        let rows = DMatrix::from_row_slice(self.outputs.len(), w, &ws.rows);
-        let row = |o: usize| rows.row(o).transpose();
-        let P = DMatrix::from_row_slice(w, w, &ws.p);
-        let H = DMatrix::from_row_slice(n, n, &ws.h);
-        let K = DMatrix::from_row_slice(n, n, &ws.stiffness);
-        let Minv = DMatrix::from_row_slice(n, n, &self.mass_inverse);
-        let klu = K.clone().lu();
-        let kinv = klu.try_inverse().ok_or(ResponseError::StiffnessSingular)?;
-        let mut B = DMatrix::zeros(w, m);
-        for j in 0..m {
-            B.set_column(j, &DVector::from_column_slice(&ws.b[j * w..(j + 1) * w]));
-        }
-        let S = DMatrix::from_column_slice(n, m, &ws.static_response);
-
-        // the adjoint A^T L + L A + W = 0 through T = diag(K, -M): L = T Y T with
-        // A Y + Y A^T + T^-1 W T^-1 = 0
-        let mut W = DMatrix::<f64>::zeros(w, w);
-        for (o, &a) in alpha.iter().enumerate() {
-            if a != 0.0 {
-                let r = row(o);
-                W.ger(a, &r, &r, 1.0);
+            let r = row(o);
+            for i in 0..n {
+                let (mut lo, mut hi) = (0.0, 0.0);
+                for k in 0..n {
+                    lo += kinv[i * n + k] * r[k];
+                    hi -= minv[i * n + k] * r[n + k];
+                }
+                gw.u[i] = lo;
+                gw.u[n + i] = hi;
+            }
+            for i in 0..w {
+                let s = a * gw.u[i];
+                if s != 0.0 {
+                    for (x, &uj) in gw.rhs[i * w..(i + 1) * w].iter_mut().zip(&gw.u) {
+                        *x += s * uj;
+                    }
+                }
             }
         }
-        let mut Tinv = DMatrix::<f64>::zeros(w, w);
-        Tinv.view_mut((0, 0), (n, n)).copy_from(&kinv);
-        Tinv.view_mut((n, n), (n, n)).copy_from(&(-&Minv));
-        let rhs = &Tinv * &W * &Tinv;
-        let rhs_rows: Vec<f64> = (0..w * w).map(|k| rhs[(k / w, k % w)]).collect();
-        let mut y = vec![0.0; w * w];
-        ws.adjoint.solve(&ws.f, &ws.h, &rhs_rows, &mut y)?;
-        let Y = DMatrix::from_row_slice(w, w, &y);
-        let mut T = DMatrix::<f64>::zeros(w, w);
-        T.view_mut((0, 0), (n, n)).copy_from(&K);
-        T.view_mut((n, n), (n, n)).copy_from(&(-&self.mass));
-        let Lambda = &T * Y * &T;
-        let PL = &P * &Lambda;
+        ws.lyapunov.solve_again(&ws.f, &ws.h, &gw.rhs, &mut gw.y)?;
+        for (d, &s) in gw.nn.iter_mut().zip(mass) {
+            *d = -s;
+        }
+        sandwich(
+            &ws.stiffness,
+            &gw.nn,
+            &gw.y,
+            &mut gw.product,
+            &mut gw.lambda,
+            n,
+        );
+        let lambda = &gw.lambda;
 
-        // warp: u_j = -2 sum_o alpha_o g_oj c_o, v_j = A^-T u_j
-        let g_of = |o: usize, j: usize| ws.road[o * m + j];
-        let lags = DMatrix::from_column_slice(w, m, &ws.lags);
-        let mut warp_vectors: Vec<(usize, DVector<f64>)> = Vec::new();
+        // 2. the coefficients G_A of dA's lower rows and G_B of dB's upper rows
+        let p = &ws.p;
+        // 2 tr(Lambda dA P): G_A += 2 Lambda P
+        for a in 0..n {
+            let lrow = &lambda[(n + a) * w..(n + a + 1) * w];
+            for b in 0..w {
+                let mut acc = 0.0;
+                for k in 0..w {
+                    acc += lrow[k] * p[k * w + b];
+                }
+                gw.ga[a * w + b] = 2.0 * acc;
+            }
+        }
+        // the acceleration rows r_o = [-F^T c; -H^T c]: 2 alpha_o (P r_o)^T dr_o
+        for (o, out) in self.outputs.iter().enumerate() {
+            let a = gw.alpha[o];
+            if let (Kind::Acceleration(c), true) = (&out.kind, a != 0.0) {
+                matvec(p, row(o), &mut gw.v);
+                for (i, &ci) in c.iter().enumerate() {
+                    if ci != 0.0 {
+                        for b in 0..w {
+                            gw.ga[i * w + b] += 2.0 * a * ci * gw.v[b];
+                        }
+                    }
+                }
+            }
+        }
+        // the noise of inputs seen together: tr(Lambda dQ), dQ = db_j b_k^T + b_j db_k^T
         for j in 0..m {
+            let bj = &ws.b[j * w..(j + 1) * w];
+            matvec(lambda, bj, &mut gw.lambda_b[j * w..(j + 1) * w]);
+        }
+        gw.gb.fill(0.0);
+        for pair in &self.noise {
+            if let NoisePair::Same { j, k } = *pair {
+                for i in 0..n {
+                    gw.gb[i * m + j] += gw.lambda_b[k * w + i];
+                    gw.gb[i * m + k] += gw.lambda_b[j * w + i];
+                }
+            }
+        }
+        // the warp: u_j = -2 sum_o alpha_o g_oj r_o, v_j = A^-T u_j, whose term
+        // -v_j^T dA X_j gives G_A -= v_j X_j^T (X_j the lag integrals)
+        let g_of = |o: usize, j: usize| ws.road[o * m + j];
+        for j in 0..m {
+            gw.has_warp[j] = false;
             if self.delays[j].1 == 0.0 {
                 continue;
             }
-            let mut u = DVector::<f64>::zeros(w);
-            for (o, &a) in alpha.iter().enumerate() {
+            gw.u.fill(0.0);
+            for (o, &a) in gw.alpha.iter().enumerate() {
                 let g = g_of(o, j);
                 if a != 0.0 && g != 0.0 {
-                    u.axpy(-2.0 * a * g, &row(o), 1.0);
+                    for (x, &r) in gw.u.iter_mut().zip(row(o)) {
+                        *x -= 2.0 * a * g * r;
+                    }
                 }
             }
-            if u.iter().all(|&x| x == 0.0) {
+            if gw.u.iter().all(|&x| x == 0.0) {
                 continue;
             }
+            gw.has_warp[j] = true;
             // A^T v = u: v_2 = -F^-T u_1 = -M K^-1 u_1, v_1 = u_2 + H^T v_2
-            let u1 = u.rows(0, n).into_owned();
-            let v2 = -(&self.mass * (&kinv * u1));
-            let v1 = u.rows(n, n) + H.transpose() * &v2;
-            let mut v = DVector::zeros(w);
-            v.rows_mut(0, n).copy_from(&v1);
-            v.rows_mut(n, n).copy_from(&v2);
-            warp_vectors.push((j, v));
-        }
-
-        // the delayed terms: one block exponential per distinct delay
-        struct Delay {
-            delta: f64,
-            phi: DMatrix<f64>,
-            g: DMatrix<f64>,
-        }
-        let mut delays: Vec<Delay> = Vec::new();
-        let delayed: Vec<(usize, usize, f64)> = self
-            .noise
-            .iter()
-            .filter_map(|p| match *p {
-                NoisePair::Delayed { j, k, delay } => Some((j, k, delay)),
-                NoisePair::Same { .. } => None,
-            })
-            .collect();
-        let input_delays = &self.delays;
-        let mut warp_pairs: Vec<(usize, usize, f64)> = Vec::new();
-        for (j, _) in &warp_vectors {
-            let (track, tau_j) = input_delays[*j];
-            for (k, &(track_k, tau_k)) in input_delays.iter().enumerate() {
-                if track_k == track && tau_k < tau_j {
-                    warp_pairs.push((*j, k, tau_j - tau_k));
+            let v = &mut gw.warp[j * w..(j + 1) * w];
+            for i in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc += kinv[i * n + k] * gw.u[k];
                 }
+                gw.v[i] = acc;
             }
-        }
-        if !delayed.is_empty() || !warp_pairs.is_empty() {
-            let A = DMatrix::from_row_slice(w, w, &ws.a);
-            let mut distinct: Vec<f64> = delayed
-                .iter()
-                .map(|p| p.2)
-                .chain(warp_pairs.iter().map(|p| p.2))
-                .collect();
-            distinct.sort_by(f64::total_cmp);
-            distinct.dedup_by(|a, b| a.to_bits() == b.to_bits());
-            for delta in distinct {
-                let same = |d: f64| d.to_bits() == delta.to_bits();
-                let mut e_sum = DMatrix::<f64>::zeros(w, w);
-                for &(j, k, _) in delayed.iter().filter(|p| same(p.2)) {
-                    let u = &Lambda * B.column(k);
-                    e_sum.ger(2.0, &B.column(j), &u, 1.0);
+            for i in 0..n {
+                let mut acc = 0.0;
+                for k in 0..n {
+                    acc -= mass[i * n + k] * gw.v[k];
                 }
-                for &(j, k, _) in warp_pairs.iter().filter(|p| same(p.2)) {
-                    let v = &warp_vectors
-                        .iter()
-                        .find(|(jj, _)| *jj == j)
-                        .expect("listed")
-                        .1;
-                    e_sum.ger(1.0, &B.column(k), v, 1.0);
+                v[n + i] = acc;
+            }
+            for i in 0..n {
+                let mut acc = gw.u[n + i];
+                for k in 0..n {
+                    acc += ws.h[k * n + i] * v[n + k];
                 }
-                // exp([[A Delta, E], [0, A Delta]]) in the evaluator's block exponential (no
-                // allocation); E scaled to the size of A Delta, L being linear in it
-                let (nx, ne) = (A.norm() * delta, e_sum.norm());
-                let scale = if ne > 0.0 && nx > 0.0 { nx / ne } else { 1.0 };
-                let w2 = 2 * w;
-                let big = &mut ws.frechet_in;
-                big.fill(0.0);
-                for r in 0..w {
-                    for c in 0..w {
-                        let x = ws.a[r * w + c] * delta;
-                        big[r * w2 + c] = x;
-                        big[(w + r) * w2 + w + c] = x;
-                        big[r * w2 + w + c] = e_sum[(r, c)] * scale;
+                v[i] = acc;
+            }
+            let lags = &ws.lags[j * w..(j + 1) * w];
+            for a in 0..n {
+                let va = v[n + a];
+                if va != 0.0 {
+                    for b in 0..w {
+                        gw.ga[a * w + b] -= va * lags[b];
                     }
                 }
-                ws.frechet.prepare(big, 1.0)?;
-                ws.frechet.matrix(&mut ws.frechet_out);
-                let e = &ws.frechet_out;
-                if !e.iter().all(|v| v.is_finite()) {
-                    return Err(ResponseError::NotFinite {
-                        quantity: "the matrix exponential",
-                    });
-                }
-                delays.push(Delay {
-                    delta,
-                    phi: DMatrix::from_fn(w, w, |r, c| e[r * w2 + c]),
-                    g: DMatrix::from_fn(w, w, |r, c| e[r * w2 + w + c] * (delta / scale)),
-                });
             }
         }
-        let phi_of = |d: f64| -> &DMatrix<f64> {
-            &delays
-                .iter()
-                .find(|x| x.delta.to_bits() == d.to_bits())
-                .expect("every delay has its exponential")
-                .phi
-        };
-        let pair_vectors: Vec<(usize, usize, DVector<f64>, DVector<f64>)> = delayed
-            .iter()
-            .map(|&(j, k, d)| {
-                let phi = phi_of(d);
-                let u = &Lambda * B.column(k);
-                (j, k, &Lambda * (phi * B.column(j)), phi.transpose() * u)
-            })
-            .collect();
-        let warp_db: Vec<(usize, DVector<f64>)> = warp_pairs
-            .iter()
-            .map(|&(j, k, d)| {
-                let v = &warp_vectors
-                    .iter()
-                    .find(|(jj, _)| *jj == j)
-                    .expect("listed")
-                    .1;
-                (k, phi_of(d).transpose() * v - v)
-            })
-            .collect();
-        let same_pairs: Vec<(usize, usize)> = self
-            .noise
-            .iter()
-            .filter_map(|p| match *p {
-                NoisePair::Same { j, k } => Some((j, k)),
-                NoisePair::Delayed { .. } => None,
-            })
-            .collect();
-        let sees_road = (0..self.outputs.len()).any(|o| (0..m).any(|j| g_of(o, j) != 0.0));
-
-        let mut gradient = Vec::with_capacity(self.names.len());
-        for i in 0..self.names.len() {
-            let mut dK = DMatrix::<f64>::zeros(n, n);
-            let mut dC = DMatrix::<f64>::zeros(n, n);
-            for &(e, s) in &self.stiffness_slopes[i] {
-                dK[(e / n, e % n)] = s;
+        // the delayed terms, one group per distinct delay
+        for gi in 0..gw.groups.len() {
+            let group = &gw.groups[gi];
+            let live_warp = group.warp.iter().any(|&(j, _)| gw.has_warp[j]);
+            if group.noise.is_empty() && !live_warp {
+                continue;
             }
-            for &(e, s) in &self.damping_slopes[i] {
-                dC[(e / n, e % n)] = s;
+            let delay = group.delay;
+            if ws.expm.prepared_time().to_bits() != delay.to_bits() {
+                ws.expm.prepare(&ws.a, delay)?;
             }
-            let dF = &Minv * &dK;
-            let dH = &Minv * &dC;
-            let mut dA = DMatrix::<f64>::zeros(w, w);
-            dA.view_mut((n, 0), (n, n)).copy_from(&(-&dF));
-            dA.view_mut((n, n), (n, n)).copy_from(&(-&dH));
-            // dB = [K^-1 dK S; 0] (B = [-S; 0], dS = -K^-1 dK S)
-            let dS_neg = &kinv * (&dK * &S);
-            let mut dB = DMatrix::<f64>::zeros(w, m);
-            dB.view_mut((0, 0), (n, m)).copy_from(&dS_neg);
-
-            // 2 sum alpha c^T P dc for the acceleration outputs
-            let mut g1 = 0.0;
-            for (o, out) in self.outputs.iter().enumerate() {
-                if alpha[o] == 0.0 {
+            gw.direction.fill(0.0);
+            for &(j, k) in &group.noise {
+                // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T
+                let bj = &ws.b[j * w..(j + 1) * w];
+                ws.expm.apply(bj, &mut gw.u)?;
+                matvec(lambda, &gw.u, &mut gw.v);
+                for i in 0..n {
+                    gw.gb[i * m + k] += 2.0 * gw.v[i];
+                }
+                let lb = &gw.lambda_b[k * w..(k + 1) * w];
+                ws.expm.apply_transpose(lb, &mut gw.v)?;
+                for i in 0..n {
+                    gw.gb[i * m + j] += 2.0 * gw.v[i];
+                }
+                for r in 0..w {
+                    if bj[r] != 0.0 {
+                        for c in 0..w {
+                            gw.direction[r * w + c] += 2.0 * bj[r] * lb[c];
+                        }
+                    }
+                }
+            }
+            for &(j, k) in &group.warp {
+                if !gw.has_warp[j] {
                     continue;
                 }
-                if let Kind::Acceleration(c) = &out.kind {
-                    let c = DVector::from_column_slice(c);
-                    let mut dc = DVector::<f64>::zeros(w);
-                    dc.rows_mut(0, n).copy_from(&(-dF.transpose() * &c));
-                    dc.rows_mut(n, n).copy_from(&(-dH.transpose() * &c));
-                    g1 += 2.0 * alpha[o] * (row(o).transpose() * &P * dc)[(0, 0)];
+                // (phi^T v_j - v_j) . db_k; E += b_k v_j^T
+                let v = &gw.warp[j * w..(j + 1) * w];
+                ws.expm.apply_transpose(v, &mut gw.u)?;
+                for i in 0..n {
+                    gw.gb[i * m + k] += gw.u[i] - v[i];
                 }
-            }
-            // 2 tr(Lambda dA P)
-            let g2 = 2.0 * dA.component_mul(&PL.transpose()).sum();
-            // tr(Lambda dQ)
-            let mut g3 = 0.0;
-            for &(j, k) in &same_pairs {
-                g3 += (B.column(k).transpose() * &Lambda * dB.column(j))[(0, 0)]
-                    + (dB.column(k).transpose() * &Lambda * B.column(j))[(0, 0)];
-            }
-            for (j, k, lambda_v, phit_u) in &pair_vectors {
-                g3 += 2.0 * (dB.column(*k).dot(lambda_v) + phit_u.dot(&dB.column(*j)));
-            }
-            for d in &delays {
-                g3 += dA.component_mul(&d.g.transpose()).sum();
-            }
-            // the warp
-            let mut g4 = 0.0;
-            for (j, v) in &warp_vectors {
-                g4 -= dA.component_mul(&(v * lags.column(*j).transpose())).sum();
-            }
-            for (k, t) in &warp_db {
-                g4 += t.dot(&dB.column(*k));
-            }
-            if sees_road {
-                for (o, &a) in alpha.iter().enumerate() {
-                    if a == 0.0 || (0..m).all(|j| g_of(o, j) == 0.0) {
-                        continue;
-                    }
-                    let cq = row(o).rows(0, n).into_owned();
-                    for j in 0..m {
-                        // dg_oj = dS_j^T c_q = -(K^-1 dK S)_j^T c_q
-                        let dg = -dS_neg.column(j).dot(&cq);
-                        if dg == 0.0 {
-                            continue;
-                        }
-                        g4 -= 2.0 * a * dg * row(o).dot(&lags.column(j));
-                        for k in 0..m {
-                            let ((tj, dj), (tk, dk)) = (self.delays[j], self.delays[k]);
-                            if tj == tk {
-                                g4 += 2.0 * a * dg * g_of(o, k) * dj.min(dk);
-                            }
+                let bk = &ws.b[k * w..(k + 1) * w];
+                for r in 0..w {
+                    if bk[r] != 0.0 {
+                        for c in 0..w {
+                            gw.direction[r * w + c] += bk[r] * v[c];
                         }
                     }
                 }
             }
-            gradient.push(g1 + g2 + g3 + g4);
+            // tr(E d e^{A tau}) = tr(G dA): G_A += G^T
+            ws.expm.adjoint_frechet(&gw.direction, &mut gw.frechet)?;
+            for a in 0..n {
+                for b in 0..w {
+                    gw.ga[a * w + b] += gw.frechet[b * w + n + a];
+                }
+            }
+        }
+        // the outputs that see the road heights: their coefficients g_oj = S_j^T c_q + c_rj
+        // move with S, dg_oj = -(db_j)^T c_q
+        for (o, &a) in gw.alpha.iter().enumerate() {
+            if a == 0.0 || (0..m).all(|j| g_of(o, j) == 0.0) {
+                continue;
+            }
+            let r = row(o);
+            for j in 0..m {
+                let lags = &ws.lags[j * w..(j + 1) * w];
+                let mut coefficient = -2.0 * a * crate::linalg::dot(r, lags);
+                let (tj, dj) = self.delays[j];
+                for k in 0..m {
+                    let (tk, dk) = self.delays[k];
+                    if tj == tk {
+                        coefficient += 2.0 * a * g_of(o, k) * dj.min(dk);
+                    }
+                }
+                for i in 0..n {
+                    gw.gb[i * m + j] -= coefficient * r[i];
+                }
+            }
+        }
+
+        // 3. G_K = M^-T G_F + K^-T G_B S^T and G_C = M^-T G_H, G_F and G_H the halves of -G_A
+        let s = &ws.static_response;
+        for r in 0..n {
+            for c in 0..n {
+                // (G_B S^T)_rc = sum_j G_B[r][j] S[c][j]
+                let mut acc = 0.0;
+                for j in 0..m {
+                    acc += gw.gb[r * m + j] * s[j * n + c];
+                }
+                gw.nn[r * n + c] = acc;
+            }
+        }
+        for r in 0..n {
+            for c in 0..n {
+                let (mut k_acc, mut c_acc) = (0.0, 0.0);
+                for i in 0..n {
+                    k_acc +=
+                        kinv[i * n + r] * gw.nn[i * n + c] - minv[i * n + r] * gw.ga[i * w + c];
+                    c_acc -= minv[i * n + r] * gw.ga[i * w + n + c];
+                }
+                gw.gk[r * n + c] = k_acc;
+                gw.gc[r * n + c] = c_acc;
+            }
         }
         let scale = self.intensity.sqrt();
-        let gradient: Vec<f64> = gradient.iter().map(|g| g * scale).collect();
+        for (i, g) in gradient.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for &(e, s) in &self.stiffness_slopes[i] {
+                acc += s * gw.gk[e];
+            }
+            for &(e, s) in &self.damping_slopes[i] {
+                acc += s * gw.gc[e];
+            }
+            *g = scale * acc;
+        }
         if !gradient.iter().all(|g| g.is_finite()) {
             return Err(ResponseError::NotFinite {
                 quantity: "the gradient",
             });
         }
-        Ok((value * scale, gradient))
+        Ok(value * scale)
     }
 }

@@ -161,6 +161,14 @@ impl BlockSecondOrder {
             }
             b.work.solve(&b.f, &b.h, &b.q, &mut b.p)?;
         }
+        self.scatter(p);
+        self.used_full = false;
+        Ok(())
+    }
+
+    /// The blocks' solutions (and cross-checked solutions) assembled into the whole `p`.
+    fn scatter(&mut self, p: &mut [f64]) {
+        let (n, w) = (self.n, 2 * self.n);
         p[..w * w].fill(0.0);
         let any_checked = self.blocks.iter().any(|b| b.work.cross_checked().is_some());
         self.checked.clear();
@@ -186,7 +194,56 @@ impl BlockSecondOrder {
                 }
             }
         }
-        self.used_full = false;
+    }
+
+    /// As [`SecondOrderWork::solve_again`]: another right-hand side with the `f` and `h` of the
+    /// last successful [`Self::solve`], reusing its factorisations. When the last solve was by
+    /// blocks and `q` couples them (an output that mixes the groups), the undivided system is
+    /// factorised once (and reused from then on for the same `f` and `h`).
+    ///
+    /// # Errors
+    /// As [`Self::solve`].
+    pub(crate) fn solve_again(
+        &mut self,
+        f: &[f64],
+        h: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        if self.used_full {
+            if let Some(full) = &mut self.full {
+                return full.solve_again(f, h, q, p);
+            }
+            return Err(ResponseError::NotEvaluated);
+        }
+        if !self.noise_decouples(q) {
+            let n = self.n;
+            let scaling = &self.scaling;
+            let full = self.full.get_or_insert_with(|| {
+                let mut work = SecondOrderWork::new(n);
+                if scaling.len() == n {
+                    work.set_cross_check_scaling(scaling);
+                }
+                work
+            });
+            full.solve(f, h, q, p)?;
+            // the primal's blocks stay valid for the same f and h; later right-hand sides that
+            // couple them reuse this factor
+            self.used_full = true;
+            return Ok(());
+        }
+        let (n, w) = (self.n, 2 * self.n);
+        for b in &mut self.blocks {
+            let m = b.coordinates.len();
+            let state = |k: usize, c: &[usize]| if k < m { c[k] } else { n + c[k - m] };
+            for r in 0..2 * m {
+                for c in 0..2 * m {
+                    b.q[r * 2 * m + c] = q[state(r, &b.coordinates) * w + state(c, &b.coordinates)];
+                }
+            }
+            b.work.solve_again(&b.f, &b.h, &b.q, &mut b.p)?;
+        }
+        self.scatter(p);
         Ok(())
     }
 

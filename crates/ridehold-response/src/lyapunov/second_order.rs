@@ -109,6 +109,8 @@ pub(crate) struct SecondOrderWork {
     error_estimate: f64,
     /// Whether an ill-conditioned solve is cross-checked (not inside the cross-check itself).
     cross_check_allowed: bool,
+    /// Whether `lhs` and `piv` hold the factor of the last successful solve.
+    factored: bool,
     /// The coordinate scaling $D$ of the cross-check.
     scaling: Vec<f64>,
     /// The cross-check's solution (row-major $P$) when the last solve was cross-checked,
@@ -152,6 +154,7 @@ impl SecondOrderWork {
             correction: vec![0.0; n * n],
             error_estimate: 0.0,
             cross_check_allowed: true,
+            factored: false,
             scaling: Vec::with_capacity(n),
             checked: Vec::new(),
         }
@@ -167,6 +170,37 @@ impl SecondOrderWork {
         q: &[f64],
         p: &mut [f64],
     ) -> Result<(), ResponseError> {
+        self.factored = false;
+        self.reduced_rhs(fr, hr, q);
+        self.factor(fr, hr)?;
+        self.factored = true;
+        self.finish(fr, hr, q, p)
+    }
+
+    /// As [`Self::solve`] for another right-hand side `q` with the same `fr` and `hr` as the
+    /// last successful solve, whose factorisation it reuses: the adjoint equation of the
+    /// gradients, $AY + YA^T + \tilde W = 0$ with the same $A$, costs one pair of triangular
+    /// solves instead of a second factorisation (with the same refinement certificate).
+    ///
+    /// # Errors
+    /// As [`Self::solve`]; [`ResponseError::NotEvaluated`] when no solve succeeded before.
+    pub(crate) fn solve_again(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        if !self.factored {
+            return Err(ResponseError::NotEvaluated);
+        }
+        self.reduced_rhs(fr, hr, q);
+        self.rhs_copy.copy_from_slice(&self.rhs);
+        self.finish(fr, hr, q, p)
+    }
+
+    /// The reduced right-hand side of `q` into `rhs` (and `q11`, `q12`).
+    fn reduced_rhs(&mut self, fr: &[f64], hr: &[f64], q: &[f64]) {
         let n = self.n;
         let w = 2 * n;
         for i in 0..n {
@@ -204,17 +238,30 @@ impl SecondOrderWork {
         };
 
         let n_sym = n * (n + 1) / 2;
+        for (row, &(k, l)) in self.pairs.iter().enumerate() {
+            self.rhs[row] = if row < n_sym {
+                sym_rhs(k, l)
+            } else {
+                skew_rhs(k, l)
+            };
+        }
+    }
+
+    /// The reduced matrix of `fr` and `hr`, factorised in place (`lhs`, `piv`; its copy and
+    /// the right-hand side's kept for the refinement).
+    #[allow(non_snake_case)]
+    fn factor(&mut self, fr: &[f64], hr: &[f64]) -> Result<(), ResponseError> {
+        let n = self.n;
+        let n_sym = n * (n + 1) / 2;
         let m = n * n;
         let pairs = &self.pairs;
         let fv = |r: usize, c: usize| fr[r * n + c];
         let hv = |r: usize, c: usize| hr[r * n + c];
         let L = &mut self.lhs;
-        let rhs = &mut self.rhs;
         // The bilinear block (symmetric equations, p unknowns); the linear blocks from the stencil.
         L.fill(0.0);
         for (row, &(k, l)) in pairs.iter().enumerate() {
             if row < n_sym {
-                rhs[row] = sym_rhs(k, l);
                 let out = &mut L[row * m..row * m + n_sym];
                 // p_ij, E = e_i e_j^T (+ e_j e_i^T): (H E F^T + F E H^T)_kl
                 for (col, &(i, j)) in pairs[..n_sym].iter().enumerate() {
@@ -224,8 +271,6 @@ impl SecondOrderWork {
                     }
                     out[col] = c;
                 }
-            } else {
-                rhs[row] = skew_rhs(k, l);
             }
         }
         for &(dest, src, sign) in &self.f_terms {
@@ -235,7 +280,7 @@ impl SecondOrderWork {
             L[dest] += sign * hr[src];
         }
         self.lhs_copy.copy_from_slice(L);
-        self.rhs_copy.copy_from_slice(rhs);
+        self.rhs_copy.copy_from_slice(&self.rhs);
         // a failed factorisation or a non-finite solution is an overflow when the reduced
         // system itself is not finite (checked only then, on the copy), else singular
         let overflow = |copy: &[f64], b: &[f64]| {
@@ -251,6 +296,31 @@ impl SecondOrderWork {
                 ResponseError::Singular
             });
         }
+        Ok(())
+    }
+
+    /// Solves with the factor, refines once (the certificate), and assembles $P$ into `p`.
+    #[allow(non_snake_case)]
+    fn finish(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        let w = 2 * n;
+        let n_sym = n * (n + 1) / 2;
+        let m = n * n;
+        let pairs = &self.pairs;
+        let L = &self.lhs;
+        let rhs = &mut self.rhs;
+        let overflow = |copy: &[f64], b: &[f64]| {
+            !(copy.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite()))
+        };
+        let not_finite = ResponseError::NotFinite {
+            quantity: "the reduced Lyapunov system",
+        };
         lu_solve(L, &self.piv, m, rhs);
         if !rhs.iter().all(|v| v.is_finite()) {
             return Err(if overflow(&self.lhs_copy, &self.rhs_copy) {
@@ -281,6 +351,7 @@ impl SecondOrderWork {
             });
         }
         let x = &*rhs;
+        let q12 = &self.q12;
         // P11 (symmetric) and P12 = -Q11/2 + S, row-major
         let (p11, p12) = (&mut self.p11, &mut self.p12);
         for (idx, &(i, j)) in pairs[..n_sym].iter().enumerate() {
