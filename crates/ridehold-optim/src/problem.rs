@@ -6,7 +6,8 @@
 use std::cell::{Cell, RefCell};
 
 use argmin::core::{
-    CostFunction, Error as ArgminError, Executor, Gradient, State, TerminationStatus,
+    CostFunction, Error as ArgminError, Executor, Gradient, State, TerminationReason,
+    TerminationStatus,
 };
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
@@ -376,28 +377,57 @@ pub(crate) fn typed(e: ArgminError) -> OptimError {
     }
 }
 
-/// argmin's L-BFGS (memory 8, More-Thuente line search) on `problem` from `x0`: the best point,
-/// the number of iterations and why it stopped.
-pub(crate) fn minimise<V: VehicleModel>(
-    problem: Problem<'_, V>,
+/// How often an L-BFGS run that stopped in its line search restarts (see [`minimise`]).
+const RESTARTS: usize = 3;
+
+/// argmin's L-BFGS (memory 8, More-Thuente line search) on the problem that `make` builds, from
+/// `x0`: the best point, the number of iterations and why it stopped.
+///
+/// A run whose line search fails ("search direction must be a descent direction": a curvature
+/// pair spoiled by rounding, at the ill-conditioned penalty of a constrained problem) restarts
+/// from its best point with an empty memory (a steepest-descent step first), up to [`RESTARTS`]
+/// times and only while a run lowers the cost; the iterations of every run count against
+/// `max_iterations`.
+pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
+    make: impl Fn() -> Problem<'a, V>,
     x0: Vec<f64>,
     max_iterations: u64,
 ) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
-    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
-        .with_tolerance_grad(GRADIENT_TOLERANCE)
-        .map_err(|e| OptimError::Solver(e.to_string()))?
-        .with_tolerance_cost(COST_TOLERANCE)
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
-    let result = Executor::new(problem, solver)
-        .configure(|state| state.param(x0.clone()).max_iters(max_iterations))
-        .run()
-        .map_err(typed)?;
-    let state = result.state();
-    Ok((
-        state.get_best_param().cloned().unwrap_or(x0),
-        state.get_iter(),
-        state.get_termination_status().clone(),
-    ))
+    let mut x = x0;
+    let mut iterations = 0;
+    let mut last_cost = f64::INFINITY;
+    for restart in 0..=RESTARTS {
+        let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
+            .with_tolerance_grad(GRADIENT_TOLERANCE)
+            .map_err(|e| OptimError::Solver(e.to_string()))?
+            .with_tolerance_cost(COST_TOLERANCE)
+            .map_err(|e| OptimError::Solver(e.to_string()))?;
+        let budget = max_iterations.saturating_sub(iterations);
+        let start = x.clone();
+        let result = Executor::new(make(), solver)
+            .configure(|state| state.param(start).max_iters(budget))
+            .run()
+            .map_err(typed)?;
+        let state = result.state();
+        iterations += state.get_iter();
+        if let Some(best) = state.get_best_param() {
+            x = best.clone();
+        }
+        let termination = state.get_termination_status().clone();
+        let cost = state.get_best_cost();
+        let line_search_failed = matches!(
+            &termination,
+            TerminationStatus::Terminated(TerminationReason::SolverExit(why))
+                if why.starts_with("Line search")
+        );
+        let progressed = cost < last_cost;
+        last_cost = last_cost.min(cost);
+        if !line_search_failed || !progressed || restart == RESTARTS || iterations >= max_iterations
+        {
+            return Ok((x, iterations, termination));
+        }
+    }
+    unreachable!("the loop returns on its last pass")
 }
 
 #[cfg(test)]

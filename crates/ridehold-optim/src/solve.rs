@@ -32,7 +32,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     max_iterations: u64,
 ) -> Result<Solved, OptimError> {
     if constraints.is_empty() {
-        let (x, iterations, termination) = minimise(make(None), x0, max_iterations)?;
+        let (x, iterations, termination) = minimise(|| make(None), x0, max_iterations)?;
         return Ok(Solved {
             x,
             iterations,
@@ -52,7 +52,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     let mut previous_violation = f64::INFINITY;
     let mut last = None;
     for _ in 0..OUTER_ITERATIONS {
-        let (next, its, termination) = minimise(make(Some(penalty.clone())), x, max_iterations)?;
+        let (next, its, termination) = minimise(|| make(Some(penalty.clone())), x, max_iterations)?;
         x = next;
         iterations += its;
         // the constraints at the inner optimum, from one evaluation of every measure

@@ -1,7 +1,7 @@
 //! Runs the default evaluation and the prepared evaluator of the Table 5.2 pitch car in a loop, for profilers
 //! (`perf record --call-graph dwarf target/release/examples/hot_path`).
 
-use ridehold_response::{evaluate, Correlation, Evaluator, RoadExcitation};
+use ridehold_response::{evaluate, Correlation, Evaluator, Index, Measure, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{thesis, VehicleModel};
 
@@ -46,6 +46,22 @@ fn main() {
     }
     println!(
         "prepared evaluator: {:.3} us per evaluation ({s:.1})",
+        t.elapsed().as_secs_f64() * 1e6 / n as f64
+    );
+    // The prepared value and the 4-parameter gradient of J2 (the optimiser's step).
+    let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
+    let mut gradient = vec![0.0; names.len()];
+    let t = std::time::Instant::now();
+    let mut s = 0.0;
+    for i in 0..n {
+        v[0] = values[0] * (1.0 + 1e-6 * (i % 7) as f64);
+        prepared.evaluate(std::hint::black_box(&v)).expect("stable");
+        s += prepared
+            .gradient_into(&holding, &mut gradient)
+            .expect("differentiable");
+    }
+    println!(
+        "prepared value and gradient: {:.3} us per evaluation ({s:.1})",
         t.elapsed().as_secs_f64() * 1e6 / n as f64
     );
 }

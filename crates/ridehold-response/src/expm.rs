@@ -139,8 +139,9 @@ pub(crate) struct ExpmWork {
     w1: Vec<f64>,
     w: Vec<f64>,
     z1: Vec<f64>,
-    /// Work space of the adjoint.
+    /// Work space of the adjoint, and the powers $R^kx$ of its low-rank route ($16n$).
     l: [Vec<f64>; 5],
+    powers: Vec<f64>,
 }
 
 impl ExpmWork {
@@ -169,6 +170,7 @@ impl ExpmWork {
             w: vec![0.0; n * n],
             z1: vec![0.0; n * n],
             l: std::array::from_fn(|_| vec![0.0; n * n]),
+            powers: vec![0.0; 16 * n],
         }
     }
 
@@ -339,7 +341,8 @@ impl ExpmWork {
 
     /// The adjoint of the Fréchet derivative, for the factor of the last prepare: `out` $= G$
     /// with $\operatorname{tr}(E\,\mathrm d e^{At}) = \operatorname{tr}(G\,\mathrm dA)$ for
-    /// every direction $\mathrm dA$, given the row-major `e` $= E$ (`docs/theory.md` §9).
+    /// every direction $\mathrm dA$, given $E = \sum_pl_pr_p^T$ by its factors, `left` and
+    /// `right` holding the $l_p$ and the $r_p$ one after the other (`docs/theory.md` §9).
     ///
     /// It differentiates the approximant actually used for the value,
     /// $e^{At} \approx D\,r(M)^N D^{-1}$ with $M = D^{-1}AD\,t/N$, $N = 2^s$ and
@@ -364,8 +367,25 @@ impl ExpmWork {
     /// [`ResponseError::NotFinite`] before a successful prepare or for a non-finite result.
     pub(crate) fn adjoint_frechet(
         &mut self,
-        e: &[f64],
+        left: &[f64],
+        right: &[f64],
         out: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let (pairs, steps) = (left.len() / self.n.max(1), 1usize << self.s.clamp(0, 30));
+        // the cheaper route for the squarings: 3N n^2 per factor against (3s - 1) n^3
+        let low_rank =
+            self.s <= 4 && 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n;
+        self.adjoint_frechet_via(left, right, out, low_rank)
+    }
+
+    /// [`Self::adjoint_frechet`] by the chosen route for the squarings (`low_rank` needs
+    /// $s \le 4$).
+    fn adjoint_frechet_via(
+        &mut self,
+        left: &[f64],
+        right: &[f64],
+        out: &mut [f64],
+        low_rank: bool,
     ) -> Result<(), ResponseError> {
         let n = self.n;
         let nn = n * n;
@@ -375,23 +395,74 @@ impl ExpmWork {
         if !self.t.is_finite() {
             return Err(not_finite);
         }
-        let [g, rp, x, y, z] = &mut self.l;
-        // the squarings, reversed: Gamma from E~ = D^-1 E D
-        for i in 0..n {
-            for j in 0..n {
-                g[i * n + j] = e[i * n + j] * self.d[j] / self.d[i];
-            }
+        let pairs = left.len() / n;
+        if right.len() != left.len() || pairs * n != left.len() {
+            return Err(not_finite);
         }
-        rp.copy_from_slice(&self.ratio);
-        for step in 0..self.s {
-            matmul_into(g, rp, x, n);
-            matmul_into(rp, g, y, n);
-            for k in 0..nn {
-                g[k] = x[k] + y[k];
+        let [g, rp, x, y, z] = &mut self.l;
+        let steps = 1usize << self.s.clamp(0, 30);
+        // the squarings, reversed: Gamma = sum_k R^k E~ R^(N-1-k), E~ = D^-1 E D =
+        // sum_p (D^-1 l_p)(D r_p)^T; with few factors and squarings as N outer products of
+        // a_k = R^k D^-1 l_p and c_m = (R^T)^m D r_p (2N matrix-vector products per factor),
+        // else by doubling (three matrix products per squaring)
+        g.fill(0.0);
+        if low_rank && self.s <= 4 {
+            let (a, c) = (&mut self.powers, &mut self.buf);
+            for p in 0..pairs {
+                for i in 0..n {
+                    a[i] = left[p * n + i] / self.d[i];
+                    c[i] = right[p * n + i] * self.d[i];
+                }
+                for k in 1..steps {
+                    let (done, next) = a.split_at_mut(k * n);
+                    let prev = &done[(k - 1) * n..];
+                    for (o, row) in next[..n].iter_mut().zip(self.ratio.chunks_exact(n)) {
+                        *o = dot(row, prev);
+                    }
+                }
+                for m in 0..steps {
+                    let ak = &a[(steps - 1 - m) * n..(steps - m) * n];
+                    for (i, &av) in ak.iter().enumerate() {
+                        if av != 0.0 {
+                            for (gv, &cv) in g[i * n..(i + 1) * n].iter_mut().zip(c.iter()) {
+                                *gv += av * cv;
+                            }
+                        }
+                    }
+                    if m + 1 < steps {
+                        // c <- R^T c
+                        self.y.fill(0.0);
+                        for (row, &cr) in self.ratio.chunks_exact(n).zip(c.iter()) {
+                            for (o, &r) in self.y.iter_mut().zip(row) {
+                                *o += r * cr;
+                            }
+                        }
+                        c.copy_from_slice(&self.y);
+                    }
+                }
             }
-            if step + 1 < self.s {
-                matmul_into(rp, rp, x, n);
-                std::mem::swap(rp, x);
+        } else {
+            for p in 0..pairs {
+                for i in 0..n {
+                    let li = left[p * n + i] / self.d[i];
+                    if li != 0.0 {
+                        for j in 0..n {
+                            g[i * n + j] += li * right[p * n + j] * self.d[j];
+                        }
+                    }
+                }
+            }
+            rp.copy_from_slice(&self.ratio);
+            for step in 0..self.s {
+                matmul_into(g, rp, x, n);
+                matmul_into(rp, g, y, n);
+                for k in 0..nn {
+                    g[k] = x[k] + y[k];
+                }
+                if step + 1 < self.s {
+                    matmul_into(rp, rp, x, n);
+                    std::mem::swap(rp, x);
+                }
             }
         }
         // the polynomials' derivatives in the direction Gamma; rp, x, y, z are free
@@ -399,54 +470,40 @@ impl ExpmWork {
         let (m, m2, m4, m6) = (&self.m, &self.m2, &self.m4, &self.m6);
         matmul_into(m, g, y, n);
         matmul_into(g, m, z, n);
-        for k in 0..nn {
-            rp[k] = y[k] + z[k];
-        }
+        sum2(rp, y, z);
         matmul_into(m2, rp, y, n);
         matmul_into(rp, m2, z, n);
-        for k in 0..nn {
-            x[k] = y[k] + z[k];
-        }
+        sum2(x, y, z);
         // L6 = M4 L2 + L4 M2 (into t1)
         let l6 = &mut self.t1;
         matmul_into(m4, rp, y, n);
         matmul_into(x, m2, z, n);
-        for k in 0..nn {
-            l6[k] = y[k] + z[k];
-        }
+        sum2(l6, y, z);
         let b = |k: usize| B13[k];
         // L_W = L6 W1 + M6 L_W1 + L_W2, L_W1 = b13 L6 + b11 L4 + b9 L2, L_W2 = b7 L6 + b5 L4 + b3 L2
-        for k in 0..nn {
-            z[k] = b(13) * l6[k] + b(11) * x[k] + b(9) * rp[k];
-        }
+        lin3(z, [b(13), b(11), b(9)], [l6, x, rp]);
         matmul_into(m6, z, y, n);
         matmul_into(l6, &self.w1, z, n);
-        for k in 0..nn {
-            y[k] += z[k] + b(7) * l6[k] + b(5) * x[k] + b(3) * rp[k];
-        }
+        add_lin3(y, z, [b(7), b(5), b(3)], [l6, x, rp]);
         // L_U = G W + M L_W (into u)
         let lu_ = &mut self.u;
         matmul_into(m, y, z, n);
         matmul_into(g, &self.w, lu_, n);
-        for k in 0..nn {
-            lu_[k] += z[k];
+        for (l, &v) in lu_.iter_mut().zip(z.iter()) {
+            *l += v;
         }
         // L_V = L6 Z1 + M6 L_Z1 + L_Z2, L_Z1 = b12 L6 + b10 L4 + b8 L2, L_Z2 = b6 L6 + b4 L4 + b2 L2
-        for k in 0..nn {
-            z[k] = b(12) * l6[k] + b(10) * x[k] + b(8) * rp[k];
-        }
+        lin3(z, [b(12), b(10), b(8)], [l6, x, rp]);
         matmul_into(m6, z, y, n);
         matmul_into(l6, &self.z1, z, n);
-        for k in 0..nn {
-            y[k] += z[k] + b(6) * l6[k] + b(4) * x[k] + b(2) * rp[k];
-        }
+        add_lin3(y, z, [b(6), b(4), b(2)], [l6, x, rp]);
         // L_r = (V - U)^-1 (L_V + L_U - (L_V - L_U) r)
-        for k in 0..nn {
-            x[k] = y[k] - lu_[k];
+        for ((xv, &yv), &lv) in x.iter_mut().zip(y.iter()).zip(lu_.iter()) {
+            *xv = yv - lv;
         }
         matmul_into(x, &self.ratio, z, n);
-        for k in 0..nn {
-            g[k] = y[k] + lu_[k] - z[k];
+        for (((gv, &yv), &lv), &zv) in g.iter_mut().zip(y.iter()).zip(lu_.iter()).zip(z.iter()) {
+            *gv = yv + lv - zv;
         }
         lu_solve_rows(&self.lu, &self.piv, n, g);
         let scale = self.t * 2f64.powi(-self.s);
@@ -477,6 +534,27 @@ impl ExpmWork {
                 out[i * n + j] = self.t1[i * n + j] * self.d[i] / self.d[j];
             }
         }
+    }
+}
+
+/// `out` $= x + y$ elementwise.
+fn sum2(out: &mut [f64], x: &[f64], y: &[f64]) {
+    for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
+        *o = a + b;
+    }
+}
+
+/// `out` $= c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
+    for (((o, &a), &b), &d) in out.iter_mut().zip(x[0]).zip(x[1]).zip(x[2]) {
+        *o = c[0] * a + c[1] * b + c[2] * d;
+    }
+}
+
+/// `out` $\mathrel{+}= w + c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+fn add_lin3(out: &mut [f64], w: &[f64], c: [f64; 3], x: [&[f64]; 3]) {
+    for ((((o, &v), &a), &b), &d) in out.iter_mut().zip(w).zip(x[0]).zip(x[1]).zip(x[2]) {
+        *o += v + c[0] * a + c[1] * b + c[2] * d;
     }
 }
 
@@ -578,7 +656,18 @@ mod tests {
             -4000.0, 60.0, -50.0, 40.0,
             25.0, -30.0, 3.0, -4.0,
         ]);
-        let e = DMatrix::from_fn(4, 4, |i, j| ((3 * i + 5 * j) % 7) as f64 - 3.0);
+        // E = l1 r1^T + l2 r2^T
+        let (l1, r1) = (
+            DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]),
+            DVector::from_vec(vec![0.3, 1.0, -1.5, 2.0]),
+        );
+        let (l2, r2) = (
+            DVector::from_vec(vec![-0.7, 0.0, 2.0, 1.0]),
+            DVector::from_vec(vec![1.0, 0.4, 0.0, -1.0]),
+        );
+        let e = &l1 * r1.transpose() + &l2 * r2.transpose();
+        let left: Vec<f64> = l1.iter().chain(l2.iter()).copied().collect();
+        let right: Vec<f64> = r1.iter().chain(r2.iter()).copied().collect();
         let da = DMatrix::from_fn(4, 4, |i, j| ((2 * i + 3 * j) % 5) as f64 * 0.7 - 1.1);
         for (t, balanced) in [(1e-3, false), (0.1, true), (0.5, false), (3.0, true)] {
             let mut work = ExpmWork::new(4);
@@ -587,11 +676,16 @@ mod tests {
             }
             work.prepare(&row_major(&a), t).unwrap();
             let mut g = vec![0.0; 16];
-            work.adjoint_frechet(&row_major(&e), &mut g).unwrap();
-            let ours: f64 = (0..4)
-                .flat_map(|i| (0..4).map(move |j| (i, j)))
-                .map(|(i, j)| g[i * 4 + j] * da[(j, i)])
-                .sum();
+            let few_squarings = work.s <= 4;
+            let mut by = |low_rank: bool| {
+                work.adjoint_frechet_via(&left, &right, &mut g, low_rank)
+                    .unwrap();
+                (0..4)
+                    .flat_map(|i| (0..4).map(move |j| (i, j)))
+                    .map(|(i, j)| g[i * 4 + j] * da[(j, i)])
+                    .sum::<f64>()
+            };
+            let (ours, low_rank) = (by(false), by(few_squarings));
             let mut big = DMatrix::zeros(8, 8);
             big.view_mut((0, 0), (4, 4)).copy_from(&(&a * t));
             big.view_mut((4, 4), (4, 4)).copy_from(&(&a * t));
@@ -599,11 +693,13 @@ mod tests {
             let l = big.exp().view((0, 4), (4, 4)).into_owned();
             let reference = (&e * &l).trace();
             let size = e.norm() * l.norm();
-            assert!(
-                (ours - reference).abs() < 1e-12 * size,
-                "t = {t} (s = {}): {ours} against {reference}",
-                work.s
-            );
+            for (route, value) in [("doubling", ours), ("low-rank", low_rank)] {
+                assert!(
+                    (value - reference).abs() < 1e-12 * size,
+                    "t = {t} (s = {}), {route}: {value} against {reference}",
+                    work.s
+                );
+            }
         }
     }
 

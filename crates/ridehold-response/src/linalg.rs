@@ -55,12 +55,14 @@ fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Res
                 a.swap(k * n + c, p * n + c);
             }
         }
-        let pivot = a[k * n + k];
+        // one division per column; the multipliers by the reciprocal (one rounding more, which
+        // the refinement of every solve sees)
+        let inverse = 1.0 / a[k * n + k];
         let (top, bottom) = a.split_at_mut((k + 1) * n);
         let prow = &top[k * n..(k + 1) * n];
         let prow_tail = &prow[k + 1..];
         for row in bottom.chunks_exact_mut(n) {
-            let factor = row[k] / pivot;
+            let factor = row[k] * inverse;
             row[k] = factor;
             if factor != 0.0 {
                 for (r, p) in row[k + 1..].iter_mut().zip(prow_tail) {
@@ -167,6 +169,63 @@ fn lu_solve_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     }
 }
 
+/// The factor of [`lu_factor_into`] rearranged for [`lu_solve_columns`]: transposed (row $k$ of
+/// `out` is column $k$ of the factor, contiguous) with the reciprocals of the pivots on the
+/// diagonal.
+pub(crate) fn lu_columns_into(lu: &[f64], n: usize, out: &mut [f64]) {
+    for (i, row) in lu[..n * n].chunks_exact(n).enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            out[j * n + i] = v;
+        }
+    }
+    for k in 0..n {
+        out[k * n + k] = 1.0 / lu[k * n + k];
+    }
+}
+
+/// [`lu_solve`] with the rearranged factor of [`lu_columns_into`], column by column: each step
+/// is one axpy over the rest of the vector (vectorised, and free of the dot products' chains of
+/// dependent additions and of divisions), for the reduced Lyapunov systems solved twice per
+/// evaluation (specialised for their sizes: 4, 9, 16 and 49 unknowns).
+pub(crate) fn lu_solve_columns(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    match n {
+        4 => lu_solve_columns_sized(lut, piv, 4, b),
+        9 => lu_solve_columns_sized(lut, piv, 9, b),
+        16 => lu_solve_columns_sized(lut, piv, 16, b),
+        49 => lu_solve_columns_sized(lut, piv, 49, b),
+        _ => lu_solve_columns_sized(lut, piv, n, b),
+    }
+}
+
+#[inline(always)]
+fn lu_solve_columns_sized(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    let (lut, piv, b) = (&lut[..n * n], &piv[..n], &mut b[..n]);
+    for (k, &p) in piv.iter().enumerate() {
+        b.swap(k, p);
+    }
+    // L y = b, unit diagonal: column k of L below the diagonal
+    for k in 0..n {
+        let (head, tail) = b.split_at_mut(k + 1);
+        let bk = head[k];
+        if bk != 0.0 {
+            for (x, &l) in tail.iter_mut().zip(&lut[k * n + k + 1..(k + 1) * n]) {
+                *x -= l * bk;
+            }
+        }
+    }
+    // U x = y: column k of U above the diagonal
+    for k in (0..n).rev() {
+        let (head, tail) = b.split_at_mut(k);
+        let bk = tail[0] * lut[k * n + k];
+        tail[0] = bk;
+        if bk != 0.0 {
+            for (x, &u) in head.iter_mut().zip(&lut[k * n..k * n + k]) {
+                *x -= u * bk;
+            }
+        }
+    }
+}
+
 /// Solves $AX = B$ for a row-major $n\times n$ right-hand side `b` with a factor from
 /// [`lu_factor_into`], in place: every step is an axpy across a whole row of $B$, so the solve is
 /// vectorised and free of the dependency chains of one right-hand side at a time.
@@ -233,6 +292,32 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    /// The column-oriented solve against the row-oriented one on a matrix needing pivots.
+    #[test]
+    fn column_solve_matches_row_solve() {
+        for n in [4, 9, 16, 5] {
+            let a: Vec<f64> = (0..n * n)
+                .map(|k| {
+                    (((k * 7919) % 23) as f64 - 11.0) + if k % (n + 1) == 0 { 0.1 } else { 0.0 }
+                })
+                .collect();
+            let mut lu = a.clone();
+            let mut piv = vec![0; n];
+            lu_factor_into(&mut lu, n, &mut piv).unwrap();
+            let mut lut = vec![0.0; n * n];
+            lu_columns_into(&lu, n, &mut lut);
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let (mut x, mut y) = (b.clone(), b.clone());
+            lu_solve(&lu, &piv, n, &mut x);
+            lu_solve_columns(&lut, &piv, n, &mut y);
+            for i in 0..n {
+                let residual: f64 = (0..n).map(|j| a[i * n + j] * y[j]).sum::<f64>() - b[i];
+                assert!(residual.abs() < 1e-12, "n = {n}: residual {residual:e}");
+                assert!((x[i] - y[i]).abs() < 1e-12 * (1.0 + x[i].abs()), "n = {n}");
+            }
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -57,8 +57,10 @@ pub(super) struct GradientWork {
     /// The warp's $v_j = A^{-T}u_j$ per input, and whether it is non-zero.
     warp: Vec<f64>,
     has_warp: Vec<bool>,
-    /// The direction $E$ of one delay's Fréchet term and its adjoint derivative ($2n\times 2n$).
-    direction: Vec<f64>,
+    /// The direction $E = \sum_pl_pr_p^T$ of one delay's Fréchet term by its factors (as many
+    /// as the largest group has pairs, $2n$ each), and its adjoint derivative ($2n\times 2n$).
+    left: Vec<f64>,
+    right: Vec<f64>,
     frechet: Vec<f64>,
     /// Vectors of $2n$.
     u: Vec<f64>,
@@ -121,6 +123,11 @@ impl GradientWork {
             groups[g].warp.push((j, k));
         }
         let (nn, ww) = (vec![0.0; n * n], vec![0.0; w * w]);
+        let factors = groups
+            .iter()
+            .map(|g| g.noise.len() + g.warp.len())
+            .max()
+            .unwrap_or(0);
         GradientWork {
             groups,
             alpha: vec![0.0; outputs],
@@ -134,7 +141,8 @@ impl GradientWork {
             lambda_b: vec![0.0; m * w],
             warp: vec![0.0; m * w],
             has_warp: vec![false; m],
-            direction: ww.clone(),
+            left: vec![0.0; factors * w],
+            right: vec![0.0; factors * w],
             frechet: ww,
             u: vec![0.0; w],
             v: vec![0.0; w],
@@ -171,6 +179,51 @@ fn sandwich(t1: &[f64], t2: &[f64], y: &[f64], tmp: &mut [f64], out: &mut [f64],
             }
             out[r * w + c] = lo;
             out[(n + r) * w + c] = hi;
+        }
+    }
+}
+
+/// [`sandwich`] for a diagonal $T_2$ (the diagonal `t2` of a diagonal mass matrix: every
+/// bundled model), a quarter of the work.
+fn sandwich_diagonal(
+    t1: &[f64],
+    t2: &[f64],
+    y: &[f64],
+    tmp: &mut [f64],
+    out: &mut [f64],
+    n: usize,
+) {
+    let w = 2 * n;
+    // tmp = Y T
+    for (trow, yrow) in tmp.chunks_exact_mut(w).zip(y.chunks_exact(w)) {
+        let (lo, hi) = trow.split_at_mut(n);
+        lo.fill(0.0);
+        for (&yk, krow) in yrow[..n].iter().zip(t1.chunks_exact(n)) {
+            for (o, &kv) in lo.iter_mut().zip(krow) {
+                *o += yk * kv;
+            }
+        }
+        for ((o, &yv), &d) in hi.iter_mut().zip(&yrow[n..]).zip(t2) {
+            *o = yv * d;
+        }
+    }
+    // out = T tmp
+    let (top, bottom) = out.split_at_mut(n * w);
+    for (orow, krow) in top.chunks_exact_mut(w).zip(t1.chunks_exact(n)) {
+        orow.fill(0.0);
+        for (&kv, trow) in krow.iter().zip(tmp.chunks_exact(w)) {
+            for (o, &tv) in orow.iter_mut().zip(trow) {
+                *o += kv * tv;
+            }
+        }
+    }
+    for ((orow, trow), &d) in bottom
+        .chunks_exact_mut(w)
+        .zip(tmp[n * w..].chunks_exact(w))
+        .zip(t2)
+    {
+        for (o, &tv) in orow.iter_mut().zip(trow) {
+            *o = d * tv;
         }
     }
 }
@@ -306,30 +359,45 @@ impl<V: VehicleModel> Evaluator<V> {
             }
         }
         ws.lyapunov.solve_again(&ws.f, &ws.h, &gw.rhs, &mut gw.y)?;
-        for (d, &s) in gw.nn.iter_mut().zip(mass) {
-            *d = -s;
+        match &self.mass_inverse_diagonal {
+            Some(_) => {
+                let d = &mut gw.u[..n];
+                for (i, x) in d.iter_mut().enumerate() {
+                    *x = -mass[i * n + i];
+                }
+                sandwich_diagonal(&ws.stiffness, d, &gw.y, &mut gw.product, &mut gw.lambda, n);
+            }
+            None => {
+                for (d, &s) in gw.nn.iter_mut().zip(mass) {
+                    *d = -s;
+                }
+                sandwich(
+                    &ws.stiffness,
+                    &gw.nn,
+                    &gw.y,
+                    &mut gw.product,
+                    &mut gw.lambda,
+                    n,
+                );
+            }
         }
-        sandwich(
-            &ws.stiffness,
-            &gw.nn,
-            &gw.y,
-            &mut gw.product,
-            &mut gw.lambda,
-            n,
-        );
         let lambda = &gw.lambda;
 
         // 2. the coefficients G_A of dA's lower rows and G_B of dB's upper rows
         let p = &ws.p;
         // 2 tr(Lambda dA P): G_A += 2 Lambda P
-        for a in 0..n {
-            let lrow = &lambda[(n + a) * w..(n + a + 1) * w];
-            for b in 0..w {
-                let mut acc = 0.0;
-                for k in 0..w {
-                    acc += lrow[k] * p[k * w + b];
+        for (ga, lrow) in gw
+            .ga
+            .chunks_exact_mut(w)
+            .zip(lambda[n * w..].chunks_exact(w))
+        {
+            ga.fill(0.0);
+            for (&l, prow) in lrow.iter().zip(p.chunks_exact(w)) {
+                if l != 0.0 {
+                    for (g, &pv) in ga.iter_mut().zip(prow) {
+                        *g += 2.0 * l * pv;
+                    }
                 }
-                gw.ga[a * w + b] = 2.0 * acc;
             }
         }
         // the acceleration rows r_o = [-F^T c; -H^T c]: 2 alpha_o (P r_o)^T dr_o
@@ -425,7 +493,7 @@ impl<V: VehicleModel> Evaluator<V> {
             if ws.expm.prepared_time().to_bits() != delay.to_bits() {
                 ws.expm.prepare(&ws.a, delay)?;
             }
-            gw.direction.fill(0.0);
+            let mut factors = 0;
             for &(j, k) in &group.noise {
                 // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T
                 let bj = &ws.b[j * w..(j + 1) * w];
@@ -439,13 +507,12 @@ impl<V: VehicleModel> Evaluator<V> {
                 for i in 0..n {
                     gw.gb[i * m + j] += 2.0 * gw.v[i];
                 }
-                for r in 0..w {
-                    if bj[r] != 0.0 {
-                        for c in 0..w {
-                            gw.direction[r * w + c] += 2.0 * bj[r] * lb[c];
-                        }
-                    }
+                let f = factors * w..(factors + 1) * w;
+                for (l, &b) in gw.left[f.clone()].iter_mut().zip(bj) {
+                    *l = 2.0 * b;
                 }
+                gw.right[f].copy_from_slice(lb);
+                factors += 1;
             }
             for &(j, k) in &group.warp {
                 if !gw.has_warp[j] {
@@ -457,17 +524,15 @@ impl<V: VehicleModel> Evaluator<V> {
                 for i in 0..n {
                     gw.gb[i * m + k] += gw.u[i] - v[i];
                 }
-                let bk = &ws.b[k * w..(k + 1) * w];
-                for r in 0..w {
-                    if bk[r] != 0.0 {
-                        for c in 0..w {
-                            gw.direction[r * w + c] += bk[r] * v[c];
-                        }
-                    }
-                }
+                let f = factors * w..(factors + 1) * w;
+                gw.left[f.clone()].copy_from_slice(&ws.b[k * w..(k + 1) * w]);
+                gw.right[f].copy_from_slice(v);
+                factors += 1;
             }
             // tr(E d e^{A tau}) = tr(G dA): G_A += G^T
-            ws.expm.adjoint_frechet(&gw.direction, &mut gw.frechet)?;
+            let f = ..factors * w;
+            ws.expm
+                .adjoint_frechet(&gw.left[f], &gw.right[f], &mut gw.frechet)?;
             for a in 0..n {
                 for b in 0..w {
                     gw.ga[a * w + b] += gw.frechet[b * w + n + a];

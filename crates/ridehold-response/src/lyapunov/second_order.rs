@@ -1,7 +1,7 @@
 #![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 use nalgebra::DMatrix;
 
-use crate::linalg::{dot, lu_factor_into, lu_solve, matmul_into};
+use crate::linalg::{dot, lu_columns_into, lu_factor_into, lu_solve_columns, matmul_into};
 use crate::ResponseError;
 
 /// The relative accuracy that every covariance is certified to, entrywise relative to
@@ -103,6 +103,8 @@ pub(crate) struct SecondOrderWork {
     piv: Vec<usize>,
     /// The reduced matrix and right-hand side before factorisation, for the residual.
     lhs_copy: Vec<f64>,
+    /// The factor rearranged for column-oriented solves (`linalg::lu_columns_into`).
+    lhs_columns: Vec<f64>,
     rhs_copy: Vec<f64>,
     correction: Vec<f64>,
     /// The a-posteriori relative error estimate of the last solve.
@@ -150,6 +152,7 @@ impl SecondOrderWork {
             rhs: vec![0.0; n * n],
             piv: vec![0; n * n],
             lhs_copy: vec![0.0; n * n * n * n],
+            lhs_columns: vec![0.0; n * n * n * n],
             rhs_copy: vec![0.0; n * n],
             correction: vec![0.0; n * n],
             error_estimate: 0.0,
@@ -296,6 +299,7 @@ impl SecondOrderWork {
                 ResponseError::Singular
             });
         }
+        lu_columns_into(L, m, &mut self.lhs_columns);
         Ok(())
     }
 
@@ -313,7 +317,6 @@ impl SecondOrderWork {
         let n_sym = n * (n + 1) / 2;
         let m = n * n;
         let pairs = &self.pairs;
-        let L = &self.lhs;
         let rhs = &mut self.rhs;
         let overflow = |copy: &[f64], b: &[f64]| {
             !(copy.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite()))
@@ -321,7 +324,7 @@ impl SecondOrderWork {
         let not_finite = ResponseError::NotFinite {
             quantity: "the reduced Lyapunov system",
         };
-        lu_solve(L, &self.piv, m, rhs);
+        lu_solve_columns(&self.lhs_columns, &self.piv, m, rhs);
         if !rhs.iter().all(|v| v.is_finite()) {
             return Err(if overflow(&self.lhs_copy, &self.rhs_copy) {
                 not_finite
@@ -338,7 +341,7 @@ impl SecondOrderWork {
             self.correction[i] = self.rhs_copy[i] - dot(row, rhs);
             x_max = x_max.max(rhs[i].abs());
         }
-        lu_solve(L, &self.piv, m, &mut self.correction);
+        lu_solve_columns(&self.lhs_columns, &self.piv, m, &mut self.correction);
         let mut d_max = 0.0f64;
         for (x, d) in rhs.iter_mut().zip(&self.correction) {
             d_max = d_max.max(d.abs());
