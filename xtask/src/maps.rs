@@ -112,7 +112,7 @@ fn pitch_map(m: PitchMap) -> Result<(Vec<Artifact>, Note)> {
         m.index.of(&evaluate(&v, &m.excitation)?)
     };
     let computed = format!(
-        "optimum of {j_name} over ({sym}_f, {sym}_r) at ({:.3}, {:.3}) times {reference} ({:.1}, {:.1}); {j_name} = {:.5} {unit} there, {:.4} % below its value at (1, 1); {} evaluations of L-BFGS. Grid {POINTS} x {POINTS} over {}-{}.",
+        "optimum of {j_name} over ({sym}_f, {sym}_r) at ({:.3}, {:.3}) times {reference} ({:.1}, {:.1}); {j_name} = {:.5} {unit} there, {:.4} % below its value at (1, 1); {} of L-BFGS. Grid {POINTS} x {POINTS} over {}-{}.",
         opt.0,
         opt.1,
         m.reference[0],
@@ -120,7 +120,10 @@ fn pitch_map(m: PitchMap) -> Result<(Vec<Artifact>, Note)> {
         best.j,
         // the optimum is never above the reference but for rounding: no "-0.0000 %"
         (100.0 * (1.0 - best.j / j_ref)).max(0.0),
-        best.evaluations,
+        match best.evaluations {
+            1 => "1 evaluation".to_string(),
+            n => format!("{n} evaluations"),
+        },
         m.range.0,
         m.range.1,
     );

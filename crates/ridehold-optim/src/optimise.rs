@@ -10,7 +10,9 @@ use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
-use crate::problem::{respond, transforms, Objective, Setup, Transform, GRADIENT_TOLERANCE};
+use crate::problem::{
+    respond, transforms, Engine, Objective, Setup, Transform, GRADIENT_TOLERANCE,
+};
 use crate::qcm::qcm_optimum;
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
@@ -133,6 +135,21 @@ pub fn optimise<V: VehicleModel>(
     excitation: &RoadExcitation,
     options: &Options,
 ) -> Result<Optimum<V>, OptimError> {
+    optimise_with(vehicle, excitation, options, &mut None)
+}
+
+/// [`optimise`] with the engine in `slot` when it holds one prepared for `vehicle` over the same
+/// parameters (moved to `excitation`, [`Engine::set_excitation`]), leaving the engine in `slot`
+/// for the next call: a speed sweep prepares its engine once.
+///
+/// # Errors
+/// As [`optimise`].
+pub(crate) fn optimise_with<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    slot: &mut Option<Engine<V>>,
+) -> Result<Optimum<V>, OptimError> {
     let names = match &options.vary {
         Some(v) => v.clone(),
         None => default_parameters(vehicle, options.index),
@@ -184,27 +201,41 @@ pub fn optimise<V: VehicleModel>(
             t.unconstrained(inside)
         })
         .collect();
-    let mut qcm_vehicle = vehicle.clone();
-    for (n, &v) in names.iter().zip(&qcm_values) {
-        let lo = transforms[names.iter().position(|m| m == n).unwrap_or(0)].lo;
-        qcm_vehicle = qcm_vehicle.with_parameter(n, v.max(lo).max(f64::MIN_POSITIVE))?;
-    }
+    let weighted = options.index == Index::ComfortIso2631;
+    let setup = match slot.take() {
+        Some(mut engine) if engine.parameters().iter().eq(names.iter()) => {
+            engine.set_excitation(vehicle, excitation, weighted)?;
+            Setup::with_engine(
+                vehicle,
+                excitation,
+                names.clone(),
+                transforms.clone(),
+                engine,
+            )
+        }
+        _ => Setup::new(
+            vehicle,
+            excitation,
+            names.clone(),
+            transforms.clone(),
+            weighted,
+        )?,
+    };
+    // the QCM rates, each at least its lower bound and positive
+    let qcm_clamped: Vec<f64> = qcm_values
+        .iter()
+        .zip(&transforms)
+        .map(|(&v, t)| v.max(t.lo).max(f64::MIN_POSITIVE))
+        .collect();
     let j_qcm = options
         .index
-        .of(&respond(&qcm_vehicle, excitation, options.index)?);
+        .of(&setup.respond_at(&qcm_clamped, options.index)?);
 
     let counter = Cell::new(0);
-    let setup = Setup::new(
-        vehicle,
-        excitation,
-        names.clone(),
-        transforms.clone(),
-        options.index == Index::ComfortIso2631,
-    )?;
     let objective = Objective::Index(options.index);
     let problem =
         |scale: f64, penalty: Option<Penalty>| setup.problem(objective, scale, penalty, &counter);
-    let (f0, _) = problem(1.0, None).eval(&x0)?;
+    let f0 = setup.value_at(&x0, options.index)?;
     let solved = solve(
         |penalty| problem(f0, penalty),
         x0,
@@ -216,9 +247,26 @@ pub fn optimise<V: VehicleModel>(
     let report_counter = Cell::new(0);
     let report = setup.problem(objective, f0, solved.penalty.clone(), &report_counter);
     let x = solved.x;
-    let (_, g) = report.eval(&x)?;
+    // the last inner problem is the report's (the same scale and terms): its evaluation at the
+    // optimum when it has one, else one more
+    let (g, engine_response) = match solved.at_best {
+        Some(((_, _, g), r)) => (g, r),
+        None => {
+            let (_, g) = report.eval(&x)?;
+            let r = report.response.borrow_mut().take();
+            (
+                g,
+                r.ok_or(OptimError::Solver("the report has no response".into()))?,
+            )
+        }
+    };
     let (best, _) = report.vehicle_at(&x)?;
-    let best_response = respond(&best, excitation, options.index)?;
+    let best_response = if !weighted && setup.is_second_order() {
+        // the engine's own response at the optimum, on the second-order path
+        engine_response
+    } else {
+        respond(&best, excitation, options.index)?
+    };
     let j = options.index.of(&best_response);
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     let termination = solved.termination;
@@ -238,6 +286,13 @@ pub fn optimise<V: VehicleModel>(
         .map(|((n, v), q)| (n.clone(), v / q))
         .collect();
     let degenerate = degenerate(vehicle, options, &on_bound);
+    let own: Vec<f64> = names
+        .iter()
+        .map(|n| vehicle.parameter(n))
+        .collect::<Result<_, _>>()?;
+    let initial = setup.respond_at(&own, options.index)?;
+    drop(report);
+    *slot = Some(setup.into_engine());
     Ok(Optimum {
         index: options.index,
         j,
@@ -252,7 +307,7 @@ pub fn optimise<V: VehicleModel>(
         degenerate,
         constraints: reports(&options.constraints, &solved.multipliers, &best_response),
         design: DesignSummary::new(&best, &best_response),
-        initial: DesignSummary::new(vehicle, &respond(vehicle, excitation, options.index)?),
+        initial: DesignSummary::new(vehicle, &initial),
         qcm: QcmBaseline {
             parameters: names.iter().cloned().zip(qcm_values).collect(),
             j: j_qcm,

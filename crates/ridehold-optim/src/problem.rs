@@ -147,14 +147,15 @@ pub(crate) fn respond<V: VehicleModel>(
 }
 
 /// What every [`Problem`] of one optimisation shares: the vehicle, the road, the varied
-/// parameters with their transforms, and the prepared evaluator of the vehicle on the road over
-/// those parameters (values and exact gradients, `ridehold_response::Evaluator`).
+/// parameters with their transforms, and the prepared engine of the vehicle on the road over
+/// those parameters (values and exact gradients, `ridehold_response::Engine`), which every
+/// problem borrows (none copies it).
 pub(crate) struct Setup<'a, V: VehicleModel> {
     pub(crate) vehicle: &'a V,
     pub(crate) excitation: &'a RoadExcitation,
     pub(crate) names: Vec<String>,
     pub(crate) transforms: Vec<Transform>,
-    evaluator: Engine<V>,
+    evaluator: RefCell<Engine<V>>,
 }
 
 impl<'a, V: VehicleModel> Setup<'a, V> {
@@ -172,24 +173,94 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     ) -> Result<Self, OptimError> {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let evaluator = Engine::new(vehicle, excitation, &refs, weighted)?;
-        Ok(Setup {
+        Ok(Self::with_engine(
+            vehicle, excitation, names, transforms, evaluator,
+        ))
+    }
+
+    /// As [`Self::new`] with an engine already prepared for `vehicle` on `excitation` over
+    /// `names` (a speed sweep moves one engine from speed to speed).
+    pub(crate) fn with_engine(
+        vehicle: &'a V,
+        excitation: &'a RoadExcitation,
+        names: Vec<String>,
+        transforms: Vec<Transform>,
+        engine: Engine<V>,
+    ) -> Self {
+        Setup {
             vehicle,
             excitation,
             names,
             transforms,
-            evaluator,
-        })
+            evaluator: RefCell::new(engine),
+        }
+    }
+
+    /// Whether the engine is the prepared second-order evaluator.
+    pub(crate) fn is_second_order(&self) -> bool {
+        matches!(*self.evaluator.borrow(), Engine::SecondOrder(_))
+    }
+
+    /// The engine, for the next optimisation.
+    pub(crate) fn into_engine(self) -> Engine<V> {
+        self.evaluator.into_inner()
+    }
+
+    /// The response at the parameter `values` (in the order of the names), for the reports:
+    /// by the prepared engine on the second-order path (no preparation, no allocation of an
+    /// evaluator), else by [`respond`] on the vehicle at those values (the ISO 2631-1 total
+    /// with its spectral certificate).
+    ///
+    /// # Errors
+    /// The vehicle's and the response's.
+    pub(crate) fn respond_at(
+        &self,
+        values: &[f64],
+        index: Index,
+    ) -> Result<RideResponse, OptimError> {
+        let mut engine = self.evaluator.borrow_mut();
+        if index != Index::ComfortIso2631 {
+            if let Engine::SecondOrder(e) = &mut *engine {
+                return Ok(e.response(values)?);
+            }
+        }
+        let mut v = self.vehicle.clone();
+        for (n, &x) in self.names.iter().zip(values) {
+            v = v.with_parameter(n, x)?;
+        }
+        Ok(respond(&v, self.excitation, index)?)
+    }
+
+    /// The scaled objective's value alone at `x` (no gradient): the scale $J_0$ of a problem.
+    ///
+    /// # Errors
+    /// The response's.
+    pub(crate) fn value_at(&self, x: &[f64], index: Index) -> Result<f64, OptimError> {
+        let values: Vec<f64> = self
+            .transforms
+            .iter()
+            .zip(x)
+            .map(|(t, &xi)| t.parameter(xi).0)
+            .collect();
+        let r = self.evaluator.borrow_mut().response(&values)?;
+        Measure::Index(index)
+            .of(&r)
+            .ok_or(OptimError::Response(ResponseError::OutOfRange {
+                item: "wheel",
+                index: 0,
+                count: r.wheels.len(),
+            }))
     }
 
     /// The problem of `objective` scaled by `scale`, with the constraint terms `penalty`,
     /// counting its evaluations in `evaluations`.
-    pub(crate) fn problem(
-        &self,
+    pub(crate) fn problem<'b>(
+        &'b self,
         objective: Objective,
         scale: f64,
         penalty: Option<Penalty>,
-        evaluations: &'a Cell<u64>,
-    ) -> Problem<'a, V> {
+        evaluations: &'b Cell<u64>,
+    ) -> Problem<'b, V> {
         Problem {
             vehicle: self.vehicle,
             excitation: self.excitation,
@@ -199,14 +270,15 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             scale,
             penalty,
             cache: RefCell::new(None),
+            response: RefCell::new(None),
             evaluations,
-            evaluator: RefCell::new(self.evaluator.clone()),
+            evaluator: &self.evaluator,
         }
     }
 }
 
 /// The last point evaluated: (x, f, gradient).
-type Cached = (Vec<f64>, f64, Vec<f64>);
+pub(crate) type Cached = (Vec<f64>, f64, Vec<f64>);
 
 pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) vehicle: &'a V,
@@ -218,9 +290,12 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     /// The augmented Lagrangian's constraint terms, if constrained.
     pub(crate) penalty: Option<Penalty>,
     pub(crate) cache: RefCell<Option<Cached>>,
+    /// The response at the cached point.
+    pub(crate) response: RefCell<Option<RideResponse>>,
     pub(crate) evaluations: &'a Cell<u64>,
-    /// The prepared engine: every value and gradient of the optimisation.
-    pub(crate) evaluator: RefCell<Engine<V>>,
+    /// The prepared engine, shared by every problem of the optimisation: every value and
+    /// gradient.
+    pub(crate) evaluator: &'a RefCell<Engine<V>>,
 }
 
 /// The vehicle at transformed parameters `x`, and $d\theta/dx$.
@@ -299,6 +374,7 @@ impl<V: VehicleModel> Problem<'_, V> {
         self.evaluations.set(self.evaluations.get() + 1);
         let g: Vec<f64> = gradient.iter().zip(&dtheta).map(|(g, d)| g * d).collect();
         *self.cache.borrow_mut() = Some((x.to_vec(), f, g.clone()));
+        *self.response.borrow_mut() = Some(r);
         Ok((f, g))
     }
 }
@@ -377,6 +453,15 @@ pub(crate) fn typed(e: ArgminError) -> OptimError {
     }
 }
 
+/// What [`minimise`] found: the best point, the iterations, why it stopped, and the problem's last
+/// evaluation (scaled value, gradient, response) when that was at the best point.
+pub(crate) struct Minimised {
+    pub(crate) x: Vec<f64>,
+    pub(crate) iterations: u64,
+    pub(crate) termination: TerminationStatus,
+    pub(crate) at_best: Option<(Cached, RideResponse)>,
+}
+
 /// How often an L-BFGS run that stopped in its line search restarts (see [`minimise`]).
 const RESTARTS: usize = 3;
 
@@ -392,7 +477,7 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
     make: impl Fn() -> Problem<'a, V>,
     x0: Vec<f64>,
     max_iterations: u64,
-) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
+) -> Result<Minimised, OptimError> {
     let mut x = x0;
     let mut iterations = 0;
     let mut last_cost = f64::INFINITY;
@@ -404,10 +489,14 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
             .map_err(|e| OptimError::Solver(e.to_string()))?;
         let budget = max_iterations.saturating_sub(iterations);
         let start = x.clone();
-        let result = Executor::new(make(), solver)
+        let mut result = Executor::new(make(), solver)
             .configure(|state| state.param(start).max_iters(budget))
             .run()
             .map_err(typed)?;
+        let last = result.problem.take_problem().and_then(|p| {
+            let (cached, response) = (p.cache.into_inner(), p.response.into_inner());
+            cached.zip(response)
+        });
         let state = result.state();
         iterations += state.get_iter();
         if let Some(best) = state.get_best_param() {
@@ -424,7 +513,16 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
         last_cost = last_cost.min(cost);
         if !line_search_failed || !progressed || restart == RESTARTS || iterations >= max_iterations
         {
-            return Ok((x, iterations, termination));
+            // the last evaluation, when it is the best point (the report's value and gradient)
+            let at_best = last.filter(|((cx, _, _), _)| {
+                cx.len() == x.len() && cx.iter().zip(&x).all(|(a, b)| a.to_bits() == b.to_bits())
+            });
+            return Ok(Minimised {
+                x,
+                iterations,
+                termination,
+                at_best,
+            });
         }
     }
     unreachable!("the loop returns on its last pass")

@@ -8,7 +8,7 @@ use ridehold_vehicle::VehicleModel;
 use crate::constraints::{
     Constraint, ConstraintReport, Penalty, ACTIVE, FEASIBILITY, MAX_PENALTY, OUTER_ITERATIONS,
 };
-use crate::problem::{minimise, Problem};
+use crate::problem::{minimise, Cached, Problem};
 use crate::OptimError;
 
 /// What [`solve`] found.
@@ -21,6 +21,8 @@ pub(crate) struct Solved {
     pub(crate) multipliers: Vec<f64>,
     /// Feasibility and complementarity hold (always true without constraints).
     pub(crate) kkt: bool,
+    /// The last inner problem's evaluation at `x` (the report's), when it was there.
+    pub(crate) at_best: Option<(Cached, RideResponse)>,
 }
 
 /// Minimises the problem that `make` builds (with the augmented Lagrangian's terms when there are
@@ -32,11 +34,12 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     max_iterations: u64,
 ) -> Result<Solved, OptimError> {
     if constraints.is_empty() {
-        let (x, iterations, termination) = minimise(|| make(None), x0, max_iterations)?;
+        let m = minimise(|| make(None), x0, max_iterations)?;
         return Ok(Solved {
-            x,
-            iterations,
-            termination,
+            x: m.x,
+            iterations: m.iterations,
+            termination: m.termination,
+            at_best: m.at_best,
             penalty: None,
             multipliers: Vec::new(),
             kkt: true,
@@ -52,9 +55,10 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     let mut previous_violation = f64::INFINITY;
     let mut last = None;
     for _ in 0..OUTER_ITERATIONS {
-        let (next, its, termination) = minimise(|| make(Some(penalty.clone())), x, max_iterations)?;
-        x = next;
-        iterations += its;
+        let m = minimise(|| make(Some(penalty.clone())), x, max_iterations)?;
+        let (termination, at_best) = (m.termination, m.at_best);
+        x = m.x;
+        iterations += m.iterations;
         // the constraints at the inner optimum, from one evaluation of every measure
         let probe = make(None);
         let (v, _) = probe.vehicle_at(&x)?;
@@ -77,7 +81,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         let kkt = violation <= FEASIBILITY && complementarity <= FEASIBILITY;
         let at_inner = penalty.clone();
         penalty.multipliers = updated;
-        last = Some((g, termination, at_inner));
+        last = Some((g, termination, at_inner, at_best));
         if kkt {
             break;
         }
@@ -86,7 +90,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         }
         previous_violation = violation;
     }
-    let Some((g, termination, at_inner)) = last else {
+    let Some((g, termination, at_inner, at_best)) = last else {
         return Err(OptimError::Solver("no outer iteration ran".into()));
     };
     let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
@@ -121,6 +125,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         multipliers: penalty.multipliers.clone(),
         // the report evaluates the Lagrangian that the last inner solve minimised
         penalty: Some(at_inner),
+        at_best,
         kkt: complementarity <= FEASIBILITY,
     })
 }

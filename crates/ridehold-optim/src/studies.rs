@@ -6,7 +6,7 @@ use ridehold_response::{Index, ResponseError, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 
 use crate::problem::{respond, Engine};
-use crate::{optimise, OptimError, Optimum, Options};
+use crate::{OptimError, Optimum, Options};
 
 /// The most points of one range (a sweep, one axis of a grid).
 pub const MAX_RANGE_POINTS: usize = 100_000;
@@ -24,10 +24,12 @@ pub struct SweepPoint<V> {
     pub optimum: Optimum<V>,
 }
 
-/// The optimum at each speed, each step warm-started from its neighbour's optimum.
+/// The optimum at each speed, each step warm-started from its neighbour's optimum, on one
+/// prepared engine moved from speed to speed (the same optima, to the bit, as [`crate::optimise`] at
+/// each speed).
 ///
 /// # Errors
-/// The errors of [`optimise`].
+/// The errors of [`crate::optimise`].
 pub fn speed_sweep<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
@@ -40,7 +42,7 @@ pub fn speed_sweep<V: VehicleModel>(
 /// [`speed_sweep`] calling `progress` after each speed (for a progress bar).
 ///
 /// # Errors
-/// The errors of [`optimise`].
+/// The errors of [`crate::optimise`].
 pub fn speed_sweep_with_progress<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
@@ -50,10 +52,12 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
 ) -> Result<Vec<SweepPoint<V>>, OptimError> {
     let mut out: Vec<SweepPoint<V>> = Vec::with_capacity(speeds.len());
     let mut opts = options.clone();
+    // one engine, prepared at the first speed and moved to each next one
+    let mut engine = None;
     for &speed in speeds {
         let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?
             .with_shape(excitation.shape());
-        let optimum = optimise(vehicle, &ex, &opts)?;
+        let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, &mut engine)?;
         opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
         opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
         out.push(SweepPoint { speed, optimum });

@@ -53,3 +53,36 @@ fn grids_match_pointwise_evaluation() {
         );
     }
 }
+
+/// The speed sweep moves one prepared engine from speed to speed; its optima are, to the bit,
+/// those of `optimise` at each speed with the same warm start (an engine prepared afresh on each
+/// road), on the pitch car (road holding) and the full car (comfort).
+#[test]
+fn a_sweep_is_optimise_at_each_speed() {
+    use ridehold_optim::studies::speed_sweep;
+    use ridehold_optim::{optimise, Options};
+    fn check<V: VehicleModel>(car: &V, index: Index) {
+        let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+        let options = Options::new(index);
+        let speeds = [5.0, 17.5, 30.0];
+        let swept = speed_sweep(car, &ex, &options, &speeds).unwrap();
+        let mut opts = options.clone();
+        for (point, &speed) in swept.iter().zip(&speeds) {
+            let road = ridehold_testkit::class_road(Iso8608Class::B, speed, Correlation::Delayed);
+            let alone = optimise(car, &road, &opts).unwrap();
+            assert_eq!(
+                format!("{:?}", point.optimum),
+                format!("{alone:?}"),
+                "{} at {speed} m/s",
+                car.model_name()
+            );
+            opts.start = Some(alone.parameters.iter().map(|(_, v)| *v).collect());
+            opts.vary = Some(alone.parameters.iter().map(|(n, _)| n.clone()).collect());
+        }
+    }
+    check(
+        &thesis::table_5_2_road_holding().unwrap(),
+        Index::RoadHolding,
+    );
+    check(&FullCar::example(), Index::Comfort);
+}

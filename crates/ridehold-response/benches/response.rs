@@ -13,6 +13,28 @@ use ridehold_response::{
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{thesis, VehicleModel};
 
+/// The values and a copy 1e-9 apart in relative terms, in turn: the prepared evaluator returns
+/// its buffers for a repeat of its last values, and a benchmark must measure the evaluation.
+struct Alternating {
+    values: [Vec<f64>; 2],
+    flip: bool,
+}
+
+impl Alternating {
+    fn new(values: &[f64]) -> Self {
+        let nudged = values.iter().map(|v| v * (1.0 + 1e-9)).collect();
+        Alternating {
+            values: [values.to_vec(), nudged],
+            flip: false,
+        }
+    }
+
+    fn next(&mut self) -> &[f64] {
+        self.flip = !self.flip;
+        &self.values[usize::from(self.flip)]
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let car = thesis::table_5_2_road_holding().unwrap();
     let delayed = RoadExcitation::new(
@@ -29,13 +51,15 @@ fn bench(c: &mut Criterion) {
     let values: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
     let mut prepared = Evaluator::new(&car, &delayed, names).unwrap();
     g.bench_function("prepared evaluator, 4 design parameters", |b| {
-        b.iter(|| prepared.evaluate(black_box(&values)).unwrap())
+        let mut pair = Alternating::new(&values);
+        b.iter(|| prepared.evaluate(black_box(pair.next())).unwrap())
     });
     let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
     let mut gradient = vec![0.0; names.len()];
     g.bench_function("prepared value and 4-parameter gradient of J2", |b| {
+        let mut pair = Alternating::new(&values);
         b.iter(|| {
-            prepared.evaluate(black_box(&values)).unwrap();
+            prepared.evaluate(black_box(pair.next())).unwrap();
             prepared.gradient_into(&holding, &mut gradient).unwrap()
         })
     });
@@ -99,15 +123,17 @@ fn bench(c: &mut Criterion) {
         .collect();
     let mut prepared = Evaluator::new(&full, &delayed, &full_names).unwrap();
     g.bench_function("prepared evaluator, 4 design parameters", |b| {
-        b.iter(|| prepared.evaluate(black_box(&full_values)).unwrap())
+        let mut pair = Alternating::new(&full_values);
+        b.iter(|| prepared.evaluate(black_box(pair.next())).unwrap())
     });
     let holding = [(
         ridehold_response::Measure::Index(ridehold_response::Index::RoadHolding),
         1.0,
     )];
     g.bench_function("prepared value and 4-parameter gradient of J2", |b| {
+        let mut pair = Alternating::new(&full_values);
         b.iter(|| {
-            prepared.evaluate(black_box(&full_values)).unwrap();
+            prepared.evaluate(black_box(pair.next())).unwrap();
             prepared.gradient(&holding).unwrap()
         })
     });
@@ -121,18 +147,21 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("pitch half car, delayed input: ISO 2631-1 weighted");
     let mut unweighted = Evaluator::new(&car, &delayed, names).unwrap();
     g.bench_function("baseline: prepared unweighted J1, J2", |b| {
-        b.iter(|| unweighted.evaluate(black_box(&values)).unwrap())
+        let mut pair = Alternating::new(&values);
+        b.iter(|| unweighted.evaluate(black_box(pair.next())).unwrap())
     });
     let mut composed = Composed::new(&car, &delayed, names, true).unwrap();
     g.bench_function("composed engine, weighted, 4 design parameters", |b| {
-        b.iter(|| composed.response(black_box(&values)).unwrap())
+        let mut pair = Alternating::new(&values);
+        b.iter(|| composed.response(black_box(pair.next())).unwrap())
     });
     let iso = [(Measure::Index(Index::ComfortIso2631), 1.0)];
     g.bench_function(
         "composed engine, weighted value and 4-parameter gradient",
         |b| {
+            let mut pair = Alternating::new(&values);
             b.iter(|| {
-                composed.response(black_box(&values)).unwrap();
+                composed.response(black_box(pair.next())).unwrap();
                 composed.gradient(&iso).unwrap()
             })
         },

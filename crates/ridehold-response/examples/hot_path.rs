@@ -15,7 +15,7 @@ fn main() {
     .expect("valid road");
     let n = 300_000;
     // `hot_path prepared` profiles the prepared evaluator alone.
-    let only_prepared = std::env::args().any(|a| a == "prepared");
+    let only_prepared = std::env::args().any(|a| a == "prepared" || a == "value");
     let t = std::time::Instant::now();
     let mut s = 0.0;
     for _ in 0..if only_prepared { 0 } else { n } {
@@ -48,7 +48,11 @@ fn main() {
         "prepared evaluator: {:.3} us per evaluation ({s:.1})",
         t.elapsed().as_secs_f64() * 1e6 / n as f64
     );
-    // The prepared value and the 4-parameter gradient of J2 (the optimiser's step).
+    // The prepared value and the 4-parameter gradient of J2 (the optimiser's step); not with
+    // `hot_path value`, which profiles the value alone.
+    if std::env::args().any(|a| a == "value") {
+        return;
+    }
     let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
     let mut gradient = vec![0.0; names.len()];
     let t = std::time::Instant::now();

@@ -66,6 +66,29 @@ impl<V: VehicleModel> Engine<V> {
         }
     }
 
+    /// Puts the engine on another road: the prepared second-order evaluator moves
+    /// ([`Evaluator::set_excitation`], the same result as preparing it there, without the
+    /// preparation); any other engine, or a road that needs another one, is prepared again for
+    /// `vehicle`, which must be the vehicle the engine was prepared for.
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn set_excitation(
+        &mut self,
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        weighted: bool,
+    ) -> Result<(), ResponseError> {
+        if let Engine::SecondOrder(e) = self {
+            if !weighted && excitation.shape().is_white() {
+                return e.set_excitation(excitation);
+            }
+        }
+        let names: Vec<&'static str> = self.parameters().to_vec();
+        *self = Engine::new(vehicle, excitation, &names, weighted)?;
+        Ok(())
+    }
+
     /// The response at `values`.
     ///
     /// # Errors

@@ -133,6 +133,8 @@ pub struct Evaluator<V: VehicleModel> {
     mass_inverse_diagonal: Option<Vec<f64>>,
     outputs: Vec<PreparedOutput>,
     wheels: Vec<&'static str>,
+    /// Where the wheels meet the road (for the tracks of a road).
+    contacts: Vec<ridehold_vehicle::Contact>,
     noise: Vec<NoisePair>,
     /// The independent tracks of the road and, per input, its track and delay.
     tracks: Vec<crate::Track>,
@@ -140,8 +142,10 @@ pub struct Evaluator<V: VehicleModel> {
     mass_rows: Vec<f64>,
     needs_state_matrix: bool,
     intensity: f64,
-    /// Whether the buffers hold a successful evaluation (for [`Self::gradient`]).
+    /// Whether the buffers hold a successful evaluation (for [`Self::gradient`]), and at
+    /// which values.
     evaluated: bool,
+    last_values: Vec<f64>,
     ws: Workspace,
     gradient_work: adjoint::GradientWork,
 }
@@ -249,10 +253,6 @@ impl<V: VehicleModel> Evaluator<V> {
             });
         }
         let contacts = vehicle.contacts();
-        let tracks = excitation.tracks(&contacts);
-        let noise = noise_pairs(&tracks, m)?;
-        let delays = input_delays(&tracks, m);
-        let needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
         // The coordinates that a mass, damper or spring joins at any design value: groups that
         // nothing joins are solved as separate blocks (`lyapunov/blocks.rs`).
         let mut connected = Vec::new();
@@ -300,7 +300,7 @@ impl<V: VehicleModel> Evaluator<V> {
             expm: ExpmWork::new(w),
             lyapunov: BlockSecondOrder::new(n, connected),
         };
-        let gradient_work = adjoint::GradientWork::new(n, m, outputs.len(), &noise, &delays);
+        let gradient_work = adjoint::GradientWork::new(n, m, outputs.len(), &[], &[]);
         let is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || system.mass[(i, j)] == 0.0));
         let mass_inverse_diagonal =
             is_diagonal.then(|| (0..n).map(|i| 1.0 / system.mass[(i, i)]).collect());
@@ -326,25 +326,55 @@ impl<V: VehicleModel> Evaluator<V> {
             stiffness_slopes,
             outputs,
             wheels: contacts.iter().map(|c| c.wheel).collect(),
-            noise,
-            tracks,
-            delays,
+            contacts,
+            noise: Vec::new(),
+            tracks: Vec::new(),
+            delays: Vec::new(),
             mass_rows: row_major(&system.mass),
-            needs_state_matrix,
+            needs_state_matrix: false,
             intensity: excitation.intensity(),
             evaluated: false,
+            last_values: Vec::new(),
             ws,
             gradient_work,
         };
-        if evaluator.needs_state_matrix {
+        evaluator.set_excitation(excitation)?;
+        Ok(evaluator)
+    }
+
+    /// Puts the prepared evaluator on another white-velocity road (another speed, class or
+    /// correlation), keeping everything prepared from the model: the result is the same, to
+    /// the bit, as [`Self::new`] on the new road, without the preparation (the slopes, the
+    /// linearity rule, the solver's structure). A speed sweep does this at each speed.
+    ///
+    /// # Errors
+    /// [`ResponseError::WhiteRoadOnly`] for a shaped road; [`ResponseError::BadDelay`],
+    /// [`ResponseError::OutOfRange`] from the road's tracks.
+    pub fn set_excitation(&mut self, excitation: &RoadExcitation) -> Result<(), ResponseError> {
+        if !excitation.shape().is_white() {
+            return Err(ResponseError::WhiteRoadOnly);
+        }
+        self.evaluated = false;
+        let m = self.inputs;
+        let tracks = excitation.tracks(&self.contacts);
+        let noise = noise_pairs(&tracks, m)?;
+        let delays = input_delays(&tracks, m);
+        self.needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
+        self.gradient_work =
+            adjoint::GradientWork::new(self.n, m, self.outputs.len(), &noise, &delays);
+        self.tracks = tracks;
+        self.noise = noise;
+        self.delays = delays;
+        self.intensity = excitation.intensity();
+        if self.needs_state_matrix && !self.ws.expm.has_fixed_balance() {
             // Balance e^{A t_d} once, at the prepared point (deterministic: independent of the
-            // order of later evaluations).
-            let values = evaluator.base_values.clone();
-            evaluator.state_matrix(&values)?;
-            let ws = &mut evaluator.ws;
+            // order of later evaluations and of the road).
+            let values = self.base_values.clone();
+            self.state_matrix(&values)?;
+            let ws = &mut self.ws;
             ws.expm.fix_balance(&ws.a);
         }
-        Ok(evaluator)
+        Ok(())
     }
 
     /// The free parameters, in the order [`Self::evaluate`] takes their values.
@@ -443,9 +473,19 @@ impl<V: VehicleModel> Evaluator<V> {
     }
 
     fn solve(&mut self, values: &[f64]) -> Result<(), ResponseError> {
+        // the same values as the last successful evaluation: its buffers are the answer (an
+        // optimiser asks for the value and then the value and gradient at one point)
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if self.evaluated && same(values, &self.last_values) {
+            return Ok(());
+        }
         self.evaluated = false;
         self.state_matrix(values)?;
         self.covariance_and_outputs()?;
+        self.last_values.clear();
+        self.last_values.extend_from_slice(values);
         self.evaluated = true;
         Ok(())
     }

@@ -185,6 +185,11 @@ impl ExpmWork {
         self.fixed_balance = true;
     }
 
+    /// Whether [`Self::fix_balance`] fixed the balancing.
+    pub(crate) fn has_fixed_balance(&self) -> bool {
+        self.fixed_balance
+    }
+
     /// Forms the factor of $e^{At}$ for the row-major `a` and `t > 0`.
     pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
         let n = self.n;

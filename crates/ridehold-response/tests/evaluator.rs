@@ -117,6 +117,59 @@ fn a_subset_of_parameters_and_repeated_evaluations() {
     assert_eq!(eval.covariance().len(), 64);
 }
 
+/// An evaluator moved to another road (`set_excitation`, what a speed sweep does at each speed)
+/// gives the same values and gradients, to the bit, as one prepared on that road, for every
+/// model, from a delayed road to an in-phase, an uncorrelated and another delayed one; and it
+/// refuses a shaped road by name.
+#[test]
+fn an_evaluator_moved_to_another_road_is_the_one_prepared_there() {
+    use ridehold_response::{Index, Measure};
+    fn check<V: VehicleModel>(car: &V) {
+        let names = car.design_parameters();
+        let values: Vec<f64> = names
+            .iter()
+            .map(|n| 1.1 * car.parameter(n).unwrap() + 1.0)
+            .collect();
+        let combination = [
+            (Measure::Index(Index::Comfort), 0.5),
+            (Measure::Index(Index::RoadHolding), 1e-3),
+        ];
+        let start = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+        let mut moved = Evaluator::new(car, &start, names).unwrap();
+        moved.evaluate(&values).unwrap();
+        for (v, corr) in [
+            (3.0, Correlation::InPhase),
+            (40.0, Correlation::Uncorrelated),
+            (7.0, Correlation::Delayed),
+        ] {
+            let road = class(Iso8608Class::C, v, corr);
+            moved.set_excitation(&road).unwrap();
+            let mut fresh = Evaluator::new(car, &road, names).unwrap();
+            // the same result or the same refusal (the full car's warp has no stationary
+            // variance on uncorrelated wheel tracks); Debug prints every bit of an f64
+            let (a, b) = (moved.response(&values), fresh.response(&values));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{}", car.model_name());
+            if a.is_ok() {
+                assert_eq!(
+                    moved.gradient(&combination).unwrap(),
+                    fresh.gradient(&combination).unwrap(),
+                    "{} at {v} m/s {corr:?}",
+                    car.model_name()
+                );
+            }
+        }
+        let shaped = start.with_shape(ridehold_response::RoadShape::new(2.0, 0.01).unwrap());
+        assert!(matches!(
+            moved.set_excitation(&shaped),
+            Err(ResponseError::WhiteRoadOnly)
+        ));
+    }
+    check(&qcm(16e3, 1200.0));
+    check(&roll(10e3, 1000.0, 7500.0));
+    check(&pitch_table_5_2());
+    check(&ridehold_vehicle::FullCar::example());
+}
+
 #[test]
 fn bad_parameters_and_values_are_typed_errors() {
     let car = pitch_table_5_2();
