@@ -2,7 +2,7 @@
 //! full car (issue 11, `full_car.rs`).
 
 use anyhow::{Context, Result};
-use ridehold_optim::{pareto_front, Constraint, Options, ParetoPoint};
+use ridehold_optim::{pareto_front, Bounds, Constraint, Options, ParetoPoint};
 use ridehold_response::{Correlation, Index};
 use ridehold_vehicle::thesis;
 
@@ -15,14 +15,31 @@ use crate::Artifact;
 const TRAVEL_LIMIT: f64 = 0.007;
 /// Points on each front.
 const POINTS: usize = 16;
+/// The softest spring either front may take [N/m]: 0.1 N/mm, far below any real suspension
+/// spring, keeps the free front's comfort end (which runs to soft springs) where the static
+/// response $K^{-1}F_r$ is accurate enough to certify the road terms (a spring of 3e-4 N/m
+/// against tyres of 1.5e5 N/m is refused, and the front's last points then depend on where the
+/// refusals begin).
+const SOFTEST_SPRING: f64 = 100.0;
 
 /// `fig-constrained-pareto.svg`, its CSV and `beyond-thesis.md`.
 pub fn all() -> Result<Vec<Artifact>> {
     let car = thesis::table_5_2_road_holding()?;
     let road = class_b(25.0, Correlation::Delayed)?;
-    let free = pareto_front(&car, &road, &Options::new(Index::RoadHolding), POINTS)
+    let mut options = Options::new(Index::RoadHolding);
+    options.bounds = ["front.spring_stiffness", "rear.spring_stiffness"]
+        .iter()
+        .map(|n| {
+            let bound = Bounds {
+                min: Some(SOFTEST_SPRING),
+                max: None,
+            };
+            (n.to_string(), bound)
+        })
+        .collect();
+    let free = pareto_front(&car, &road, &options, POINTS)
         .context("while computing the unconstrained front")?;
-    let mut limited = Options::new(Index::RoadHolding);
+    let mut limited = options.clone();
     limited.constraints = vec![
         Constraint::new(&car, "suspension_deflection.front", TRAVEL_LIMIT)?,
         Constraint::new(&car, "suspension_deflection.rear", TRAVEL_LIMIT)?,
@@ -92,8 +109,8 @@ pub fn all() -> Result<Vec<Artifact>> {
          ![constrained front](fig-constrained-pareto.svg) ([csv](constrained-pareto.csv))\n\n\
          The Table 5.2 car on a class B road at 25 m/s with the wheelbase delay, all four springs \
          and dampers free, {POINTS} weights of the normalised sum $wJ_1/r_1 + (1 - w)J_2/r_2$ \
-         (`ridehold pareto`). Without a travel limit the comfort end of the front runs to soft \
-         springs: its best $J_1$ = {best_free:.4} m/s$^2$ needs an RMS travel of up to \
+         (`ridehold pareto`), springs of at least {softest:.0} N/m. Without a travel limit the \
+         comfort end of the front runs to soft springs: its best $J_1$ = {best_free:.4} m/s$^2$ needs an RMS travel of up to \
          {free_travel:.1} mm. With the RMS travel at both axles limited to {limit:.0} mm \
          (3 sigma = {three:.0} mm, inside a 25 mm bump-stop clearance), by the augmented \
          Lagrangian of `ridehold-optim` with exact gradients of every output, the best $J_1$ is \
@@ -103,6 +120,7 @@ pub fn all() -> Result<Vec<Artifact>> {
         header = crate::report::MD_HEADER,
         free_travel = 1e3 * max_travel(&free),
         limit = 1e3 * TRAVEL_LIMIT,
+        softest = SOFTEST_SPRING,
         three = 3e3 * TRAVEL_LIMIT,
         penalty = 100.0 * (best_limited / best_free - 1.0),
         limited_travel = 1e3 * max_travel(&constrained),

@@ -271,6 +271,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             penalty,
             cache: RefCell::new(None),
             response: RefCell::new(None),
+            last_refused: Cell::new(false),
             evaluations,
             evaluator: &self.evaluator,
         }
@@ -292,6 +293,8 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) cache: RefCell<Option<Cached>>,
     /// The response at the cached point.
     pub(crate) response: RefCell<Option<RideResponse>>,
+    /// Whether the last trial point was refused (see [`Problem::trial`]).
+    pub(crate) last_refused: Cell<bool>,
     pub(crate) evaluations: &'a Cell<u64>,
     /// The prepared engine, shared by every problem of the optimisation: every value and
     /// gradient.
@@ -391,7 +394,9 @@ impl<V: VehicleModel> Problem<'_, V> {
     /// so the line search steps back, instead of ending the optimisation. The optimum itself
     /// is evaluated again for the report, where a refusal is an error.
     fn trial(&self, x: &[f64]) -> Result<(f64, Vec<f64>), ArgminError> {
-        match self.eval(x) {
+        let result = self.eval(x);
+        self.last_refused.set(false);
+        match result {
             Ok(v) => Ok(v),
             Err(OptimError::Response(
                 ResponseError::Inaccurate { .. }
@@ -403,6 +408,7 @@ impl<V: VehicleModel> Problem<'_, V> {
             )) => {
                 // far above the last value evaluated, however large the augmented objective
                 // has grown: the line search must step back
+                self.last_refused.set(true);
                 let last = self.cache.borrow().as_ref().map_or(1.0, |c| c.1.abs());
                 Ok((REFUSED_TRIAL * (1.0 + last), vec![0.0; x.len()]))
             }
@@ -472,7 +478,8 @@ const RESTARTS: usize = 3;
 /// pair spoiled by rounding, at the ill-conditioned penalty of a constrained problem) restarts
 /// from its best point with an empty memory (a steepest-descent step first), up to [`RESTARTS`]
 /// times and only while a run lowers the cost; the iterations of every run count against
-/// `max_iterations`.
+/// `max_iterations`. A run that claims convergence on the zero slope of a refused trial point
+/// ([`Problem::trial`]) is a line-search failure, not a convergence.
 pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
     make: impl Fn() -> Problem<'a, V>,
     x0: Vec<f64>,
@@ -493,16 +500,32 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
             .configure(|state| state.param(start).max_iters(budget))
             .run()
             .map_err(typed)?;
-        let last = result.problem.take_problem().and_then(|p| {
-            let (cached, response) = (p.cache.into_inner(), p.response.into_inner());
-            cached.zip(response)
-        });
+        let (last, refused) = match result.problem.take_problem() {
+            Some(p) => {
+                let refused = p.last_refused.get();
+                let (cached, response) = (p.cache.into_inner(), p.response.into_inner());
+                (cached.zip(response), refused)
+            }
+            None => (None, false),
+        };
         let state = result.state();
         iterations += state.get_iter();
         if let Some(best) = state.get_best_param() {
             x = best.clone();
         }
-        let termination = state.get_termination_status().clone();
+        let mut termination = state.get_termination_status().clone();
+        if refused
+            && matches!(
+                termination,
+                TerminationStatus::Terminated(TerminationReason::SolverConverged)
+            )
+        {
+            // the zero slope given to a refused trial point is not a stationary point: the
+            // run stopped against points whose accuracy cannot be certified
+            termination = TerminationStatus::Terminated(TerminationReason::SolverExit(
+                "Line search met only points whose accuracy cannot be certified".into(),
+            ));
+        }
         let cost = state.get_best_cost();
         let line_search_failed = matches!(
             &termination,

@@ -61,6 +61,7 @@ struct Workspace {
     b: Vec<f64>,
     a: Vec<f64>,
     q: Vec<f64>,
+    /// $e^{A\tau}b_j$ of each delayed noise pair (blocks of $2n$, in the order of the pairs).
     phi: Vec<f64>,
     /// $P$ at unit intensity, and at the road's.
     p: Vec<f64>,
@@ -286,7 +287,7 @@ impl<V: VehicleModel> Evaluator<V> {
             b: vec![0.0; w * m],
             a: ww.clone(),
             q: ww.clone(),
-            phi: vec![0.0; w],
+            phi: Vec::new(),
             p: ww.clone(),
             p_scaled: ww.clone(),
             chol: ww,
@@ -362,6 +363,11 @@ impl<V: VehicleModel> Evaluator<V> {
         self.needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
         self.gradient_work =
             adjoint::GradientWork::new(self.n, m, self.outputs.len(), &noise, &delays);
+        let delayed = noise
+            .iter()
+            .filter(|p| matches!(p, NoisePair::Delayed { .. }))
+            .count();
+        self.ws.phi = vec![0.0; delayed * 2 * self.n];
         self.tracks = tracks;
         self.noise = noise;
         self.delays = delays;

@@ -11,7 +11,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::{dot, lu_factor_into, lu_solve_rows, matmul_into};
+use crate::linalg::{
+    dot, lu_factor_into, lu_solve_rows, matmul_into, matmul_state_left, matmul_state_right,
+};
 use crate::ResponseError;
 
 const B13: [f64; 14] = [
@@ -123,8 +125,9 @@ pub(crate) struct ExpmWork {
     /// LU factor of $V - U$.
     lu: Vec<f64>,
     piv: Vec<usize>,
-    /// Balancing diagonal $D$.
+    /// Balancing diagonal $D$ (powers of two) and its reciprocals (exact).
     d: Vec<f64>,
+    dinv: Vec<f64>,
     y: Vec<f64>,
     buf: Vec<f64>,
     s: i32,
@@ -160,6 +163,7 @@ impl ExpmWork {
             lu: z,
             piv: vec![0; n],
             d: vec![1.0; n],
+            dinv: vec![1.0; n],
             y: vec![0.0; n],
             buf: vec![0.0; n],
             s: 0,
@@ -182,6 +186,9 @@ impl ExpmWork {
         let n = self.n;
         self.m.copy_from_slice(&a[..n * n]);
         balance_rows(&mut self.m, n, &mut self.d);
+        for (r, &d) in self.dinv.iter_mut().zip(&self.d) {
+            *r = 1.0 / d;
+        }
         self.fixed_balance = true;
     }
 
@@ -204,11 +211,14 @@ impl ExpmWork {
             // B = D^{-1} A D with the fixed D: a similarity, exact in binary floating point
             for i in 0..n {
                 for j in 0..n {
-                    self.m[i * n + j] *= self.d[j] / self.d[i];
+                    self.m[i * n + j] *= self.d[j] * self.dinv[i];
                 }
             }
         } else {
             balance_rows(&mut self.m, n, &mut self.d);
+            for (r, &d) in self.dinv.iter_mut().zip(&self.d) {
+                *r = 1.0 / d;
+            }
         }
         for v in &mut self.m {
             *v *= t;
@@ -288,7 +298,7 @@ impl ExpmWork {
         let n = self.n;
         // y = D^{-1} v, then r^(2^s) y, then D y
         for i in 0..n {
-            self.y[i] = v[i] / self.d[i];
+            self.y[i] = v[i] * self.dinv[i];
         }
         let apps = 1usize << self.s.clamp(0, 4);
         for _ in 0..apps {
@@ -334,7 +344,7 @@ impl ExpmWork {
             });
         }
         for i in 0..n {
-            out[i] = self.y[i] / self.d[i];
+            out[i] = self.y[i] * self.dinv[i];
         }
         Ok(())
     }
@@ -415,7 +425,7 @@ impl ExpmWork {
             let (a, c) = (&mut self.powers, &mut self.buf);
             for p in 0..pairs {
                 for i in 0..n {
-                    a[i] = left[p * n + i] / self.d[i];
+                    a[i] = left[p * n + i] * self.dinv[i];
                     c[i] = right[p * n + i] * self.d[i];
                 }
                 for k in 1..steps {
@@ -449,7 +459,7 @@ impl ExpmWork {
         } else {
             for p in 0..pairs {
                 for i in 0..n {
-                    let li = left[p * n + i] / self.d[i];
+                    let li = left[p * n + i] * self.dinv[i];
                     if li != 0.0 {
                         for j in 0..n {
                             g[i * n + j] += li * right[p * n + j] * self.d[j];
@@ -473,8 +483,18 @@ impl ExpmWork {
         // the polynomials' derivatives in the direction Gamma; rp, x, y, z are free
         // L2 = M G + G M (into rp), L4 = M2 L2 + L2 M2 (into x)
         let (m, m2, m4, m6) = (&self.m, &self.m2, &self.m4, &self.m6);
-        matmul_into(m, g, y, n);
-        matmul_into(g, m, z, n);
+        // the products with M itself by its structure when it has that of a second-order state
+        let half = state_half(m, n);
+        let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
+            Some(h) => matmul_state_left(a, b, c, h),
+            None => matmul_into(a, b, c, n),
+        };
+        let right = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
+            Some(h) => matmul_state_right(a, b, c, h),
+            None => matmul_into(a, b, c, n),
+        };
+        left(m, g, y);
+        right(g, m, z);
         sum2(rp, y, z);
         matmul_into(m2, rp, y, n);
         matmul_into(rp, m2, z, n);
@@ -492,7 +512,7 @@ impl ExpmWork {
         add_lin3(y, z, [b(7), b(5), b(3)], [l6, x, rp]);
         // L_U = G W + M L_W (into u)
         let lu_ = &mut self.u;
-        matmul_into(m, y, z, n);
+        left(m, y, z);
         matmul_into(g, &self.w, lu_, n);
         for (l, &v) in lu_.iter_mut().zip(z.iter()) {
             *l += v;
@@ -514,7 +534,7 @@ impl ExpmWork {
         let scale = self.t * 2f64.powi(-self.s);
         for i in 0..n {
             for j in 0..n {
-                out[i * n + j] = scale * g[i * n + j] * self.d[i] / self.d[j];
+                out[i * n + j] = scale * g[i * n + j] * self.d[i] * self.dinv[j];
             }
         }
         if out[..nn].iter().all(|v| v.is_finite()) {
@@ -536,10 +556,21 @@ impl ExpmWork {
         // undo the balancing: e^A = D e^B D^{-1}
         for i in 0..n {
             for j in 0..n {
-                out[i * n + j] = self.t1[i * n + j] * self.d[i] / self.d[j];
+                out[i * n + j] = self.t1[i * n + j] * self.d[i] * self.dinv[j];
             }
         }
     }
+}
+
+/// $h$ when the row-major $n\times n$ `m` has the structure of a (balanced, scaled) second-order
+/// state matrix, $\begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal and $n = 2h$.
+fn state_half(m: &[f64], n: usize) -> Option<usize> {
+    let h = n / 2;
+    let structured = n.is_multiple_of(2)
+        && (0..h).all(|i| {
+            (0..h).all(|j| m[i * n + j] == 0.0) && (0..h).all(|j| j == i || m[i * n + h + j] == 0.0)
+        });
+    structured.then_some(h)
 }
 
 /// `out` $= x + y$ elementwise.

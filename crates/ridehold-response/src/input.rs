@@ -159,7 +159,7 @@ pub fn noise_term(
         b.as_slice(),
         intensity,
         &mut ExpmWork::new(w),
-        &mut vec![0.0; w],
+        &mut vec![0.0; w * pairs.len()],
         &mut q,
         None,
     )?;
@@ -167,8 +167,9 @@ pub fn noise_term(
 }
 
 /// Adds the noise term of `pairs` to the row-major $w\times w$ `q`, for the row-major state
-/// matrix `a` and the input columns `b` (one block of $w$ per input), with `expm` and `phi`
-/// ($w$) as work space. One Padé factor serves every pair with the same delay (`pairs` are
+/// matrix `a` and the input columns `b` (one block of $w$ per input), with `expm` as work space;
+/// `phi` receives $e^{A\tau}b_j$ of the $d$-th delayed pair in its block $d$ (blocks of $w$, at
+/// least one per delayed pair). One Padé factor serves every pair with the same delay (`pairs` are
 /// sorted by delay, [`noise_pairs`]). With `lags` ($m$ blocks of $w$), it also adds
 /// $e^{A\tau}b_j - b_j$ to block $k$ of every delayed pair, the lag integrals of
 /// [`crate::RoadHeights`] before the solve with $A$.
@@ -183,9 +184,10 @@ pub(crate) fn accumulate_noise(
     q: &mut [f64],
     mut lags: Option<&mut [f64]>,
 ) -> Result<(), ResponseError> {
-    let w = phi.len();
+    let w = q.len().isqrt();
     let column = |j: usize| &b[j * w..(j + 1) * w];
     let mut prepared_delay = f64::NAN;
+    let mut delayed = 0;
     for pair in pairs {
         match *pair {
             NoisePair::Same { j, k } => {
@@ -203,6 +205,8 @@ pub(crate) fn accumulate_noise(
                     expm.prepare(a, delay)?;
                     prepared_delay = delay;
                 }
+                let phi = &mut phi[delayed * w..(delayed + 1) * w];
+                delayed += 1;
                 expm.apply(column(j), phi)?;
                 if let Some(lags) = lags.as_deref_mut() {
                     let bj = column(j);

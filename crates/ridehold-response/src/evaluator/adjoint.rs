@@ -30,8 +30,9 @@ use crate::{Measure, ResponseError, RideResponse};
 #[derive(Debug, Clone)]
 struct DelayGroup {
     delay: f64,
-    /// Delayed noise pairs $(j, k)$: input $k$ sees input $j$'s road `delay` later.
-    noise: Vec<(usize, usize)>,
+    /// Delayed noise pairs $(j, k, d)$: input $k$ sees input $j$'s road `delay` later; $d$
+    /// counts the delayed pairs (the block of $e^{A\tau}b_j$ that the evaluation kept).
+    noise: Vec<(usize, usize, usize)>,
     /// Warp pairs $(j, k)$: input $j$ sees the road of input $k$ of its track `delay` later.
     warp: Vec<(usize, usize)>,
 }
@@ -102,7 +103,8 @@ impl GradientWork {
         let mut noise_pairs = Vec::new();
         for p in noise {
             if let NoisePair::Delayed { j, k, delay } = *p {
-                noise_pairs.push((group(delay), j, k));
+                let d = noise_pairs.len();
+                noise_pairs.push((group(delay), j, k, d));
             }
         }
         let mut warp_pairs = Vec::new();
@@ -116,8 +118,8 @@ impl GradientWork {
                 }
             }
         }
-        for (g, j, k) in noise_pairs {
-            groups[g].noise.push((j, k));
+        for (g, j, k, d) in noise_pairs {
+            groups[g].noise.push((j, k, d));
         }
         for (g, j, k) in warp_pairs {
             groups[g].warp.push((j, k));
@@ -494,11 +496,11 @@ impl<V: VehicleModel> Evaluator<V> {
                 ws.expm.prepare(&ws.a, delay)?;
             }
             let mut factors = 0;
-            for &(j, k) in &group.noise {
-                // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T
+            for &(j, k, d) in &group.noise {
+                // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T,
+                // phi b_j as the evaluation formed it
                 let bj = &ws.b[j * w..(j + 1) * w];
-                ws.expm.apply(bj, &mut gw.u)?;
-                matvec(lambda, &gw.u, &mut gw.v);
+                matvec(lambda, &ws.phi[d * w..(d + 1) * w], &mut gw.v);
                 for i in 0..n {
                     gw.gb[i * m + k] += 2.0 * gw.v[i];
                 }

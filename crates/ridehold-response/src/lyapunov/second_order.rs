@@ -18,6 +18,11 @@ use crate::ResponseError;
 /// of milligrams, a damper of $10^9$ N s/m).
 pub const CERTIFIED_TOLERANCE: f64 = 1e-7;
 
+/// The refinement estimate of a factorised solve at or below which a further solve with the same
+/// factor inherits the estimate instead of refining (about 45 ulps: the estimate of every
+/// thesis vehicle is of order $10^{-15}$).
+pub(crate) const INHERIT_BELOW: f64 = 1e-14;
+
 /// The refinement estimate above which a solve is cross-checked (see [`CERTIFIED_TOLERANCE`]).
 pub const CROSS_CHECK_ABOVE: f64 = 1e-12;
 
@@ -111,8 +116,10 @@ pub(crate) struct SecondOrderWork {
     error_estimate: f64,
     /// Whether an ill-conditioned solve is cross-checked (not inside the cross-check itself).
     cross_check_allowed: bool,
-    /// Whether `lhs` and `piv` hold the factor of the last successful solve.
+    /// Whether `lhs` and `piv` hold the factor of the last successful solve, and that solve's
+    /// refinement estimate.
     factored: bool,
+    factor_estimate: f64,
     /// The coordinate scaling $D$ of the cross-check.
     scaling: Vec<f64>,
     /// The cross-check's solution (row-major $P$) when the last solve was cross-checked,
@@ -158,6 +165,7 @@ impl SecondOrderWork {
             error_estimate: 0.0,
             cross_check_allowed: true,
             factored: false,
+            factor_estimate: 0.0,
             scaling: Vec::with_capacity(n),
             checked: Vec::new(),
         }
@@ -176,14 +184,19 @@ impl SecondOrderWork {
         self.factored = false;
         self.reduced_rhs(fr, hr, q);
         self.factor(fr, hr)?;
+        self.finish(fr, hr, q, p, true)?;
+        self.factor_estimate = self.error_estimate;
         self.factored = true;
-        self.finish(fr, hr, q, p)
+        Ok(())
     }
 
     /// As [`Self::solve`] for another right-hand side `q` with the same `fr` and `hr` as the
     /// last successful solve, whose factorisation it reuses: the adjoint equation of the
     /// gradients, $AY + YA^T + \tilde W = 0$ with the same $A$, costs one pair of triangular
-    /// solves instead of a second factorisation (with the same refinement certificate).
+    /// solves instead of a second factorisation. The refinement measures the conditioning of
+    /// the matrix, which this solve shares: when the first solve's estimate was at the rounding
+    /// level (at most [`INHERIT_BELOW`]) this one inherits it; above, it is refined (and
+    /// cross-checked above [`CROSS_CHECK_ABOVE`]) like the first.
     ///
     /// # Errors
     /// As [`Self::solve`]; [`ResponseError::NotEvaluated`] when no solve succeeded before.
@@ -199,7 +212,8 @@ impl SecondOrderWork {
         }
         self.reduced_rhs(fr, hr, q);
         self.rhs_copy.copy_from_slice(&self.rhs);
-        self.finish(fr, hr, q, p)
+        let refine = self.factor_estimate > INHERIT_BELOW;
+        self.finish(fr, hr, q, p, refine)
     }
 
     /// The reduced right-hand side of `q` into `rhs` (and `q11`, `q12`).
@@ -303,7 +317,8 @@ impl SecondOrderWork {
         Ok(())
     }
 
-    /// Solves with the factor, refines once (the certificate), and assembles $P$ into `p`.
+    /// Solves with the factor, refines once when `refine` (the certificate), and assembles $P$
+    /// into `p`.
     #[allow(non_snake_case)]
     fn finish(
         &mut self,
@@ -311,6 +326,7 @@ impl SecondOrderWork {
         hr: &[f64],
         q: &[f64],
         p: &mut [f64],
+        refine: bool,
     ) -> Result<(), ResponseError> {
         let n = self.n;
         let w = 2 * n;
@@ -334,20 +350,26 @@ impl SecondOrderWork {
         }
         // The accuracy estimate: one step of iterative refinement. The correction
         // d = L^-1 (b - L x) estimates the forward error of x (of order cond(L) eps |x| when
-        // the system is ill-conditioned, eps |x| otherwise); x + d is kept.
-        let mut x_max = 0.0f64;
-        for i in 0..m {
-            let row = &self.lhs_copy[i * m..(i + 1) * m];
-            self.correction[i] = self.rhs_copy[i] - dot(row, rhs);
-            x_max = x_max.max(rhs[i].abs());
+        // the system is ill-conditioned, eps |x| otherwise); x + d is kept. A further solve
+        // with the factor of a system already certified at the rounding level inherits its
+        // estimate (see `solve_again`).
+        if refine {
+            let mut x_max = 0.0f64;
+            for i in 0..m {
+                let row = &self.lhs_copy[i * m..(i + 1) * m];
+                self.correction[i] = self.rhs_copy[i] - dot(row, rhs);
+                x_max = x_max.max(rhs[i].abs());
+            }
+            lu_solve_columns(&self.lhs_columns, &self.piv, m, &mut self.correction);
+            let mut d_max = 0.0f64;
+            for (x, d) in rhs.iter_mut().zip(&self.correction) {
+                d_max = d_max.max(d.abs());
+                *x += d;
+            }
+            self.error_estimate = if x_max > 0.0 { d_max / x_max } else { 0.0 };
+        } else {
+            self.error_estimate = self.factor_estimate;
         }
-        lu_solve_columns(&self.lhs_columns, &self.piv, m, &mut self.correction);
-        let mut d_max = 0.0f64;
-        for (x, d) in rhs.iter_mut().zip(&self.correction) {
-            d_max = d_max.max(d.abs());
-            *x += d;
-        }
-        self.error_estimate = if x_max > 0.0 { d_max / x_max } else { 0.0 };
         if !self.error_estimate.is_finite() {
             return Err(ResponseError::NotFinite {
                 quantity: "the reduced Lyapunov solution",
