@@ -97,7 +97,14 @@ pub fn pareto_front<V: VehicleModel>(
                 TerminationStatus::Terminated(TerminationReason::SolverConverged)
             );
         let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
-        let rr = respond(&v, excitation, comfort)?;
+        // by the engine that found the point (the same rounding as the optimisation's own
+        // evaluations) on the second-order path
+        let values: Vec<f64> = transforms
+            .iter()
+            .zip(&x)
+            .map(|(t, &xi)| t.parameter(xi).0)
+            .collect();
+        let rr = setup.respond_at(&values, comfort)?;
         let parameters = names
             .iter()
             .map(|n| Ok((n.clone(), v.parameter(n)?)))

@@ -323,6 +323,26 @@ impl<V: VehicleModel> Problem<'_, V> {
         vehicle_at(self.vehicle, &self.names, &self.transforms, x)
     }
 
+    /// Every measure at `x`, for the constraints of the augmented Lagrangian: by the engine on
+    /// the second-order path (the rounding of the optimisation's own evaluations), else from
+    /// the vehicle at `x` ([`evaluate`]).
+    ///
+    /// # Errors
+    /// The vehicle's and the response's.
+    pub(crate) fn response_at(&self, x: &[f64]) -> Result<RideResponse, OptimError> {
+        if let Engine::SecondOrder(e) = &mut *self.evaluator.borrow_mut() {
+            let values: Vec<f64> = self
+                .transforms
+                .iter()
+                .zip(x)
+                .map(|(t, &xi)| t.parameter(xi).0)
+                .collect();
+            return Ok(e.response(&values)?);
+        }
+        let (v, _) = self.vehicle_at(x)?;
+        Ok(evaluate(&v, self.excitation)?)
+    }
+
     pub(crate) fn eval(&self, x: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
         if let Some((cx, c, g)) = self.cache.borrow().as_ref() {
             if cx.as_slice() == x {

@@ -2,7 +2,7 @@
 //! [`crate::optimise`] and [`crate::pareto_front`].
 
 use argmin::core::TerminationStatus;
-use ridehold_response::{evaluate, RideResponse};
+use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
 use crate::constraints::{
@@ -61,8 +61,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         iterations += m.iterations;
         // the constraints at the inner optimum, from one evaluation of every measure
         let probe = make(None);
-        let (v, _) = probe.vehicle_at(&x)?;
-        let r = evaluate(&v, probe.excitation)?;
+        let r = probe.response_at(&x)?;
         let g: Vec<f64> = constraints
             .iter()
             .map(|c| c.value(&r) / c.limit - 1.0)

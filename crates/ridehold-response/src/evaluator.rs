@@ -6,7 +6,7 @@
 use nalgebra::DMatrix;
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
-use crate::expm::ExpmWork;
+use crate::expm::BlockExpm;
 use crate::input::{noise_pairs, NoisePair, RoadExcitation};
 use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
 use crate::lyapunov::BlockSecondOrder;
@@ -15,6 +15,7 @@ use crate::{ResponseError, RideResponse};
 
 mod adjoint;
 mod covariance;
+mod gradient_work;
 
 /// $J_1$ and $J_2$ of one evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,7 +81,8 @@ struct Workspace {
     unit_variances: Vec<f64>,
     /// Output variances at the road's intensity (may overflow where the RMS values do not).
     variances: Vec<f64>,
-    expm: ExpmWork,
+    /// $e^{A\tau}$ block by block over the independent groups of coordinates.
+    expm: BlockExpm,
     /// The covariance's solver; the gradient's adjoint equation reuses its factorisation.
     lyapunov: BlockSecondOrder,
 }
@@ -148,7 +150,7 @@ pub struct Evaluator<V: VehicleModel> {
     evaluated: bool,
     last_values: Vec<f64>,
     ws: Workspace,
-    gradient_work: adjoint::GradientWork,
+    gradient_work: gradient_work::GradientWork,
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -298,14 +300,16 @@ impl<V: VehicleModel> Evaluator<V> {
             work: vec![0.0; n],
             unit_variances: vec![0.0; outputs.len()],
             variances: vec![0.0; outputs.len()],
-            expm: ExpmWork::new(w),
+            expm: BlockExpm::new(w, &[]),
             lyapunov: BlockSecondOrder::new(n, connected),
         };
-        let gradient_work = adjoint::GradientWork::new(n, m, outputs.len(), &[], &[]);
+        let gradient_work = gradient_work::GradientWork::new(n, m, outputs.len(), &[], &[]);
         let is_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || system.mass[(i, j)] == 0.0));
         let mass_inverse_diagonal =
             is_diagonal.then(|| (0..n).map(|i| 1.0 / system.mass[(i, i)]).collect());
         let mut ws = ws;
+        // the exponential by the same independent groups as the Lyapunov solve
+        ws.expm = BlockExpm::new(w, &ws.lyapunov.groups());
         if is_diagonal {
             // the cross-check of an ill-conditioned solve runs in mass-normalised coordinates
             let d: Vec<f64> = (0..n).map(|i| system.mass[(i, i)].sqrt()).collect();
@@ -362,7 +366,7 @@ impl<V: VehicleModel> Evaluator<V> {
         let delays = input_delays(&tracks, m);
         self.needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
         self.gradient_work =
-            adjoint::GradientWork::new(self.n, m, self.outputs.len(), &noise, &delays);
+            gradient_work::GradientWork::new(self.n, m, self.outputs.len(), &noise, &delays);
         let delayed = noise
             .iter()
             .filter(|p| matches!(p, NoisePair::Delayed { .. }))

@@ -5,7 +5,7 @@ use ridehold_road::Road;
 use ridehold_vehicle::Contact;
 use serde::{Deserialize, Serialize};
 
-use crate::expm::ExpmWork;
+use crate::expm::BlockExpm;
 use crate::{ResponseError, RoadShape};
 
 /// How the road inputs of wheels in the same track are related.
@@ -158,7 +158,7 @@ pub fn noise_term(
         &a_rows,
         b.as_slice(),
         intensity,
-        &mut ExpmWork::new(w),
+        &mut BlockExpm::new(w, &[]),
         &mut vec![0.0; w * pairs.len()],
         &mut q,
         None,
@@ -179,7 +179,7 @@ pub(crate) fn accumulate_noise(
     a: &[f64],
     b: &[f64],
     intensity: f64,
-    expm: &mut ExpmWork,
+    expm: &mut BlockExpm,
     phi: &mut [f64],
     q: &mut [f64],
     mut lags: Option<&mut [f64]>,

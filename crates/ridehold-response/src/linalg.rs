@@ -14,8 +14,9 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize) -> Result<Vec<usize>, ResponseE
 
 /// [`lu_factor`] writing the pivot rows into `piv` (length $n$): no allocation. Specialised for
 /// the sizes of the bundled models (4, 8 and 16 unknowns for the half cars; 7, 14 and 49 for the
-/// full car's coordinates, state and reduced Lyapunov system), where the compiler then unrolls the
-/// row operations into full-width vector code.
+/// full car's coordinates, state and reduced Lyapunov system, 8 and 6 for the states of its two
+/// independent groups), where the compiler then unrolls the row operations into full-width
+/// vector code.
 pub(crate) fn lu_factor_into(
     a: &mut [f64],
     n: usize,
@@ -24,6 +25,7 @@ pub(crate) fn lu_factor_into(
     match n {
         4 => lu_factor_sized(a, 4, piv),
         8 => lu_factor_sized(a, 8, piv),
+        6 => lu_factor_sized(a, 6, piv),
         16 => lu_factor_fixed::<16>(a, piv),
         7 => lu_factor_sized(a, 7, piv),
         14 => lu_factor_sized(a, 14, piv),
@@ -129,6 +131,7 @@ pub(crate) fn matmul_into(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     match n {
         4 => return matmul_fixed::<4>(a, b, c),
         8 => return matmul_fixed::<8>(a, b, c),
+        6 => return matmul_fixed::<6>(a, b, c),
         16 => return matmul_fixed::<16>(a, b, c),
         7 => return matmul_fixed::<7>(a, b, c),
         14 => return matmul_fixed::<14>(a, b, c),

@@ -40,8 +40,8 @@ struct Block {
 #[derive(Debug, Clone)]
 pub(crate) struct BlockSecondOrder {
     n: usize,
-    /// The block of each coordinate.
-    block_of: Vec<usize>,
+    /// The block of each state (the coordinates' displacements, then their velocities).
+    state_block: Vec<usize>,
     /// Empty when the coordinates do not split.
     blocks: Vec<Block>,
     /// The undivided solver, built when first needed (its stencil is $O(n^4)$ to set up).
@@ -108,13 +108,18 @@ impl BlockSecondOrder {
         };
         BlockSecondOrder {
             n,
-            block_of,
+            state_block: block_of.iter().chain(&block_of).copied().collect(),
             blocks,
             full: None,
             scaling: Vec::new(),
             used_full: true,
             checked: Vec::new(),
         }
+    }
+
+    /// The coordinates of each independent block (none when the system does not split).
+    pub(crate) fn groups(&self) -> Vec<Vec<usize>> {
+        self.blocks.iter().map(|b| b.coordinates.clone()).collect()
     }
 
     /// The number of independent blocks (1 when the system does not split).
@@ -250,8 +255,8 @@ impl BlockSecondOrder {
     /// Whether every entry of `q` between two blocks is below [`COUPLING_FLOOR`] of its
     /// diagonal scale.
     fn noise_decouples(&self, q: &[f64]) -> bool {
-        let (n, w) = (self.n, 2 * self.n);
-        let block = |s: usize| self.block_of[s % n];
+        let w = 2 * self.n;
+        let block = |s: usize| self.state_block[s];
         (0..w).all(|r| {
             (0..w).all(|c| {
                 block(r) == block(c) || {

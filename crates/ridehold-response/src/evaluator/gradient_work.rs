@@ -1,0 +1,223 @@
+//! The buffers of the prepared gradient and its small kernels (`adjoint.rs`).
+#![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
+
+use crate::input::NoisePair;
+
+/// The delayed terms sharing one delay: one Fréchet derivative serves them all.
+#[derive(Debug, Clone)]
+pub(super) struct DelayGroup {
+    pub(super) delay: f64,
+    /// Delayed noise pairs $(j, k, d)$: input $k$ sees input $j$'s road `delay` later; $d$
+    /// counts the delayed pairs (the block of $e^{A\tau}b_j$ that the evaluation kept).
+    pub(super) noise: Vec<(usize, usize, usize)>,
+    /// Warp pairs $(j, k)$: input $j$ sees the road of input $k$ of its track `delay` later.
+    pub(super) warp: Vec<(usize, usize)>,
+}
+
+/// The buffers of [`super::Evaluator::gradient`], allocated once.
+#[derive(Debug, Clone)]
+pub(super) struct GradientWork {
+    pub(super) groups: Vec<DelayGroup>,
+    pub(super) alpha: Vec<f64>,
+    /// $K^{-1}$, row-major.
+    pub(super) kinv: Vec<f64>,
+    /// $T^{-1}WT^{-1}$, then $Y$, then $\Lambda$ ($2n\times 2n$), and a product buffer.
+    pub(super) rhs: Vec<f64>,
+    pub(super) y: Vec<f64>,
+    pub(super) lambda: Vec<f64>,
+    pub(super) product: Vec<f64>,
+    /// $G_A$: the coefficient of $\mathrm dA_{n+a,b}$ at `a * 2n + b`.
+    pub(super) ga: Vec<f64>,
+    /// $G_B$: the coefficient of $\mathrm dB_{a,j}$ ($a < n$) at `a * m + j`.
+    pub(super) gb: Vec<f64>,
+    /// $\Lambda b_k$ per input ($m$ blocks of $2n$).
+    pub(super) lambda_b: Vec<f64>,
+    /// The warp's $v_j = A^{-T}u_j$ per input, and whether it is non-zero.
+    pub(super) warp: Vec<f64>,
+    pub(super) has_warp: Vec<bool>,
+    /// The direction $E = \sum_pl_pr_p^T$ of one delay's Fréchet term by its factors (as many
+    /// as the largest group has pairs, $2n$ each), and its adjoint derivative ($2n\times 2n$).
+    pub(super) left: Vec<f64>,
+    pub(super) right: Vec<f64>,
+    pub(super) frechet: Vec<f64>,
+    /// Vectors of $2n$.
+    pub(super) u: Vec<f64>,
+    pub(super) v: Vec<f64>,
+    /// $G_K$, $G_C$ and an $n\times n$ buffer.
+    pub(super) gk: Vec<f64>,
+    pub(super) gc: Vec<f64>,
+    pub(super) nn: Vec<f64>,
+}
+
+impl GradientWork {
+    /// Buffers for $n$ degrees of freedom, $m$ inputs and `outputs` outputs on a road with the
+    /// noise pairs `noise` and the per-input `(track, delay)` of `delays`.
+    pub(super) fn new(
+        n: usize,
+        m: usize,
+        outputs: usize,
+        noise: &[NoisePair],
+        delays: &[(usize, f64)],
+    ) -> Self {
+        let w = 2 * n;
+        let mut groups: Vec<DelayGroup> = Vec::new();
+        let mut group = |delay: f64| -> usize {
+            match groups
+                .iter()
+                .position(|g| g.delay.to_bits() == delay.to_bits())
+            {
+                Some(i) => i,
+                None => {
+                    groups.push(DelayGroup {
+                        delay,
+                        noise: Vec::new(),
+                        warp: Vec::new(),
+                    });
+                    groups.len() - 1
+                }
+            }
+        };
+        let mut noise_pairs = Vec::new();
+        for p in noise {
+            if let NoisePair::Delayed { j, k, delay } = *p {
+                let d = noise_pairs.len();
+                noise_pairs.push((group(delay), j, k, d));
+            }
+        }
+        let mut warp_pairs = Vec::new();
+        for (j, &(track, tau_j)) in delays.iter().enumerate() {
+            if tau_j == 0.0 {
+                continue;
+            }
+            for (k, &(track_k, tau_k)) in delays.iter().enumerate() {
+                if track_k == track && tau_k < tau_j {
+                    warp_pairs.push((group(tau_j - tau_k), j, k));
+                }
+            }
+        }
+        for (g, j, k, d) in noise_pairs {
+            groups[g].noise.push((j, k, d));
+        }
+        for (g, j, k) in warp_pairs {
+            groups[g].warp.push((j, k));
+        }
+        let (nn, ww) = (vec![0.0; n * n], vec![0.0; w * w]);
+        let factors = groups
+            .iter()
+            .map(|g| g.noise.len() + g.warp.len())
+            .max()
+            .unwrap_or(0);
+        GradientWork {
+            groups,
+            alpha: vec![0.0; outputs],
+            kinv: nn.clone(),
+            rhs: ww.clone(),
+            y: ww.clone(),
+            lambda: ww.clone(),
+            product: ww.clone(),
+            ga: vec![0.0; n * w],
+            gb: vec![0.0; n * m],
+            lambda_b: vec![0.0; m * w],
+            warp: vec![0.0; m * w],
+            has_warp: vec![false; m],
+            left: vec![0.0; factors * w],
+            right: vec![0.0; factors * w],
+            frechet: ww,
+            u: vec![0.0; w],
+            v: vec![0.0; w],
+            gk: nn.clone(),
+            gc: nn.clone(),
+            nn,
+        }
+    }
+}
+
+/// `out` $= TYT$ for $T = \mathrm{diag}(T_1, T_2)$ of two row-major $n\times n$ blocks and a
+/// row-major $2n\times 2n$ `y`, through `tmp`.
+pub(super) fn sandwich(
+    t1: &[f64],
+    t2: &[f64],
+    y: &[f64],
+    tmp: &mut [f64],
+    out: &mut [f64],
+    n: usize,
+) {
+    let w = 2 * n;
+    // tmp = Y T
+    for r in 0..w {
+        for c in 0..n {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for k in 0..n {
+                lo += y[r * w + k] * t1[k * n + c];
+                hi += y[r * w + n + k] * t2[k * n + c];
+            }
+            tmp[r * w + c] = lo;
+            tmp[r * w + n + c] = hi;
+        }
+    }
+    // out = T tmp
+    for r in 0..n {
+        for c in 0..w {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for k in 0..n {
+                lo += t1[r * n + k] * tmp[k * w + c];
+                hi += t2[r * n + k] * tmp[(n + k) * w + c];
+            }
+            out[r * w + c] = lo;
+            out[(n + r) * w + c] = hi;
+        }
+    }
+}
+
+/// [`sandwich`] for a diagonal $T_2$ (the diagonal `t2` of a diagonal mass matrix: every
+/// bundled model), a quarter of the work.
+pub(super) fn sandwich_diagonal(
+    t1: &[f64],
+    t2: &[f64],
+    y: &[f64],
+    tmp: &mut [f64],
+    out: &mut [f64],
+    n: usize,
+) {
+    let w = 2 * n;
+    // tmp = Y T
+    for (trow, yrow) in tmp.chunks_exact_mut(w).zip(y.chunks_exact(w)) {
+        let (lo, hi) = trow.split_at_mut(n);
+        lo.fill(0.0);
+        for (&yk, krow) in yrow[..n].iter().zip(t1.chunks_exact(n)) {
+            for (o, &kv) in lo.iter_mut().zip(krow) {
+                *o += yk * kv;
+            }
+        }
+        for ((o, &yv), &d) in hi.iter_mut().zip(&yrow[n..]).zip(t2) {
+            *o = yv * d;
+        }
+    }
+    // out = T tmp
+    let (top, bottom) = out.split_at_mut(n * w);
+    for (orow, krow) in top.chunks_exact_mut(w).zip(t1.chunks_exact(n)) {
+        orow.fill(0.0);
+        for (&kv, trow) in krow.iter().zip(tmp.chunks_exact(w)) {
+            for (o, &tv) in orow.iter_mut().zip(trow) {
+                *o += kv * tv;
+            }
+        }
+    }
+    for ((orow, trow), &d) in bottom
+        .chunks_exact_mut(w)
+        .zip(tmp[n * w..].chunks_exact(w))
+        .zip(t2)
+    {
+        for (o, &tv) in orow.iter_mut().zip(trow) {
+            *o = d * tv;
+        }
+    }
+}
+
+/// `out` $= Xv$ for a row-major square `x`.
+pub(super) fn matvec(x: &[f64], v: &[f64], out: &mut [f64]) {
+    let w = v.len();
+    for (o, row) in out.iter_mut().zip(x.chunks_exact(w)) {
+        *o = crate::linalg::dot(row, v);
+    }
+}

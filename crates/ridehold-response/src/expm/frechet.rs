@@ -1,0 +1,231 @@
+//! The adjoint of the Fréchet derivative of the exponential, for the gradients' delayed terms:
+//! the reverse derivative of the value's own balanced, scaled Padé factor (`docs/theory.md` §7).
+#![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
+
+use super::{ExpmWork, B13};
+use crate::linalg::{dot, lu_solve_rows, matmul_into, matmul_state_left, matmul_state_right};
+use crate::ResponseError;
+
+impl ExpmWork {
+    /// The adjoint of the Fréchet derivative, for the factor of the last prepare: `out` $= G$
+    /// with $\operatorname{tr}(E\,\mathrm d e^{At}) = \operatorname{tr}(G\,\mathrm dA)$ for
+    /// every direction $\mathrm dA$, given $E = \sum_pl_pr_p^T$ by its factors, `left` and
+    /// `right` holding the $l_p$ and the $r_p$ one after the other (`docs/theory.md` §9).
+    ///
+    /// It differentiates the approximant actually used for the value,
+    /// $e^{At} \approx D\,r(M)^N D^{-1}$ with $M = D^{-1}AD\,t/N$, $N = 2^s$ and
+    /// $r = (V - U)^{-1}(V + U)$, in reverse (Al-Mohy & Higham 2009 give the forward
+    /// derivative of the same approximant, with the same backward-error bound):
+    ///
+    /// - the squarings: $\operatorname{tr}(\tilde E\,\mathrm d(R^N)) =
+    ///   \operatorname{tr}(\Gamma\,\mathrm dR)$ with $\tilde E = D^{-1}ED$ and
+    ///   $\Gamma = \sum_{k<N}R^k\tilde ER^{N-1-k}$, formed by doubling,
+    ///   $\Gamma_{2m} = \Gamma_mR^m + R^m\Gamma_m$;
+    /// - the Padé ratio: $\operatorname{tr}(\Gamma\,L_r(M, \mathrm dM)) =
+    ///   \operatorname{tr}(L_r(M, \Gamma)\,\mathrm dM)$ (true of every power series, so of
+    ///   $r$), with $L_r(M, \Gamma) = (V - U)^{-1}\bigl(L_V + L_U - (L_V - L_U)\,r\bigr)$ and
+    ///   $L_U$, $L_V$ the derivatives of the polynomials in the direction $\Gamma$ from the
+    ///   prepared powers;
+    /// - the balancing and scaling: $G = \tfrac tN DL_r(M,\Gamma)D^{-1}$.
+    ///
+    /// About 16 products of $n\times n$ matrices, against the $2n\times2n$ block exponential
+    /// $\exp\begin{bmatrix}At & Et\\ 0 & At\end{bmatrix}$ it replaces (tested against it).
+    ///
+    /// # Errors
+    /// [`ResponseError::NotFinite`] before a successful prepare or for a non-finite result.
+    pub(crate) fn adjoint_frechet(
+        &mut self,
+        left: &[f64],
+        right: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let (pairs, steps) = (left.len() / self.n.max(1), 1usize << self.s.clamp(0, 30));
+        // the cheaper route for the squarings: 3N n^2 per factor against (3s - 1) n^3
+        let low_rank =
+            self.s <= 4 && 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n;
+        self.adjoint_frechet_via(left, right, out, low_rank)
+    }
+
+    /// [`Self::adjoint_frechet`] by the chosen route for the squarings (`low_rank` needs
+    /// $s \le 4$).
+    pub(super) fn adjoint_frechet_via(
+        &mut self,
+        left: &[f64],
+        right: &[f64],
+        out: &mut [f64],
+        low_rank: bool,
+    ) -> Result<(), ResponseError> {
+        let n = self.n;
+        let nn = n * n;
+        let not_finite = ResponseError::NotFinite {
+            quantity: "the derivative of the matrix exponential",
+        };
+        if !self.t.is_finite() {
+            return Err(not_finite);
+        }
+        let pairs = left.len() / n;
+        if right.len() != left.len() || pairs * n != left.len() {
+            return Err(not_finite);
+        }
+        let [g, rp, x, y, z] = &mut self.l;
+        let steps = 1usize << self.s.clamp(0, 30);
+        // the squarings, reversed: Gamma = sum_k R^k E~ R^(N-1-k), E~ = D^-1 E D =
+        // sum_p (D^-1 l_p)(D r_p)^T; with few factors and squarings as N outer products of
+        // a_k = R^k D^-1 l_p and c_m = (R^T)^m D r_p (2N matrix-vector products per factor),
+        // else by doubling (three matrix products per squaring)
+        g.fill(0.0);
+        if low_rank && self.s <= 4 {
+            let (a, c) = (&mut self.powers, &mut self.buf);
+            for p in 0..pairs {
+                for i in 0..n {
+                    a[i] = left[p * n + i] * self.dinv[i];
+                    c[i] = right[p * n + i] * self.d[i];
+                }
+                for k in 1..steps {
+                    let (done, next) = a.split_at_mut(k * n);
+                    let prev = &done[(k - 1) * n..];
+                    for (o, row) in next[..n].iter_mut().zip(self.ratio.chunks_exact(n)) {
+                        *o = dot(row, prev);
+                    }
+                }
+                for m in 0..steps {
+                    let ak = &a[(steps - 1 - m) * n..(steps - m) * n];
+                    for (i, &av) in ak.iter().enumerate() {
+                        if av != 0.0 {
+                            for (gv, &cv) in g[i * n..(i + 1) * n].iter_mut().zip(c.iter()) {
+                                *gv += av * cv;
+                            }
+                        }
+                    }
+                    if m + 1 < steps {
+                        // c <- R^T c
+                        self.y.fill(0.0);
+                        for (row, &cr) in self.ratio.chunks_exact(n).zip(c.iter()) {
+                            for (o, &r) in self.y.iter_mut().zip(row) {
+                                *o += r * cr;
+                            }
+                        }
+                        c.copy_from_slice(&self.y);
+                    }
+                }
+            }
+        } else {
+            for p in 0..pairs {
+                for i in 0..n {
+                    let li = left[p * n + i] * self.dinv[i];
+                    if li != 0.0 {
+                        for j in 0..n {
+                            g[i * n + j] += li * right[p * n + j] * self.d[j];
+                        }
+                    }
+                }
+            }
+            rp.copy_from_slice(&self.ratio);
+            for step in 0..self.s {
+                matmul_into(g, rp, x, n);
+                matmul_into(rp, g, y, n);
+                for k in 0..nn {
+                    g[k] = x[k] + y[k];
+                }
+                if step + 1 < self.s {
+                    matmul_into(rp, rp, x, n);
+                    std::mem::swap(rp, x);
+                }
+            }
+        }
+        // the polynomials' derivatives in the direction Gamma; rp, x, y, z are free
+        // L2 = M G + G M (into rp), L4 = M2 L2 + L2 M2 (into x)
+        let (m, m2, m4, m6) = (&self.m, &self.m2, &self.m4, &self.m6);
+        // the products with M itself by its structure when it has that of a second-order state
+        let half = state_half(m, n);
+        let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
+            Some(h) => matmul_state_left(a, b, c, h),
+            None => matmul_into(a, b, c, n),
+        };
+        let right = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
+            Some(h) => matmul_state_right(a, b, c, h),
+            None => matmul_into(a, b, c, n),
+        };
+        left(m, g, y);
+        right(g, m, z);
+        sum2(rp, y, z);
+        matmul_into(m2, rp, y, n);
+        matmul_into(rp, m2, z, n);
+        sum2(x, y, z);
+        // L6 = M4 L2 + L4 M2 (into t1)
+        let l6 = &mut self.t1;
+        matmul_into(m4, rp, y, n);
+        matmul_into(x, m2, z, n);
+        sum2(l6, y, z);
+        let b = |k: usize| B13[k];
+        // L_W = L6 W1 + M6 L_W1 + L_W2, L_W1 = b13 L6 + b11 L4 + b9 L2, L_W2 = b7 L6 + b5 L4 + b3 L2
+        lin3(z, [b(13), b(11), b(9)], [l6, x, rp]);
+        matmul_into(m6, z, y, n);
+        matmul_into(l6, &self.w1, z, n);
+        add_lin3(y, z, [b(7), b(5), b(3)], [l6, x, rp]);
+        // L_U = G W + M L_W (into u)
+        let lu_ = &mut self.u;
+        left(m, y, z);
+        matmul_into(g, &self.w, lu_, n);
+        for (l, &v) in lu_.iter_mut().zip(z.iter()) {
+            *l += v;
+        }
+        // L_V = L6 Z1 + M6 L_Z1 + L_Z2, L_Z1 = b12 L6 + b10 L4 + b8 L2, L_Z2 = b6 L6 + b4 L4 + b2 L2
+        lin3(z, [b(12), b(10), b(8)], [l6, x, rp]);
+        matmul_into(m6, z, y, n);
+        matmul_into(l6, &self.z1, z, n);
+        add_lin3(y, z, [b(6), b(4), b(2)], [l6, x, rp]);
+        // L_r = (V - U)^-1 (L_V + L_U - (L_V - L_U) r)
+        for ((xv, &yv), &lv) in x.iter_mut().zip(y.iter()).zip(lu_.iter()) {
+            *xv = yv - lv;
+        }
+        matmul_into(x, &self.ratio, z, n);
+        for (((gv, &yv), &lv), &zv) in g.iter_mut().zip(y.iter()).zip(lu_.iter()).zip(z.iter()) {
+            *gv = yv + lv - zv;
+        }
+        lu_solve_rows(&self.lu, &self.piv, n, g);
+        let scale = self.t * 2f64.powi(-self.s);
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] = scale * g[i * n + j] * self.d[i] * self.dinv[j];
+            }
+        }
+        if out[..nn].iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(not_finite)
+        }
+    }
+}
+
+/// $h$ when the row-major $n\times n$ `m` has the structure of a (balanced, scaled) second-order
+/// state matrix, $\begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal and $n = 2h$.
+fn state_half(m: &[f64], n: usize) -> Option<usize> {
+    let h = n / 2;
+    let structured = n.is_multiple_of(2)
+        && (0..h).all(|i| {
+            (0..h).all(|j| m[i * n + j] == 0.0) && (0..h).all(|j| j == i || m[i * n + h + j] == 0.0)
+        });
+    structured.then_some(h)
+}
+
+/// `out` $= x + y$ elementwise.
+fn sum2(out: &mut [f64], x: &[f64], y: &[f64]) {
+    for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
+        *o = a + b;
+    }
+}
+
+/// `out` $= c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
+    for (((o, &a), &b), &d) in out.iter_mut().zip(x[0]).zip(x[1]).zip(x[2]) {
+        *o = c[0] * a + c[1] * b + c[2] * d;
+    }
+}
+
+/// `out` $\mathrel{+}= w + c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+fn add_lin3(out: &mut [f64], w: &[f64], c: [f64; 3], x: [&[f64]; 3]) {
+    for ((((o, &v), &a), &b), &d) in out.iter_mut().zip(w).zip(x[0]).zip(x[1]).zip(x[2]) {
+        *o += v + c[0] * a + c[1] * b + c[2] * d;
+    }
+}

@@ -1,0 +1,151 @@
+//! The exponential and its action against nalgebra's, and the adjoint derivative against the
+//! block exponential.
+
+use super::*;
+
+#[test]
+fn expm_action_matches_nalgebra() {
+    // A lightly damped oscillator pair with stiff coupling, like a tyre row.
+    #[rustfmt::skip]
+    let a = DMatrix::from_row_slice(4, 4, &[
+        0.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        -4000.0, 60.0, -50.0, 40.0,
+        25.0, -30.0, 3.0, -4.0,
+    ]);
+    let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
+    for t in [0.0, 1e-4, 0.01, 0.1, 0.5, 2.6, 20.0] {
+        let ours = expm_action(&a, t, &v).unwrap();
+        let reference = (&a * t).exp() * &v;
+        let err = (&ours - &reference).norm() / reference.norm().max(1e-300);
+        assert!(err < 1e-12, "t = {t}: relative error {err:e}");
+    }
+}
+
+#[test]
+fn expm_matches_nalgebra_on_a_block_matrix() {
+    #[rustfmt::skip]
+    let a = DMatrix::from_row_slice(4, 4, &[
+        0.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        -4000.0, 60.0, -50.0, 40.0,
+        25.0, -30.0, 3.0, -4.0,
+    ]) * 0.1;
+    let mut big = DMatrix::zeros(8, 8);
+    big.view_mut((0, 0), (4, 4)).copy_from(&a);
+    big.view_mut((4, 4), (4, 4)).copy_from(&a);
+    big.view_mut((0, 4), (4, 4))
+        .copy_from(&DMatrix::from_fn(4, 4, |i, j| (i as f64 - j as f64) * 0.3));
+    let ours = expm(&big).unwrap();
+    let reference = big.exp();
+    assert!((&ours - &reference).norm() < 1e-12 * reference.norm());
+}
+
+/// The adjoint Fréchet derivative against nalgebra's exponential of the block matrix
+/// [[At, dA t], [0, At]], whose top-right block is the derivative of e^{At} in the direction
+/// dA: tr(E L) must equal tr(G dA), at times needing no, a few and more than four squarings (s = 0, 2, 4 and 7).
+#[test]
+fn adjoint_frechet_matches_the_block_exponential() {
+    #[rustfmt::skip]
+    let a = DMatrix::from_row_slice(4, 4, &[
+        0.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        -4000.0, 60.0, -50.0, 40.0,
+        25.0, -30.0, 3.0, -4.0,
+    ]);
+    // E = l1 r1^T + l2 r2^T
+    let (l1, r1) = (
+        DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]),
+        DVector::from_vec(vec![0.3, 1.0, -1.5, 2.0]),
+    );
+    let (l2, r2) = (
+        DVector::from_vec(vec![-0.7, 0.0, 2.0, 1.0]),
+        DVector::from_vec(vec![1.0, 0.4, 0.0, -1.0]),
+    );
+    let e = &l1 * r1.transpose() + &l2 * r2.transpose();
+    let left: Vec<f64> = l1.iter().chain(l2.iter()).copied().collect();
+    let right: Vec<f64> = r1.iter().chain(r2.iter()).copied().collect();
+    let da = DMatrix::from_fn(4, 4, |i, j| ((2 * i + 3 * j) % 5) as f64 * 0.7 - 1.1);
+    for (t, balanced) in [(1e-3, false), (0.1, true), (0.5, false), (3.0, true)] {
+        let mut work = ExpmWork::new(4);
+        if balanced {
+            work.fix_balance(&row_major(&a));
+        }
+        work.prepare(&row_major(&a), t).unwrap();
+        let mut g = vec![0.0; 16];
+        let few_squarings = work.s <= 4;
+        let mut by = |low_rank: bool| {
+            work.adjoint_frechet_via(&left, &right, &mut g, low_rank)
+                .unwrap();
+            (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|(i, j)| g[i * 4 + j] * da[(j, i)])
+                .sum::<f64>()
+        };
+        let (ours, low_rank) = (by(false), by(few_squarings));
+        let mut big = DMatrix::zeros(8, 8);
+        big.view_mut((0, 0), (4, 4)).copy_from(&(&a * t));
+        big.view_mut((4, 4), (4, 4)).copy_from(&(&a * t));
+        big.view_mut((0, 4), (4, 4)).copy_from(&(&da * t));
+        let l = big.exp().view((0, 4), (4, 4)).into_owned();
+        let reference = (&e * &l).trace();
+        let size = e.norm() * l.norm();
+        for (route, value) in [("doubling", ours), ("low-rank", low_rank)] {
+            assert!(
+                (value - reference).abs() < 1e-12 * size,
+                "t = {t} (s = {}), {route}: {value} against {reference}",
+                work.s
+            );
+        }
+    }
+}
+
+#[test]
+fn transposed_action_matches_nalgebra() {
+    #[rustfmt::skip]
+    let a = DMatrix::from_row_slice(4, 4, &[
+        0.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        -4000.0, 60.0, -50.0, 40.0,
+        25.0, -30.0, 3.0, -4.0,
+    ]);
+    let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
+    for t in [1e-3, 0.1, 3.0] {
+        let mut work = ExpmWork::new(4);
+        work.fix_balance(&row_major(&a));
+        work.prepare(&row_major(&a), t).unwrap();
+        let mut out = vec![0.0; 4];
+        work.apply_transpose(v.as_slice(), &mut out).unwrap();
+        let reference = (&a * t).exp().transpose() * &v;
+        let err = (DVector::from_vec(out) - &reference).norm() / reference.norm();
+        assert!(err < 1e-12, "t = {t}: relative error {err:e}");
+    }
+}
+
+#[test]
+fn balancing_is_a_similarity_with_powers_of_two() {
+    let a = DMatrix::from_row_slice(3, 3, &[1.0, 1e4, 0.0, 1e-4, 2.0, 3e3, 0.0, 1e-3, 3.0]);
+    let (b, d) = balance(&a);
+    for i in 0..3 {
+        assert!(d[i].log2().fract().abs() < f64::EPSILON);
+        for j in 0..3 {
+            let expected = a[(i, j)] * d[j] / d[i];
+            assert!((b[(i, j)] - expected).abs() <= 1e-15 * expected.abs());
+        }
+    }
+    assert!(b.norm() < a.norm());
+}
+
+#[test]
+fn rejects_bad_times() {
+    let a = DMatrix::identity(2, 2);
+    let v = DVector::from_element(2, 1.0);
+    assert!(matches!(
+        expm_action(&a, -1.0, &v),
+        Err(ResponseError::BadDelay { .. })
+    ));
+    assert!(matches!(
+        expm_action(&a, f64::NAN, &v),
+        Err(ResponseError::BadDelay { .. })
+    ));
+}
