@@ -8,7 +8,7 @@ use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::ConstraintReport;
-use crate::problem::{respond, transforms, vehicle_at, Objective, Setup};
+use crate::problem::{parameter_values, respond, transforms, vehicle_at, Objective, Setup};
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
 use crate::{optimise, OptimError, Options};
@@ -99,12 +99,7 @@ pub fn pareto_front<V: VehicleModel>(
         let (v, _) = vehicle_at(vehicle, &names, &transforms, &x)?;
         // by the engine that found the point (the same rounding as the optimisation's own
         // evaluations) on the second-order path
-        let values: Vec<f64> = transforms
-            .iter()
-            .zip(&x)
-            .map(|(t, &xi)| t.parameter(xi).0)
-            .collect();
-        let rr = setup.respond_at(&values, comfort)?;
+        let rr = setup.respond_at(&parameter_values(&transforms, &x), comfort)?;
         let parameters = names
             .iter()
             .map(|n| Ok((n.clone(), v.parameter(n)?)))

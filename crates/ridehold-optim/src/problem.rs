@@ -236,12 +236,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     /// # Errors
     /// The response's.
     pub(crate) fn value_at(&self, x: &[f64], index: Index) -> Result<f64, OptimError> {
-        let values: Vec<f64> = self
-            .transforms
-            .iter()
-            .zip(x)
-            .map(|(t, &xi)| t.parameter(xi).0)
-            .collect();
+        let values = parameter_values(&self.transforms, x);
         let r = self.evaluator.borrow_mut().response(&values)?;
         Measure::Index(index)
             .of(&r)
@@ -301,6 +296,15 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) evaluator: &'a RefCell<Engine<V>>,
 }
 
+/// The parameter values $\theta$ at the transformed parameters `x`.
+pub(crate) fn parameter_values(transforms: &[Transform], x: &[f64]) -> Vec<f64> {
+    transforms
+        .iter()
+        .zip(x)
+        .map(|(t, &xi)| t.parameter(xi).0)
+        .collect()
+}
+
 /// The vehicle at transformed parameters `x`, and $d\theta/dx$.
 pub(crate) fn vehicle_at<V: VehicleModel>(
     vehicle: &V,
@@ -331,12 +335,7 @@ impl<V: VehicleModel> Problem<'_, V> {
     /// The vehicle's and the response's.
     pub(crate) fn response_at(&self, x: &[f64]) -> Result<RideResponse, OptimError> {
         if let Engine::SecondOrder(e) = &mut *self.evaluator.borrow_mut() {
-            let values: Vec<f64> = self
-                .transforms
-                .iter()
-                .zip(x)
-                .map(|(t, &xi)| t.parameter(xi).0)
-                .collect();
+            let values = parameter_values(&self.transforms, x);
             return Ok(e.response(&values)?);
         }
         let (v, _) = self.vehicle_at(x)?;

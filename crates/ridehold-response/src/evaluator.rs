@@ -8,7 +8,7 @@ use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
 use crate::expm::BlockExpm;
 use crate::input::{noise_pairs, NoisePair, RoadExcitation};
-use crate::linalg::{lu_factor_into, lu_solve, matmul_into};
+use crate::linalg::{lu_factor_into, lu_solve, matmul_into, second_order_state_into};
 use crate::lyapunov::BlockSecondOrder;
 use crate::road_height::input_delays;
 use crate::{ResponseError, RideResponse};
@@ -570,14 +570,7 @@ impl<V: VehicleModel> Evaluator<V> {
         }
         // A = [0 I; -F -H]
         if self.needs_state_matrix {
-            for i in 0..n {
-                for j in 0..n {
-                    ws.a[i * w + j] = 0.0;
-                    ws.a[i * w + n + j] = if i == j { 1.0 } else { 0.0 };
-                    ws.a[(n + i) * w + j] = -ws.f[i * n + j];
-                    ws.a[(n + i) * w + n + j] = -ws.h[i * n + j];
-                }
-            }
+            second_order_state_into(&ws.f, &ws.h, n, &mut ws.a);
         }
         Ok(())
     }

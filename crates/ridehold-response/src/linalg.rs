@@ -44,18 +44,7 @@ fn lu_factor_fixed<const S: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(
     let piv = &mut piv[..S];
     let mut multipliers = [[0.0f64; S]; S];
     for k in 0..S {
-        let mut p = k;
-        let mut best = a[k * S + k].abs();
-        for r in (k + 1)..S {
-            let v = a[r * S + k].abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return Err(ResponseError::Singular);
-        }
+        let p = pivot_row(a, S, k)?;
         piv[k] = p;
         if p != k {
             let (head, tail) = a.split_at_mut(p * S);
@@ -83,23 +72,33 @@ fn lu_factor_fixed<const S: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(
     Ok(())
 }
 
+/// The row of the largest entry of column $k$ at or below the diagonal (partial pivoting).
+///
+/// # Errors
+/// [`ResponseError::Singular`] when that column is zero or not finite.
+#[inline(always)]
+fn pivot_row(a: &[f64], n: usize, k: usize) -> Result<usize, ResponseError> {
+    let mut p = k;
+    let mut best = a[k * n + k].abs();
+    for r in (k + 1)..n {
+        let v = a[r * n + k].abs();
+        if v > best {
+            best = v;
+            p = r;
+        }
+    }
+    if best == 0.0 || !best.is_finite() {
+        return Err(ResponseError::Singular);
+    }
+    Ok(p)
+}
+
 #[inline(always)]
 fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), ResponseError> {
     let a = &mut a[..n * n];
     let piv = &mut piv[..n];
     for k in 0..n {
-        let mut p = k;
-        let mut best = a[k * n + k].abs();
-        for r in (k + 1)..n {
-            let v = a[r * n + k].abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return Err(ResponseError::Singular);
-        }
+        let p = pivot_row(a, n, k)?;
         piv[k] = p;
         if p != k {
             for c in 0..n {
@@ -123,6 +122,20 @@ fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Res
         }
     }
     Ok(())
+}
+
+/// $A = \begin{bmatrix}0 & I\\ -F & -H\end{bmatrix}$ ($2n\times 2n$, row-major, into `a`) from the
+/// row-major $n\times n$ `f` $= M^{-1}K$ and `h` $= M^{-1}C$.
+pub(crate) fn second_order_state_into(f: &[f64], h: &[f64], n: usize, a: &mut [f64]) {
+    let w = 2 * n;
+    for i in 0..n {
+        for j in 0..n {
+            a[i * w + j] = 0.0;
+            a[i * w + n + j] = if i == j { 1.0 } else { 0.0 };
+            a[(n + i) * w + j] = -f[i * n + j];
+            a[(n + i) * w + n + j] = -h[i * n + j];
+        }
+    }
 }
 
 /// $C = AB$ for row-major $n\times n$ matrices, into `c`: rows of $C$ as contiguous axpys of rows

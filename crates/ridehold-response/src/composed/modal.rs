@@ -198,13 +198,7 @@ impl<V: VehicleModel> Composed<V> {
         let n = (f.len() as f64).sqrt().round() as usize;
         let w = 2 * n;
         let mut a = vec![0.0; w * w];
-        for i in 0..n {
-            a[i * w + n + i] = 1.0;
-            for j in 0..n {
-                a[(n + i) * w + j] = -f[i * n + j];
-                a[(n + i) * w + n + j] = -h[i * n + j];
-            }
-        }
+        crate::linalg::second_order_state_into(f, h, n, &mut a);
         let a_matrix = DMatrix::from_row_slice(w, w, &a);
         let b = plant.input_columns();
         let exp_b = |j: usize, tau: f64| -> Vec<f64> {

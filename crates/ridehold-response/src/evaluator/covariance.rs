@@ -155,13 +155,7 @@ impl<V: VehicleModel> Evaluator<V> {
 /// $A = [0, I; -F, -H]$ from the row-major $F$ and $H$ of $n$ degrees of freedom (for the rare
 /// eigenvalue test of stability).
 fn state_matrix(n: usize, f: &[f64], h: &[f64]) -> DMatrix<f64> {
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        for j in 0..n {
-            a[(n + i, j)] = -f[i * n + j];
-            a[(n + i, n + j)] = -h[i * n + j];
-        }
-    }
-    a
+    let mut a = vec![0.0; 4 * n * n];
+    crate::linalg::second_order_state_into(f, h, n, &mut a);
+    DMatrix::from_row_slice(2 * n, 2 * n, &a)
 }

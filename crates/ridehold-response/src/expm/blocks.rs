@@ -244,13 +244,7 @@ mod tests {
             [50.0, 0.0, -3.0, 0.0, 12.0, 0.0, -2.0, 0.0, 4.0],
         );
         let mut a = vec![0.0; w * w];
-        for i in 0..n {
-            a[i * w + n + i] = 1.0;
-            for j in 0..n {
-                a[(n + i) * w + j] = -f[i * n + j];
-                a[(n + i) * w + n + j] = -h[i * n + j];
-            }
-        }
+        crate::linalg::second_order_state_into(&f, &h, n, &mut a);
         let groups = vec![vec![0, 2], vec![1]];
         let mut blocks = BlockExpm::new(w, &groups);
         let mut whole = BlockExpm::new(w, &[]);

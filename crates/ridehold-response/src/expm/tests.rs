@@ -3,9 +3,8 @@
 
 use super::*;
 
-#[test]
-fn expm_action_matches_nalgebra() {
-    // A lightly damped oscillator pair with stiff coupling, like a tyre row.
+/// A lightly damped oscillator pair with stiff coupling, like a tyre row.
+fn tyre_like() -> DMatrix<f64> {
     #[rustfmt::skip]
     let a = DMatrix::from_row_slice(4, 4, &[
         0.0, 0.0, 1.0, 0.0,
@@ -13,6 +12,12 @@ fn expm_action_matches_nalgebra() {
         -4000.0, 60.0, -50.0, 40.0,
         25.0, -30.0, 3.0, -4.0,
     ]);
+    a
+}
+
+#[test]
+fn expm_action_matches_nalgebra() {
+    let a = tyre_like();
     let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
     for t in [0.0, 1e-4, 0.01, 0.1, 0.5, 2.6, 20.0] {
         let ours = expm_action(&a, t, &v).unwrap();
@@ -24,13 +29,7 @@ fn expm_action_matches_nalgebra() {
 
 #[test]
 fn expm_matches_nalgebra_on_a_block_matrix() {
-    #[rustfmt::skip]
-    let a = DMatrix::from_row_slice(4, 4, &[
-        0.0, 0.0, 1.0, 0.0,
-        0.0, 0.0, 0.0, 1.0,
-        -4000.0, 60.0, -50.0, 40.0,
-        25.0, -30.0, 3.0, -4.0,
-    ]) * 0.1;
+    let a = tyre_like() * 0.1;
     let mut big = DMatrix::zeros(8, 8);
     big.view_mut((0, 0), (4, 4)).copy_from(&a);
     big.view_mut((4, 4), (4, 4)).copy_from(&a);
@@ -46,13 +45,7 @@ fn expm_matches_nalgebra_on_a_block_matrix() {
 /// dA: tr(E L) must equal tr(G dA), at times needing no, a few and more than four squarings (s = 0, 2, 4 and 7).
 #[test]
 fn adjoint_frechet_matches_the_block_exponential() {
-    #[rustfmt::skip]
-    let a = DMatrix::from_row_slice(4, 4, &[
-        0.0, 0.0, 1.0, 0.0,
-        0.0, 0.0, 0.0, 1.0,
-        -4000.0, 60.0, -50.0, 40.0,
-        25.0, -30.0, 3.0, -4.0,
-    ]);
+    let a = tyre_like();
     // E = l1 r1^T + l2 r2^T
     let (l1, r1) = (
         DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]),
@@ -102,13 +95,7 @@ fn adjoint_frechet_matches_the_block_exponential() {
 
 #[test]
 fn transposed_action_matches_nalgebra() {
-    #[rustfmt::skip]
-    let a = DMatrix::from_row_slice(4, 4, &[
-        0.0, 0.0, 1.0, 0.0,
-        0.0, 0.0, 0.0, 1.0,
-        -4000.0, 60.0, -50.0, 40.0,
-        25.0, -30.0, 3.0, -4.0,
-    ]);
+    let a = tyre_like();
     let v = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
     for t in [1e-3, 0.1, 3.0] {
         let mut work = ExpmWork::new(4);

@@ -35,6 +35,21 @@ struct Block {
     p: Vec<f64>,
 }
 
+impl Block {
+    /// The block's part of the row-major $2n\times 2n$ noise term `q` into `q` (the state of
+    /// coordinate $c$: its displacement $c$ and its velocity $n + c$).
+    fn gather_noise(&mut self, q: &[f64], n: usize) {
+        let (m, w) = (self.coordinates.len(), 2 * n);
+        let c = &self.coordinates;
+        let state = |k: usize| if k < m { c[k] } else { n + c[k - m] };
+        for r in 0..2 * m {
+            for col in 0..2 * m {
+                self.q[r * 2 * m + col] = q[state(r) * w + state(col)];
+            }
+        }
+    }
+}
+
 /// [`SecondOrderWork`] over the blocks of a decoupled system, with the undivided solve as the
 /// fallback.
 #[derive(Debug, Clone)]
@@ -137,33 +152,18 @@ impl BlockSecondOrder {
     ) -> Result<(), ResponseError> {
         self.used_full = true;
         if self.blocks.is_empty() || !self.noise_decouples(q) {
-            let n = self.n;
-            let scaling = &self.scaling;
-            let full = self.full.get_or_insert_with(|| {
-                let mut work = SecondOrderWork::new(n);
-                if scaling.len() == n {
-                    work.set_cross_check_scaling(scaling);
-                }
-                work
-            });
-            return full.solve(f, h, q, p);
+            return self.full_solver().solve(f, h, q, p);
         }
-        let (n, w) = (self.n, 2 * self.n);
-        // the state index of coordinate c's displacement (c) and velocity (n + c)
+        let n = self.n;
         for b in &mut self.blocks {
             let m = b.coordinates.len();
-            let state = |k: usize, c: &[usize]| if k < m { c[k] } else { n + c[k - m] };
             for (r, &i) in b.coordinates.iter().enumerate() {
                 for (c, &j) in b.coordinates.iter().enumerate() {
                     b.f[r * m + c] = f[i * n + j];
                     b.h[r * m + c] = h[i * n + j];
                 }
             }
-            for r in 0..2 * m {
-                for c in 0..2 * m {
-                    b.q[r * 2 * m + c] = q[state(r, &b.coordinates) * w + state(c, &b.coordinates)];
-                }
-            }
+            b.gather_noise(q, n);
             b.work.solve(&b.f, &b.h, &b.q, &mut b.p)?;
         }
         self.scatter(p);
@@ -222,34 +222,30 @@ impl BlockSecondOrder {
             return Err(ResponseError::NotEvaluated);
         }
         if !self.noise_decouples(q) {
-            let n = self.n;
-            let scaling = &self.scaling;
-            let full = self.full.get_or_insert_with(|| {
-                let mut work = SecondOrderWork::new(n);
-                if scaling.len() == n {
-                    work.set_cross_check_scaling(scaling);
-                }
-                work
-            });
-            full.solve(f, h, q, p)?;
+            self.full_solver().solve(f, h, q, p)?;
             // the primal's blocks stay valid for the same f and h; later right-hand sides that
             // couple them reuse this factor
             self.used_full = true;
             return Ok(());
         }
-        let (n, w) = (self.n, 2 * self.n);
         for b in &mut self.blocks {
-            let m = b.coordinates.len();
-            let state = |k: usize, c: &[usize]| if k < m { c[k] } else { n + c[k - m] };
-            for r in 0..2 * m {
-                for c in 0..2 * m {
-                    b.q[r * 2 * m + c] = q[state(r, &b.coordinates) * w + state(c, &b.coordinates)];
-                }
-            }
+            b.gather_noise(q, self.n);
             b.work.solve_again(&b.f, &b.h, &b.q, &mut b.p)?;
         }
         self.scatter(p);
         Ok(())
+    }
+
+    /// The undivided solver, built when first needed.
+    fn full_solver(&mut self) -> &mut SecondOrderWork {
+        let (n, scaling) = (self.n, &self.scaling);
+        self.full.get_or_insert_with(|| {
+            let mut work = SecondOrderWork::new(n);
+            if scaling.len() == n {
+                work.set_cross_check_scaling(scaling);
+            }
+            work
+        })
     }
 
     /// Whether every entry of `q` between two blocks is below [`COUPLING_FLOOR`] of its
