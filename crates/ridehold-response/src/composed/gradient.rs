@@ -125,8 +125,7 @@ impl<V: VehicleModel> Composed<V> {
         let q = self.intensity;
         // G collects tr(dA G^T-pairing): dV += sum_ab dA_ab G_ba
         let mut G = (P * &L) * 2.0;
-        // the delayed pairs: N_tau and the block exponential per delay; e^{A tau} from its
-        // diagonal block
+        // the delayed pairs: the adjoint derivative of e^{A tau} per delay, and e^{A tau}
         let mut exps: Vec<(f64, DMatrix<f64>)> = Vec::new();
         let mut delays: Vec<f64> = self
             .pairs
@@ -137,23 +136,32 @@ impl<V: VehicleModel> Composed<V> {
             })
             .collect();
         delays.dedup_by(|x, y| x.to_bits() == y.to_bits());
+        let a_rows: Vec<f64> = (0..w * w).map(|k| s.a[(k / w, k % w)]).collect();
+        let mut work = crate::expm::ExpmWork::new(w);
+        let mut out = vec![0.0; w * w];
         for &tau in &delays {
-            let mut N = DMatrix::<f64>::zeros(w, w);
+            // N = sum 2q b_j (L b_k)^T (L symmetric), by its factors: the adjoint derivative of
+            // e^{A tau} (`expm/frechet.rs`) gives tau L(A tau, N), what the top-right block of
+            // exp([[A tau, N], [0, A tau]]) times tau gave, at a fraction of the cost
+            let (mut left, mut right) = (Vec::new(), Vec::new());
             for p in &self.pairs {
                 if let NoisePair::Delayed { j, k, delay } = *p {
                     if delay.to_bits() == tau.to_bits() {
-                        N += (s.b.column(j) * s.b.column(k).transpose() * &L) * (2.0 * q);
+                        left.extend(s.b.column(j).iter().map(|v| 2.0 * q * v));
+                        right.extend((&L * s.b.column(k)).iter());
                     }
                 }
             }
-            let mut big = DMatrix::<f64>::zeros(2 * w, 2 * w);
-            let at = &s.a * tau;
-            big.view_mut((0, 0), (w, w)).copy_from(&at);
-            big.view_mut((w, w), (w, w)).copy_from(&at);
-            big.view_mut((0, w), (w, w)).copy_from(&N);
-            let e = crate::expm::expm(&big)?;
-            G += e.view((0, w), (w, w)) * tau;
-            exps.push((tau, e.view((0, 0), (w, w)).into_owned()));
+            work.prepare(&a_rows, tau)?;
+            work.adjoint_frechet(&left, &right, &mut out)?;
+            G += DMatrix::from_row_slice(w, w, &out);
+            work.matrix(&mut out);
+            if !out.iter().all(|v| v.is_finite()) {
+                return Err(ResponseError::NotFinite {
+                    quantity: "the matrix exponential",
+                });
+            }
+            exps.push((tau, DMatrix::from_row_slice(w, w, &out)));
         }
         let exp_of = |tau: f64| -> &DMatrix<f64> {
             &exps
