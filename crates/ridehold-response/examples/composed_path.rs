@@ -1,5 +1,5 @@
 //! The composed engine's weighted value in a loop, for profilers.
-use ridehold_response::{Composed, Correlation, RoadExcitation};
+use ridehold_response::{Composed, Correlation, Index, Measure, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{thesis, VehicleModel};
 
@@ -32,4 +32,19 @@ fn main() {
         "composed weighted value: {:.3} us ({s:.3})",
         t.elapsed().as_secs_f64() * 1e6 / n as f64
     );
+    // with the 4-parameter gradient of the ISO total (the dense route), `composed_path gradient`
+    if std::env::args().any(|a| a == "gradient") {
+        let iso = [(Measure::Index(Index::ComfortIso2631), 1.0)];
+        let m = 5_000;
+        let t = std::time::Instant::now();
+        for i in 0..m {
+            v[0] = values[0] * (1.0 + 1e-6 * (i % 7) as f64);
+            composed.response(std::hint::black_box(&v)).expect("stable");
+            s += composed.gradient(&iso).expect("differentiable").0;
+        }
+        println!(
+            "composed weighted value and gradient: {:.3} us ({s:.3})",
+            t.elapsed().as_secs_f64() * 1e6 / m as f64
+        );
+    }
 }

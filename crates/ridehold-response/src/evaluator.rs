@@ -466,6 +466,12 @@ impl<V: VehicleModel> Evaluator<V> {
         &self.ws.b
     }
 
+    /// $e^{A\tau}b_j$ of every delayed noise pair of the last evaluation, in the order of
+    /// [`Self::noise`]'s delayed pairs (blocks of $2n$).
+    pub(crate) fn delayed_actions(&self) -> &[f64] {
+        &self.ws.phi
+    }
+
     /// The noise pairs of the road's tracks.
     pub(crate) fn noise(&self) -> &[NoisePair] {
         &self.noise

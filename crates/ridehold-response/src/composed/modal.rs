@@ -199,16 +199,24 @@ impl<V: VehicleModel> Composed<V> {
         let w = 2 * n;
         let mut a = vec![0.0; w * w];
         crate::linalg::second_order_state_into(f, h, n, &mut a);
-        let a_matrix = DMatrix::from_row_slice(w, w, &a);
         let b = plant.input_columns();
-        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
-            let bj = DVector::from_column_slice(&b[j * w..(j + 1) * w]);
-            crate::expm::expm_action(&a_matrix, tau, &bj)
-                .map(|v| v.iter().copied().collect())
-                .unwrap_or_else(|_| vec![f64::NAN; w])
-        };
         let p = plant.covariance();
         let pairs = plant.noise();
+        // e^{A tau} b_j as the plant's evaluation formed it, one block per delayed pair
+        let actions = plant.delayed_actions();
+        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
+            pairs
+                .iter()
+                .filter_map(|p| match *p {
+                    NoisePair::Delayed { j, delay, .. } => Some((j, delay)),
+                    NoisePair::Same { .. } => None,
+                })
+                .position(|(jj, d)| jj == j && d.to_bits() == tau.to_bits())
+                .map_or_else(
+                    || vec![f64::NAN; w],
+                    |d| actions[d * w..(d + 1) * w].to_vec(),
+                )
+        };
         let mut weighted = [0.0f64; 3];
         let mut work = Vec::new();
         for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
