@@ -28,7 +28,8 @@ impl ExpmWork {
     ///   prepared powers;
     /// - the balancing and scaling: $G = \tfrac tN DL_r(M,\Gamma)D^{-1}$.
     ///
-    /// About 16 products of $n\times n$ matrices, against the $2n\times2n$ block exponential
+    /// About 12 products of $n\times n$ matrices (three of them with $M$'s structure) and the
+    /// squarings' reversal, against the $2n\times2n$ block exponential
     /// $\exp\begin{bmatrix}At & Et\\ 0 & At\end{bmatrix}$ it replaces (tested against it).
     ///
     /// # Errors
