@@ -352,6 +352,24 @@ impl<V: VehicleModel> Evaluator<V> {
     /// the bit, as [`Self::new`] on the new road, without the preparation (the slopes, the
     /// linearity rule, the solver's structure). A speed sweep does this at each speed.
     ///
+    /// ```
+    /// use ridehold_response::{Correlation, Evaluator, RoadExcitation};
+    /// use ridehold_road::{Iso8608Class, Road};
+    /// use ridehold_vehicle::{thesis, VehicleModel};
+    ///
+    /// let car = thesis::table_5_2_road_holding()?;
+    /// let at = |v: f64| RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed);
+    /// let mut ev = Evaluator::new(&car, &at(10.0)?, &["front.damping", "rear.damping"])?;
+    /// for speed in [10.0, 20.0, 30.0] {
+    ///     ev.set_excitation(&at(speed)?)?;
+    ///     let moved = ev.evaluate(&[1500.0, 2000.0])?;
+    ///     let fresh = Evaluator::new(&car, &at(speed)?, &["front.damping", "rear.damping"])?
+    ///         .evaluate(&[1500.0, 2000.0])?;
+    ///     assert_eq!(moved, fresh);
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
     /// # Errors
     /// [`ResponseError::WhiteRoadOnly`] for a shaped road; [`ResponseError::BadDelay`],
     /// [`ResponseError::OutOfRange`] from the road's tracks.
