@@ -41,6 +41,7 @@ mod linalg;
 pub mod lyapunov;
 mod response;
 mod road_height;
+mod simd;
 mod simulate;
 mod spectra;
 mod spectral;

@@ -1,6 +1,7 @@
 //! Small dense kernels on row-major slices for the hot paths.
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
+use crate::simd::vectorized;
 use crate::ResponseError;
 
 /// LU factorisation with partial pivoting of a row-major $n\times n$ matrix, in place; returns
@@ -22,6 +23,12 @@ pub(crate) fn lu_factor_into(
     n: usize,
     piv: &mut [usize],
 ) -> Result<(), ResponseError> {
+    vectorized!('a; a: &'a mut [f64], n: usize, piv: &'a mut [usize] => Result<(), ResponseError>,
+        lu_factor_any(a, n, piv))
+}
+
+#[inline(always)]
+fn lu_factor_any(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), ResponseError> {
     match n {
         4 => lu_factor_sized(a, 4, piv),
         8 => lu_factor_sized(a, 8, piv),
@@ -39,6 +46,7 @@ pub(crate) fn lu_factor_into(
 /// separate array while every row update runs over the whole row (the eliminated entries are
 /// zeros), a fixed length that the compiler unrolls into full-width vector code (the reduced
 /// Lyapunov system of the half cars: 25 % faster than over the trailing part of each row).
+#[inline(always)]
 fn lu_factor_fixed<const S: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(), ResponseError> {
     let a = &mut a[..S * S];
     let piv = &mut piv[..S];
@@ -141,6 +149,12 @@ pub(crate) fn second_order_state_into(f: &[f64], h: &[f64], n: usize, a: &mut [f
 /// $C = AB$ for row-major $n\times n$ matrices, into `c`: rows of $C$ as contiguous axpys of rows
 /// of $B$, which the compiler vectorises.
 pub(crate) fn matmul_into(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    vectorized!('a; a: &'a [f64], b: &'a [f64], c: &'a mut [f64], n: usize => (),
+        matmul_any(a, b, c, n))
+}
+
+#[inline(always)]
+fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     match n {
         4 => return matmul_fixed::<4>(a, b, c),
         8 => return matmul_fixed::<8>(a, b, c),
@@ -168,6 +182,12 @@ pub(crate) fn matmul_into(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
 /// (`expm.rs`), and any row-major `x`: the top rows are scaled rows of $X$, about half the
 /// work of [`matmul_into`].
 pub(crate) fn matmul_state_left(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
+    vectorized!('a; m: &'a [f64], x: &'a [f64], c: &'a mut [f64], h: usize => (),
+        state_left_any(m, x, c, h))
+}
+
+#[inline(always)]
+fn state_left_any(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_left_fixed::<8>(m, x, c),
         7 => state_left_fixed::<14>(m, x, c),
@@ -196,6 +216,7 @@ fn state_left(m: &[f64], x: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
+#[inline(always)]
 fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
     state_left(m, x, c, W);
 }
@@ -203,6 +224,12 @@ fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
 /// $C = XM$ for `m` of the structure of [`matmul_state_left`]: only the bottom rows of $M$ and the
 /// diagonal of $T$ enter.
 pub(crate) fn matmul_state_right(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
+    vectorized!('a; x: &'a [f64], m: &'a [f64], c: &'a mut [f64], h: usize => (),
+        state_right_any(x, m, c, h))
+}
+
+#[inline(always)]
+fn state_right_any(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_right_fixed::<8>(x, m, c),
         7 => state_right_fixed::<14>(x, m, c),
@@ -227,12 +254,14 @@ fn state_right(x: &[f64], m: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
+#[inline(always)]
 fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
     state_right(x, m, c, W);
 }
 
 /// [`matmul_into`] for a size known at compile time: the row loop unrolls into full-width
 /// vector operations (the state sizes of the bundled models and their block matrices).
+#[inline(always)]
 fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
     let (a, b) = (&a[..S * S], &b[..S * S]);
     for (i, ci) in c[..S * S].chunks_exact_mut(S).enumerate() {
@@ -250,6 +279,11 @@ fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
 /// Cholesky factorisation $P = LL^T$ of a symmetric row-major $n\times n$ matrix, in place (the
 /// lower triangle is overwritten by $L$). Returns whether $P$ is positive definite.
 pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    vectorized!('a; a: &'a mut [f64], n: usize => bool, cholesky_any(a, n))
+}
+
+#[inline(always)]
+fn cholesky_any(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {
@@ -273,6 +307,12 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
 
 /// Solves with a factor from [`lu_factor_into`], in place (specialised like it).
 pub(crate) fn lu_solve(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    vectorized!('a; lu: &'a [f64], piv: &'a [usize], n: usize, b: &'a mut [f64] => (),
+        lu_solve_any(lu, piv, n, b))
+}
+
+#[inline(always)]
+fn lu_solve_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     match n {
         4 => lu_solve_sized(lu, piv, 4, b),
         8 => lu_solve_sized(lu, piv, 8, b),
@@ -306,6 +346,12 @@ fn lu_solve_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
 /// `out` is column $k$ of the factor, contiguous) with the reciprocals of the pivots on the
 /// diagonal.
 pub(crate) fn lu_columns_into(lu: &[f64], n: usize, out: &mut [f64]) {
+    vectorized!('a; lu: &'a [f64], n: usize, out: &'a mut [f64] => (),
+        lu_columns_any(lu, n, out))
+}
+
+#[inline(always)]
+fn lu_columns_any(lu: &[f64], n: usize, out: &mut [f64]) {
     match n {
         16 => return lu_columns_fixed::<16>(lu, out),
         9 => return lu_columns_fixed::<9>(lu, out),
@@ -324,6 +370,7 @@ pub(crate) fn lu_columns_into(lu: &[f64], n: usize, out: &mut [f64]) {
 }
 
 /// [`lu_columns_into`] for a size known at compile time (unrolled: a third of the time).
+#[inline(always)]
 fn lu_columns_fixed<const S: usize>(lu: &[f64], out: &mut [f64]) {
     let (lu, out) = (&lu[..S * S], &mut out[..S * S]);
     for (j, col) in out.chunks_exact_mut(S).enumerate() {
@@ -339,6 +386,12 @@ fn lu_columns_fixed<const S: usize>(lu: &[f64], out: &mut [f64]) {
 /// dependent additions and of divisions), for the reduced Lyapunov systems solved twice per
 /// evaluation (specialised for their sizes: 4, 9, 16 and 49 unknowns).
 pub(crate) fn lu_solve_columns(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    vectorized!('a; lut: &'a [f64], piv: &'a [usize], n: usize, b: &'a mut [f64] => (),
+        lu_solve_columns_any(lut, piv, n, b))
+}
+
+#[inline(always)]
+fn lu_solve_columns_any(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     match n {
         4 => lu_solve_columns_sized(lut, piv, 4, b),
         9 => lu_solve_columns_sized(lut, piv, 9, b),
@@ -381,6 +434,12 @@ fn lu_solve_columns_sized(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
 /// [`lu_factor_into`], in place: every step is an axpy across a whole row of $B$, so the solve is
 /// vectorised and free of the dependency chains of one right-hand side at a time.
 pub(crate) fn lu_solve_rows(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    vectorized!('a; lu: &'a [f64], piv: &'a [usize], n: usize, b: &'a mut [f64] => (),
+        lu_solve_rows_any(lu, piv, n, b))
+}
+
+#[inline(always)]
+fn lu_solve_rows_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     let (lu, piv, b) = (&lu[..n * n], &piv[..n], &mut b[..n * n]);
     for (k, &p) in piv.iter().enumerate() {
         if p != k {
@@ -442,127 +501,4 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    /// The structured products against the dense one, on a matrix of the structure.
-    #[test]
-    fn state_products_match_dense() {
-        for h in [4, 7, 3] {
-            let w = 2 * h;
-            let mut m = vec![0.0; w * w];
-            for i in 0..h {
-                m[i * w + h + i] = 0.5 + i as f64;
-            }
-            for k in h * w..w * w {
-                m[k] = ((k * 31) % 17) as f64 - 8.0;
-            }
-            let x: Vec<f64> = (0..w * w).map(|k| ((k * 13) % 11) as f64 - 5.0).collect();
-            let (mut dense, mut fast) = (vec![0.0; w * w], vec![0.0; w * w]);
-            let close = |a: &[f64], b: &[f64]| {
-                a.iter()
-                    .zip(b)
-                    .all(|(x, y)| (x - y).abs() <= 1e-13 * (1.0 + x.abs()))
-            };
-            matmul_into(&m, &x, &mut dense, w);
-            matmul_state_left(&m, &x, &mut fast, h);
-            assert!(close(&dense, &fast), "M X, h = {h}");
-            matmul_into(&x, &m, &mut dense, w);
-            matmul_state_right(&x, &m, &mut fast, h);
-            assert!(close(&dense, &fast), "X M, h = {h}");
-        }
-    }
-
-    /// The column-oriented solve against the row-oriented one on a matrix needing pivots.
-    #[test]
-    fn column_solve_matches_row_solve() {
-        for n in [4, 9, 16, 5] {
-            let a: Vec<f64> = (0..n * n)
-                .map(|k| {
-                    (((k * 7919) % 23) as f64 - 11.0) + if k % (n + 1) == 0 { 0.1 } else { 0.0 }
-                })
-                .collect();
-            let mut lu = a.clone();
-            let mut piv = vec![0; n];
-            lu_factor_into(&mut lu, n, &mut piv).unwrap();
-            let mut lut = vec![0.0; n * n];
-            lu_columns_into(&lu, n, &mut lut);
-            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-            let (mut x, mut y) = (b.clone(), b.clone());
-            lu_solve(&lu, &piv, n, &mut x);
-            lu_solve_columns(&lut, &piv, n, &mut y);
-            for i in 0..n {
-                let residual: f64 = (0..n).map(|j| a[i * n + j] * y[j]).sum::<f64>() - b[i];
-                assert!(residual.abs() < 1e-12, "n = {n}: residual {residual:e}");
-                assert!((x[i] - y[i]).abs() < 1e-12 * (1.0 + x[i].abs()), "n = {n}");
-            }
-        }
-    }
-
-    use super::*;
-
-    #[test]
-    fn lu_solves_with_pivoting() {
-        // Needs row swaps at every step.
-        let a = [
-            0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1e-3, 0.5, 4.0, 2.0, 1.0, 7.0, 0.0, 1.0,
-        ];
-        let x = [1.0, -2.0, 3.0, 0.5];
-        let mut b = [0.0; 4];
-        for r in 0..4 {
-            b[r] = (0..4).map(|c| a[r * 4 + c] * x[c]).sum();
-        }
-        let mut lu = a;
-        let piv = lu_factor(&mut lu, 4).unwrap();
-        lu_solve(&lu, &piv, 4, &mut b);
-        for k in 0..4 {
-            assert!((b[k] - x[k]).abs() < 1e-13, "{b:?}");
-        }
-        let mut singular = [1.0, 2.0, 2.0, 4.0];
-        assert!(matches!(
-            lu_factor(&mut singular, 2),
-            Err(ResponseError::Singular)
-        ));
-    }
-
-    #[test]
-    fn matmul_and_cholesky() {
-        let a = [1.0, 2.0, 0.0, -1.0, 3.0, 1.0, 2.0, 0.5, 4.0];
-        let b = [0.5, 1.0, -2.0, 0.0, 1.0, 3.0, 1.0, -1.0, 2.0];
-        let mut c = [0.0; 9];
-        matmul_into(&a, &b, &mut c, 3);
-        // the fixed-size kernel agrees with the general one
-        let a4: Vec<f64> = (0..16).map(|k| (k as f64 * 0.7).sin()).collect();
-        let b4: Vec<f64> = (0..16).map(|k| (k as f64 * 1.3).cos()).collect();
-        let mut c4 = [0.0; 16];
-        matmul_into(&a4, &b4, &mut c4, 4);
-        for i in 0..4 {
-            for j in 0..4 {
-                let want: f64 = (0..4).map(|k| a4[i * 4 + k] * b4[k * 4 + j]).sum();
-                assert!((c4[i * 4 + j] - want).abs() < 1e-14);
-            }
-        }
-        for i in 0..3 {
-            for j in 0..3 {
-                let want: f64 = (0..3).map(|k| a[i * 3 + k] * b[k * 3 + j]).sum();
-                assert!((c[i * 3 + j] - want).abs() < 1e-14);
-            }
-        }
-        // P = A A^T + I is positive definite; L L^T reproduces it.
-        let mut p = [0.0; 9];
-        for i in 0..3 {
-            for j in 0..3 {
-                p[i * 3 + j] = (0..3).map(|k| a[i * 3 + k] * a[j * 3 + k]).sum::<f64>()
-                    + if i == j { 1.0 } else { 0.0 };
-            }
-        }
-        let mut l = p;
-        assert!(cholesky_in_place(&mut l, 3));
-        for i in 0..3 {
-            for j in 0..=i {
-                let llt: f64 = (0..=j).map(|k| l[i * 3 + k] * l[j * 3 + k]).sum();
-                assert!((llt - p[i * 3 + j]).abs() < 1e-12 * p[i * 3 + i]);
-            }
-        }
-        let mut indefinite = [1.0, 2.0, 2.0, 1.0];
-        assert!(!cholesky_in_place(&mut indefinite, 2));
-    }
-}
+mod tests;
