@@ -326,7 +326,7 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         .collect();
     let iso = front[0].iso2631_total.is_some();
     let mut out = format!(
-        "weight,j1,j2,{}{},converged",
+        "weight,j1,j2,{}{},converged,degenerate",
         if iso { "iso2631_total," } else { "" },
         names.join(",")
     );
@@ -337,13 +337,14 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
     for p in &front {
         let vals: Vec<String> = p.parameters.iter().map(|(_, v)| format!("{v}")).collect();
         out += &format!(
-            "{},{},{},{}{},{}",
+            "{},{},{},{}{},{},{}",
             p.weight,
             p.j1,
             p.j2,
             p.iso2631_total.map_or(String::new(), |t| format!("{t},")),
             vals.join(","),
-            p.converged
+            p.converged,
+            p.degenerate.is_some()
         );
         for w in &p.design.wheels {
             out += &format!(",{},{}", w.suspension_deflection_rms, w.tyre_load_ratio);

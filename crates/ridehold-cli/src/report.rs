@@ -253,7 +253,7 @@ pub fn pareto_json(front: &[ridehold_optim::ParetoPoint], initial: &DesignSummar
     let v: Vec<Value> = front
         .iter()
         .map(|p| {
-            let mut v = json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "constraints": p.constraints, "design": summary_json(&p.design)});
+            let mut v = json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "on_bound": p.on_bound, "degenerate": p.degenerate, "constraints": p.constraints, "design": summary_json(&p.design)});
             if let Some(t) = p.iso2631_total {
                 v["iso2631_total"] = json!(t);
             }

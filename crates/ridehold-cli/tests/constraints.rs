@@ -227,3 +227,51 @@ fn params_lists_every_parameter_with_unit_and_marks_the_design_ones() {
         "ridehold params FILE",
     );
 }
+
+/// A Pareto point whose spring collapses under the comfort weight is flagged (CSV column and
+/// JSON advice), and a floor on that spring cures it.
+#[test]
+fn pareto_points_with_collapsed_springs_are_flagged() {
+    let car = example("full-car");
+    let front = json(&run(&["pareto", &car, "--points", "4", "--json"]));
+    let points = front["points"].as_array().unwrap();
+    // the road-holding end is proper; further on the front spring goes to 0
+    assert!(points[0]["degenerate"].is_null(), "{}", points[0]);
+    let flagged: Vec<&serde_json::Value> = points
+        .iter()
+        .filter(|p| !p["degenerate"].is_null())
+        .collect();
+    assert!(!flagged.is_empty(), "{front}");
+    for p in &flagged {
+        assert!(p["weight"].as_f64().unwrap() > 0.0);
+        assert!(p["degenerate"].as_str().unwrap().contains("--min"), "{p}");
+        assert!(p["on_bound"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().ends_with("spring_stiffness")));
+    }
+    let csv = String::from_utf8(run(&["pareto", &car, "--points", "4"]).stdout).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "degenerate").unwrap();
+    let marked = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(col) == Some("true"))
+        .count();
+    assert_eq!(marked, flagged.len());
+    // a floor on the front spring: no point is degenerate, and every one converges
+    let floored = json(&run(&[
+        "pareto",
+        &car,
+        "--points",
+        "4",
+        "--min",
+        "front.spring_stiffness=10000",
+        "--json",
+    ]));
+    for p in floored["points"].as_array().unwrap() {
+        assert!(p["degenerate"].is_null(), "{p}");
+        assert_eq!(p["converged"], true, "{p}");
+    }
+}

@@ -280,12 +280,13 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .map(|n| Ok((n.clone(), best.parameter(n)?)))
         .collect::<Result<_, OptimError>>()?;
     let on_bound = on_bound(&parameters, &transforms, &start);
+    let comfort = matches!(options.index, Index::Comfort | Index::ComfortIso2631);
     let ratios = parameters
         .iter()
         .zip(&qcm_values)
         .map(|((n, v), q)| (n.clone(), v / q))
         .collect();
-    let degenerate = degenerate(vehicle, options, &on_bound);
+    let degenerate = degenerate(vehicle, options, comfort, &on_bound);
     let own: Vec<f64> = names
         .iter()
         .map(|n| vehicle.parameter(n))
@@ -320,7 +321,11 @@ pub(crate) fn optimise_with<V: VehicleModel>(
 /// The varied parameters that end on a bound: within 0.1 % of a given bound, or, for the implicit
 /// lower bound 0 of a rate, within 0.1 % of their start, or of 1 for a start at 0 (the
 /// optimiser's log parameter ran away towards 0).
-fn on_bound(parameters: &[(String, f64)], transforms: &[Transform], start: &[f64]) -> Vec<String> {
+pub(crate) fn on_bound(
+    parameters: &[(String, f64)],
+    transforms: &[Transform],
+    start: &[f64],
+) -> Vec<String> {
     parameters
         .iter()
         .zip(transforms)
@@ -340,12 +345,16 @@ fn on_bound(parameters: &[(String, f64)], transforms: &[Transform], start: &[f64
         .collect()
 }
 
-/// Why an optimum is degenerate, with the advice: a comfort optimum whose springs collapse to 0
-/// without a travel constraint ($J_1 \to 0$ as the springs and dampers go to 0 while the travel
-/// grows without bound), or an anti-roll bar that goes to 0.
-fn degenerate<V: VehicleModel>(
+/// Why an optimum is degenerate, with the advice: an optimum of an objective with a comfort term
+/// (`comfort`: $J_1$ or the ISO 2631-1 total, alone or in a Pareto point's weighted sum) whose
+/// springs collapse to 0 (the comfort index falls towards 0 as the springs and dampers go to 0
+/// while the travel grows without bound; under a travel limit the dampers may hold the travel
+/// while a spring still goes to 0), or an anti-roll bar that goes to 0. A rate on a lower bound
+/// the user gave is not degenerate.
+pub(crate) fn degenerate<V: VehicleModel>(
     vehicle: &V,
     options: &Options,
+    comfort: bool,
     on_bound: &[String],
 ) -> Option<String> {
     let limits_travel = options.constraints.iter().any(|c| {
@@ -365,18 +374,30 @@ fn degenerate<V: VehicleModel>(
         .filter(|n| n.ends_with("spring_stiffness") && collapsed(n))
         .collect();
     let wheel = vehicle.contacts().first().map_or("front", |c| c.wheel);
-    if options.index == Index::Comfort && !springs.is_empty() && !limits_travel {
-        return Some(format!(
-            "degenerate: {} went to 0; J1 falls towards 0 as the springs and dampers soften while \
-             the suspension travel grows without bound; add a travel limit such as \
-             --constraint 'suspension_deflection.{wheel}<=0.03' (3 sigma within a 90 mm bump-stop \
-             clearance)",
-            springs
-                .iter()
-                .map(|s| s.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
+    if comfort && !springs.is_empty() {
+        let names = springs
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join(", ");
+        let bound = format!("--min {}=VALUE", springs[0]);
+        return Some(if limits_travel {
+            // the dampers can hold the travel while a spring still goes to 0 (the full car's
+            // front spring under a limit on the front travel)
+            format!(
+                "degenerate: {names} went to 0 although the travel is limited: the dampers hold \
+                 the travel and the comfort index still falls as the spring softens; give the \
+                 spring a lower bound such as {bound} (from the static sag you accept: the \
+                 corner's sprung weight over the sag)"
+            )
+        } else {
+            format!(
+                "degenerate: {names} went to 0; the comfort index falls towards 0 as the springs \
+                 and dampers soften while the suspension travel grows without bound; add a \
+                 travel limit such as --constraint 'suspension_deflection.{wheel}<=0.03' (3 sigma \
+                 within a 90 mm bump-stop clearance) or a lower bound such as {bound}"
+            )
+        });
     }
     let bars: Vec<&String> = on_bound
         .iter()

@@ -8,6 +8,7 @@ use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::ConstraintReport;
+use crate::optimise::{degenerate, on_bound};
 use crate::problem::{parameter_values, respond, transforms, vehicle_at, Objective, Setup};
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
@@ -30,6 +31,13 @@ pub struct ParetoPoint {
     pub parameters: Vec<(String, f64)>,
     /// Whether L-BFGS reported convergence (and, with constraints, the KKT conditions hold).
     pub converged: bool,
+    /// The varied parameters that end on a bound (as [`crate::Optimum::on_bound`], the
+    /// road-holding optimum at the front's $w = 0$ end standing for the start).
+    pub on_bound: Vec<String>,
+    /// Why the point is degenerate, with advice (as [`crate::Optimum::degenerate`]: a spring
+    /// gone to 0 under a comfort weight $w > 0$ without a travel limit, or a bar gone to 0);
+    /// `None` when it is not.
+    pub degenerate: Option<String>,
     /// The constraints at the point.
     pub constraints: Vec<ConstraintReport>,
     /// Per-wheel travel and tyre-load ratio at the point.
@@ -68,6 +76,7 @@ pub fn pareto_front<V: VehicleModel>(
     let r = respond(&anchor.vehicle, excitation, comfort)?;
     let (r1, r2) = (comfort.of(&r), r.j2);
     let names: Vec<String> = anchor.parameters.iter().map(|(n, _)| n.clone()).collect();
+    let anchor_values: Vec<f64> = anchor.parameters.iter().map(|(_, v)| *v).collect();
     let transforms = transforms(&names, &options.bounds)?;
     let mut x: Vec<f64> = anchor
         .parameters
@@ -100,10 +109,12 @@ pub fn pareto_front<V: VehicleModel>(
         // by the engine that found the point (the same rounding as the optimisation's own
         // evaluations) on the second-order path
         let rr = setup.respond_at(&parameter_values(&transforms, &x), comfort)?;
-        let parameters = names
+        let parameters: Vec<(String, f64)> = names
             .iter()
             .map(|n| Ok((n.clone(), v.parameter(n)?)))
             .collect::<Result<_, OptimError>>()?;
+        let on_bound = on_bound(&parameters, &transforms, &anchor_values);
+        let degenerate = degenerate(vehicle, options, w > 0.0, &on_bound);
         out.push(ParetoPoint {
             weight: w,
             j1: rr.j1,
@@ -111,6 +122,8 @@ pub fn pareto_front<V: VehicleModel>(
             iso2631_total: rr.iso2631.as_ref().map(|w| w.total),
             parameters,
             converged,
+            on_bound,
+            degenerate,
             constraints: reports(&options.constraints, &solved.multipliers, &rr),
             design: DesignSummary::new(&v, &rr),
         });

@@ -138,8 +138,13 @@ fn an_infeasible_problem_names_the_constraint() {
     }
 }
 
+/// Free springs for comfort collapse to 0. A travel limit does not stop them: on a white road
+/// velocity the travel depends on the dampers alone (the quarter car's
+/// `suspension_deflection_variance`, $q(m_s+m_u)/(2c_s)$), so the limit raises the dampers and
+/// the springs still go to 0, flagged with the advice of a lower bound. A floor on the springs,
+/// the user's choice, makes the optimum proper.
 #[test]
-fn free_springs_for_comfort_are_flagged_degenerate_and_a_travel_limit_cures_it() {
+fn free_springs_for_comfort_are_flagged_degenerate_even_under_a_travel_limit() {
     let car = thesis::table_5_2_road_holding().unwrap();
     let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
     let mut o = Options::new(Index::Comfort);
@@ -160,9 +165,42 @@ fn free_springs_for_comfort_are_flagged_degenerate_and_a_travel_limit_cures_it()
         Constraint::new(&car, "suspension_deflection.rear", 0.02).unwrap(),
     ];
     let limited = optimise(&car, &ex, &o).unwrap();
-    assert!(limited.degenerate.is_none(), "{:?}", limited.degenerate);
     assert!(limited.converged);
-    assert!(limited.design.j1 > 0.1);
+    for w in &limited.design.wheels {
+        assert!(w.suspension_deflection_rms <= 0.02 * (1.0 + 1e-6), "{w:?}");
+    }
+    // the springs still collapse (below 1 N/m, against about 1e4 N/m at the road-holding
+    // optimum), and the report says so and asks for a floor
+    let spring = |o: &ridehold_optim::Optimum<_>, n: &str| {
+        o.parameters.iter().find(|(m, _)| m == n).unwrap().1
+    };
+    assert!(spring(&limited, "front.spring_stiffness") < 1.0);
+    assert!(spring(&limited, "rear.spring_stiffness") < 1.0);
+    let why = limited.degenerate.as_deref().unwrap_or("");
+    assert!(
+        why.contains("although the travel is limited") && why.contains("--min"),
+        "{why}"
+    );
+    // a floor on the springs of the user's choice (2 kN/m, about a quarter of the road-holding
+    // optimum's front spring): the springs rest on it, and the optimum is not degenerate
+    let floor = 2000.0;
+    o.bounds = ["front.spring_stiffness", "rear.spring_stiffness"]
+        .iter()
+        .map(|n| {
+            (
+                n.to_string(),
+                ridehold_optim::Bounds {
+                    min: Some(floor),
+                    max: None,
+                },
+            )
+        })
+        .collect();
+    let floored = optimise(&car, &ex, &o).unwrap();
+    assert!(floored.converged);
+    assert!(floored.degenerate.is_none(), "{:?}", floored.degenerate);
+    assert!(spring(&floored, "front.spring_stiffness") >= floor);
+    assert!(floored.design.j1 > limited.design.j1);
 }
 
 #[test]

@@ -46,6 +46,12 @@ proptest! {
             // Different algorithms on a 4x4 system: agreement to ~1e-9 relative.
             prop_assert!((r.j1 / qc::comfort_index(&p, q) - 1.0).abs() < 1e-9, "{s:?} J1");
             prop_assert!((r.j2 / qc::road_holding_index(&p, q) - 1.0).abs() < 1e-9, "{s:?} J2");
+            // the working space: the damper's alone (the same agreement as the indices)
+            let travel = r.wheels[0].suspension_deflection_rms.powi(2);
+            prop_assert!(
+                (travel / qc::suspension_deflection_variance(&p, q) - 1.0).abs() < 1e-9,
+                "{s:?} travel"
+            );
         }
     }
 

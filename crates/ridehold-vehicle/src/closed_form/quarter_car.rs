@@ -17,6 +17,20 @@ pub fn road_holding_index(p: &QuarterCarParameters, q: f64) -> f64 {
     (q * num / (2.0 * cs * ms * ms)).sqrt()
 }
 
+/// Suspension-deflection variance $\sigma^2_{z_s - z_u} = q\,\dfrac{m_s+m_u}{2c_s}$ \[m$^2$\] on a
+/// white road velocity of intensity $q$ (beyond the thesis, which gives no working-space form).
+///
+/// Derived from the quarter car's Lyapunov equation in the state
+/// $(z_s - z_u,\ z_u - r,\ \dot z_s,\ \dot z_u)$, and tested against the numerics. It depends
+/// on the damper alone, not on the spring or the tyre. So a limit on the RMS travel bounds $c_s$
+/// below, $c_s \ge q(m_s+m_u)/(2\sigma^2_{max})$, and leaves $J_1^2$ of Eq. (3.16) falling
+/// as $k_s^2$: under any travel limit the comfort-optimal spring is still 0. Only a floor on the
+/// spring itself makes comfort well posed, as chapter 5 does with $k = \pi^2m_s$ (Eq. 5.24).
+pub fn suspension_deflection_variance(p: &QuarterCarParameters, q: f64) -> f64 {
+    let (ms, mu, _, _, cs) = unpack(p);
+    q * (ms + mu) / (2.0 * cs)
+}
+
 /// Comfort-optimal stiffness $k^*_{s,J_1} = 0$, Eq. (3.29): $J_1$ falls monotonically as
 /// $k_s \to 0$, so it is not a design answer; the damping below is.
 pub fn comfort_optimal_stiffness() -> f64 {
