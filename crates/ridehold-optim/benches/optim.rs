@@ -4,12 +4,66 @@
 //! against a baseline
 //! measured in the same run (one evaluation with gradient).
 
+use std::cell::Cell;
+
+use argmin::core::{CostFunction, Error, Executor, Gradient};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use ridehold_optim::studies::speed_sweep;
 use ridehold_optim::{optimise, Options};
 use ridehold_response::{index_gradient, Correlation, Index, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::thesis;
+
+/// A 4-parameter problem whose cost is negligible, $\sum_i (i + 1)(x_i - 1)^2 + x_i^4/10$: what
+/// argmin's L-BFGS costs per evaluation by itself (its vectors, states and line-search executors).
+struct Quartic {
+    evaluations: Cell<u64>,
+}
+
+impl CostFunction for Quartic {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        Ok(x.iter()
+            .enumerate()
+            .map(|(i, v)| (1.0 + i as f64) * (v - 1.0).powi(2) + 0.1 * v.powi(4))
+            .sum())
+    }
+}
+
+impl Gradient for Quartic {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, x: &Vec<f64>) -> Result<Vec<f64>, Error> {
+        Ok(x.iter()
+            .enumerate()
+            .map(|(i, v)| 2.0 * (1.0 + i as f64) * (v - 1.0) + 0.4 * v.powi(3))
+            .collect())
+    }
+}
+
+/// L-BFGS with the library's settings (memory 8, More-Thuente, the same tolerances) on
+/// [`Quartic`]; returns the number of cost evaluations.
+fn argmin_alone() -> u64 {
+    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
+        .with_tolerance_grad(1e-7)
+        .unwrap()
+        .with_tolerance_cost(1e-13)
+        .unwrap();
+    let result = Executor::new(
+        Quartic {
+            evaluations: Cell::new(0),
+        },
+        solver,
+    )
+    .configure(|s| s.param(vec![0.5, 0.9, 1.2, 0.7]).max_iters(100))
+    .run()
+    .unwrap();
+    result.problem.problem.map_or(0, |p| p.evaluations.get())
+}
 
 fn bench(c: &mut Criterion) {
     let t52 = thesis::table_5_2(10e3, 1500.0, 10e3, 1500.0).unwrap();
@@ -26,6 +80,15 @@ fn bench(c: &mut Criterion) {
         "rear.damping",
     ];
     let mut g = c.benchmark_group("optimiser");
+    // argmin's own cost per evaluation, the floor under the sweep's cost per evaluation
+    eprintln!(
+        "argmin L-BFGS alone: {} cost evaluations per run",
+        argmin_alone()
+    );
+    g.bench_function(
+        "argmin L-BFGS alone on a 4-parameter quartic (its cost negligible)",
+        |b| b.iter(argmin_alone),
+    );
     g.bench_function(
         "baseline: one J2 evaluation with its 4-parameter gradient",
         |b| b.iter(|| index_gradient(black_box(&t52), &ex, Index::RoadHolding, &names).unwrap()),
