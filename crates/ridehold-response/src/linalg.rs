@@ -393,9 +393,9 @@ pub(crate) fn lu_solve_columns(lut: &[f64], piv: &[usize], n: usize, b: &mut [f6
 #[inline(always)]
 fn lu_solve_columns_any(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     match n {
-        4 => lu_solve_columns_sized(lut, piv, 4, b),
-        9 => lu_solve_columns_sized(lut, piv, 9, b),
-        16 => lu_solve_columns_sized(lut, piv, 16, b),
+        4 => lu_solve_columns_4(lut, piv, b),
+        9 => lu_solve_columns_9(lut, piv, b),
+        16 => lu_solve_columns_16(lut, piv, b),
         49 => lu_solve_columns_sized(lut, piv, 49, b),
         _ => lu_solve_columns_sized(lut, piv, n, b),
     }
@@ -429,6 +429,59 @@ fn lu_solve_columns_sized(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
         }
     }
 }
+
+/// The forward substitution of [`lu_solve_columns_sized`] for `$s` unknowns, one step per
+/// listed constant column.
+macro_rules! forward_steps {
+    ($x:ident, $lut:ident, $s:literal; $($k:literal)*) => {$(
+        let bk = $x[$k];
+        if bk != 0.0 {
+            for i in ($k + 1)..$s {
+                $x[i] -= $lut[$k * $s + i] * bk;
+            }
+        }
+    )*};
+}
+
+/// The back substitution of [`lu_solve_columns_sized`] for `$s` unknowns, one step per listed
+/// constant column.
+macro_rules! backward_steps {
+    ($x:ident, $lut:ident, $s:literal; $($k:literal)*) => {$(
+        let bk = $x[$k] * $lut[$k * $s + $k];
+        $x[$k] = bk;
+        if bk != 0.0 {
+            for i in 0..$k {
+                $x[i] -= $lut[$k * $s + i] * bk;
+            }
+        }
+    )*};
+}
+
+/// [`lu_solve_columns_sized`] at the sizes of the bundled models' reduced systems (16 unknowns
+/// for the half cars and the full car's bounce-pitch block, 9 for its roll-warp block, 4 for
+/// the quarter car) with every step written out, so that the unknowns stay in registers: the
+/// same operations in the same order (to the bit, tested), 185 ns to 107 ns for 16 unknowns.
+macro_rules! unrolled_column_solve {
+    ($name:ident, $s:literal; $($k:literal)*; $($r:literal)*) => {
+        #[inline(always)]
+        fn $name(lut: &[f64], piv: &[usize], b: &mut [f64]) {
+            let lut = &lut[..$s * $s];
+            let mut x = [0.0; $s];
+            x.copy_from_slice(&b[..$s]);
+            for (k, &p) in piv[..$s].iter().enumerate() {
+                x.swap(k, p);
+            }
+            forward_steps!(x, lut, $s; $($k)*);
+            backward_steps!(x, lut, $s; $($r)*);
+            b[..$s].copy_from_slice(&x);
+        }
+    };
+}
+
+unrolled_column_solve!(lu_solve_columns_16, 16;
+    0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15; 15 14 13 12 11 10 9 8 7 6 5 4 3 2 1 0);
+unrolled_column_solve!(lu_solve_columns_9, 9; 0 1 2 3 4 5 6 7 8; 8 7 6 5 4 3 2 1 0);
+unrolled_column_solve!(lu_solve_columns_4, 4; 0 1 2 3; 3 2 1 0);
 
 /// Solves $AX = B$ for a row-major $n\times n$ right-hand side `b` with a factor from
 /// [`lu_factor_into`], in place: every step is an axpy across a whole row of $B$, so the solve is

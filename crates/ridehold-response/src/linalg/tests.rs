@@ -214,3 +214,27 @@ fn vectorised_kernels_agree_to_the_bit() {
         assert!(same_bits(&fast, &base), "X M, h = {h}");
     }
 }
+
+/// The written-out column solves (4, 9 and 16 unknowns) against the loops they unroll, to the
+/// bit, with and without zeros in the right-hand side (the skipped steps).
+#[test]
+fn unrolled_column_solves_equal_the_loops() {
+    for n in [4, 9, 16] {
+        let a = mixed(n * n, 11 + n as u64);
+        let mut lu = a.clone();
+        let mut piv = vec![0; n];
+        lu_factor_into(&mut lu, n, &mut piv).unwrap();
+        let mut lut = vec![0.0; n * n];
+        lu_columns_into(&lu, n, &mut lut);
+        let mut sparse = mixed(n, 13);
+        for i in (0..n).step_by(3) {
+            sparse[i] = 0.0;
+        }
+        for b in [mixed(n, 12), sparse] {
+            let (mut x, mut y) = (b.clone(), b.clone());
+            lu_solve_columns(&lut, &piv, n, &mut x);
+            lu_solve_columns_sized(&lut, &piv, n, &mut y);
+            assert!(same_bits(&x, &y), "n = {n}");
+        }
+    }
+}
