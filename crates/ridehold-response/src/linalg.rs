@@ -463,6 +463,8 @@ macro_rules! backward_steps {
 /// same operations in the same order (to the bit, tested), 185 ns to 107 ns for 16 unknowns.
 macro_rules! unrolled_column_solve {
     ($name:ident, $s:literal; $($k:literal)*; $($r:literal)*) => {
+        // the last column's forward step (and the first's backward one) has nothing below (above)
+        #[allow(clippy::reversed_empty_ranges)]
         #[inline(always)]
         fn $name(lut: &[f64], piv: &[usize], b: &mut [f64]) {
             let lut = &lut[..$s * $s];
