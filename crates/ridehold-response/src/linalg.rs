@@ -495,6 +495,19 @@ pub(crate) fn lu_solve_rows(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) 
 
 #[inline(always)]
 fn lu_solve_rows_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    // the sizes of the bundled models' exponentials (the half cars' 8 states, the full car's
+    // blocks of 8 and 6 and its 14): constant lengths the compiler unrolls
+    match n {
+        8 => lu_solve_rows_sized(lu, piv, 8, b),
+        6 => lu_solve_rows_sized(lu, piv, 6, b),
+        14 => lu_solve_rows_sized(lu, piv, 14, b),
+        4 => lu_solve_rows_sized(lu, piv, 4, b),
+        _ => lu_solve_rows_sized(lu, piv, n, b),
+    }
+}
+
+#[inline(always)]
+fn lu_solve_rows_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     let (lu, piv, b) = (&lu[..n * n], &piv[..n], &mut b[..n * n]);
     for (k, &p) in piv.iter().enumerate() {
         if p != k {

@@ -238,3 +238,19 @@ fn unrolled_column_solves_equal_the_loops() {
         }
     }
 }
+
+/// The row solve at the specialised sizes against the same code at a size unknown to the
+/// compiler, to the bit.
+#[test]
+fn specialised_row_solves_equal_the_general_one() {
+    for n in [4, 6, 8, 14] {
+        let mut lu = mixed(n * n, 21 + n as u64);
+        let mut piv = vec![0; n];
+        lu_factor_into(&mut lu, n, &mut piv).unwrap();
+        let b = mixed(n * n, 22);
+        let (mut x, mut y) = (b.clone(), b);
+        lu_solve_rows(&lu, &piv, n, &mut x);
+        lu_solve_rows_sized(&lu, &piv, std::hint::black_box(n), &mut y);
+        assert!(same_bits(&x, &y), "n = {n}");
+    }
+}
