@@ -29,6 +29,7 @@
 
 mod constraints;
 mod error;
+mod minimise;
 mod optimise;
 mod pareto;
 mod problem;

@@ -10,9 +10,8 @@ use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
-use crate::problem::{
-    respond, transforms, Engine, Objective, Setup, Transform, GRADIENT_TOLERANCE,
-};
+use crate::minimise::GRADIENT_TOLERANCE;
+use crate::problem::{respond, transforms, Engine, Objective, Setup, Transform};
 use crate::qcm::qcm_optimum;
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;

@@ -8,7 +8,8 @@ use ridehold_vehicle::VehicleModel;
 use crate::constraints::{
     Constraint, ConstraintReport, Penalty, ACTIVE, FEASIBILITY, MAX_PENALTY, OUTER_ITERATIONS,
 };
-use crate::problem::{minimise, Cached, Problem};
+use crate::minimise::minimise;
+use crate::problem::{Cached, Problem};
 use crate::OptimError;
 
 /// What [`solve`] found.
