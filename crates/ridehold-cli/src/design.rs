@@ -218,7 +218,7 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
             .collect()
     };
     let mut out = format!(
-        "speed,j,{},qcm_j,qcm_penalty,converged,j1,j2,{}\n",
+        "speed,j,{},qcm_j,qcm_penalty,converged,degenerate,j1,j2,{}\n",
         names.join(","),
         wheel_columns(&points[0].optimum.design).join(",")
     );
@@ -230,13 +230,14 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
             .map(|(_, v)| format!("{v}"))
             .collect();
         out += &format!(
-            "{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{}\n",
             p.speed,
             p.optimum.j,
             vals.join(","),
             p.optimum.qcm.j,
             p.optimum.qcm.penalty,
             p.optimum.converged,
+            p.optimum.degenerate.is_some(),
             summary_csv(&p.optimum.design)
         );
     }

@@ -275,3 +275,32 @@ fn pareto_points_with_collapsed_springs_are_flagged() {
         assert_eq!(p["converged"], true, "{p}");
     }
 }
+
+/// The sweep's CSV flags the speeds whose optimum is degenerate: every speed of a free comfort
+/// sweep, no speed of a road-holding one.
+#[test]
+fn sweep_csv_flags_degenerate_optima() {
+    let pitch = example("table-5-2-pitch");
+    let [v, list] = vary_all();
+    let column = |objective: &str| -> Vec<String> {
+        let out = run(&[
+            "sweep",
+            &pitch,
+            "--objective",
+            objective,
+            v,
+            list,
+            "--speeds",
+            "20:22:1",
+        ]);
+        let text = String::from_utf8(out.stdout).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "degenerate").unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(col).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(column("comfort"), ["true", "true", "true"]);
+    assert_eq!(column("road-holding"), ["false", "false", "false"]);
+}
