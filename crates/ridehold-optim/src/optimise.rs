@@ -392,9 +392,12 @@ pub(crate) fn degenerate<V: VehicleModel>(
         } else {
             format!(
                 "degenerate: {names} went to 0; the comfort index falls towards 0 as the springs \
-                 and dampers soften while the suspension travel grows without bound; add a \
-                 travel limit such as --constraint 'suspension_deflection.{wheel}<=0.03' (3 sigma \
-                 within a 90 mm bump-stop clearance) or a lower bound such as {bound}"
+                 and dampers soften while the suspension travel grows without bound; give the \
+                 springs a lower bound such as {bound} (from the static sag you accept: the \
+                 corner's sprung weight over the sag) and limit the travel, such as \
+                 --constraint 'suspension_deflection.{wheel}<=0.03' (3 sigma within a 90 mm \
+                 bump-stop clearance); a travel limit alone raises the dampers and leaves the \
+                 springs at 0"
             )
         });
     }
