@@ -235,17 +235,44 @@ impl RideResponse {
         wheel_names: &[&str],
         intensity: f64,
     ) -> Self {
+        let mut r = RideResponse {
+            j1: 0.0,
+            j2: 0.0,
+            vertical_acceleration_rms: 0.0,
+            angular_acceleration_rms: 0.0,
+            fore_aft_acceleration_rms: 0.0,
+            lateral_acceleration_rms: 0.0,
+            wheels: wheel_names
+                .iter()
+                .map(|w| WheelResponse {
+                    wheel: (*w).to_string(),
+                    tyre_load_rms: 0.0,
+                    suspension_deflection_rms: 0.0,
+                })
+                .collect(),
+            intensity,
+            iso2631: None,
+        };
+        r.reassemble(roles, variances, intensity);
+        r
+    }
+
+    /// [`Self::assemble`] again into this response, for the same outputs and wheels (its
+    /// wheels' names kept): no allocation, for the gradient's weights at every evaluation.
+    pub(crate) fn reassemble(
+        &mut self,
+        roles: impl Iterator<Item = Role>,
+        variances: &[f64],
+        intensity: f64,
+    ) {
         let mut vertical = 0.0;
         let mut fore_aft = 0.0;
         let mut lateral = 0.0;
-        let mut wheels: Vec<WheelResponse> = wheel_names
-            .iter()
-            .map(|w| WheelResponse {
-                wheel: (*w).to_string(),
-                tyre_load_rms: 0.0,
-                suspension_deflection_rms: 0.0,
-            })
-            .collect();
+        let wheels = &mut self.wheels;
+        for w in wheels.iter_mut() {
+            w.tyre_load_rms = 0.0;
+            w.suspension_deflection_rms = 0.0;
+        }
         for (role, &v) in roles.zip(variances) {
             // rounding may leave a zero variance slightly negative; NaN stays NaN (callers check)
             let var = if v < 0.0 { 0.0 } else { v };
@@ -266,17 +293,14 @@ impl RideResponse {
                 _ => {}
             }
         }
-        RideResponse {
-            j1: (vertical + fore_aft + lateral).sqrt(),
-            j2: wheels.iter().map(|w| w.tyre_load_rms).sum(),
-            vertical_acceleration_rms: vertical.sqrt(),
-            angular_acceleration_rms: (fore_aft + lateral).sqrt(),
-            fore_aft_acceleration_rms: fore_aft.sqrt(),
-            lateral_acceleration_rms: lateral.sqrt(),
-            wheels,
-            intensity,
-            iso2631: None,
-        }
+        self.j1 = (vertical + fore_aft + lateral).sqrt();
+        self.j2 = wheels.iter().map(|w| w.tyre_load_rms).sum();
+        self.vertical_acceleration_rms = vertical.sqrt();
+        self.angular_acceleration_rms = (fore_aft + lateral).sqrt();
+        self.fore_aft_acceleration_rms = fore_aft.sqrt();
+        self.lateral_acceleration_rms = lateral.sqrt();
+        self.intensity = intensity;
+        self.iso2631 = None;
     }
 }
 

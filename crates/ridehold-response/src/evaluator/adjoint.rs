@@ -91,25 +91,32 @@ impl<V: VehicleModel> Evaluator<V> {
         }
         let (n, m, w) = (self.n, self.inputs, 2 * self.n);
         let (ws, gw) = (&mut self.ws, &mut self.gradient_work);
-        // the weights of the output variances, from the response at unit intensity
-        let unit = RideResponse::assemble(
-            self.outputs.iter().map(|o| o.role),
-            &ws.unit_variances,
-            &self.wheels,
-            1.0,
-        );
+        // the weights of the output variances, from the response at unit intensity (kept
+        // between calls: assembled again in place, without allocation)
+        let roles = || self.outputs.iter().map(|o| o.role);
+        let unit = match gw.unit.take() {
+            Some(mut unit) => {
+                unit.reassemble(roles(), &ws.unit_variances, 1.0);
+                unit
+            }
+            None => RideResponse::assemble(roles(), &ws.unit_variances, &self.wheels, 1.0),
+        };
         gw.alpha.fill(0.0);
         let mut value = 0.0;
+        let mut weights = Ok(());
         for &(measure, weight) in combination {
             if weight != 0.0 {
-                value += measure.accumulate(
-                    weight,
-                    &unit,
-                    self.outputs.iter().map(|o| o.role),
-                    &mut gw.alpha,
-                )?;
+                match measure.accumulate(weight, &unit, roles(), &mut gw.alpha) {
+                    Ok(v) => value += v,
+                    Err(e) => {
+                        weights = Err(e);
+                        break;
+                    }
+                }
             }
         }
+        gw.unit = Some(unit);
+        weights?;
         let (lu, piv) = (&ws.stiffness_lu, &ws.stiffness_piv);
         for c in 0..n {
             let col = &mut gw.u[..n];

@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 
 use crate::input::NoisePair;
+use crate::RideResponse;
 
 /// The delayed terms sharing one delay: one Fréchet derivative serves them all.
 #[derive(Debug, Clone)]
@@ -47,6 +48,9 @@ pub(super) struct GradientWork {
     pub(super) gk: Vec<f64>,
     pub(super) gc: Vec<f64>,
     pub(super) nn: Vec<f64>,
+    /// The response at unit intensity whose measures weight the output variances, kept
+    /// between calls (its wheels' names allocated once).
+    pub(super) unit: Option<RideResponse>,
 }
 
 impl GradientWork {
@@ -128,6 +132,7 @@ impl GradientWork {
             gk: nn.clone(),
             gc: nn.clone(),
             nn,
+            unit: None,
         }
     }
 }
