@@ -1,0 +1,63 @@
+//! The prepared evaluator's hot path allocates nothing (issue 9): a value, a value with its
+//! exact gradient, and a repeat of the last values, on the pitch half car and the full car with
+//! their delays. Counted on this thread by `allocation-counter`'s global allocator, which this
+//! binary alone links.
+
+use ridehold_response::{Correlation, Evaluator, Index, Measure, RoadExcitation};
+use ridehold_road::{Iso8608Class, Road};
+use ridehold_vehicle::{thesis, FullCar, VehicleModel};
+
+fn hot_path_allocates_nothing<V: VehicleModel>(car: &V, names: &[&str]) {
+    let road = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let values: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+    let mut other = values.clone();
+    other[0] *= 1.001;
+    let mut e = Evaluator::new(car, &road, names).unwrap();
+    let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
+    let mut gradient = vec![0.0; names.len()];
+    // the first gradient builds the kept buffers; every later call reuses them
+    e.evaluate(&values).unwrap();
+    e.gradient_into(&holding, &mut gradient).unwrap();
+    let counted = allocation_counter::measure(|| {
+        for v in [&other, &values, &values] {
+            e.evaluate(v).unwrap();
+            e.gradient_into(&holding, &mut gradient).unwrap();
+        }
+    });
+    assert_eq!(
+        counted.count_total, 0,
+        "{} allocations",
+        counted.count_total
+    );
+    // the counter counts: the allocating form of the gradient is seen
+    let seen = allocation_counter::measure(|| {
+        e.gradient(&holding).unwrap();
+    });
+    assert!(seen.count_total > 0);
+}
+
+#[test]
+fn the_prepared_pitch_car_allocates_nothing() {
+    let car = thesis::table_5_2_road_holding().unwrap();
+    let names = car.design_parameters();
+    hot_path_allocates_nothing(&car, names);
+}
+
+#[test]
+fn the_prepared_full_car_allocates_nothing() {
+    let car = FullCar::example();
+    hot_path_allocates_nothing(
+        &car,
+        &[
+            "front.spring_stiffness",
+            "front.damping",
+            "rear.spring_stiffness",
+            "rear.damping",
+        ],
+    );
+}
