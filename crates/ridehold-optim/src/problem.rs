@@ -262,6 +262,8 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             cache: RefCell::new(None),
             response: RefCell::new(None),
             last_refused: Cell::new(false),
+            last_value: Cell::new(1.0),
+            buffers: RefCell::new(Buffers::default()),
             evaluations,
             evaluator: &self.evaluator,
         }
@@ -285,6 +287,11 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) response: RefCell<Option<RideResponse>>,
     /// Whether the last trial point was refused (see [`Problem::trial`]).
     pub(crate) last_refused: Cell<bool>,
+    /// $|f|$ of the last successful evaluation (1 before the first): the scale of a refused
+    /// trial's value.
+    pub(crate) last_value: Cell<f64>,
+    /// The buffers of an evaluation.
+    pub(crate) buffers: RefCell<Buffers>,
     pub(crate) evaluations: &'a Cell<u64>,
     /// The prepared engine, shared by every problem of the optimisation: every value and
     /// gradient.
@@ -337,33 +344,74 @@ impl<V: VehicleModel> Problem<'_, V> {
         Ok(evaluate(&v, self.excitation)?)
     }
 
+    /// The scaled objective and its gradient at `x` (the report's).
+    ///
+    /// # Errors
+    /// As [`Self::value`].
     pub(crate) fn eval(&self, x: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
-        if let Some((cx, c, g)) = self.cache.borrow().as_ref() {
+        let f = self.value(x)?;
+        let g = self
+            .cache
+            .borrow()
+            .as_ref()
+            .map(|(_, _, g)| g.clone())
+            .unwrap_or_default();
+        Ok((f, g))
+    }
+
+    /// The scaled objective at `x`, its gradient and the response kept in [`Self::cache`] and
+    /// [`Self::response`] (the previous point's buffers reused: an evaluation allocates nothing
+    /// once the first has run). On an error both are cleared.
+    ///
+    /// # Errors
+    /// The vehicle's and the response's, and [`ResponseError::OutOfRange`] for a measure of a
+    /// wheel the model does not have.
+    pub(crate) fn value(&self, x: &[f64]) -> Result<f64, OptimError> {
+        if let Some((cx, c, _)) = self.cache.borrow().as_ref() {
             if cx.as_slice() == x {
-                return Ok((*c, g.clone()));
+                return Ok(*c);
             }
         }
-        let mut values = Vec::with_capacity(x.len());
-        let mut dtheta = Vec::with_capacity(x.len());
+        let result = self.evaluate_into(x);
+        if result.is_err() {
+            *self.cache.borrow_mut() = None;
+            *self.response.borrow_mut() = None;
+        }
+        result
+    }
+
+    fn evaluate_into(&self, x: &[f64]) -> Result<f64, OptimError> {
+        let mut buffers = self.buffers.borrow_mut();
+        let b = &mut *buffers;
+        b.values.clear();
+        b.dtheta.clear();
         for (t, &xi) in self.transforms.iter().zip(x) {
             let (theta, d) = t.parameter(xi);
-            values.push(theta);
-            dtheta.push(d);
+            b.values.push(theta);
+            b.dtheta.push(d);
         }
         let mut ev = self.evaluator.borrow_mut();
-        let r = ev.response(&values)?;
+        let r = match self.response.borrow_mut().take() {
+            Some(mut r) => {
+                ev.response_into(&b.values, &mut r)?;
+                r
+            }
+            None => ev.response(&b.values)?,
+        };
         // the objective and the active constraint terms as one weighted sum of measures, so
         // that one adjoint solve gives the whole gradient
-        let mut combination: Vec<(Measure, f64)> = match self.objective {
-            Objective::Index(index) => vec![(Measure::Index(index), 1.0 / self.scale)],
-            Objective::Weighted { comfort, w, r1, r2 } => vec![
-                (Measure::Index(comfort), w / (r1 * self.scale)),
-                (
+        let combination = &mut b.combination;
+        combination.clear();
+        match self.objective {
+            Objective::Index(index) => combination.push((Measure::Index(index), 1.0 / self.scale)),
+            Objective::Weighted { comfort, w, r1, r2 } => {
+                combination.push((Measure::Index(comfort), w / (r1 * self.scale)));
+                combination.push((
                     Measure::Index(Index::RoadHolding),
                     (1.0 - w) / (r2 * self.scale),
-                ),
-            ],
-        };
+                ));
+            }
+        }
         let measure = |m: Measure| {
             m.of(&r).ok_or_else(|| {
                 OptimError::from(ResponseError::OutOfRange {
@@ -374,7 +422,7 @@ impl<V: VehicleModel> Problem<'_, V> {
             })
         };
         let mut f = 0.0;
-        for &(m, w) in &combination {
+        for &(m, w) in combination.iter() {
             f += w * measure(m)?;
         }
         if let Some(penalty) = &self.penalty {
@@ -387,13 +435,43 @@ impl<V: VehicleModel> Problem<'_, V> {
                 }
             }
         }
-        let (_, gradient) = ev.gradient(&combination)?;
+        b.gradient.clear();
+        b.gradient.resize(x.len(), 0.0);
+        ev.gradient_into(combination, &mut b.gradient)?;
         self.evaluations.set(self.evaluations.get() + 1);
-        let g: Vec<f64> = gradient.iter().zip(&dtheta).map(|(g, d)| g * d).collect();
-        *self.cache.borrow_mut() = Some((x.to_vec(), f, g.clone()));
+        self.last_value.set(f.abs());
+        let scaled = b.gradient.iter().zip(&b.dtheta).map(|(g, d)| g * d);
+        let mut cache = self.cache.borrow_mut();
+        match cache.as_mut() {
+            Some((cx, cf, cg)) => {
+                cx.clear();
+                cx.extend_from_slice(x);
+                *cf = f;
+                cg.clear();
+                cg.extend(scaled);
+            }
+            None => *cache = Some((x.to_vec(), f, scaled.collect())),
+        }
         *self.response.borrow_mut() = Some(r);
-        Ok((f, g))
+        Ok(f)
     }
+}
+
+/// The buffers of [`Problem::value`], kept between evaluations.
+#[derive(Debug, Default)]
+pub(crate) struct Buffers {
+    values: Vec<f64>,
+    dtheta: Vec<f64>,
+    combination: Vec<(Measure, f64)>,
+    gradient: Vec<f64>,
+}
+
+/// What the line search gets at a trial point ([`Problem::trial`]).
+enum Trial {
+    /// Evaluated: the value and gradient are in the cache.
+    Evaluated(f64),
+    /// Refused: a very bad value with zero slope.
+    Refused(f64),
 }
 
 /// The scaled objective ($J/J_0 \approx 1$) given to the line search at a trial point whose
@@ -402,16 +480,16 @@ impl<V: VehicleModel> Problem<'_, V> {
 const REFUSED_TRIAL: f64 = 1e6;
 
 impl<V: VehicleModel> Problem<'_, V> {
-    /// [`Self::eval`] for the line search: a trial point far outside the physical range (a
+    /// [`Self::value`] for the line search: a trial point far outside the physical range (a
     /// step to a damper of $10^{14}$ N s/m under a loose bound) may be refused by the
     /// response as uncertifiable or overflowing; it is then a very bad point with zero slope,
     /// so the line search steps back, instead of ending the optimisation. The optimum itself
     /// is evaluated again for the report, where a refusal is an error.
-    fn trial(&self, x: &[f64]) -> Result<(f64, Vec<f64>), ArgminError> {
-        let result = self.eval(x);
+    fn trial(&self, x: &[f64]) -> Result<Trial, ArgminError> {
+        let result = self.value(x);
         self.last_refused.set(false);
         match result {
-            Ok(v) => Ok(v),
+            Ok(f) => Ok(Trial::Evaluated(f)),
             Err(OptimError::Response(
                 ResponseError::Inaccurate { .. }
                 | ResponseError::NotFinite { .. }
@@ -423,8 +501,7 @@ impl<V: VehicleModel> Problem<'_, V> {
                 // far above the last value evaluated, however large the augmented objective
                 // has grown: the line search must step back
                 self.last_refused.set(true);
-                let last = self.cache.borrow().as_ref().map_or(1.0, |c| c.1.abs());
-                Ok((REFUSED_TRIAL * (1.0 + last), vec![0.0; x.len()]))
+                Ok(Trial::Refused(REFUSED_TRIAL * (1.0 + self.last_value.get())))
             }
             // the typed error travels through argmin (its Error is anyhow's) and is recovered
             // by `minimise`
@@ -437,7 +514,9 @@ impl<V: VehicleModel> CostFunction for Problem<'_, V> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
-        Ok(self.trial(x)?.0)
+        Ok(match self.trial(x)? {
+            Trial::Evaluated(f) | Trial::Refused(f) => f,
+        })
     }
 }
 
@@ -445,6 +524,14 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
-        Ok(self.trial(x)?.1)
+        Ok(match self.trial(x)? {
+            Trial::Evaluated(_) => self
+                .cache
+                .borrow()
+                .as_ref()
+                .map(|(_, _, g)| g.clone())
+                .unwrap_or_else(|| vec![0.0; x.len()]),
+            Trial::Refused(_) => vec![0.0; x.len()],
+        })
     }
 }

@@ -101,6 +101,51 @@ impl<V: VehicleModel> Engine<V> {
         }
     }
 
+    /// [`Self::response`] written into `out`, in place and without allocation on the
+    /// second-order path when `out` holds a response of the same wheels
+    /// ([`Evaluator::response_into`]); `out` is unchanged on an error.
+    ///
+    /// # Errors
+    /// The engine's.
+    pub fn response_into(
+        &mut self,
+        values: &[f64],
+        out: &mut RideResponse,
+    ) -> Result<(), ResponseError> {
+        match self {
+            Engine::SecondOrder(e) => e.response_into(values, out),
+            other => {
+                *out = other.response(values)?;
+                Ok(())
+            }
+        }
+    }
+
+    /// [`Self::gradient`] written into `gradient` (one entry per free parameter), returning
+    /// the value: without allocation on the second-order path ([`Evaluator::gradient_into`]).
+    ///
+    /// # Errors
+    /// The engine's; [`ResponseError::Count`] for a `gradient` of the wrong length.
+    pub fn gradient_into(
+        &mut self,
+        combination: &[(Measure, f64)],
+        gradient: &mut [f64],
+    ) -> Result<f64, ResponseError> {
+        if let Engine::SecondOrder(e) = self {
+            return e.gradient_into(combination, gradient);
+        }
+        let (value, g) = self.gradient(combination)?;
+        if g.len() != gradient.len() {
+            return Err(ResponseError::Count {
+                quantity: "gradient entries",
+                got: gradient.len(),
+                expected: g.len(),
+            });
+        }
+        gradient.copy_from_slice(&g);
+        Ok(value)
+    }
+
     /// The value and exact gradient of a weighted sum of measures at the last point.
     ///
     /// # Errors

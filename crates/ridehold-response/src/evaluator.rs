@@ -467,6 +467,48 @@ impl<V: VehicleModel> Evaluator<V> {
         Ok(r)
     }
 
+    /// [`Self::response`] written into `out`: in place, without allocation, when `out` holds a
+    /// response of this evaluator's wheels (the optimiser's path, which keeps one response
+    /// between evaluations); assembled afresh otherwise. `out` is unchanged on an error.
+    ///
+    /// ```
+    /// use ridehold_response::{Correlation, Evaluator, RoadExcitation};
+    /// use ridehold_road::{Iso8608Class, Road};
+    /// use ridehold_vehicle::thesis;
+    ///
+    /// let car = thesis::table_5_2_road_holding()?;
+    /// let road = RoadExcitation::new(Road::from_class(Iso8608Class::B), 25.0, Correlation::Delayed)?;
+    /// let mut ev = Evaluator::new(&car, &road, &["front.damping", "rear.damping"])?;
+    /// let mut kept = ev.response(&[1500.0, 2000.0])?;
+    /// ev.response_into(&[1200.0, 2500.0], &mut kept)?;
+    /// assert_eq!(kept, ev.response(&[1200.0, 2500.0])?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn response_into(
+        &mut self,
+        values: &[f64],
+        out: &mut RideResponse,
+    ) -> Result<(), ResponseError> {
+        self.solve(values)?;
+        let roles = self.outputs.iter().map(|o| o.role);
+        let same_wheels = out.wheels.len() == self.wheels.len()
+            && out
+                .wheels
+                .iter()
+                .zip(&self.wheels)
+                .all(|(w, n)| w.wheel == *n);
+        if same_wheels {
+            out.reassemble(roles, &self.ws.unit_variances, 1.0);
+        } else {
+            *out = RideResponse::assemble(roles, &self.ws.unit_variances, &self.wheels, 1.0);
+        }
+        out.scale_rms(self.intensity.sqrt(), self.intensity);
+        Ok(())
+    }
+
     /// The variance of each output (in the model's order, see [`Self::output_names`]) of the
     /// last successful evaluation. On a road so rough that a variance exceeds the range of
     /// double precision it is infinite, while the RMS values of [`Self::evaluate`] stay finite.

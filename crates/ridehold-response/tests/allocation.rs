@@ -1,5 +1,6 @@
 //! The prepared evaluator's hot path allocates nothing (issue 9): a value, a value with its
-//! exact gradient, and a repeat of the last values, on the pitch half car and the full car with
+//! exact gradient, a repeat of the last values, and the optimiser's response written into the
+//! one it keeps, on the pitch half car and the full car with
 //! their delays. Counted on this thread by `allocation-counter`'s global allocator, which this
 //! binary alone links.
 
@@ -20,12 +21,18 @@ fn hot_path_allocates_nothing<V: VehicleModel>(car: &V, names: &[&str]) {
     let mut e = Evaluator::new(car, &road, names).unwrap();
     let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
     let mut gradient = vec![0.0; names.len()];
-    // the first gradient builds the kept buffers; every later call reuses them
+    // the first gradient builds the kept buffers, the first response the one kept by its
+    // caller (the optimiser's); every later call reuses them
     e.evaluate(&values).unwrap();
     e.gradient_into(&holding, &mut gradient).unwrap();
+    let mut kept = e.response(&values).unwrap();
     let counted = allocation_counter::measure(|| {
         for v in [&other, &values, &values] {
             e.evaluate(v).unwrap();
+            e.gradient_into(&holding, &mut gradient).unwrap();
+        }
+        for v in [&values, &other] {
+            e.response_into(v, &mut kept).unwrap();
             e.gradient_into(&holding, &mut gradient).unwrap();
         }
     });
