@@ -148,6 +148,10 @@ pub(crate) struct ExpmWork {
     /// Work space of the adjoint, and the powers $R^kx$ of its low-rank route ($16n$).
     l: [Vec<f64>; 5],
     powers: Vec<f64>,
+    /// The whole balanced, scaled exponential $r^{2^s}$, when [`Self::expect_applications`]
+    /// formed it for the factor of the last prepare (`power_ready`).
+    power: Vec<f64>,
+    power_ready: bool,
 }
 
 impl ExpmWork {
@@ -178,6 +182,8 @@ impl ExpmWork {
             z1: vec![0.0; n * n],
             l: std::array::from_fn(|_| vec![0.0; n * n]),
             powers: vec![0.0; 16 * n],
+            power: vec![0.0; n * n],
+            power_ready: false,
         }
     }
 
@@ -204,6 +210,7 @@ impl ExpmWork {
     pub(crate) fn prepare(&mut self, a: &[f64], t: f64) -> Result<(), ResponseError> {
         let n = self.n;
         self.t = f64::NAN;
+        self.power_ready = false;
         if !a[..n * n].iter().all(|v| v.is_finite()) {
             return Err(ResponseError::NotFinite {
                 quantity: "the state matrix A",
@@ -296,6 +303,29 @@ impl ExpmWork {
         }
     }
 
+    /// Forms the whole $r^{2^s}$ for the factor of the last prepare when `count` more
+    /// products with vectors are to come and the $\min(s, 4)$ squarings ($n^3$ each) cost less
+    /// than the $2^{\min(s,4)} - 1$ extra products with a vector ($n^2$ each) that every
+    /// [`Self::apply`] or [`Self::apply_transpose`] saves then: the gradient's many delayed
+    /// terms. The value is unchanged to rounding (the same powers of $r$).
+    pub(crate) fn expect_applications(&mut self, count: usize) {
+        let n = self.n;
+        let squarings = self.s.clamp(0, 4) as usize;
+        if self.power_ready
+            || !self.t.is_finite()
+            || squarings == 0
+            || count * ((1 << squarings) - 1) <= squarings * n
+        {
+            return;
+        }
+        self.power.copy_from_slice(&self.num);
+        for _ in 0..squarings {
+            matmul_into(&self.power, &self.power, &mut self.t2, n);
+            std::mem::swap(&mut self.power, &mut self.t2);
+        }
+        self.power_ready = true;
+    }
+
     /// `out` $= e^{At}v$ with the factor of the last [`ExpmWork::prepare`].
     pub(crate) fn apply(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;
@@ -303,9 +333,13 @@ impl ExpmWork {
         for i in 0..n {
             self.y[i] = v[i] * self.dinv[i];
         }
-        let apps = 1usize << self.s.clamp(0, 4);
+        let (apps, matrix) = if self.power_ready {
+            (1, &self.power)
+        } else {
+            (1usize << self.s.clamp(0, 4), &self.num)
+        };
         for _ in 0..apps {
-            for (b, row) in self.buf.iter_mut().zip(self.num.chunks_exact(n)) {
+            for (b, row) in self.buf.iter_mut().zip(matrix.chunks_exact(n)) {
                 *b = dot(row, &self.y);
             }
             std::mem::swap(&mut self.y, &mut self.buf);
@@ -331,10 +365,14 @@ impl ExpmWork {
         for i in 0..n {
             self.y[i] = v[i] * self.d[i];
         }
-        let apps = 1usize << self.s.clamp(0, 4);
+        let (apps, matrix) = if self.power_ready {
+            (1, &self.power)
+        } else {
+            (1usize << self.s.clamp(0, 4), &self.num)
+        };
         for _ in 0..apps {
             self.buf.fill(0.0);
-            for (row, &yr) in self.num.chunks_exact(n).zip(&self.y) {
+            for (row, &yr) in matrix.chunks_exact(n).zip(&self.y) {
                 for (b, &x) in self.buf.iter_mut().zip(row) {
                     *b += x * yr;
                 }

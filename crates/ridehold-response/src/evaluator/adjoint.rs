@@ -21,10 +21,12 @@
 
 use ridehold_vehicle::VehicleModel;
 
-use super::gradient_work::{matvec, sandwich, sandwich_diagonal};
+use super::gradient_work::{
+    matvec, sandwich, sandwich_diagonal, stiffness_and_damping_coefficients, Coefficients,
+};
 use super::{Evaluator, Kind};
 use crate::input::NoisePair;
-use crate::linalg::lu_solve;
+use crate::linalg::{dot, lu_solve};
 use crate::{Measure, ResponseError, RideResponse};
 
 impl<V: VehicleModel> Evaluator<V> {
@@ -138,14 +140,21 @@ impl<V: VehicleModel> Evaluator<V> {
                 continue;
             }
             let r = row(o);
-            for i in 0..n {
-                let (mut lo, mut hi) = (0.0, 0.0);
-                for k in 0..n {
-                    lo += kinv[i * n + k] * r[k];
-                    hi -= minv[i * n + k] * r[n + k];
+            let (lo, hi) = gw.u.split_at_mut(n);
+            for (u, krow) in lo.iter_mut().zip(kinv.chunks_exact(n)) {
+                *u = dot(krow, &r[..n]);
+            }
+            match &self.mass_inverse_diagonal {
+                Some(d) => {
+                    for ((u, &di), &ri) in hi.iter_mut().zip(d).zip(&r[n..]) {
+                        *u = -di * ri;
+                    }
                 }
-                gw.u[i] = lo;
-                gw.u[n + i] = hi;
+                None => {
+                    for (u, mrow) in hi.iter_mut().zip(minv.chunks_exact(n)) {
+                        *u = -dot(mrow, &r[n..]);
+                    }
+                }
             }
             for i in 0..w {
                 let s = a * gw.u[i];
@@ -291,6 +300,9 @@ impl<V: VehicleModel> Evaluator<V> {
             if ws.expm.prepared_time().to_bits() != delay.to_bits() {
                 ws.expm.prepare(&ws.a, delay)?;
             }
+            // one product with (e^{A tau})^T per delayed pair and per live warp pair
+            let live = group.warp.iter().filter(|&&(j, _)| gw.has_warp[j]).count();
+            ws.expm.expect_applications(group.noise.len() + live);
             let mut factors = 0;
             for &(j, k, d) in &group.noise {
                 // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T,
@@ -361,29 +373,21 @@ impl<V: VehicleModel> Evaluator<V> {
         }
 
         // 3. G_K = M^-T G_F + K^-T G_B S^T and G_C = M^-T G_H, G_F and G_H the halves of -G_A
-        let s = &ws.static_response;
-        for r in 0..n {
-            for c in 0..n {
-                // (G_B S^T)_rc = sum_j G_B[r][j] S[c][j]
-                let mut acc = 0.0;
-                for j in 0..m {
-                    acc += gw.gb[r * m + j] * s[j * n + c];
-                }
-                gw.nn[r * n + c] = acc;
-            }
-        }
-        for r in 0..n {
-            for c in 0..n {
-                let (mut k_acc, mut c_acc) = (0.0, 0.0);
-                for i in 0..n {
-                    k_acc +=
-                        kinv[i * n + r] * gw.nn[i * n + c] - minv[i * n + r] * gw.ga[i * w + c];
-                    c_acc -= minv[i * n + r] * gw.ga[i * w + n + c];
-                }
-                gw.gk[r * n + c] = k_acc;
-                gw.gc[r * n + c] = c_acc;
-            }
-        }
+        stiffness_and_damping_coefficients(
+            &Coefficients {
+                kinv,
+                minv,
+                minv_diagonal: self.mass_inverse_diagonal.as_deref(),
+                gb: &gw.gb,
+                static_response: &ws.static_response,
+                ga: &gw.ga,
+            },
+            &mut gw.nn,
+            &mut gw.gk,
+            &mut gw.gc,
+            n,
+            m,
+        );
         let scale = self.intensity.sqrt();
         for (i, g) in gradient.iter_mut().enumerate() {
             let mut acc = 0.0;

@@ -226,3 +226,126 @@ pub(super) fn matvec(x: &[f64], v: &[f64], out: &mut [f64]) {
         *o = crate::linalg::dot(row, v);
     }
 }
+
+/// What [`stiffness_and_damping_coefficients`] maps: $K^{-1}$ and $M^{-1}$ (row-major
+/// $n\times n$, the second also by its diagonal when $M$ is diagonal), $G_B$ ($n\times m$),
+/// the static response $S$ ($m$ rows of $n$) and $G_A$ ($n\times 2n$).
+pub(super) struct Coefficients<'a> {
+    pub(super) kinv: &'a [f64],
+    pub(super) minv: &'a [f64],
+    pub(super) minv_diagonal: Option<&'a [f64]>,
+    pub(super) gb: &'a [f64],
+    pub(super) static_response: &'a [f64],
+    pub(super) ga: &'a [f64],
+}
+
+/// $G_K = M^{-T}G_F + K^{-T}G_BS^T$ and $G_C = M^{-T}G_H$ with $G_F$, $G_H$ the halves of
+/// $-G_A$ (`docs/theory.md` §9), row by row so that the rows vectorise, with a diagonal
+/// $M^{-1}$ by its diagonal; `nn` receives $G_BS^T$.
+pub(super) fn stiffness_and_damping_coefficients(
+    c: &Coefficients<'_>,
+    nn: &mut [f64],
+    gk: &mut [f64],
+    gc: &mut [f64],
+    n: usize,
+    m: usize,
+) {
+    let w = 2 * n;
+    // (G_B S^T)_rc = sum_j G_B[r][j] S[j][c]
+    for (row, gb) in nn.chunks_exact_mut(n).zip(c.gb.chunks_exact(m)) {
+        row.fill(0.0);
+        for (&g, s) in gb.iter().zip(c.static_response.chunks_exact(n)) {
+            if g != 0.0 {
+                axpy(row, g, s);
+            }
+        }
+    }
+    // row r of K^-T (G_B S^T) = sum_i K^-1[i][r] (G_B S^T)[i]
+    gk[..n * n].fill(0.0);
+    gc[..n * n].fill(0.0);
+    for (i, (nn_i, ga_i)) in nn.chunks_exact(n).zip(c.ga.chunks_exact(w)).enumerate() {
+        for (r, gk_r) in gk.chunks_exact_mut(n).enumerate() {
+            let k = c.kinv[i * n + r];
+            if k != 0.0 {
+                axpy(gk_r, k, nn_i);
+            }
+        }
+        let (gf, gh) = ga_i.split_at(n);
+        match c.minv_diagonal {
+            Some(d) => {
+                axpy(&mut gk[i * n..(i + 1) * n], -d[i], gf);
+                axpy(&mut gc[i * n..(i + 1) * n], -d[i], gh);
+            }
+            None => {
+                for (r, (gk_r, gc_r)) in gk
+                    .chunks_exact_mut(n)
+                    .zip(gc.chunks_exact_mut(n))
+                    .enumerate()
+                {
+                    let v = c.minv[i * n + r];
+                    if v != 0.0 {
+                        axpy(gk_r, -v, gf);
+                        axpy(gc_r, -v, gh);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `y` $\mathrel{+}= a x$.
+fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
+    for (o, &v) in y.iter_mut().zip(x) {
+        *o += a * v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row-wise $G_K$, $G_C$ against the formula written out entry by entry, for a dense
+    /// and a diagonal $M^{-1}$ (the diagonal one given both ways).
+    #[test]
+    fn coefficients_match_the_entrywise_formula() {
+        let (n, m) = (3, 2);
+        let w = 2 * n;
+        let value = |i: usize, k: f64| ((i as f64 * 0.37 + k).sin() * 3.0).round() / 2.0;
+        let kinv: Vec<f64> = (0..n * n).map(|i| value(i, 0.1)).collect();
+        let dense: Vec<f64> = (0..n * n).map(|i| value(i, 0.7)).collect();
+        let d = [0.5, 2.0, 0.25];
+        let mut diagonal = vec![0.0; n * n];
+        for i in 0..n {
+            diagonal[i * n + i] = d[i];
+        }
+        let gb: Vec<f64> = (0..n * m).map(|i| value(i, 1.3)).collect();
+        let s: Vec<f64> = (0..m * n).map(|i| value(i, 2.1)).collect();
+        let ga: Vec<f64> = (0..n * w).map(|i| value(i, 2.9)).collect();
+        for (minv, minv_diagonal) in [(&dense, None), (&diagonal, Some(&d[..])), (&diagonal, None)]
+        {
+            let (mut nn, mut gk, mut gc) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+            let c = Coefficients {
+                kinv: &kinv,
+                minv,
+                minv_diagonal,
+                gb: &gb,
+                static_response: &s,
+                ga: &ga,
+            };
+            stiffness_and_damping_coefficients(&c, &mut nn, &mut gk, &mut gc, n, m);
+            for r in 0..n {
+                for col in 0..n {
+                    let gbs =
+                        |i: usize| (0..m).map(|j| gb[i * m + j] * s[j * n + col]).sum::<f64>();
+                    let k: f64 = (0..n)
+                        .map(|i| kinv[i * n + r] * gbs(i) - minv[i * n + r] * ga[i * w + col])
+                        .sum();
+                    let damping: f64 = (0..n).map(|i| -minv[i * n + r] * ga[i * w + n + col]).sum();
+                    assert!((gk[r * n + col] - k).abs() < 1e-12 * (1.0 + k.abs()));
+                    assert!((gc[r * n + col] - damping).abs() < 1e-12 * (1.0 + damping.abs()));
+                    assert!((nn[r * n + col] - gbs(r)).abs() < 1e-12 * (1.0 + gbs(r).abs()));
+                }
+            }
+        }
+    }
+}

@@ -142,6 +142,16 @@ impl BlockExpm {
         }
     }
 
+    /// As [`ExpmWork::expect_applications`], block by block.
+    pub(crate) fn expect_applications(&mut self, count: usize) {
+        if let Some(whole) = &mut self.whole {
+            return whole.expect_applications(count);
+        }
+        for block in &mut self.blocks {
+            block.work.expect_applications(count);
+        }
+    }
+
     /// As [`ExpmWork::apply`] (`transpose`: [`ExpmWork::apply_transpose`]), block by block.
     fn act(&mut self, v: &[f64], out: &mut [f64], transpose: bool) -> Result<(), ResponseError> {
         if let Some(whole) = &mut self.whole {

@@ -136,3 +136,48 @@ fn rejects_bad_times() {
         Err(ResponseError::BadDelay { .. })
     ));
 }
+
+/// With the whole power formed for many products ([`ExpmWork::expect_applications`]), both
+/// actions agree with nalgebra's exponential and with the repeated products to rounding; the
+/// power is formed only when the squarings cost less than the products they save, and a new
+/// prepare drops it.
+#[test]
+fn the_formed_power_acts_as_the_repeated_products() {
+    let a = tyre_like();
+    let v = [1.0, -2.0, 0.5, 3.0];
+    for t in [0.05, 0.4, 3.0] {
+        let mut work = ExpmWork::new(4);
+        work.fix_balance(&row_major(&a));
+        work.prepare(&row_major(&a), t).unwrap();
+        let squarings = work.s.clamp(0, 4) as usize;
+        assert!(squarings > 0, "t = {t} needs squarings for this test");
+        let (mut by_products, mut by_products_t) = (vec![0.0; 4], vec![0.0; 4]);
+        work.apply(&v, &mut by_products).unwrap();
+        work.apply_transpose(&v, &mut by_products_t).unwrap();
+        // few products: not formed (count (2^q - 1) <= q n)
+        work.expect_applications(1);
+        assert_eq!(work.power_ready, (1 << squarings) - 1 > squarings * 4);
+        work.expect_applications(100);
+        assert!(work.power_ready);
+        let (mut formed, mut formed_t) = (vec![0.0; 4], vec![0.0; 4]);
+        work.apply(&v, &mut formed).unwrap();
+        work.apply_transpose(&v, &mut formed_t).unwrap();
+        let e = (&a * t).exp();
+        let vv = DVector::from_row_slice(&v);
+        for (ours, chain, reference) in [
+            (&formed, &by_products, &e * &vv),
+            (&formed_t, &by_products_t, e.transpose() * &vv),
+        ] {
+            let scale = reference.norm();
+            let err = (DVector::from_row_slice(ours) - &reference).norm() / scale;
+            assert!(err < 1e-12, "t = {t}: {err:e} against nalgebra");
+            let apart = (DVector::from_row_slice(ours) - DVector::from_row_slice(chain)).norm();
+            assert!(
+                apart < 1e-13 * scale,
+                "t = {t}: {apart:e} from the products"
+            );
+        }
+        work.prepare(&row_major(&a), t * 1.5).unwrap();
+        assert!(!work.power_ready);
+    }
+}
