@@ -148,9 +148,11 @@ pub(crate) struct ExpmWork {
     /// Work space of the adjoint, and the powers $R^kx$ of its low-rank route ($16n$).
     l: [Vec<f64>; 5],
     powers: Vec<f64>,
-    /// The whole balanced, scaled exponential $r^{2^s}$, when [`Self::expect_applications`]
-    /// formed it for the factor of the last prepare (`power_ready`).
-    power: Vec<f64>,
+    /// The squares $q^2, q^4, \dots, q^{2^{\min(s,4)}}$ of `num` ($q = r$ for $s \le 4$, the
+    /// adjoint's doubling reuses them), the last the whole balanced, scaled exponential
+    /// $r^{2^s}$, when [`Self::expect_applications`] formed them for the factor of the last
+    /// prepare (`power_ready`).
+    squares: Vec<f64>,
     power_ready: bool,
 }
 
@@ -182,7 +184,7 @@ impl ExpmWork {
             z1: vec![0.0; n * n],
             l: std::array::from_fn(|_| vec![0.0; n * n]),
             powers: vec![0.0; 16 * n],
-            power: vec![0.0; n * n],
+            squares: vec![0.0; 4 * n * n],
             power_ready: false,
         }
     }
@@ -318,10 +320,12 @@ impl ExpmWork {
         {
             return;
         }
-        self.power.copy_from_slice(&self.num);
-        for _ in 0..squarings {
-            matmul_into(&self.power, &self.power, &mut self.t2, n);
-            std::mem::swap(&mut self.power, &mut self.t2);
+        let nn = n * n;
+        matmul_into(&self.num, &self.num, &mut self.squares[..nn], n);
+        for k in 1..squarings {
+            let (done, next) = self.squares.split_at_mut(k * nn);
+            let previous = &done[(k - 1) * nn..];
+            matmul_into(previous, previous, &mut next[..nn], n);
         }
         self.power_ready = true;
     }
@@ -333,10 +337,9 @@ impl ExpmWork {
         for i in 0..n {
             self.y[i] = v[i] * self.dinv[i];
         }
-        let (apps, matrix) = if self.power_ready {
-            (1, &self.power)
-        } else {
-            (1usize << self.s.clamp(0, 4), &self.num)
+        let (apps, matrix) = match formed(&self.squares, self.power_ready, self.s, n, 0) {
+            Some(p) => (1, p),
+            None => (1usize << self.s.clamp(0, 4), &self.num[..]),
         };
         for _ in 0..apps {
             for (b, row) in self.buf.iter_mut().zip(matrix.chunks_exact(n)) {
@@ -365,10 +368,9 @@ impl ExpmWork {
         for i in 0..n {
             self.y[i] = v[i] * self.d[i];
         }
-        let (apps, matrix) = if self.power_ready {
-            (1, &self.power)
-        } else {
-            (1usize << self.s.clamp(0, 4), &self.num)
+        let (apps, matrix) = match formed(&self.squares, self.power_ready, self.s, n, 0) {
+            Some(p) => (1, p),
+            None => (1usize << self.s.clamp(0, 4), &self.num[..]),
         };
         for _ in 0..apps {
             self.buf.fill(0.0);
@@ -411,6 +413,15 @@ impl ExpmWork {
             }
         }
     }
+}
+
+/// What [`ExpmWork::expect_applications`] formed: $q^{2^k}$ ($q$ = `num`) for
+/// $1 \le k \le \min(s, 4)$, and for `k = 0` the last, the whole balanced, scaled exponential;
+/// `None` when it formed nothing or `k` is out of range.
+fn formed(squares: &[f64], ready: bool, s: i32, n: usize, k: usize) -> Option<&[f64]> {
+    let (nn, top) = (n * n, s.clamp(0, 4) as usize);
+    let k = if k == 0 { top } else { k };
+    (ready && (1..=top).contains(&k)).then(|| &squares[(k - 1) * nn..k * nn])
 }
 
 /// The full matrix exponential $e^{A}$ by the same balanced scaling and squaring (used for the

@@ -26,7 +26,7 @@ use super::gradient_work::{
 };
 use super::{Evaluator, Kind};
 use crate::input::NoisePair;
-use crate::linalg::{dot, lu_solve};
+use crate::linalg::{dot, lu_solve_rows};
 use crate::{Measure, ResponseError, RideResponse};
 
 impl<V: VehicleModel> Evaluator<V> {
@@ -119,16 +119,12 @@ impl<V: VehicleModel> Evaluator<V> {
         }
         gw.unit = Some(unit);
         weights?;
-        let (lu, piv) = (&ws.stiffness_lu, &ws.stiffness_piv);
-        for c in 0..n {
-            let col = &mut gw.u[..n];
-            col.fill(0.0);
-            col[c] = 1.0;
-            lu_solve(lu, piv, n, col);
-            for r in 0..n {
-                gw.kinv[r * n + c] = col[r];
-            }
+        // K^-1 = K^-1 I, all columns in one solve
+        gw.kinv.fill(0.0);
+        for i in 0..n {
+            gw.kinv[i * n + i] = 1.0;
         }
+        lu_solve_rows(&ws.stiffness_lu, &ws.stiffness_piv, n, &mut gw.kinv);
         let (kinv, minv, mass) = (&gw.kinv, &self.mass_inverse, &self.mass_rows);
         let row = |o: usize| &ws.rows[o * w..(o + 1) * w];
 

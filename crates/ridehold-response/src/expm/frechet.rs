@@ -2,7 +2,7 @@
 //! the reverse derivative of the value's own balanced, scaled Padé factor (`docs/theory.md` §7).
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
-use super::{ExpmWork, B13};
+use super::{formed, ExpmWork, B13};
 use crate::linalg::{dot, lu_solve_rows, matmul_into, matmul_state_left, matmul_state_right};
 use crate::ResponseError;
 
@@ -121,15 +121,33 @@ impl ExpmWork {
                     }
                 }
             }
-            rp.copy_from_slice(&self.ratio);
-            for step in 0..self.s {
-                matmul_into(g, rp, x, n);
-                matmul_into(rp, g, y, n);
+            // R^(2^step): the ratio, then its squares, formed here unless the value's
+            // `expect_applications` formed them
+            // (for s <= 4 `num` is the ratio itself, so its squares are R^(2^k))
+            let square = |k: usize| {
+                formed(
+                    &self.squares,
+                    self.power_ready && self.s <= 4,
+                    self.s,
+                    n,
+                    k.max(1),
+                )
+            };
+            let shared = square(1).is_some();
+            for step in 0..self.s as usize {
+                let power: &[f64] = match (step, square(step)) {
+                    (0, _) => &self.ratio,
+                    (_, Some(p)) => p,
+                    _ => rp,
+                };
+                matmul_into(g, power, x, n);
+                matmul_into(power, g, y, n);
                 for k in 0..nn {
                     g[k] = x[k] + y[k];
                 }
-                if step + 1 < self.s {
-                    matmul_into(rp, rp, x, n);
+                if !shared && step + 1 < self.s as usize {
+                    let from: &[f64] = if step == 0 { &self.ratio } else { rp };
+                    matmul_into(from, from, x, n);
                     std::mem::swap(rp, x);
                 }
             }

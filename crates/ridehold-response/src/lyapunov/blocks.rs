@@ -28,6 +28,8 @@ pub(crate) const COUPLING_FLOOR: f64 = 1e-13;
 struct Block {
     /// The coordinates of the block, ascending.
     coordinates: Vec<usize>,
+    /// Their states in the whole: the displacements $c$, then the velocities $n + c$.
+    states: Vec<usize>,
     work: SecondOrderWork,
     f: Vec<f64>,
     h: Vec<f64>,
@@ -39,12 +41,12 @@ impl Block {
     /// The block's part of the row-major $2n\times 2n$ noise term `q` into `q` (the state of
     /// coordinate $c$: its displacement $c$ and its velocity $n + c$).
     fn gather_noise(&mut self, q: &[f64], n: usize) {
-        let (m, w) = (self.coordinates.len(), 2 * n);
-        let c = &self.coordinates;
-        let state = |k: usize| if k < m { c[k] } else { n + c[k - m] };
-        for r in 0..2 * m {
-            for col in 0..2 * m {
-                self.q[r * 2 * m + col] = q[state(r) * w + state(col)];
+        let w = 2 * n;
+        let b = self.states.len();
+        for (row, &i) in self.q.chunks_exact_mut(b).zip(&self.states) {
+            let from = &q[i * w..(i + 1) * w];
+            for (x, &j) in row.iter_mut().zip(&self.states) {
+                *x = from[j];
             }
         }
     }
@@ -67,6 +69,8 @@ pub(crate) struct BlockSecondOrder {
     /// The cross-checked solution assembled from the blocks' (empty when no block was
     /// cross-checked).
     checked: Vec<f64>,
+    /// $\sqrt{|q_{rr}|}$ of the last right-hand side tested for coupling.
+    root_diagonal: Vec<f64>,
 }
 
 impl BlockSecondOrder {
@@ -109,6 +113,11 @@ impl BlockSecondOrder {
                     let coordinates: Vec<usize> = (0..n).filter(|&i| block_of[i] == b).collect();
                     let m = coordinates.len();
                     Block {
+                        states: coordinates
+                            .iter()
+                            .copied()
+                            .chain(coordinates.iter().map(|&c| n + c))
+                            .collect(),
                         coordinates,
                         work: SecondOrderWork::new(m),
                         f: vec![0.0; m * m],
@@ -129,6 +138,7 @@ impl BlockSecondOrder {
             scaling: Vec::new(),
             used_full: true,
             checked: Vec::new(),
+            root_diagonal: Vec::with_capacity(2 * n),
         }
     }
 
@@ -173,7 +183,7 @@ impl BlockSecondOrder {
 
     /// The blocks' solutions (and cross-checked solutions) assembled into the whole `p`.
     fn scatter(&mut self, p: &mut [f64]) {
-        let (n, w) = (self.n, 2 * self.n);
+        let w = 2 * self.n;
         p[..w * w].fill(0.0);
         let any_checked = self.blocks.iter().any(|b| b.work.cross_checked().is_some());
         self.checked.clear();
@@ -181,20 +191,17 @@ impl BlockSecondOrder {
             self.checked.resize(w * w, 0.0);
         }
         for b in &self.blocks {
-            let m = b.coordinates.len();
-            let state = |k: usize| {
-                if k < m {
-                    b.coordinates[k]
-                } else {
-                    n + b.coordinates[k - m]
-                }
-            };
+            let m = b.states.len();
             let other = b.work.cross_checked().unwrap_or(&b.p);
-            for r in 0..2 * m {
-                for c in 0..2 * m {
-                    p[state(r) * w + state(c)] = b.p[r * 2 * m + c];
-                    if any_checked {
-                        self.checked[state(r) * w + state(c)] = other[r * 2 * m + c];
+            for (r, &i) in b.states.iter().enumerate() {
+                let (from, to) = (&b.p[r * m..(r + 1) * m], &mut p[i * w..(i + 1) * w]);
+                for (&x, &j) in from.iter().zip(&b.states) {
+                    to[j] = x;
+                }
+                if any_checked {
+                    let to = &mut self.checked[i * w..(i + 1) * w];
+                    for (&x, &j) in other[r * m..(r + 1) * m].iter().zip(&b.states) {
+                        to[j] = x;
                     }
                 }
             }
@@ -249,16 +256,19 @@ impl BlockSecondOrder {
     }
 
     /// Whether every entry of `q` between two blocks is below [`COUPLING_FLOOR`] of its
-    /// diagonal scale.
-    fn noise_decouples(&self, q: &[f64]) -> bool {
+    /// diagonal scale, $|q_{rc}| \le \epsilon\sqrt{|q_{rr}|}\sqrt{|q_{cc}|}$ (the $2n$ square
+    /// roots taken once).
+    fn noise_decouples(&mut self, q: &[f64]) -> bool {
         let w = 2 * self.n;
-        let block = |s: usize| self.state_block[s];
+        self.root_diagonal.clear();
+        self.root_diagonal
+            .extend((0..w).map(|r| q[r * w + r].abs().sqrt()));
+        let (block, root) = (&self.state_block, &self.root_diagonal);
         (0..w).all(|r| {
             (0..w).all(|c| {
-                block(r) == block(c) || {
+                block[r] == block[c] || {
                     let v = q[r * w + c];
-                    v == 0.0
-                        || v.abs() <= COUPLING_FLOOR * (q[r * w + r] * q[c * w + c]).abs().sqrt()
+                    v == 0.0 || v.abs() <= COUPLING_FLOOR * (root[r] * root[c])
                 }
             })
         })
