@@ -130,6 +130,49 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+
+    // Issue 9's end-to-end ratio in one run, in process and on one thread: the cost per
+    // optimiser evaluation of `ridehold sweep table-5-2-pitch.toml --objective road-holding
+    // --speeds 1:70:0.1` against one point of the 300 x 300 damper grid of the same car
+    let pitch = thesis::table_5_2_road_holding().unwrap();
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let sweep_speeds: Vec<f64> = (0..=690).map(|i| 1.0 + 0.1 * f64::from(i)).collect();
+    let holding = Options::new(Index::RoadHolding);
+    let evaluations: u64 = speed_sweep(&pitch, &ex, &holding, &sweep_speeds)
+        .unwrap()
+        .iter()
+        .map(|p| p.optimum.evaluations)
+        .sum();
+    eprintln!(
+        "road-holding sweep 1:70:0.1: {evaluations} optimiser evaluations; the grid: 90000 points"
+    );
+    let dampers: Vec<f64> = (0..300)
+        .map(|i| 500.0 + 2500.0 * f64::from(i) / 299.0)
+        .collect();
+    let mut g = c.benchmark_group("issue 9: sweep per evaluation against a grid point, one thread");
+    g.sample_size(10);
+    g.bench_function(
+        "road-holding sweep 1:70:0.1 m/s, Table 5.2 pitch car",
+        |b| b.iter(|| speed_sweep(black_box(&pitch), &ex, &holding, &sweep_speeds).unwrap()),
+    );
+    g.bench_function("300 x 300 grid of J2 over the two dampers, same car", |b| {
+        b.iter(|| {
+            one_thread.install(|| {
+                ridehold_optim::studies::grid(
+                    black_box(&pitch),
+                    &ex,
+                    Index::RoadHolding,
+                    ("front.damping", &dampers),
+                    ("rear.damping", &dampers),
+                )
+                .unwrap()
+            })
+        })
+    });
+    g.finish();
 }
 
 criterion_group! {
