@@ -254,33 +254,37 @@ impl<V: VehicleModel> Evaluator<V> {
             gw.has_warp[j] = true;
             // A^T v = u: v_2 = -F^-T u_1 = -M K^-1 u_1, v_1 = u_2 + H^T v_2
             let v = &mut gw.warp[j * w..(j + 1) * w];
-            for i in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc += kinv[i * n + k] * gw.u[k];
-                }
-                gw.v[i] = acc;
+            let (v1, v2) = v.split_at_mut(n);
+            for (x, krow) in gw.v[..n].iter_mut().zip(kinv.chunks_exact(n)) {
+                *x = dot(krow, &gw.u[..n]);
             }
-            for i in 0..n {
-                let mut acc = 0.0;
-                for k in 0..n {
-                    acc -= mass[i * n + k] * gw.v[k];
+            match &self.mass_inverse_diagonal {
+                // M diagonal with M^-1
+                Some(_) => {
+                    for (i, x) in v2.iter_mut().enumerate() {
+                        *x = -mass[i * n + i] * gw.v[i];
+                    }
                 }
-                v[n + i] = acc;
+                None => {
+                    for (x, mrow) in v2.iter_mut().zip(mass.chunks_exact(n)) {
+                        *x = -dot(mrow, &gw.v[..n]);
+                    }
+                }
             }
-            for i in 0..n {
-                let mut acc = gw.u[n + i];
-                for k in 0..n {
-                    acc += ws.h[k * n + i] * v[n + k];
+            // v_1 = u_2 + H^T v_2, by the rows of H
+            v1.copy_from_slice(&gw.u[n..]);
+            for (&vk, hrow) in v2.iter().zip(ws.h.chunks_exact(n)) {
+                if vk != 0.0 {
+                    for (x, &hv) in v1.iter_mut().zip(hrow) {
+                        *x += hv * vk;
+                    }
                 }
-                v[i] = acc;
             }
             let lags = &ws.lags[j * w..(j + 1) * w];
-            for a in 0..n {
-                let va = v[n + a];
+            for (garow, &va) in gw.ga.chunks_exact_mut(w).zip(v2.iter()) {
                 if va != 0.0 {
-                    for b in 0..w {
-                        gw.ga[a * w + b] -= va * lags[b];
+                    for (g, &l) in garow.iter_mut().zip(lags) {
+                        *g -= va * l;
                     }
                 }
             }

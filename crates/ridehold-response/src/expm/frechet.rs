@@ -111,12 +111,13 @@ impl ExpmWork {
                 }
             }
         } else {
-            for p in 0..pairs {
-                for i in 0..n {
-                    let li = left[p * n + i] * self.dinv[i];
+            // E~ = sum_p (D^-1 l_p)(D r_p)^T, row by row
+            for (lp, rp_) in left.chunks_exact(n).zip(right.chunks_exact(n)) {
+                for (i, row) in g.chunks_exact_mut(n).enumerate() {
+                    let li = lp[i] * self.dinv[i];
                     if li != 0.0 {
-                        for j in 0..n {
-                            g[i * n + j] += li * right[p * n + j] * self.d[j];
+                        for ((gv, &r), &d) in row.iter_mut().zip(rp_).zip(&self.d) {
+                            *gv += li * r * d;
                         }
                     }
                 }
@@ -142,9 +143,7 @@ impl ExpmWork {
                 };
                 matmul_into(g, power, x, n);
                 matmul_into(power, g, y, n);
-                for k in 0..nn {
-                    g[k] = x[k] + y[k];
-                }
+                sum2(g, x, y);
                 if !shared && step + 1 < self.s as usize {
                     let from: &[f64] = if step == 0 { &self.ratio } else { rp };
                     matmul_into(from, from, x, n);
@@ -204,9 +203,9 @@ impl ExpmWork {
         }
         lu_solve_rows(&self.lu, &self.piv, n, g);
         let scale = self.t * 2f64.powi(-self.s);
-        for i in 0..n {
-            for j in 0..n {
-                out[i * n + j] = scale * g[i * n + j] * self.d[i] * self.dinv[j];
+        for ((orow, grow), &di) in out.chunks_exact_mut(n).zip(g.chunks_exact(n)).zip(&self.d) {
+            for ((o, &gv), &dj) in orow.iter_mut().zip(grow).zip(&self.dinv) {
+                *o = scale * gv * di * dj;
             }
         }
         if out[..nn].iter().all(|v| v.is_finite()) {
