@@ -133,8 +133,12 @@ pub struct Composed<V: VehicleModel> {
     custom_names: Vec<String>,
     last: Option<Solved>,
     /// The point and response of a fast-path evaluation, solved densely only if a gradient is
-    /// asked (the gradient then reports the fast path's values, which the caller saw).
+    /// asked (the gradient then reports the fast path's values, which the caller saw); kept
+    /// between evaluations, current when `pending_valid`.
     pending: Option<(Vec<f64>, RideResponse)>,
+    pending_valid: bool,
+    /// The fast path's buffers.
+    fast_work: modal::FastWork,
 }
 
 impl<V: VehicleModel> Composed<V> {
@@ -267,6 +271,8 @@ impl<V: VehicleModel> Composed<V> {
             custom_names: custom.iter().map(|f| f.name.clone()).collect(),
             last: None,
             pending: None,
+            pending_valid: false,
+            fast_work: modal::FastWork::default(),
         };
         // the outputs' kinds are checked once here
         for out in vehicle.outputs() {
@@ -322,20 +328,48 @@ impl<V: VehicleModel> Composed<V> {
     /// [`ResponseError::Inaccurate`] when the primal and the dual solution disagree beyond
     /// [`CERTIFIED_TOLERANCE`]; the errors of the plant's evaluator.
     pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+        let mut out = match &self.pending {
+            Some((_, r)) => r.clone(),
+            None => RideResponse::empty(),
+        };
+        self.response_into(values, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::response`] written into `out`: on the white road's fast path without
+    /// allocation once `out` holds a response of this engine; `out` holds no meaningful value
+    /// after an error.
+    ///
+    /// # Errors
+    /// As [`Self::response`].
+    pub fn response_into(
+        &mut self,
+        values: &[f64],
+        out: &mut RideResponse,
+    ) -> Result<(), ResponseError> {
         self.last = None;
-        self.pending = None;
+        self.pending_valid = false;
         if !self.modal.is_empty() {
-            match self.fast_response(values) {
-                Ok(r) => {
-                    self.pending = Some((values.to_vec(), r.clone()));
-                    return Ok(r);
+            match self.fast_response_into(values, out) {
+                Ok(()) => {
+                    match &mut self.pending {
+                        Some((v, r)) => {
+                            v.clear();
+                            v.extend_from_slice(values);
+                            r.copy_values_from(out);
+                        }
+                        None => self.pending = Some((values.to_vec(), out.clone())),
+                    }
+                    self.pending_valid = true;
+                    return Ok(());
                 }
                 // a filter pole on a plant pole: the dense route
                 Err(ResponseError::Inaccurate { .. }) => {}
                 Err(e) => return Err(e),
             }
         }
-        self.dense_response(values)
+        *out = self.dense_response(values)?;
+        Ok(())
     }
 
     /// [`Self::response`] by the dense composed state, certified by its dual.

@@ -102,8 +102,9 @@ impl<V: VehicleModel> Engine<V> {
     }
 
     /// [`Self::response`] written into `out`, in place and without allocation on the
-    /// second-order path when `out` holds a response of the same wheels
-    /// ([`Evaluator::response_into`]); `out` is unchanged on an error.
+    /// second-order path and on the composed engine's white-road fast path when `out` holds a
+    /// response of the same engine ([`Evaluator::response_into`],
+    /// [`Composed::response_into`]); after an error `out` holds no meaningful value.
     ///
     /// # Errors
     /// The engine's.
@@ -114,6 +115,7 @@ impl<V: VehicleModel> Engine<V> {
     ) -> Result<(), ResponseError> {
         match self {
             Engine::SecondOrder(e) => e.response_into(values, out),
+            Engine::Composed(e) => e.response_into(values, out),
             other => {
                 *out = other.response(values)?;
                 Ok(())

@@ -175,6 +175,17 @@ impl Weighting {
 /// the bands that contain `total` \[m/s$^2$\], which overlap ("a little uncomfortable / fairly
 /// uncomfortable" for 0.55 m/s$^2$).
 pub fn comfort_reaction(total: f64) -> String {
+    let mut out = String::with_capacity(REACTION_CAPACITY);
+    write_comfort_reaction(total, &mut out);
+    out
+}
+
+/// The longest reaction [`comfort_reaction`] writes (two overlapping bands) fits this.
+const REACTION_CAPACITY: usize = 64;
+
+/// [`comfort_reaction`] written into `out` (cleared first): no allocation when `out` has the
+/// capacity of [`REACTION_CAPACITY`].
+fn write_comfort_reaction(total: f64, out: &mut String) {
     const BANDS: [(f64, f64, &str); 6] = [
         (0.0, 0.315, "not uncomfortable"),
         (0.315, 0.63, "a little uncomfortable"),
@@ -183,12 +194,16 @@ pub fn comfort_reaction(total: f64) -> String {
         (1.25, 2.5, "very uncomfortable"),
         (2.0, f64::INFINITY, "extremely uncomfortable"),
     ];
-    let names: Vec<&str> = BANDS
+    out.clear();
+    for (_, _, name) in BANDS
         .iter()
         .filter(|(lo, hi, _)| total >= *lo && (total < *hi || hi.is_infinite()))
-        .map(|b| b.2)
-        .collect();
-    names.join(" / ")
+    {
+        if !out.is_empty() {
+            out.push_str(" / ");
+        }
+        out.push_str(name);
+    }
 }
 
 /// The ISO 2631-1 weighted RMS accelerations at the driver's head [m/s$^2$].
@@ -219,6 +234,14 @@ impl Iso2631 {
             total,
             comfort: comfort_reaction(total),
         }
+    }
+
+    /// [`Self::from_rms`] into this value, its reaction's text rewritten in place (no
+    /// allocation: the text keeps its capacity).
+    pub(crate) fn set_from_rms(&mut self, [vertical, fore_aft, lateral]: [f64; 3]) {
+        self.total = (vertical * vertical + fore_aft * fore_aft + lateral * lateral).sqrt();
+        (self.vertical, self.fore_aft, self.lateral) = (vertical, fore_aft, lateral);
+        write_comfort_reaction(self.total, &mut self.comfort);
     }
 }
 

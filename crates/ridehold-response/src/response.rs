@@ -228,6 +228,57 @@ impl RideResponse {
         self.intensity = intensity;
     }
 
+    /// A response of no wheels and zero values, to be written into
+    /// ([`crate::Composed::response_into`] assembles it on its first use).
+    pub(crate) fn empty() -> Self {
+        RideResponse {
+            j1: 0.0,
+            j2: 0.0,
+            vertical_acceleration_rms: 0.0,
+            angular_acceleration_rms: 0.0,
+            fore_aft_acceleration_rms: 0.0,
+            lateral_acceleration_rms: 0.0,
+            wheels: Vec::new(),
+            intensity: 0.0,
+            iso2631: None,
+        }
+    }
+
+    /// Makes this response equal to `other`, in place when both have the same wheels and
+    /// weighted values (no allocation), else by a clone.
+    pub(crate) fn copy_values_from(&mut self, other: &RideResponse) {
+        let same_wheels = self.wheels.len() == other.wheels.len()
+            && self
+                .wheels
+                .iter()
+                .zip(&other.wheels)
+                .all(|(a, b)| a.wheel == b.wheel);
+        if !same_wheels {
+            *self = other.clone();
+            return;
+        }
+        self.j1 = other.j1;
+        self.j2 = other.j2;
+        self.vertical_acceleration_rms = other.vertical_acceleration_rms;
+        self.angular_acceleration_rms = other.angular_acceleration_rms;
+        self.fore_aft_acceleration_rms = other.fore_aft_acceleration_rms;
+        self.lateral_acceleration_rms = other.lateral_acceleration_rms;
+        self.intensity = other.intensity;
+        for (a, b) in self.wheels.iter_mut().zip(&other.wheels) {
+            a.tyre_load_rms = b.tyre_load_rms;
+            a.suspension_deflection_rms = b.suspension_deflection_rms;
+        }
+        match (&mut self.iso2631, &other.iso2631) {
+            (Some(a), Some(b)) => {
+                (a.vertical, a.fore_aft, a.lateral, a.total) =
+                    (b.vertical, b.fore_aft, b.lateral, b.total);
+                a.comfort.clear();
+                a.comfort.push_str(&b.comfort);
+            }
+            (a, b) => a.clone_from(b),
+        }
+    }
+
     /// Assembles the indices from the roles of the outputs and their variances.
     pub(crate) fn assemble(
         roles: impl Iterator<Item = Role>,

@@ -4,7 +4,7 @@
 //! their delays. Counted on this thread by `allocation-counter`'s global allocator, which this
 //! binary alone links.
 
-use ridehold_response::{Correlation, Evaluator, Index, Measure, RoadExcitation};
+use ridehold_response::{Correlation, Engine, Evaluator, Index, Measure, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
 use ridehold_vehicle::{thesis, FullCar, VehicleModel};
 
@@ -67,4 +67,47 @@ fn the_prepared_full_car_allocates_nothing() {
             "rear.damping",
         ],
     );
+}
+
+/// The ISO 2631-1 weighted engine's white-road fast path (plant plus the weighting filters in
+/// their modal coordinates) writes its response, the weighted values and their comfort
+/// reaction included, into the one its caller keeps without allocating.
+fn weighted_fast_path_allocates_nothing<V: VehicleModel>(car: &V) {
+    let road = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let dampers = ["front.damping", "rear.damping"];
+    let mut e = Engine::new(car, &road, &dampers, true).unwrap();
+    let values: Vec<f64> = dampers.iter().map(|n| car.parameter(n).unwrap()).collect();
+    let other = [values[0] * 1.01, values[1] * 0.99];
+    let mut kept = e.response(&values).unwrap();
+    e.response_into(&other, &mut kept).unwrap();
+    let counted = allocation_counter::measure(|| {
+        for v in [&values[..], &other[..], &values[..]] {
+            e.response_into(v, &mut kept).unwrap();
+        }
+    });
+    assert_eq!(
+        counted.count_total, 0,
+        "{} allocations",
+        counted.count_total
+    );
+    // the kept response is the fresh one
+    assert_eq!(kept, e.response(&values).unwrap());
+    assert!(kept.iso2631.as_ref().is_some_and(|w| w.total > 0.0));
+}
+
+/// W_k and W_d on the pitch car with its delay.
+#[test]
+fn the_weighted_fast_path_allocates_nothing_on_the_pitch_car() {
+    weighted_fast_path_allocates_nothing(&thesis::table_5_2_road_holding().unwrap());
+}
+
+/// W_k and two W_d on the full car with its two delayed tracks.
+#[test]
+fn the_weighted_fast_path_allocates_nothing_on_the_full_car() {
+    weighted_fast_path_allocates_nothing(&FullCar::example());
 }

@@ -24,8 +24,8 @@ impl<V: VehicleModel> Composed<V> {
         &mut self,
         combination: &[(Measure, f64)],
     ) -> Result<(f64, Vec<f64>), ResponseError> {
-        if self.last.is_none() {
-            if let Some((values, fast)) = self.pending.take() {
+        if self.last.is_none() && self.pending_valid {
+            if let Some((values, fast)) = self.pending.clone() {
                 self.dense_response(&values)?;
                 if let Some(s) = self.last.as_mut() {
                     s.response = fast;

@@ -105,8 +105,9 @@ impl ModalFilter {
 
     /// The weighted variance of the acceleration row `acc` (length $w$) of a plant with state
     /// matrix `a` (row-major $w\times w$), covariance `p` (row-major) and input columns `b` (one
-    /// block of $w$ per input), on the noise `pairs` at `intensity`, with `exp_b(j, tau)`
-    /// $= e^{A\tau}b_j$.
+    /// block of $w$ per input), on the noise `pairs` at `intensity`, with `actions` the
+    /// $e^{A\tau}b_j$ of the delayed pairs in their order (blocks of $w$); in the buffers of
+    /// `work` (no allocation once they have grown to $w$).
     ///
     /// # Errors
     /// [`ResponseError::Inaccurate`] for a solve too near singular (a filter pole on a plant
@@ -120,40 +121,51 @@ impl ModalFilter {
         acc: &[f64],
         pairs: &[NoisePair],
         intensity: f64,
-        exp_b: &dyn Fn(usize, f64) -> Vec<f64>,
-        work: &mut Vec<C>,
+        actions: &[f64],
+        work: &mut ModalWork,
     ) -> Result<f64, ResponseError> {
         let w = acc.len();
-        let pa: Vec<f64> = (0..w)
-            .map(|i| (0..w).map(|j| p[i * w + j] * acc[j]).sum())
-            .collect();
-        let delayed: Vec<(usize, usize, f64, Vec<f64>)> = pairs
-            .iter()
-            .filter_map(|pair| match *pair {
-                NoisePair::Delayed { j, k, delay } => Some((j, k, delay, exp_b(j, delay))),
-                NoisePair::Same { .. } => None,
-            })
-            .collect();
+        let ModalWork {
+            matrix,
+            v,
+            u,
+            pa,
+            s_upper,
+            s,
+        } = work;
+        pa.clear();
+        pa.extend((0..w).map(|i| (0..w).map(|j| p[i * w + j] * acc[j]).sum::<f64>()));
         let column = |j: usize| &b[j * w..(j + 1) * w];
+        let delayed = || {
+            pairs
+                .iter()
+                .filter_map(|pair| match *pair {
+                    NoisePair::Delayed { j, k, delay } => Some((j, k, delay)),
+                    NoisePair::Same { .. } => None,
+                })
+                .enumerate()
+        };
+        let any_delayed = delayed().next().is_some();
         // s_r for the upper poles; the lower ones are their conjugates
-        let mut s_upper = Vec::with_capacity(self.mu.len());
+        s_upper.clear();
         for (r, &mu) in self.mu.iter().enumerate() {
-            let v = solve_transposed_shift(a, w, mu, acc, work)?;
-            let mut s = self.beta[r] * dot_real(&pa, &v);
-            if !delayed.is_empty() {
-                let u = solve_transposed_shift(a, w, -mu, acc, work)?;
-                for (j, k, tau, phi) in &delayed {
-                    let growth = (mu * *tau).exp();
-                    let bj = column(*j);
+            solve_transposed_shift(a, w, mu, acc, matrix, v)?;
+            let mut sr = self.beta[r] * dot_real(pa, v);
+            if any_delayed {
+                solve_transposed_shift(a, w, -mu, acc, matrix, u)?;
+                for (d, (j, k, tau)) in delayed() {
+                    let phi = &actions[d * w..(d + 1) * w];
+                    let growth = (mu * tau).exp();
+                    let bj = column(j);
                     let mut x = C::new(0.0, 0.0);
                     for i in 0..w {
                         x += u[i] * (phi[i] - growth * bj[i]);
                     }
                     let phi_r = self.beta[r] * x;
-                    s += phi_r * dot_real(column(*k), &v) * intensity;
+                    sr += phi_r * dot_real(column(k), v) * intensity;
                 }
             }
-            s_upper.push(-s);
+            s_upper.push(-sr);
         }
         // every pole's s: the upper ones, then the conjugates, matched to `all`
         let s_of = |mu: C| -> C {
@@ -167,7 +179,8 @@ impl ModalFilter {
             }
             C::new(f64::NAN, 0.0)
         };
-        let s: Vec<C> = self.all.iter().map(|&(mu, _, _)| s_of(mu)).collect();
+        s.clear();
+        s.extend(self.all.iter().map(|&(mu, _, _)| s_of(mu)));
         let mut var = C::new(0.0, 0.0);
         for (r, &(mr, br, gr)) in self.all.iter().enumerate() {
             for (q, &(ms, bs, gs)) in self.all.iter().enumerate() {
@@ -186,49 +199,70 @@ impl ModalFilter {
     }
 }
 
+/// The buffers of the fast path, kept by the engine between evaluations: the shifted
+/// matrix of a solve and its solutions, $Pa$, the $s_r$, the state matrix and the
+/// acceleration row.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ModalWork {
+    matrix: Vec<C>,
+    v: Vec<C>,
+    u: Vec<C>,
+    pa: Vec<f64>,
+    s_upper: Vec<C>,
+    s: Vec<C>,
+}
+
+/// [`ModalWork`] with the engine's own buffers of the fast path.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FastWork {
+    modal: ModalWork,
+    a: Vec<f64>,
+    acc: Vec<f64>,
+}
+
 impl<V: VehicleModel> Composed<V> {
     /// The white road's fast path: the plant by its prepared evaluator, the filters in modal
-    /// coordinates (module docs).
-    pub(super) fn fast_response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
+    /// coordinates (module docs), written into `out` (without allocation once `out` and the
+    /// engine's buffers hold a response of this engine).
+    pub(super) fn fast_response_into(
+        &mut self,
+        values: &[f64],
+        out: &mut RideResponse,
+    ) -> Result<(), ResponseError> {
         let Some(plant) = self.plant.as_mut() else {
             return Err(ResponseError::NotWeighted);
         };
-        let mut response = plant.response(values)?;
+        // the plant's response in place; its weighted values are kept and rewritten below
+        let kept = out.iso2631.take();
+        plant.response_into(values, out)?;
         let (f, h) = plant.f_and_h();
         let n = (f.len() as f64).sqrt().round() as usize;
         let w = 2 * n;
-        let mut a = vec![0.0; w * w];
-        crate::linalg::second_order_state_into(f, h, n, &mut a);
+        let FastWork {
+            modal: work,
+            a,
+            acc,
+        } = &mut self.fast_work;
+        a.clear();
+        a.resize(w * w, 0.0);
+        crate::linalg::second_order_state_into(f, h, n, a);
         let b = plant.input_columns();
         let p = plant.covariance();
         let pairs = plant.noise();
         // e^{A tau} b_j as the plant's evaluation formed it, one block per delayed pair
         let actions = plant.delayed_actions();
-        let exp_b = |j: usize, tau: f64| -> Vec<f64> {
-            pairs
-                .iter()
-                .filter_map(|p| match *p {
-                    NoisePair::Delayed { j, delay, .. } => Some((j, delay)),
-                    NoisePair::Same { .. } => None,
-                })
-                .position(|(jj, d)| jj == j && d.to_bits() == tau.to_bits())
-                .map_or_else(
-                    || vec![f64::NAN; w],
-                    |d| actions[d * w..(d + 1) * w].to_vec(),
-                )
-        };
         let mut weighted = [0.0f64; 3];
-        let mut work = Vec::new();
         for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
             // the head acceleration's row [-F^T c; -H^T c]
-            let mut acc = vec![0.0; w];
+            acc.clear();
+            acc.resize(w, 0.0);
             for j in 0..n {
                 for i in 0..n {
                     acc[j] -= f[i * n + j] * c[i];
                     acc[n + j] -= h[i * n + j] * c[i];
                 }
             }
-            let v = modal.variance(&a, p, b, &acc, pairs, self.intensity, &exp_b, &mut work)?;
+            let v = modal.variance(a, p, b, acc, pairs, self.intensity, actions, work)?;
             if !v.is_finite() {
                 return Err(ResponseError::NotFinite {
                     quantity: "a weighted variance",
@@ -236,11 +270,18 @@ impl<V: VehicleModel> Composed<V> {
             }
             weighted[filter.axis] += v.max(0.0);
         }
-        response.iso2631 = Some(Iso2631::from_rms(weighted.map(f64::sqrt)));
+        let rms = weighted.map(f64::sqrt);
+        out.iso2631 = Some(match kept {
+            Some(mut iso) => {
+                iso.set_from_rms(rms);
+                iso
+            }
+            None => Iso2631::from_rms(rms),
+        });
         for (name, &v) in self.names.iter().zip(values) {
             self.vehicle = self.vehicle.with_parameter(name, v)?;
         }
-        Ok(response)
+        Ok(())
     }
 }
 
@@ -260,7 +301,8 @@ fn solve_transposed_shift(
     mu: C,
     r: &[f64],
     work: &mut Vec<C>,
-) -> Result<Vec<C>, ResponseError> {
+    x: &mut Vec<C>,
+) -> Result<(), ResponseError> {
     work.clear();
     work.resize(w * w, C::new(0.0, 0.0));
     let m = work;
@@ -270,7 +312,8 @@ fn solve_transposed_shift(
         }
         m[i * w + i] += mu;
     }
-    let mut x: Vec<C> = r.iter().map(|&v| C::new(v, 0.0)).collect();
+    x.clear();
+    x.extend(r.iter().map(|&v| C::new(v, 0.0)));
     let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
     for col in 0..w {
         let (piv, size) = (col..w)
@@ -316,7 +359,7 @@ fn solve_transposed_shift(
         }
         x[col] = v / m[col * w + col];
     }
-    Ok(x)
+    Ok(())
 }
 
 #[cfg(test)]
@@ -333,9 +376,9 @@ mod tests {
         // eigenvalues re +- i im, and a third, real one
         let a = [re, im, 0.3, -im, re, 0.1, 0.2, -0.4, -3.0];
         let r = [1.0, -2.0, 0.5];
-        let mut work = Vec::new();
+        let (mut work, mut x) = (Vec::new(), Vec::new());
         let mu = C::new(-0.4, 12.0);
-        let x = solve_transposed_shift(&a, 3, mu, &r, &mut work).unwrap();
+        solve_transposed_shift(&a, 3, mu, &r, &mut work, &mut x).unwrap();
         let m = DMatrix::<C>::from_fn(3, 3, |i, j| {
             C::new(a[j * 3 + i], 0.0) + if i == j { mu } else { C::new(0.0, 0.0) }
         });
@@ -355,7 +398,7 @@ mod tests {
             .eigenvalues();
         let lambda = eigen.iter().find(|z| z.im > 0.0).copied().unwrap();
         assert!(matches!(
-            solve_transposed_shift(&a, 3, -lambda, &r, &mut work),
+            solve_transposed_shift(&a, 3, -lambda, &r, &mut work, &mut x),
             Err(ResponseError::Inaccurate { .. })
         ));
     }
