@@ -456,14 +456,8 @@ impl<V: VehicleModel> Evaluator<V> {
     /// # Errors
     /// As [`Self::evaluate`].
     pub fn response(&mut self, values: &[f64]) -> Result<RideResponse, ResponseError> {
-        self.solve(values)?;
-        let mut r = RideResponse::assemble(
-            self.outputs.iter().map(|o| o.role),
-            &self.ws.unit_variances,
-            &self.wheels,
-            1.0,
-        );
-        r.scale_rms(self.intensity.sqrt(), self.intensity);
+        let mut r = RideResponse::empty();
+        self.response_into(values, &mut r)?;
         Ok(r)
     }
 

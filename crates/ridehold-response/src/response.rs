@@ -229,7 +229,7 @@ impl RideResponse {
     }
 
     /// A response of no wheels and zero values, to be written into
-    /// ([`crate::Composed::response_into`] assembles it on its first use).
+    /// (the `response_into` methods assemble it on their first use).
     pub(crate) fn empty() -> Self {
         RideResponse {
             j1: 0.0,
@@ -287,12 +287,6 @@ impl RideResponse {
         intensity: f64,
     ) -> Self {
         let mut r = RideResponse {
-            j1: 0.0,
-            j2: 0.0,
-            vertical_acceleration_rms: 0.0,
-            angular_acceleration_rms: 0.0,
-            fore_aft_acceleration_rms: 0.0,
-            lateral_acceleration_rms: 0.0,
             wheels: wheel_names
                 .iter()
                 .map(|w| WheelResponse {
@@ -301,8 +295,7 @@ impl RideResponse {
                     suspension_deflection_rms: 0.0,
                 })
                 .collect(),
-            intensity,
-            iso2631: None,
+            ..RideResponse::empty()
         };
         r.reassemble(roles, variances, intensity);
         r
