@@ -137,9 +137,19 @@ pub fn optimise<V: VehicleModel>(
     optimise_with(vehicle, excitation, options, &mut None)
 }
 
-/// [`optimise`] with the engine in `slot` when it holds one prepared for `vehicle` over the same
-/// parameters (moved to `excitation`, [`Engine::set_excitation`]), leaving the engine in `slot`
-/// for the next call: a speed sweep prepares its engine once.
+/// The engines one optimisation leaves for the next on the same vehicle over the same
+/// parameters (a speed sweep's next speed): the optimiser's, and one for each fixed design of
+/// the report, the QCM values and the vehicle's own ([`Setup::respond_fixed`]). Boxed: an
+/// engine is kilobytes, and the sweep moves them at every speed.
+pub(crate) struct Engines<V: VehicleModel> {
+    optimiser: Box<Engine<V>>,
+    qcm: Option<Box<Engine<V>>>,
+    own: Option<Box<Engine<V>>>,
+}
+
+/// [`optimise`] with the engines in `slot` when it holds them prepared for `vehicle` over the
+/// same parameters (moved to `excitation`, [`Engine::set_excitation`]), leaving them in `slot`
+/// for the next call: a speed sweep prepares its engines once.
 ///
 /// # Errors
 /// As [`optimise`].
@@ -147,7 +157,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
     options: &Options,
-    slot: &mut Option<Engine<V>>,
+    slot: &mut Option<Engines<V>>,
 ) -> Result<Optimum<V>, OptimError> {
     let names = match &options.vary {
         Some(v) => v.clone(),
@@ -201,24 +211,32 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         })
         .collect();
     let weighted = options.index == Index::ComfortIso2631;
-    let setup = match slot.take() {
-        Some(mut engine) if engine.parameters().iter().eq(names.iter()) => {
-            engine.set_excitation(vehicle, excitation, weighted)?;
-            Setup::with_engine(
+    let (setup, mut qcm_engine, mut own_engine) = match slot.take() {
+        Some(Engines {
+            mut optimiser,
+            qcm,
+            own,
+        }) if optimiser.parameters().iter().eq(names.iter()) => {
+            optimiser.set_excitation(vehicle, excitation, weighted)?;
+            let setup = Setup::with_engine(
                 vehicle,
                 excitation,
                 names.clone(),
                 transforms.clone(),
-                engine,
-            )
+                optimiser,
+            );
+            (setup, qcm, own)
         }
-        _ => Setup::new(
-            vehicle,
-            excitation,
-            names.clone(),
-            transforms.clone(),
-            weighted,
-        )?,
+        _ => {
+            let setup = Setup::new(
+                vehicle,
+                excitation,
+                names.clone(),
+                transforms.clone(),
+                weighted,
+            )?;
+            (setup, None, None)
+        }
     };
     // the QCM rates, each at least its lower bound and positive
     let qcm_clamped: Vec<f64> = qcm_values
@@ -226,9 +244,10 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .zip(&transforms)
         .map(|(&v, t)| v.max(t.lo).max(f64::MIN_POSITIVE))
         .collect();
-    let j_qcm = options
-        .index
-        .of(&setup.respond_at(&qcm_clamped, options.index)?);
+    let j_qcm =
+        options
+            .index
+            .of(&setup.respond_fixed(&mut qcm_engine, &qcm_clamped, options.index)?);
 
     let counter = Cell::new(0);
     let objective = Objective::Index(options.index);
@@ -290,9 +309,13 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .iter()
         .map(|n| vehicle.parameter(n))
         .collect::<Result<_, _>>()?;
-    let initial = setup.respond_at(&own, options.index)?;
+    let initial = setup.respond_fixed(&mut own_engine, &own, options.index)?;
     drop(report);
-    *slot = Some(setup.into_engine());
+    *slot = Some(Engines {
+        optimiser: setup.into_engine(),
+        qcm: qcm_engine,
+        own: own_engine,
+    });
     Ok(Optimum {
         index: options.index,
         j,

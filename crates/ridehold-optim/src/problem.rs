@@ -150,7 +150,7 @@ pub(crate) struct Setup<'a, V: VehicleModel> {
     pub(crate) excitation: &'a RoadExcitation,
     pub(crate) names: Vec<String>,
     pub(crate) transforms: Vec<Transform>,
-    evaluator: RefCell<Engine<V>>,
+    evaluator: RefCell<Box<Engine<V>>>,
 }
 
 impl<'a, V: VehicleModel> Setup<'a, V> {
@@ -167,7 +167,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
         weighted: bool,
     ) -> Result<Self, OptimError> {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let evaluator = Engine::new(vehicle, excitation, &refs, weighted)?;
+        let evaluator = Box::new(Engine::new(vehicle, excitation, &refs, weighted)?);
         Ok(Self::with_engine(
             vehicle, excitation, names, transforms, evaluator,
         ))
@@ -180,7 +180,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
         excitation: &'a RoadExcitation,
         names: Vec<String>,
         transforms: Vec<Transform>,
-        engine: Engine<V>,
+        engine: Box<Engine<V>>,
     ) -> Self {
         Setup {
             vehicle,
@@ -193,12 +193,40 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
 
     /// Whether the engine is the prepared second-order evaluator.
     pub(crate) fn is_second_order(&self) -> bool {
-        matches!(*self.evaluator.borrow(), Engine::SecondOrder(_))
+        matches!(**self.evaluator.borrow(), Engine::SecondOrder(_))
     }
 
     /// The engine, for the next optimisation.
-    pub(crate) fn into_engine(self) -> Engine<V> {
+    pub(crate) fn into_engine(self) -> Box<Engine<V>> {
         self.evaluator.into_inner()
+    }
+
+    /// The response at the fixed parameter `values` of a report (the QCM design, the
+    /// vehicle's own) by the engine in `slot`, kept for those values: on the second-order path
+    /// a copy of this setup's engine at the first call, moved to this setup's road at every
+    /// later one ([`Engine::set_excitation`]), so that a speed sweep keeps the design's
+    /// matrices and Lyapunov factors from speed to speed (the same bits as
+    /// [`Self::respond_at`]); on any other path [`Self::respond_at`].
+    ///
+    /// # Errors
+    /// As [`Self::respond_at`].
+    pub(crate) fn respond_fixed(
+        &self,
+        slot: &mut Option<Box<Engine<V>>>,
+        values: &[f64],
+        index: Index,
+    ) -> Result<RideResponse, OptimError> {
+        if index == Index::ComfortIso2631 || !self.is_second_order() {
+            return self.respond_at(values, index);
+        }
+        let engine = match slot {
+            Some(engine) => {
+                engine.set_excitation(self.vehicle, self.excitation, false)?;
+                engine
+            }
+            None => slot.insert(self.evaluator.borrow().clone()),
+        };
+        Ok(engine.response(values)?)
     }
 
     /// The response at the parameter `values` (in the order of the names), for the reports:
@@ -215,7 +243,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     ) -> Result<RideResponse, OptimError> {
         let mut engine = self.evaluator.borrow_mut();
         if index != Index::ComfortIso2631 {
-            if let Engine::SecondOrder(e) = &mut *engine {
+            if let Engine::SecondOrder(e) = &mut **engine {
                 return Ok(e.response(values)?);
             }
         }
@@ -295,7 +323,7 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) evaluations: &'a Cell<u64>,
     /// The prepared engine, shared by every problem of the optimisation: every value and
     /// gradient.
-    pub(crate) evaluator: &'a RefCell<Engine<V>>,
+    pub(crate) evaluator: &'a RefCell<Box<Engine<V>>>,
 }
 
 /// The parameter values $\theta$ at the transformed parameters `x`.
@@ -336,7 +364,7 @@ impl<V: VehicleModel> Problem<'_, V> {
     /// # Errors
     /// The vehicle's and the response's.
     pub(crate) fn response_at(&self, x: &[f64]) -> Result<RideResponse, OptimError> {
-        if let Engine::SecondOrder(e) = &mut *self.evaluator.borrow_mut() {
+        if let Engine::SecondOrder(e) = &mut **self.evaluator.borrow_mut() {
             let values = parameter_values(&self.transforms, x);
             return Ok(e.response(&values)?);
         }

@@ -149,6 +149,9 @@ pub struct Evaluator<V: VehicleModel> {
     /// which values.
     evaluated: bool,
     last_values: Vec<f64>,
+    /// Whether $C$, $K$, $F$, $H$, $S$, $B$, $A$ and the Lyapunov factors are those of
+    /// `last_values` (kept by [`Self::set_excitation`]: the road does not enter them).
+    matrices_current: bool,
     ws: Workspace,
     gradient_work: gradient_work::GradientWork,
 }
@@ -339,6 +342,7 @@ impl<V: VehicleModel> Evaluator<V> {
             needs_state_matrix: false,
             intensity: excitation.intensity(),
             evaluated: false,
+            matrices_current: false,
             last_values: Vec::new(),
             ws,
             gradient_work,
@@ -382,14 +386,19 @@ impl<V: VehicleModel> Evaluator<V> {
         let tracks = excitation.tracks(&self.contacts);
         let noise = noise_pairs(&tracks, m)?;
         let delays = input_delays(&tracks, m);
+        let had_state_matrix = self.needs_state_matrix;
         self.needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
-        self.gradient_work =
-            gradient_work::GradientWork::new(self.n, m, self.outputs.len(), &noise, &delays);
+        if self.needs_state_matrix && !had_state_matrix {
+            // A was not built for the last values
+            self.matrices_current = false;
+        }
+        self.gradient_work.set_road(&noise, &delays);
         let delayed = noise
             .iter()
             .filter(|p| matches!(p, NoisePair::Delayed { .. }))
             .count();
-        self.ws.phi = vec![0.0; delayed * 2 * self.n];
+        self.ws.phi.clear();
+        self.ws.phi.resize(delayed * 2 * self.n, 0.0);
         self.tracks = tracks;
         self.noise = noise;
         self.delays = delays;
@@ -398,6 +407,7 @@ impl<V: VehicleModel> Evaluator<V> {
             // Balance e^{A t_d} once, at the prepared point (deterministic: independent of the
             // order of later evaluations and of the road).
             let values = self.base_values.clone();
+            self.matrices_current = false;
             self.state_matrix(&values)?;
             let ws = &mut self.ws;
             ws.expm.fix_balance(&ws.a);
@@ -548,15 +558,24 @@ impl<V: VehicleModel> Evaluator<V> {
         let same = |a: &[f64], b: &[f64]| {
             a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
         };
-        if self.evaluated && same(values, &self.last_values) {
+        if self.matrices_current && same(values, &self.last_values) {
+            if !self.evaluated {
+                // the same design on another road (`set_excitation`): only the noise term and
+                // what follows it change, and the Lyapunov solve keeps its factor (the same
+                // bits as a fresh evaluation)
+                self.covariance_and_outputs(true)?;
+                self.evaluated = true;
+            }
             return Ok(());
         }
         self.evaluated = false;
+        self.matrices_current = false;
         self.state_matrix(values)?;
-        self.covariance_and_outputs()?;
+        self.covariance_and_outputs(false)?;
         self.last_values.clear();
         self.last_values.extend_from_slice(values);
         self.evaluated = true;
+        self.matrices_current = true;
         Ok(())
     }
 }

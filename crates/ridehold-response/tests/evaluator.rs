@@ -119,8 +119,10 @@ fn a_subset_of_parameters_and_repeated_evaluations() {
 
 /// An evaluator moved to another road (`set_excitation`, what a speed sweep does at each speed)
 /// gives the same values and gradients, to the bit, as one prepared on that road, for every
-/// model, from a delayed road to an in-phase, an uncorrelated and another delayed one; and it
-/// refuses a shaped road by name.
+/// model, from a delayed road to an in-phase, an uncorrelated and two more delayed ones; and it
+/// refuses a shaped road by name. The design stays the same, so every move but the one back to
+/// a delayed road (which needs $A$ again) keeps the matrices and the Lyapunov factors of the
+/// last evaluation: the reused factors give the bits of fresh ones.
 #[test]
 fn an_evaluator_moved_to_another_road_is_the_one_prepared_there() {
     use ridehold_response::{Index, Measure};
@@ -141,6 +143,7 @@ fn an_evaluator_moved_to_another_road_is_the_one_prepared_there() {
             (3.0, Correlation::InPhase),
             (40.0, Correlation::Uncorrelated),
             (7.0, Correlation::Delayed),
+            (12.0, Correlation::Delayed),
         ] {
             let road = class(Iso8608Class::C, v, corr);
             moved.set_excitation(&road).unwrap();

@@ -17,8 +17,13 @@ use crate::road_height::{
 use crate::ResponseError;
 
 impl<V: VehicleModel> Evaluator<V> {
-    /// The noise term, $P$, its certificate and the output variances.
-    pub(super) fn covariance_and_outputs(&mut self) -> Result<(), ResponseError> {
+    /// The noise term, $P$, its certificate and the output variances; with `same_matrices`
+    /// for the matrices of the last successful evaluation on a new road, whose Lyapunov
+    /// factors the solve reuses.
+    pub(super) fn covariance_and_outputs(
+        &mut self,
+        same_matrices: bool,
+    ) -> Result<(), ResponseError> {
         let (n, m, w) = (self.n, self.inputs, 2 * self.n);
         let ws = &mut self.ws;
         // The road coefficients g = S^T c_q + c_r of the kinematic outputs (S changes with the
@@ -70,7 +75,12 @@ impl<V: VehicleModel> Evaluator<V> {
                 }
             }
         }
-        let solved = ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p);
+        let solved = if same_matrices {
+            ws.lyapunov
+                .solve_same_matrix(&ws.f, &ws.h, &ws.q, &mut ws.p)
+        } else {
+            ws.lyapunov.solve(&ws.f, &ws.h, &ws.q, &mut ws.p)
+        };
         certify_stable(
             solved.map(|()| &ws.p[..]),
             w,

@@ -64,53 +64,9 @@ impl GradientWork {
         delays: &[(usize, f64)],
     ) -> Self {
         let w = 2 * n;
-        let mut groups: Vec<DelayGroup> = Vec::new();
-        let mut group = |delay: f64| -> usize {
-            match groups
-                .iter()
-                .position(|g| g.delay.to_bits() == delay.to_bits())
-            {
-                Some(i) => i,
-                None => {
-                    groups.push(DelayGroup {
-                        delay,
-                        noise: Vec::new(),
-                        warp: Vec::new(),
-                    });
-                    groups.len() - 1
-                }
-            }
-        };
-        let mut noise_pairs = Vec::new();
-        for p in noise {
-            if let NoisePair::Delayed { j, k, delay } = *p {
-                let d = noise_pairs.len();
-                noise_pairs.push((group(delay), j, k, d));
-            }
-        }
-        let mut warp_pairs = Vec::new();
-        for (j, &(track, tau_j)) in delays.iter().enumerate() {
-            if tau_j == 0.0 {
-                continue;
-            }
-            for (k, &(track_k, tau_k)) in delays.iter().enumerate() {
-                if track_k == track && tau_k < tau_j {
-                    warp_pairs.push((group(tau_j - tau_k), j, k));
-                }
-            }
-        }
-        for (g, j, k, d) in noise_pairs {
-            groups[g].noise.push((j, k, d));
-        }
-        for (g, j, k) in warp_pairs {
-            groups[g].warp.push((j, k));
-        }
+        let groups = delay_groups(noise, delays);
         let (nn, ww) = (vec![0.0; n * n], vec![0.0; w * w]);
-        let factors = groups
-            .iter()
-            .map(|g| g.noise.len() + g.warp.len())
-            .max()
-            .unwrap_or(0);
+        let factors = most_factors(&groups);
         GradientWork {
             groups,
             alpha: vec![0.0; outputs],
@@ -135,6 +91,73 @@ impl GradientWork {
             unit: None,
         }
     }
+
+    /// The same buffers for another road of the same vehicle (a speed sweep's next speed):
+    /// only the delay groups change, and the Fréchet factors grow when a group grows.
+    pub(super) fn set_road(&mut self, noise: &[NoisePair], delays: &[(usize, f64)]) {
+        self.groups = delay_groups(noise, delays);
+        let size = most_factors(&self.groups) * self.u.len();
+        if self.left.len() < size {
+            self.left.resize(size, 0.0);
+            self.right.resize(size, 0.0);
+        }
+    }
+}
+
+/// The delayed terms of the noise pairs `noise` and of the warp pairs of the per-input
+/// `(track, delay)` of `delays`, grouped by delay (to the bit).
+fn delay_groups(noise: &[NoisePair], delays: &[(usize, f64)]) -> Vec<DelayGroup> {
+    let mut groups: Vec<DelayGroup> = Vec::new();
+    let mut group = |delay: f64| -> usize {
+        match groups
+            .iter()
+            .position(|g| g.delay.to_bits() == delay.to_bits())
+        {
+            Some(i) => i,
+            None => {
+                groups.push(DelayGroup {
+                    delay,
+                    noise: Vec::new(),
+                    warp: Vec::new(),
+                });
+                groups.len() - 1
+            }
+        }
+    };
+    let mut noise_pairs = Vec::new();
+    for p in noise {
+        if let NoisePair::Delayed { j, k, delay } = *p {
+            let d = noise_pairs.len();
+            noise_pairs.push((group(delay), j, k, d));
+        }
+    }
+    let mut warp_pairs = Vec::new();
+    for (j, &(track, tau_j)) in delays.iter().enumerate() {
+        if tau_j == 0.0 {
+            continue;
+        }
+        for (k, &(track_k, tau_k)) in delays.iter().enumerate() {
+            if track_k == track && tau_k < tau_j {
+                warp_pairs.push((group(tau_j - tau_k), j, k));
+            }
+        }
+    }
+    for (g, j, k, d) in noise_pairs {
+        groups[g].noise.push((j, k, d));
+    }
+    for (g, j, k) in warp_pairs {
+        groups[g].warp.push((j, k));
+    }
+    groups
+}
+
+/// The most pairs of one group: the Fréchet factors one derivative takes.
+fn most_factors(groups: &[DelayGroup]) -> usize {
+    groups
+        .iter()
+        .map(|g| g.noise.len() + g.warp.len())
+        .max()
+        .unwrap_or(0)
 }
 
 /// `out` $= TYT$ for $T = \mathrm{diag}(T_1, T_2)$ of two row-major $n\times n$ blocks and a

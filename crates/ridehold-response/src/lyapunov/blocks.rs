@@ -66,6 +66,10 @@ pub(crate) struct BlockSecondOrder {
     /// The cross-check scaling for the undivided solver.
     scaling: Vec<f64>,
     used_full: bool,
+    /// Whether the blocks', and the undivided solver's, factors are of the `f` and `h` of the
+    /// last successful [`Self::solve`] (for [`Self::solve_same_matrix`]).
+    blocks_current: bool,
+    full_current: bool,
     /// The cross-checked solution assembled from the blocks' (empty when no block was
     /// cross-checked).
     checked: Vec<f64>,
@@ -137,6 +141,8 @@ impl BlockSecondOrder {
             full: None,
             scaling: Vec::new(),
             used_full: true,
+            blocks_current: false,
+            full_current: false,
             checked: Vec::new(),
             root_diagonal: Vec::with_capacity(2 * n),
         }
@@ -161,8 +167,12 @@ impl BlockSecondOrder {
         p: &mut [f64],
     ) -> Result<(), ResponseError> {
         self.used_full = true;
+        self.blocks_current = false;
+        self.full_current = false;
         if self.blocks.is_empty() || !self.noise_decouples(q) {
-            return self.full_solver().solve(f, h, q, p);
+            self.full_solver().solve(f, h, q, p)?;
+            self.full_current = true;
+            return Ok(());
         }
         let n = self.n;
         for b in &mut self.blocks {
@@ -178,7 +188,42 @@ impl BlockSecondOrder {
         }
         self.scatter(p);
         self.used_full = false;
+        self.blocks_current = true;
         Ok(())
+    }
+
+    /// As [`Self::solve`] for the `f` and `h` of the last successful [`Self::solve`] and a new
+    /// `q` (the same design on another road), to the same bits, reusing the factor of the
+    /// same matrix that `q` is solved with when one is held (the blocks' when `q` decouples
+    /// them, else the undivided one); else as [`Self::solve`].
+    ///
+    /// # Errors
+    /// As [`Self::solve`].
+    pub(crate) fn solve_same_matrix(
+        &mut self,
+        f: &[f64],
+        h: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let decouples = !self.blocks.is_empty() && self.noise_decouples(q);
+        if decouples && self.blocks_current {
+            for b in &mut self.blocks {
+                b.gather_noise(q, self.n);
+                b.work.solve_same_matrix(&b.f, &b.h, &b.q, &mut b.p)?;
+            }
+            self.scatter(p);
+            self.used_full = false;
+            return Ok(());
+        }
+        if !decouples && self.full_current {
+            if let Some(full) = &mut self.full {
+                full.solve_same_matrix(f, h, q, p)?;
+                self.used_full = true;
+                return Ok(());
+            }
+        }
+        self.solve(f, h, q, p)
     }
 
     /// The blocks' solutions (and cross-checked solutions) assembled into the whole `p`.
@@ -233,6 +278,7 @@ impl BlockSecondOrder {
             // the primal's blocks stay valid for the same f and h; later right-hand sides that
             // couple them reuse this factor
             self.used_full = true;
+            self.full_current = true;
             return Ok(());
         }
         for b in &mut self.blocks {

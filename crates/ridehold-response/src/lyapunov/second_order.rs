@@ -216,6 +216,30 @@ impl SecondOrderWork {
         self.finish(fr, hr, q, p, refine)
     }
 
+    /// As [`Self::solve`] for the `fr` and `hr` of the last successful solve and a new `q`
+    /// (the same design on another road), to the same bits: the factor is the one
+    /// [`Self::solve`] would form again, and the solution is refined as there. A solve without
+    /// a factor factorises.
+    ///
+    /// # Errors
+    /// As [`Self::solve`].
+    pub(crate) fn solve_same_matrix(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        if !self.factored {
+            return self.solve(fr, hr, q, p);
+        }
+        self.reduced_rhs(fr, hr, q);
+        self.rhs_copy.copy_from_slice(&self.rhs);
+        self.finish(fr, hr, q, p, true)?;
+        self.factor_estimate = self.error_estimate;
+        Ok(())
+    }
+
     /// The reduced right-hand side of `q` into `rhs` (and `q11`, `q12`).
     fn reduced_rhs(&mut self, fr: &[f64], hr: &[f64], q: &[f64]) {
         let n = self.n;
