@@ -87,14 +87,15 @@ fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
     }
 }
 
-/// `j1,j2,` then per wheel the RMS travel [m] and the tyre-load ratio.
-fn summary_csv(d: &DesignSummary) -> String {
-    let mut cells = vec![format!("{}", d.j1), format!("{}", d.j2)];
+/// `j1,j2` then per wheel the RMS travel [m] and the tyre-load ratio, appended to `out` (a
+/// sweep writes thousands of rows).
+fn write_summary_csv(out: &mut String, d: &DesignSummary) {
+    use std::fmt::Write;
+    // writing to a String cannot fail
+    let _ = write!(out, "{},{}", d.j1, d.j2);
     for w in &d.wheels {
-        cells.push(format!("{}", w.suspension_deflection_rms));
-        cells.push(format!("{}", w.tyre_load_ratio));
+        let _ = write!(out, ",{},{}", w.suspension_deflection_rms, w.tyre_load_ratio);
     }
-    cells.join(",")
 }
 
 /// The text lines of a summary: both indices and per wheel the travel and the tyre-load ratio.
@@ -223,23 +224,23 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         wheel_columns(&points[0].optimum.design).join(",")
     );
     for p in &points {
-        let vals: Vec<String> = p
-            .optimum
-            .parameters
-            .iter()
-            .map(|(_, v)| format!("{v}"))
-            .collect();
-        out += &format!(
-            "{},{},{},{},{},{},{},{}\n",
-            p.speed,
-            p.optimum.j,
-            vals.join(","),
-            p.optimum.qcm.j,
-            p.optimum.qcm.penalty,
-            p.optimum.converged,
-            p.optimum.degenerate.is_some(),
-            summary_csv(&p.optimum.design)
+        use std::fmt::Write;
+        let o = &p.optimum;
+        // writing to a String cannot fail
+        let _ = write!(out, "{},{}", p.speed, o.j);
+        for (_, v) in &o.parameters {
+            let _ = write!(out, ",{v}");
+        }
+        let _ = write!(
+            out,
+            ",{},{},{},{},",
+            o.qcm.j,
+            o.qcm.penalty,
+            o.converged,
+            o.degenerate.is_some()
         );
+        write_summary_csv(&mut out, &o.design);
+        out.push('\n');
     }
     out.pop();
     Ok(out)

@@ -7,7 +7,7 @@ use argmin::solver::quasinewton::LBFGS;
 use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
-use crate::problem::{Cached, Problem};
+use crate::problem::{Boxed, Cached, Problem};
 use crate::OptimError;
 
 /// Stop when the scaled objective ($J/J_0 \approx 1$) changes by less than this between
@@ -90,12 +90,12 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
             .map_err(|e| OptimError::Solver(e.to_string()))?;
         let budget = max_iterations.saturating_sub(iterations);
         let start = x.clone();
-        let mut result = Executor::new(make(), solver)
+        let mut result = Executor::new(Boxed(Box::new(make())), solver)
             .configure(|state| state.param(start).max_iters(budget))
             .run()
             .map_err(typed)?;
         let (last, refused) = match result.problem.take_problem() {
-            Some(p) => {
+            Some(Boxed(p)) => {
                 let refused = p.last_refused.get();
                 let (cached, response) = (p.cache.into_inner(), p.response.into_inner());
                 (cached.zip(response), refused)

@@ -563,3 +563,24 @@ impl<V: VehicleModel> Gradient for Problem<'_, V> {
         })
     }
 }
+
+/// argmin's problem: a [`Problem`] behind a pointer. argmin moves its problem by value at every
+/// iteration (into the line search's executor and back), and a [`Problem`] with its buffers is
+/// hundreds of bytes.
+pub(crate) struct Boxed<'a, V: VehicleModel>(pub(crate) Box<Problem<'a, V>>);
+
+impl<V: VehicleModel> CostFunction for Boxed<'_, V> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
+        self.0.cost(x)
+    }
+}
+
+impl<V: VehicleModel> Gradient for Boxed<'_, V> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
+        self.0.gradient(x)
+    }
+}
