@@ -94,7 +94,11 @@ fn write_summary_csv(out: &mut String, d: &DesignSummary) {
     // writing to a String cannot fail
     let _ = write!(out, "{},{}", d.j1, d.j2);
     for w in &d.wheels {
-        let _ = write!(out, ",{},{}", w.suspension_deflection_rms, w.tyre_load_ratio);
+        let _ = write!(
+            out,
+            ",{},{}",
+            w.suspension_deflection_rms, w.tyre_load_ratio
+        );
     }
 }
 

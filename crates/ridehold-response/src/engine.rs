@@ -124,7 +124,8 @@ impl<V: VehicleModel> Engine<V> {
     }
 
     /// [`Self::gradient`] written into `gradient` (one entry per free parameter), returning
-    /// the value: without allocation on the second-order path ([`Evaluator::gradient_into`]).
+    /// the value: without allocation on the second-order path ([`Evaluator::gradient_into`])
+    /// and on the composed engine's white-road fast path ([`Composed::gradient_into`]).
     ///
     /// # Errors
     /// The engine's; [`ResponseError::Count`] for a `gradient` of the wrong length.
@@ -133,8 +134,10 @@ impl<V: VehicleModel> Engine<V> {
         combination: &[(Measure, f64)],
         gradient: &mut [f64],
     ) -> Result<f64, ResponseError> {
-        if let Engine::SecondOrder(e) = self {
-            return e.gradient_into(combination, gradient);
+        match self {
+            Engine::SecondOrder(e) => return e.gradient_into(combination, gradient),
+            Engine::Composed(e) => return e.gradient_into(combination, gradient),
+            Engine::Spectral(_) => {}
         }
         let (value, g) = self.gradient(combination)?;
         if g.len() != gradient.len() {

@@ -13,6 +13,7 @@ use crate::road_height::input_delays;
 use crate::{ResponseError, RideResponse};
 
 mod adjoint;
+pub(crate) use adjoint::PlantTerms;
 mod covariance;
 mod gradient_work;
 mod state;
@@ -550,6 +551,16 @@ impl<V: VehicleModel> Evaluator<V> {
     /// the state $x = [q - Sr;\ \dot q]$ of [`crate::StateSpace`].
     pub fn covariance(&self) -> &[f64] {
         &self.ws.p_scaled
+    }
+
+    /// [`Self::covariance`] at unit road intensity (what the gradients differentiate).
+    pub(crate) fn unit_covariance(&self) -> &[f64] {
+        &self.ws.p
+    }
+
+    /// The road's intensity $q$ of the last [`Self::set_excitation`] (or preparation).
+    pub(crate) fn intensity(&self) -> f64 {
+        self.intensity
     }
 
     fn solve(&mut self, values: &[f64]) -> Result<(), ResponseError> {

@@ -71,7 +71,8 @@ fn the_prepared_full_car_allocates_nothing() {
 
 /// The ISO 2631-1 weighted engine's white-road fast path (plant plus the weighting filters in
 /// their modal coordinates) writes its response, the weighted values and their comfort
-/// reaction included, into the one its caller keeps without allocating.
+/// reaction included, into the one its caller keeps without allocating; and its exact
+/// gradient of the ISO total with J2 (`Engine::gradient_into`) allocates nothing either.
 fn weighted_fast_path_allocates_nothing<V: VehicleModel>(car: &V) {
     let road = RoadExcitation::new(
         Road::from_class(Iso8608Class::B),
@@ -83,11 +84,18 @@ fn weighted_fast_path_allocates_nothing<V: VehicleModel>(car: &V) {
     let mut e = Engine::new(car, &road, &dampers, true).unwrap();
     let values: Vec<f64> = dampers.iter().map(|n| car.parameter(n).unwrap()).collect();
     let other = [values[0] * 1.01, values[1] * 0.99];
+    let combination = [
+        (Measure::Index(Index::ComfortIso2631), 1.0),
+        (Measure::Index(Index::RoadHolding), 1e-4),
+    ];
+    let mut gradient = vec![0.0; dampers.len()];
     let mut kept = e.response(&values).unwrap();
     e.response_into(&other, &mut kept).unwrap();
+    e.gradient_into(&combination, &mut gradient).unwrap();
     let counted = allocation_counter::measure(|| {
         for v in [&values[..], &other[..], &values[..]] {
             e.response_into(v, &mut kept).unwrap();
+            e.gradient_into(&combination, &mut gradient).unwrap();
         }
     });
     assert_eq!(

@@ -11,6 +11,34 @@ use crate::input::NoisePair;
 use crate::{Index, Measure, ResponseError};
 
 impl<V: VehicleModel> Composed<V> {
+    /// [`Self::gradient`] written into `gradient` (one entry per free parameter), returning
+    /// the value: without allocation on the white road's fast path.
+    ///
+    /// # Errors
+    /// As [`Self::gradient`]; [`ResponseError::Count`] for a `gradient` of the wrong length.
+    pub fn gradient_into(
+        &mut self,
+        combination: &[(Measure, f64)],
+        gradient: &mut [f64],
+    ) -> Result<f64, ResponseError> {
+        if self.last.is_none() && self.pending_valid {
+            match self.fast_gradient_into(combination, gradient) {
+                Err(ResponseError::Inaccurate { .. }) => {}
+                other => return other,
+            }
+        }
+        let (value, g) = self.gradient(combination)?;
+        if g.len() != gradient.len() {
+            return Err(ResponseError::Count {
+                quantity: "gradient entries",
+                got: gradient.len(),
+                expected: g.len(),
+            });
+        }
+        gradient.copy_from_slice(&g);
+        Ok(value)
+    }
+
     /// The value and exact gradient of $\sum_i w_i\,\text{measure}_i$ at the last
     /// evaluation's point, in the order of [`Self::parameters`]; the measures may include
     /// [`Index::ComfortIso2631`] when the engine is weighted.
@@ -25,6 +53,13 @@ impl<V: VehicleModel> Composed<V> {
         combination: &[(Measure, f64)],
     ) -> Result<(f64, Vec<f64>), ResponseError> {
         if self.last.is_none() && self.pending_valid {
+            // the fast path's own derivative, or the dense state's where a shifted solve of
+            // the derivative is too near singular
+            let mut gradient = vec![0.0; self.names.len()];
+            match self.fast_gradient_into(combination, &mut gradient) {
+                Err(ResponseError::Inaccurate { .. }) => {}
+                other => return other.map(|value| (value, gradient)),
+            }
             if let Some((values, fast)) = self.pending.clone() {
                 self.dense_response(&values)?;
                 if let Some(s) = self.last.as_mut() {

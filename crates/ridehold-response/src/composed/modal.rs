@@ -28,6 +28,8 @@ use num_complex::Complex;
 
 use ridehold_vehicle::VehicleModel;
 
+mod gradient;
+
 use super::Composed;
 use crate::input::NoisePair;
 use crate::{Iso2631, ResponseError, RideResponse, Weighting};
@@ -42,6 +44,10 @@ pub(crate) struct ModalFilter {
     beta: Vec<C>,
     /// Every pole with its $\beta$, $\gamma$ (the pairs unfolded), for the double sum.
     all: Vec<(C, C, C)>,
+    /// $\kappa_r = \beta_r\sum_s\gamma_r\bar\gamma_s\bar\beta_s/(\mu_r + \bar\mu_s)$ of each
+    /// pole in `mu` (`docs/theory.md` 12.5): the variance is
+    /// $4\,\mathrm{Re}\sum_r\kappa_r\,(\dots)$ over those poles.
+    kappa: Vec<C>,
 }
 
 /// The largest ratio of pivots a solve may have before it is refused.
@@ -96,10 +102,22 @@ impl ModalFilter {
         if upper.len() * 2 != n {
             return Err(ResponseError::Singular);
         }
+        let kappa = upper
+            .iter()
+            .map(|&r| {
+                let (mr, br, gr) = all[r];
+                let omega: C = all
+                    .iter()
+                    .map(|&(ms, bs, gs)| gr * gs.conj() * bs.conj() / (mr + ms.conj()))
+                    .sum();
+                omega * br
+            })
+            .collect();
         Ok(ModalFilter {
             mu: upper.iter().map(|&r| poles[r]).collect(),
             beta: upper.iter().map(|&r| beta[r]).collect(),
             all,
+            kappa,
         })
     }
 
@@ -218,6 +236,7 @@ pub(crate) struct FastWork {
     modal: ModalWork,
     a: Vec<f64>,
     acc: Vec<f64>,
+    gradient: gradient::GradientWork,
 }
 
 impl<V: VehicleModel> Composed<V> {
@@ -242,6 +261,7 @@ impl<V: VehicleModel> Composed<V> {
             modal: work,
             a,
             acc,
+            ..
         } = &mut self.fast_work;
         a.clear();
         a.resize(w * w, 0.0);
@@ -303,17 +323,39 @@ fn solve_transposed_shift(
     work: &mut Vec<C>,
     x: &mut Vec<C>,
 ) -> Result<(), ResponseError> {
+    x.clear();
+    x.extend(r.iter().map(|&v| C::new(v, 0.0)));
+    solve_shift(a, w, mu, true, work, x)
+}
+
+/// Solves $(A + \mu I)x = r$, or $(A^T + \mu I)x = r$ when `transpose`, for the real row-major
+/// $A$ ($w\times w$) and the complex `x` $= r$ on entry, by Gaussian elimination with partial
+/// pivoting in `work`.
+///
+/// # Errors
+/// [`ResponseError::Inaccurate`] when the pivots span more than [`PIVOT_RATIO`].
+pub(super) fn solve_shift(
+    a: &[f64],
+    w: usize,
+    mu: C,
+    transpose: bool,
+    work: &mut Vec<C>,
+    x: &mut [C],
+) -> Result<(), ResponseError> {
     work.clear();
     work.resize(w * w, C::new(0.0, 0.0));
     let m = work;
     for i in 0..w {
         for j in 0..w {
-            m[i * w + j] = C::new(a[j * w + i], 0.0);
+            let v = if transpose {
+                a[j * w + i]
+            } else {
+                a[i * w + j]
+            };
+            m[i * w + j] = C::new(v, 0.0);
         }
         m[i * w + i] += mu;
     }
-    x.clear();
-    x.extend(r.iter().map(|&v| C::new(v, 0.0)));
     let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
     for col in 0..w {
         let (piv, size) = (col..w)

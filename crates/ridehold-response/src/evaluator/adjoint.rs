@@ -29,6 +29,24 @@ use crate::input::NoisePair;
 use crate::linalg::{dot, lu_solve_rows};
 use crate::{Measure, ResponseError, RideResponse};
 
+/// Terms of another quantity's derivative that the plant's adjoint gathers with its own
+/// ([`Evaluator::gradient_with`]), at unit road intensity and pre-multiplied by $\sqrt q$ (the
+/// plant scales its gradient by $\sqrt q$ at the end): $\langle W, \mathrm dP\rangle$ with
+/// $W = \sum\mathrm{sym}(xy^T)$, $\langle G_A, \mathrm dA\rangle$ on $\mathrm dA$'s lower rows,
+/// $\langle G_B, \mathrm dB\rangle$ on $\mathrm dB$'s upper rows, and $r_p^T\,\mathrm d\phi_p$
+/// for each delayed pair's $\phi_p = e^{A\tau}b_j$.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PlantTerms {
+    /// The pairs $(x, y)$ of $W$, $2\cdot2n$ each.
+    pub(crate) weight: Vec<f64>,
+    /// $n\times2n$, the layout of the plant's $G_A$.
+    pub(crate) ga: Vec<f64>,
+    /// $n\times m$, the layout of the plant's $G_B$.
+    pub(crate) gb: Vec<f64>,
+    /// $r_p$ for each delayed pair in the order of the plant's pairs, $2n$ each.
+    pub(crate) delayed: Vec<f64>,
+}
+
 impl<V: VehicleModel> Evaluator<V> {
     /// The value of $\sum_kw_kM_k$ for the `combination` of measures and weights $(M_k, w_k)$,
     /// and its exact gradient with respect to the free parameters, at the values of the last
@@ -81,6 +99,21 @@ impl<V: VehicleModel> Evaluator<V> {
         combination: &[(Measure, f64)],
         gradient: &mut [f64],
     ) -> Result<f64, ResponseError> {
+        self.gradient_with(combination, None, gradient)
+    }
+
+    /// [`Self::gradient_into`] with the terms `extra` of another quantity's derivative
+    /// gathered by the same adjoint solve (the weighted variances of the composed engine's
+    /// fast path, `composed/modal_gradient.rs`), added to the gradient but not to the value.
+    ///
+    /// # Errors
+    /// As [`Self::gradient_into`].
+    pub(crate) fn gradient_with(
+        &mut self,
+        combination: &[(Measure, f64)],
+        extra: Option<&PlantTerms>,
+        gradient: &mut [f64],
+    ) -> Result<f64, ResponseError> {
         if !self.evaluated {
             return Err(ResponseError::NotEvaluated);
         }
@@ -127,20 +160,14 @@ impl<V: VehicleModel> Evaluator<V> {
         lu_solve_rows(&ws.stiffness_lu, &ws.stiffness_piv, n, &mut gw.kinv);
         let (kinv, minv, mass) = (&gw.kinv, &self.mass_inverse, &self.mass_rows);
         let row = |o: usize| &ws.rows[o * w..(o + 1) * w];
-
-        // 1. the adjoint: right-hand side T^-1 W T^-1 = sum_o alpha_o t_o t_o^T with
-        // t_o = T^-1 r_o (K, M symmetric: model rule 1), then Y, then Lambda = T Y T
-        gw.rhs.fill(0.0);
-        for (o, &a) in gw.alpha.iter().enumerate() {
-            if a == 0.0 {
-                continue;
-            }
-            let r = row(o);
-            let (lo, hi) = gw.u.split_at_mut(n);
+        // t = T^-1 r = [K^-1 r_1; -M^-1 r_2]
+        let minv_diagonal = self.mass_inverse_diagonal.as_deref();
+        let t_inverse = |r: &[f64], t: &mut [f64]| {
+            let (lo, hi) = t.split_at_mut(n);
             for (u, krow) in lo.iter_mut().zip(kinv.chunks_exact(n)) {
                 *u = dot(krow, &r[..n]);
             }
-            match &self.mass_inverse_diagonal {
+            match minv_diagonal {
                 Some(d) => {
                     for ((u, &di), &ri) in hi.iter_mut().zip(d).zip(&r[n..]) {
                         *u = -di * ri;
@@ -152,11 +179,37 @@ impl<V: VehicleModel> Evaluator<V> {
                     }
                 }
             }
+        };
+
+        // 1. the adjoint: right-hand side T^-1 W T^-1 = sum_o alpha_o t_o t_o^T with
+        // t_o = T^-1 r_o (K, M symmetric: model rule 1), then Y, then Lambda = T Y T
+        gw.rhs.fill(0.0);
+        for (o, &a) in gw.alpha.iter().enumerate() {
+            if a == 0.0 {
+                continue;
+            }
+            t_inverse(row(o), &mut gw.u);
             for i in 0..w {
                 let s = a * gw.u[i];
                 if s != 0.0 {
                     for (x, &uj) in gw.rhs[i * w..(i + 1) * w].iter_mut().zip(&gw.u) {
                         *x += s * uj;
+                    }
+                }
+            }
+        }
+        // another quantity's weights sym(x y^T) on P: T^-1 sym(x y^T) T^-1 = sym(t_x t_y^T)
+        if let Some(extra) = extra {
+            for pair in extra.weight.chunks_exact(2 * w) {
+                let (x, y) = pair.split_at(w);
+                t_inverse(x, &mut gw.u);
+                t_inverse(y, &mut gw.v);
+                for i in 0..w {
+                    let (ui, vi) = (0.5 * gw.u[i], 0.5 * gw.v[i]);
+                    for ((r, &uj), &vj) in
+                        gw.rhs[i * w..(i + 1) * w].iter_mut().zip(&gw.u).zip(&gw.v)
+                    {
+                        *r += ui * vj + vi * uj;
                     }
                 }
             }
@@ -217,12 +270,20 @@ impl<V: VehicleModel> Evaluator<V> {
                 }
             }
         }
+        if let Some(extra) = extra {
+            for (g, &x) in gw.ga.iter_mut().zip(&extra.ga) {
+                *g += x;
+            }
+        }
         // the noise of inputs seen together: tr(Lambda dQ), dQ = db_j b_k^T + b_j db_k^T
         for j in 0..m {
             let bj = &ws.b[j * w..(j + 1) * w];
             matvec(lambda, bj, &mut gw.lambda_b[j * w..(j + 1) * w]);
         }
         gw.gb.fill(0.0);
+        if let Some(extra) = extra {
+            gw.gb.copy_from_slice(&extra.gb);
+        }
         for pair in &self.noise {
             if let NoisePair::Same { j, k } = *pair {
                 for i in 0..n {
@@ -305,23 +366,28 @@ impl<V: VehicleModel> Evaluator<V> {
             ws.expm.expect_applications(group.noise.len() + live);
             let mut factors = 0;
             for &(j, k, d) in &group.noise {
-                // 2 (db_k . Lambda phi b_j + phi^T Lambda b_k . db_j); E += 2 b_j (Lambda b_k)^T,
-                // phi b_j as the evaluation formed it
-                let bj = &ws.b[j * w..(j + 1) * w];
+                // 2 db_k . Lambda phi, phi = e^{A tau} b_j as the evaluation formed it, and
+                // r^T d phi = r^T (d e^{A tau} b_j + e^{A tau} db_j) with r = 2 Lambda b_k (plus
+                // another quantity's coefficient of d phi): E += b_j r^T
                 matvec(lambda, &ws.phi[d * w..(d + 1) * w], &mut gw.v);
                 for i in 0..n {
                     gw.gb[i * m + k] += 2.0 * gw.v[i];
                 }
-                let lb = &gw.lambda_b[k * w..(k + 1) * w];
-                ws.expm.apply_transpose(lb, &mut gw.v)?;
-                for i in 0..n {
-                    gw.gb[i * m + j] += 2.0 * gw.v[i];
-                }
                 let f = factors * w..(factors + 1) * w;
-                for (l, &b) in gw.left[f.clone()].iter_mut().zip(bj) {
-                    *l = 2.0 * b;
+                let r = &mut gw.right[f.clone()];
+                for (x, &l) in r.iter_mut().zip(&gw.lambda_b[k * w..(k + 1) * w]) {
+                    *x = 2.0 * l;
                 }
-                gw.right[f].copy_from_slice(lb);
+                if let Some(extra) = extra {
+                    for (x, &e) in r.iter_mut().zip(&extra.delayed[d * w..(d + 1) * w]) {
+                        *x += e;
+                    }
+                }
+                ws.expm.apply_transpose(r, &mut gw.v)?;
+                for i in 0..n {
+                    gw.gb[i * m + j] += gw.v[i];
+                }
+                gw.left[f].copy_from_slice(&ws.b[j * w..(j + 1) * w]);
                 factors += 1;
             }
             for &(j, k) in &group.warp {
