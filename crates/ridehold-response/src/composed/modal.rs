@@ -144,13 +144,12 @@ impl ModalFilter {
     ) -> Result<f64, ResponseError> {
         let w = acc.len();
         let ModalWork {
-            matrix,
-            v,
-            u,
+            kept,
             pa,
             s_upper,
             s,
         } = work;
+        kept.resize_with(self.mu.len(), Default::default);
         pa.clear();
         pa.extend((0..w).map(|i| (0..w).map(|j| p[i * w + j] * acc[j]).sum::<f64>()));
         let column = |j: usize| &b[j * w..(j + 1) * w];
@@ -166,11 +165,14 @@ impl ModalFilter {
         let any_delayed = delayed().next().is_some();
         // s_r for the upper poles; the lower ones are their conjugates
         s_upper.clear();
-        for (r, &mu) in self.mu.iter().enumerate() {
-            solve_transposed_shift(a, w, mu, acc, matrix, v)?;
+        for (r, (&mu, kept)) in self.mu.iter().zip(kept.iter_mut()).enumerate() {
+            let Kept { plus, minus } = kept;
+            plus.factor(a, w, mu, acc)?;
+            let v = &plus.x;
             let mut sr = self.beta[r] * dot_real(pa, v);
             if any_delayed {
-                solve_transposed_shift(a, w, -mu, acc, matrix, u)?;
+                minus.factor(a, w, -mu, acc)?;
+                let u = &minus.x;
                 for (d, (j, k, tau)) in delayed() {
                     let phi = &actions[d * w..(d + 1) * w];
                     let growth = (mu * tau).exp();
@@ -217,23 +219,38 @@ impl ModalFilter {
     }
 }
 
-/// The buffers of the fast path, kept by the engine between evaluations: the shifted
-/// matrix of a solve and its solutions, $Pa$, the $s_r$, the state matrix and the
-/// acceleration row.
+/// The buffers of one filter's fast path, kept by the engine between evaluations: for each
+/// pole of positive imaginary part the factors and solutions of its two shifted solves (which
+/// the gradient reuses), $Pa$ and the $s_r$.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ModalWork {
-    matrix: Vec<C>,
-    v: Vec<C>,
-    u: Vec<C>,
+    kept: Vec<Kept>,
     pa: Vec<f64>,
     s_upper: Vec<C>,
     s: Vec<C>,
 }
 
-/// [`ModalWork`] with the engine's own buffers of the fast path.
+/// The solves of one pole: $(A^T + \mu I)v = a$ and $(A^T - \mu I)u = a$.
+#[derive(Debug, Clone, Default)]
+struct Kept {
+    plus: Shifted,
+    minus: Shifted,
+}
+
+/// A shifted matrix $M = A^T + \mu I$ factorised with partial pivoting, $PM = LU$ (the
+/// multipliers of $L$ below the diagonal of `lu`, the row swaps in `piv`), and the solution
+/// `x` of $Mx = r$.
+#[derive(Debug, Clone, Default)]
+struct Shifted {
+    lu: Vec<C>,
+    piv: Vec<usize>,
+    x: Vec<C>,
+}
+
+/// [`ModalWork`] per filter with the engine's own buffers of the fast path.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FastWork {
-    modal: ModalWork,
+    modal: Vec<ModalWork>,
     a: Vec<f64>,
     acc: Vec<f64>,
     gradient: gradient::GradientWork,
@@ -258,11 +275,12 @@ impl<V: VehicleModel> Composed<V> {
         let n = (f.len() as f64).sqrt().round() as usize;
         let w = 2 * n;
         let FastWork {
-            modal: work,
+            modal: works,
             a,
             acc,
             ..
         } = &mut self.fast_work;
+        works.resize_with(self.modal.len(), Default::default);
         a.clear();
         a.resize(w * w, 0.0);
         crate::linalg::second_order_state_into(f, h, n, a);
@@ -272,7 +290,7 @@ impl<V: VehicleModel> Composed<V> {
         // e^{A tau} b_j as the plant's evaluation formed it, one block per delayed pair
         let actions = plant.delayed_actions();
         let mut weighted = [0.0f64; 3];
-        for (filter, (modal, c)) in self.filters.iter().zip(&self.modal) {
+        for ((filter, (modal, c)), work) in self.filters.iter().zip(&self.modal).zip(works) {
             // the head acceleration's row [-F^T c; -H^T c]
             acc.clear();
             acc.resize(w, 0.0);
@@ -310,98 +328,99 @@ fn dot_real(x: &[f64], v: &[C]) -> C {
     x.iter().zip(v).map(|(x, v)| v * *x).sum()
 }
 
-/// Solves $(A^T + \mu I)v = r$ for the real row-major $A$ ($w\times w$) by Gaussian elimination
-/// with partial pivoting in `work`.
-///
-/// # Errors
-/// [`ResponseError::Inaccurate`] when the pivots span more than [`PIVOT_RATIO`].
-fn solve_transposed_shift(
-    a: &[f64],
-    w: usize,
-    mu: C,
-    r: &[f64],
-    work: &mut Vec<C>,
-    x: &mut Vec<C>,
-) -> Result<(), ResponseError> {
-    x.clear();
-    x.extend(r.iter().map(|&v| C::new(v, 0.0)));
-    solve_shift(a, w, mu, true, work, x)
-}
-
-/// Solves $(A + \mu I)x = r$, or $(A^T + \mu I)x = r$ when `transpose`, for the real row-major
-/// $A$ ($w\times w$) and the complex `x` $= r$ on entry, by Gaussian elimination with partial
-/// pivoting in `work`.
-///
-/// # Errors
-/// [`ResponseError::Inaccurate`] when the pivots span more than [`PIVOT_RATIO`].
-pub(super) fn solve_shift(
-    a: &[f64],
-    w: usize,
-    mu: C,
-    transpose: bool,
-    work: &mut Vec<C>,
-    x: &mut [C],
-) -> Result<(), ResponseError> {
-    work.clear();
-    work.resize(w * w, C::new(0.0, 0.0));
-    let m = work;
-    for i in 0..w {
-        for j in 0..w {
-            let v = if transpose {
-                a[j * w + i]
-            } else {
-                a[i * w + j]
-            };
-            m[i * w + j] = C::new(v, 0.0);
+impl Shifted {
+    /// Factorises $M = A^T + \mu I$ for the real row-major $A$ ($w\times w$) by Gaussian
+    /// elimination with partial pivoting and solves $Mx = r$.
+    ///
+    /// # Errors
+    /// [`ResponseError::Inaccurate`] when the pivots span more than [`PIVOT_RATIO`].
+    fn factor(&mut self, a: &[f64], w: usize, mu: C, r: &[f64]) -> Result<(), ResponseError> {
+        let zero = C::new(0.0, 0.0);
+        self.lu.clear();
+        self.lu.resize(w * w, zero);
+        self.piv.clear();
+        self.piv.resize(w, 0);
+        let (m, x) = (&mut self.lu, &mut self.x);
+        for i in 0..w {
+            for j in 0..w {
+                m[i * w + j] = C::new(a[j * w + i], 0.0);
+            }
+            m[i * w + i] += mu;
         }
-        m[i * w + i] += mu;
-    }
-    let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
-    for col in 0..w {
-        let (piv, size) = (col..w)
-            .map(|i| (i, m[i * w + col].norm()))
-            .fold((col, -1.0), |b, x| if x.1 > b.1 { x } else { b });
-        largest = largest.max(size);
-        smallest = smallest.min(size);
-        if size == 0.0 {
+        x.clear();
+        x.extend(r.iter().map(|&v| C::new(v, 0.0)));
+        let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
+        for col in 0..w {
+            let (piv, size) = (col..w)
+                .map(|i| (i, m[i * w + col].norm()))
+                .fold((col, -1.0), |b, x| if x.1 > b.1 { x } else { b });
+            largest = largest.max(size);
+            smallest = smallest.min(size);
+            if size == 0.0 {
+                return Err(ResponseError::Inaccurate {
+                    estimate: f64::INFINITY,
+                    tolerance: 1.0 / PIVOT_RATIO,
+                });
+            }
+            self.piv[col] = piv;
+            if piv != col {
+                for j in 0..w {
+                    m.swap(piv * w + j, col * w + j);
+                }
+                x.swap(piv, col);
+            }
+            let d = m[col * w + col];
+            for i in col + 1..w {
+                let f = m[i * w + col] / d;
+                if f != zero {
+                    for j in col + 1..w {
+                        let v = m[col * w + j];
+                        m[i * w + j] -= f * v;
+                    }
+                    let v = x[col];
+                    x[i] -= f * v;
+                }
+                m[i * w + col] = f;
+            }
+        }
+        if smallest * PIVOT_RATIO < largest {
             return Err(ResponseError::Inaccurate {
-                estimate: f64::INFINITY,
-                tolerance: 1.0 / PIVOT_RATIO,
+                estimate: largest / smallest,
+                tolerance: PIVOT_RATIO,
             });
         }
-        if piv != col {
-            for j in 0..w {
-                m.swap(piv * w + j, col * w + j);
+        for col in (0..w).rev() {
+            let mut v = x[col];
+            for j in col + 1..w {
+                v -= m[col * w + j] * x[j];
             }
-            x.swap(piv, col);
+            x[col] = v / m[col * w + col];
         }
-        let d = m[col * w + col];
-        for i in col + 1..w {
-            let f = m[i * w + col] / d;
-            if f != C::new(0.0, 0.0) {
-                for j in col..w {
-                    let v = m[col * w + j];
-                    m[i * w + j] -= f * v;
-                }
-                let v = x[col];
-                x[i] -= f * v;
+        Ok(())
+    }
+
+    /// Solves $M^Tx = (A + \mu I)x = g$ in place with the factor: $M^T = U^TL^TP$, so
+    /// $U^Tt = g$, $L^Ts = t$ and $x = P^Ts$.
+    fn solve_transposed(&self, x: &mut [C]) {
+        let (m, w) = (&self.lu, self.piv.len());
+        for i in 0..w {
+            let mut v = x[i];
+            for k in 0..i {
+                v -= m[k * w + i] * x[k];
             }
+            x[i] = v / m[i * w + i];
+        }
+        for i in (0..w).rev() {
+            let mut v = x[i];
+            for k in i + 1..w {
+                v -= m[k * w + i] * x[k];
+            }
+            x[i] = v;
+        }
+        for k in (0..w).rev() {
+            x.swap(k, self.piv[k]);
         }
     }
-    if smallest * PIVOT_RATIO < largest {
-        return Err(ResponseError::Inaccurate {
-            estimate: largest / smallest,
-            tolerance: PIVOT_RATIO,
-        });
-    }
-    for col in (0..w).rev() {
-        let mut v = x[col];
-        for j in col + 1..w {
-            v -= m[col * w + j] * x[j];
-        }
-        x[col] = v / m[col * w + col];
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -409,38 +428,37 @@ mod tests {
     use super::*;
     use crate::lyapunov::RealSchur;
 
-    /// The shifted solve against nalgebra's complex LU on a regular shift, and its guard: a
-    /// shift that makes A^T + mu I singular (a filter pole on a plant pole) is refused, for
-    /// the dense route to take over.
+    /// The shifted solve and its transposed solve with the same factor against nalgebra's
+    /// complex LU on a regular shift, and its guard: a shift that makes A^T + mu I singular (a
+    /// filter pole on a plant pole) is refused, for the dense route to take over.
     #[test]
-    fn shifted_solve_and_its_singularity_guard() {
+    fn shifted_solves_and_their_singularity_guard() {
         let (re, im) = (-1.5, 7.0);
         // eigenvalues re +- i im, and a third, real one
         let a = [re, im, 0.3, -im, re, 0.1, 0.2, -0.4, -3.0];
         let r = [1.0, -2.0, 0.5];
-        let (mut work, mut x) = (Vec::new(), Vec::new());
+        let mut shifted = Shifted::default();
         let mu = C::new(-0.4, 12.0);
-        solve_transposed_shift(&a, 3, mu, &r, &mut work, &mut x).unwrap();
-        let m = DMatrix::<C>::from_fn(3, 3, |i, j| {
-            C::new(a[j * 3 + i], 0.0) + if i == j { mu } else { C::new(0.0, 0.0) }
-        });
-        let want = m
-            .lu()
-            .solve(&DVector::from_iterator(
-                3,
-                r.iter().map(|&v| C::new(v, 0.0)),
-            ))
-            .unwrap();
-        for (x, w) in x.iter().zip(want.iter()) {
-            assert!((x - w).norm() <= 1e-14 * w.norm().max(1.0), "{x} {w}");
-        }
+        shifted.factor(&a, 3, mu, &r).unwrap();
+        let rhs = DVector::from_iterator(3, r.iter().map(|&v| C::new(v, 0.0)));
+        let shift = |i: usize, j: usize| if i == j { mu } else { C::new(0.0, 0.0) };
+        let m = DMatrix::<C>::from_fn(3, 3, |i, j| C::new(a[j * 3 + i], 0.0) + shift(i, j));
+        let close = |x: &[C], want: &DVector<C>| {
+            for (x, w) in x.iter().zip(want.iter()) {
+                assert!((x - w).norm() <= 1e-14 * w.norm().max(1.0), "{x} {w}");
+            }
+        };
+        close(&shifted.x, &m.clone().lu().solve(&rhs).unwrap());
+        let mut y: Vec<C> = rhs.iter().copied().collect();
+        shifted.solve_transposed(&mut y);
+        close(&y, &m.transpose().lu().solve(&rhs).unwrap());
         // -mu an eigenvalue of A (mu = -lambda): the pivots collapse
         let eigen = RealSchur::new(&DMatrix::from_row_slice(3, 3, &a))
             .unwrap()
             .eigenvalues();
         let lambda = eigen.iter().find(|z| z.im > 0.0).copied().unwrap();
         assert!(matches!(
-            solve_transposed_shift(&a, 3, -lambda, &r, &mut work, &mut x),
+            shifted.factor(&a, 3, -lambda, &r),
             Err(ResponseError::Inaccurate { .. })
         ));
     }

@@ -24,7 +24,7 @@
 
 use ridehold_vehicle::VehicleModel;
 
-use super::{dot_real, solve_shift, solve_transposed_shift, FastWork, ModalFilter, C};
+use super::{dot_real, FastWork, Kept, ModalFilter, ModalWork, C};
 use crate::composed::Composed;
 use crate::evaluator::PlantTerms;
 use crate::input::NoisePair;
@@ -33,9 +33,6 @@ use crate::{Index, Measure, ResponseError};
 /// The buffers of the fast gradient, kept by the engine between calls.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct GradientWork {
-    matrix: Vec<C>,
-    v: Vec<C>,
-    u: Vec<C>,
     y: Vec<C>,
     z: Vec<C>,
     pa: Vec<f64>,
@@ -64,16 +61,16 @@ fn delayed(pairs: &[NoisePair]) -> impl Iterator<Item = (usize, (usize, usize, f
 impl ModalFilter {
     /// Adds `scale` times the derivative terms of this filter's variance (module docs) to
     /// `work.terms`, for the acceleration row `acc` $= [-F^Tc;\ -H^Tc]$ of the coefficients `c`
-    /// of a plant with state matrix `a`, unit-intensity covariance `p`, input columns `b` and
-    /// the noise `pairs` with the delayed actions `actions` (as [`Self::variance`]); returns
-    /// the variance at unit intensity by the same formula.
+    /// of a plant with unit-intensity covariance `p`, input columns `b` and
+    /// the noise `pairs` with the delayed actions `actions` (as [`Self::variance`]), from the
+    /// solves and factors `kept` of the variance at the same point; returns the variance at
+    /// unit intensity by the formula of the module docs.
     ///
     /// # Errors
-    /// [`ResponseError::Inaccurate`] for a shifted solve too near singular.
+    /// [`ResponseError::NotEvaluated`] when `kept` does not hold this filter's solves.
     #[allow(clippy::too_many_arguments)]
     fn gradient_terms(
         &self,
-        a: &[f64],
         p: &[f64],
         b: &[f64],
         acc: &[f64],
@@ -81,16 +78,17 @@ impl ModalFilter {
         pairs: &[NoisePair],
         actions: &[f64],
         scale: f64,
+        kept: &[Kept],
         work: &mut GradientWork,
     ) -> Result<f64, ResponseError> {
         let w = acc.len();
         let (n, m) = (w / 2, b.len() / w);
         let zero = C::new(0.0, 0.0);
         let count = delayed(pairs).count();
+        if kept.len() != self.mu.len() {
+            return Err(ResponseError::NotEvaluated);
+        }
         let GradientWork {
-            matrix,
-            v,
-            u,
             y,
             z,
             pa,
@@ -119,11 +117,8 @@ impl ModalFilter {
         // 2 Re over every pole = 4 Re over those of positive imaginary part
         let k4 = 4.0 * scale;
         let mut value = 0.0;
-        for (&mu, &kappa) in self.mu.iter().zip(&self.kappa) {
-            solve_transposed_shift(a, w, mu, acc, matrix, v)?;
-            if count > 0 {
-                solve_transposed_shift(a, w, -mu, acc, matrix, u)?;
-            }
+        for ((&mu, &kappa), Kept { plus, minus }) in self.mu.iter().zip(&self.kappa).zip(kept) {
+            let (v, u) = (&plus.x, &minus.x);
             for (d, (j, k, tau)) in delayed(pairs) {
                 let growth = (mu * tau).exp();
                 let (phi, bj) = (&actions[d * w..(d + 1) * w], column(j));
@@ -156,7 +151,7 @@ impl ModalFilter {
                     *yi += f * bk;
                 }
             }
-            solve_shift(a, w, mu, false, matrix, y)?;
+            plus.solve_transposed(y);
             // (A - mu I) z~ = kappa sum_p (b_k^T v) psi
             z.clear();
             z.resize(w, zero);
@@ -167,7 +162,7 @@ impl ModalFilter {
                         *zi += f * ps;
                     }
                 }
-                solve_shift(a, w, -mu, false, matrix, z)?;
+                minus.solve_transposed(z);
             }
             // w_a, and C_A on the lower rows of dA
             for i in 0..w {
@@ -228,9 +223,9 @@ impl<V: VehicleModel> Composed<V> {
             return Err(ResponseError::NotEvaluated);
         };
         let FastWork {
-            a,
             acc,
             gradient: work,
+            modal: works,
             ..
         } = &mut self.fast_work;
         work.plant_part.clear();
@@ -254,9 +249,6 @@ impl<V: VehicleModel> Composed<V> {
         let (f, h) = plant.f_and_h();
         let n = (f.len() as f64).sqrt().round() as usize;
         let w = 2 * n;
-        a.clear();
-        a.resize(w * w, 0.0);
-        crate::linalg::second_order_state_into(f, h, n, a);
         let (b, p, pairs) = (
             plant.input_columns(),
             plant.unit_covariance(),
@@ -284,7 +276,10 @@ impl<V: VehicleModel> Composed<V> {
             // d total = sum_f d sigma_f^2 / (2 total), sigma_f^2 = q s_f, and the plant scales
             // its terms by sqrt(q)
             let scale = iso / (2.0 * total) * plant.intensity().sqrt();
-            for (modal, c) in &self.modal {
+            if works.len() != self.modal.len() {
+                return Err(ResponseError::NotEvaluated);
+            }
+            for ((modal, c), ModalWork { kept, .. }) in self.modal.iter().zip(works.iter()) {
                 acc.clear();
                 acc.resize(w, 0.0);
                 for j in 0..n {
@@ -293,7 +288,7 @@ impl<V: VehicleModel> Composed<V> {
                         acc[n + j] -= h[i * n + j] * c[i];
                     }
                 }
-                modal.gradient_terms(a, p, b, acc, c, pairs, actions, scale, work)?;
+                modal.gradient_terms(p, b, acc, c, pairs, actions, scale, kept, work)?;
             }
         }
         value += plant.gradient_with(&work.plant_part, Some(&work.terms), gradient)?;
