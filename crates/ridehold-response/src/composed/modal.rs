@@ -44,6 +44,8 @@ pub(crate) struct ModalFilter {
     beta: Vec<C>,
     /// Every pole with its $\beta$, $\gamma$ (the pairs unfolded), for the double sum.
     all: Vec<(C, C, C)>,
+    /// $\gamma_r\bar\gamma_s/(\mu_r + \bar\mu_s)$ over every pair of poles of `all`, row-major.
+    coupling: Vec<C>,
     /// $\kappa_r = \beta_r\sum_s\gamma_r\bar\gamma_s\bar\beta_s/(\mu_r + \bar\mu_s)$ of each
     /// pole in `mu` (`docs/theory.md` 12.5): the variance is
     /// $4\,\mathrm{Re}\sum_r\kappa_r\,(\dots)$ over those poles.
@@ -113,10 +115,18 @@ impl ModalFilter {
                 omega * br
             })
             .collect();
+        let coupling = all
+            .iter()
+            .flat_map(|&(mr, _, gr)| {
+                all.iter()
+                    .map(move |&(ms, _, gs)| gr * gs.conj() / (mr + ms.conj()))
+            })
+            .collect();
         Ok(ModalFilter {
             mu: upper.iter().map(|&r| poles[r]).collect(),
             beta: upper.iter().map(|&r| beta[r]).collect(),
             all,
+            coupling,
             kappa,
         })
     }
@@ -201,11 +211,13 @@ impl ModalFilter {
         };
         s.clear();
         s.extend(self.all.iter().map(|&(mu, _, _)| s_of(mu)));
+        // sum_rs gamma_r conj(gamma_s) Pi_rs with the constants gamma_r conj(gamma_s) /
+        // (mu_r + conj(mu_s)) of the filter
         let mut var = C::new(0.0, 0.0);
-        for (r, &(mr, br, gr)) in self.all.iter().enumerate() {
-            for (q, &(ms, bs, gs)) in self.all.iter().enumerate() {
-                let pi = -(br * s[q].conj() + s[r] * bs.conj()) / (mr + ms.conj());
-                var += gr * gs.conj() * pi;
+        let count = self.all.len();
+        for (r, &(_, br, _)) in self.all.iter().enumerate() {
+            for (q, &(_, bs, _)) in self.all.iter().enumerate() {
+                var -= self.coupling[r * count + q] * (br * s[q].conj() + s[r] * bs.conj());
             }
         }
         // the sum is real to rounding (it is c^T P_ff c of a real P_ff)
@@ -352,7 +364,7 @@ impl Shifted {
         let (mut largest, mut smallest) = (0.0f64, f64::INFINITY);
         for col in 0..w {
             let (piv, size) = (col..w)
-                .map(|i| (i, m[i * w + col].norm()))
+                .map(|i| (i, m[i * w + col].norm_sqr()))
                 .fold((col, -1.0), |b, x| if x.1 > b.1 { x } else { b });
             largest = largest.max(size);
             smallest = smallest.min(size);
@@ -383,9 +395,9 @@ impl Shifted {
                 m[i * w + col] = f;
             }
         }
-        if smallest * PIVOT_RATIO < largest {
+        if smallest * (PIVOT_RATIO * PIVOT_RATIO) < largest {
             return Err(ResponseError::Inaccurate {
-                estimate: largest / smallest,
+                estimate: (largest / smallest).sqrt(),
                 tolerance: PIVOT_RATIO,
             });
         }
