@@ -256,6 +256,8 @@ struct Kept {
 struct Shifted {
     lu: Vec<C>,
     piv: Vec<usize>,
+    /// The reciprocals of $U$'s diagonal.
+    dinv: Vec<C>,
     x: Vec<C>,
 }
 
@@ -352,6 +354,8 @@ impl Shifted {
         self.lu.resize(w * w, zero);
         self.piv.clear();
         self.piv.resize(w, 0);
+        self.dinv.clear();
+        self.dinv.resize(w, zero);
         let (m, x) = (&mut self.lu, &mut self.x);
         for i in 0..w {
             for j in 0..w {
@@ -381,18 +385,22 @@ impl Shifted {
                 }
                 x.swap(piv, col);
             }
-            let d = m[col * w + col];
-            for i in col + 1..w {
-                let f = m[i * w + col] / d;
+            // one division per pivot, its reciprocal kept for the substitutions
+            let d = m[col * w + col].inv();
+            self.dinv[col] = d;
+            let (top, rest) = m.split_at_mut((col + 1) * w);
+            let pivot_row = &top[col * w + col + 1..(col + 1) * w];
+            let (xs, below) = x.split_at_mut(col + 1);
+            let xc = xs[col];
+            for (row, xi) in rest.chunks_exact_mut(w).zip(below.iter_mut()) {
+                let f = row[col] * d;
                 if f != zero {
-                    for j in col + 1..w {
-                        let v = m[col * w + j];
-                        m[i * w + j] -= f * v;
+                    for (a, &b) in row[col + 1..].iter_mut().zip(pivot_row) {
+                        *a -= f * b;
                     }
-                    let v = x[col];
-                    x[i] -= f * v;
+                    *xi -= f * xc;
                 }
-                m[i * w + col] = f;
+                row[col] = f;
             }
         }
         if smallest * (PIVOT_RATIO * PIVOT_RATIO) < largest {
@@ -402,11 +410,13 @@ impl Shifted {
             });
         }
         for col in (0..w).rev() {
-            let mut v = x[col];
-            for j in col + 1..w {
-                v -= m[col * w + j] * x[j];
+            let (head, tail) = x.split_at_mut(col + 1);
+            let row = &m[col * w + col + 1..(col + 1) * w];
+            let mut v = head[col];
+            for (&u, &xj) in row.iter().zip(tail.iter()) {
+                v -= u * xj;
             }
-            x[col] = v / m[col * w + col];
+            head[col] = v * self.dinv[col];
         }
         Ok(())
     }
@@ -420,7 +430,7 @@ impl Shifted {
             for k in 0..i {
                 v -= m[k * w + i] * x[k];
             }
-            x[i] = v / m[i * w + i];
+            x[i] = v * self.dinv[i];
         }
         for i in (0..w).rev() {
             let mut v = x[i];
