@@ -134,7 +134,7 @@ pub fn optimise<V: VehicleModel>(
     excitation: &RoadExcitation,
     options: &Options,
 ) -> Result<Optimum<V>, OptimError> {
-    optimise_with(vehicle, excitation, options, &mut None)
+    optimise_with(vehicle, excitation, options, None)
 }
 
 /// The engines one optimisation leaves for the next on the same vehicle over the same
@@ -149,7 +149,9 @@ pub(crate) struct Engines<V: VehicleModel> {
 
 /// [`optimise`] with the engines in `slot` when it holds them prepared for `vehicle` over the
 /// same parameters (moved to `excitation`, [`Engine::set_excitation`]), leaving them in `slot`
-/// for the next call: a speed sweep prepares its engines once.
+/// for the next call: a speed sweep prepares its engines once. Without a slot (one
+/// optimisation) the report's fixed designs take the optimiser's engine, and no engine is
+/// copied for them.
 ///
 /// # Errors
 /// As [`optimise`].
@@ -157,7 +159,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
     options: &Options,
-    slot: &mut Option<Engines<V>>,
+    mut slot: Option<&mut Option<Engines<V>>>,
 ) -> Result<Optimum<V>, OptimError> {
     let names = match &options.vary {
         Some(v) => v.clone(),
@@ -211,7 +213,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         })
         .collect();
     let weighted = options.index == Index::ComfortIso2631;
-    let (setup, mut qcm_engine, mut own_engine) = match slot.take() {
+    let (setup, mut qcm_engine, mut own_engine) = match slot.as_mut().and_then(|s| s.take()) {
         Some(Engines {
             mut optimiser,
             qcm,
@@ -244,10 +246,15 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .zip(&transforms)
         .map(|(&v, t)| v.max(t.lo).max(f64::MIN_POSITIVE))
         .collect();
-    let j_qcm =
-        options
-            .index
-            .of(&setup.respond_fixed(&mut qcm_engine, &qcm_clamped, options.index)?);
+    let sweeping = slot.is_some();
+    let fixed = |engine: &mut Option<Box<Engine<V>>>, values: &[f64]| {
+        if sweeping {
+            setup.respond_fixed(engine, values, options.index)
+        } else {
+            setup.respond_at(values, options.index)
+        }
+    };
+    let j_qcm = options.index.of(&fixed(&mut qcm_engine, &qcm_clamped)?);
 
     let counter = Cell::new(0);
     let objective = Objective::Index(options.index);
@@ -309,13 +316,15 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .iter()
         .map(|n| vehicle.parameter(n))
         .collect::<Result<_, _>>()?;
-    let initial = setup.respond_fixed(&mut own_engine, &own, options.index)?;
+    let initial = fixed(&mut own_engine, &own)?;
     drop(report);
-    *slot = Some(Engines {
-        optimiser: setup.into_engine(),
-        qcm: qcm_engine,
-        own: own_engine,
-    });
+    if let Some(slot) = slot {
+        *slot = Some(Engines {
+            optimiser: setup.into_engine(),
+            qcm: qcm_engine,
+            own: own_engine,
+        });
+    }
     Ok(Optimum {
         index: options.index,
         j,

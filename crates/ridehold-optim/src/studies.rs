@@ -57,7 +57,7 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
     for &speed in speeds {
         let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?
             .with_shape(excitation.shape());
-        let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, &mut engine)?;
+        let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine))?;
         opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
         opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
         out.push(SweepPoint { speed, optimum });
