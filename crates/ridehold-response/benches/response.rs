@@ -171,6 +171,31 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
+    // the same on the full car: 14 plant states, W_k and two W_d (session 9: the fast
+    // gradient), against its prepared unweighted value
+    let mut g = c.benchmark_group("full car, delayed input: ISO 2631-1 weighted");
+    let mut unweighted = Evaluator::new(&full, &delayed, &full_names).unwrap();
+    g.bench_function("baseline: prepared unweighted J1, J2", |b| {
+        let mut pair = Alternating::new(&full_values);
+        b.iter(|| unweighted.evaluate(black_box(pair.next())).unwrap())
+    });
+    let mut composed = Composed::new(&full, &delayed, &full_names, true).unwrap();
+    g.bench_function("composed engine, weighted, 4 design parameters", |b| {
+        let mut pair = Alternating::new(&full_values);
+        b.iter(|| composed.response(black_box(pair.next())).unwrap())
+    });
+    g.bench_function(
+        "composed engine, weighted value and 4-parameter gradient",
+        |b| {
+            let mut pair = Alternating::new(&full_values);
+            b.iter(|| {
+                composed.response(black_box(pair.next())).unwrap();
+                composed.gradient(&iso).unwrap()
+            })
+        },
+    );
+    g.finish();
+
     let qcm = thesis::section_3_5(16e3, 1200.0).unwrap();
     let road = RoadExcitation::new(
         Road::from_class(Iso8608Class::C),
