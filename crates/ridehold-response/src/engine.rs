@@ -139,16 +139,7 @@ impl<V: VehicleModel> Engine<V> {
             Engine::Composed(e) => return e.gradient_into(combination, gradient),
             Engine::Spectral(_) => {}
         }
-        let (value, g) = self.gradient(combination)?;
-        if g.len() != gradient.len() {
-            return Err(ResponseError::Count {
-                quantity: "gradient entries",
-                got: gradient.len(),
-                expected: g.len(),
-            });
-        }
-        gradient.copy_from_slice(&g);
-        Ok(value)
+        copy_gradient(self.gradient(combination)?, gradient)
     }
 
     /// The value and exact gradient of a weighted sum of measures at the last point.
@@ -189,4 +180,24 @@ impl<V: VehicleModel> Engine<V> {
                 .map(|r| crate::Indices { j1: r.j1, j2: r.j2 }),
         }
     }
+}
+
+/// A value and its gradient as the `_into` methods return them: the gradient copied into
+/// `gradient`, the value returned.
+///
+/// # Errors
+/// [`ResponseError::Count`] for a `gradient` of another length.
+pub(crate) fn copy_gradient(
+    (value, g): (f64, Vec<f64>),
+    gradient: &mut [f64],
+) -> Result<f64, ResponseError> {
+    if g.len() != gradient.len() {
+        return Err(ResponseError::Count {
+            quantity: "gradient entries",
+            got: gradient.len(),
+            expected: g.len(),
+        });
+    }
+    gradient.copy_from_slice(&g);
+    Ok(value)
 }

@@ -27,16 +27,7 @@ impl<V: VehicleModel> Composed<V> {
                 other => return other,
             }
         }
-        let (value, g) = self.gradient(combination)?;
-        if g.len() != gradient.len() {
-            return Err(ResponseError::Count {
-                quantity: "gradient entries",
-                got: gradient.len(),
-                expected: g.len(),
-            });
-        }
-        gradient.copy_from_slice(&g);
-        Ok(value)
+        crate::engine::copy_gradient(self.gradient(combination)?, gradient)
     }
 
     /// The value and exact gradient of $\sum_i w_i\,\text{measure}_i$ at the last

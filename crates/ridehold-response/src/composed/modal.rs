@@ -163,15 +163,7 @@ impl ModalFilter {
         pa.clear();
         pa.extend((0..w).map(|i| (0..w).map(|j| p[i * w + j] * acc[j]).sum::<f64>()));
         let column = |j: usize| &b[j * w..(j + 1) * w];
-        let delayed = || {
-            pairs
-                .iter()
-                .filter_map(|pair| match *pair {
-                    NoisePair::Delayed { j, k, delay } => Some((j, k, delay)),
-                    NoisePair::Same { .. } => None,
-                })
-                .enumerate()
-        };
+        let delayed = || delayed_pairs(pairs);
         let any_delayed = delayed().next().is_some();
         // s_r for the upper poles; the lower ones are their conjugates
         s_upper.clear();
@@ -335,6 +327,18 @@ impl<V: VehicleModel> Composed<V> {
         }
         Ok(())
     }
+}
+
+/// The delayed pairs `(d, (j, k, tau))` of `pairs`, `d` counting them (the order of the plant's
+/// $e^{A\tau}b_j$ blocks).
+fn delayed_pairs(pairs: &[NoisePair]) -> impl Iterator<Item = (usize, (usize, usize, f64))> + '_ {
+    pairs
+        .iter()
+        .filter_map(|pair| match *pair {
+            NoisePair::Delayed { j, k, delay } => Some((j, k, delay)),
+            NoisePair::Same { .. } => None,
+        })
+        .enumerate()
 }
 
 /// $\sum_i x_iv_i$ for a real $x$.

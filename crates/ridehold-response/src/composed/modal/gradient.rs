@@ -24,7 +24,7 @@
 
 use ridehold_vehicle::VehicleModel;
 
-use super::{dot_real, FastWork, Kept, ModalFilter, ModalWork, C};
+use super::{delayed_pairs as delayed, dot_real, FastWork, Kept, ModalFilter, ModalWork, C};
 use crate::composed::Composed;
 use crate::evaluator::PlantTerms;
 use crate::input::NoisePair;
@@ -45,17 +45,6 @@ pub(crate) struct GradientWork {
     b_v: Vec<C>,
     terms: PlantTerms,
     plant_part: Vec<(Measure, f64)>,
-}
-
-/// The delayed pairs `(d, (j, k, tau))` of `pairs`, `d` counting them.
-fn delayed(pairs: &[NoisePair]) -> impl Iterator<Item = (usize, (usize, usize, f64))> + '_ {
-    pairs
-        .iter()
-        .filter_map(|pair| match *pair {
-            NoisePair::Delayed { j, k, delay } => Some((j, k, delay)),
-            NoisePair::Same { .. } => None,
-        })
-        .enumerate()
 }
 
 impl ModalFilter {
