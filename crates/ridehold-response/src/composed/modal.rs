@@ -158,6 +158,7 @@ impl ModalFilter {
             pa,
             s_upper,
             s,
+            ..
         } = work;
         kept.resize_with(self.mu.len(), Default::default);
         pa.clear();
@@ -229,6 +230,8 @@ impl ModalFilter {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ModalWork {
     kept: Vec<Kept>,
+    /// The filter's weighted variance at the road's intensity (the gradient's check).
+    variance: f64,
     pa: Vec<f64>,
     s_upper: Vec<C>,
     s: Vec<C>,
@@ -312,6 +315,7 @@ impl<V: VehicleModel> Composed<V> {
                     quantity: "a weighted variance",
                 });
             }
+            work.variance = v;
             weighted[filter.axis] += v.max(0.0);
         }
         let rms = weighted.map(f64::sqrt);

@@ -30,6 +30,11 @@ use crate::evaluator::PlantTerms;
 use crate::input::NoisePair;
 use crate::{Index, Measure, ResponseError};
 
+/// How far the gradient's formula for a filter's variance may be from the value's double sum,
+/// relative: both are exact, and they differ by rounding (about $10^{-14}$ on the bundled
+/// models); beyond this the kept solves are not this point's, and the dense route takes over.
+const GRADIENT_CHECK: f64 = 1e-9;
+
 /// The buffers of the fast gradient, kept by the engine between calls.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct GradientWork {
@@ -268,7 +273,9 @@ impl<V: VehicleModel> Composed<V> {
             if works.len() != self.modal.len() {
                 return Err(ResponseError::NotEvaluated);
             }
-            for ((modal, c), ModalWork { kept, .. }) in self.modal.iter().zip(works.iter()) {
+            for ((modal, c), ModalWork { kept, variance, .. }) in
+                self.modal.iter().zip(works.iter())
+            {
                 acc.clear();
                 acc.resize(w, 0.0);
                 for j in 0..n {
@@ -277,7 +284,17 @@ impl<V: VehicleModel> Composed<V> {
                         acc[n + j] -= h[i * n + j] * c[i];
                     }
                 }
-                modal.gradient_terms(p, b, acc, c, pairs, actions, scale, kept, work)?;
+                let unit = modal.gradient_terms(p, b, acc, c, pairs, actions, scale, kept, work)?;
+                // the terms come from the value's own solves: their formula must give the
+                // value's variance (the double sum) to rounding, or the dense route decides
+                let again = plant.intensity() * unit;
+                let allowed = GRADIENT_CHECK * variance.abs().max(f64::MIN_POSITIVE);
+                if !again.is_finite() || (again - variance).abs() > allowed {
+                    return Err(ResponseError::Inaccurate {
+                        estimate: (again - variance).abs() / variance.abs().max(f64::MIN_POSITIVE),
+                        tolerance: GRADIENT_CHECK,
+                    });
+                }
             }
         }
         value += plant.gradient_with(&work.plant_part, Some(&work.terms), gradient)?;
@@ -345,6 +362,8 @@ mod tests {
                         engine.response(&x).unwrap();
                         assert!(engine.pending_valid, "the fast path");
                         let (vf, gf) = engine.gradient(combination).unwrap();
+                        // the fast gradient, not the dense fallback (which solves the state)
+                        assert!(engine.last.is_none(), "the fast gradient was refused");
                         engine.dense_response(&x).unwrap();
                         let (vd, gd) = engine.gradient(combination).unwrap();
                         assert!((vf - vd).abs() <= 1e-9 * vd.abs(), "value {vf} {vd}");
@@ -360,6 +379,38 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The gradient's check: terms whose formula does not give the value's variance (here a
+    /// kept variance spoiled by 1e-6) are refused as inaccurate, and `gradient` then answers
+    /// by the dense state.
+    #[test]
+    fn terms_that_miss_the_value_are_refused() {
+        let car = thesis::table_5_2_road_holding().unwrap();
+        let road = RoadExcitation::new(
+            Road::from_class(Iso8608Class::C),
+            18.0,
+            Correlation::Delayed,
+        )
+        .unwrap();
+        let names = ["front.damping", "rear.damping"];
+        let mut engine = Composed::new(&car, &road, &names, true).unwrap();
+        let x: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+        let iso = [(Measure::Index(Index::ComfortIso2631), 1.0)];
+        engine.response(&x).unwrap();
+        engine.fast_work.modal[0].variance *= 1.0 + 1e-6;
+        let mut g = vec![0.0; 2];
+        assert!(matches!(
+            engine.fast_gradient_into(&iso, &mut g),
+            Err(crate::ResponseError::Inaccurate { .. })
+        ));
+        let (_, dense) = engine.gradient(&iso).unwrap();
+        assert!(engine.last.is_some(), "answered by the dense state");
+        engine.response(&x).unwrap();
+        let (_, fast) = engine.gradient(&iso).unwrap();
+        for (a, b) in fast.iter().zip(&dense) {
+            assert!((a - b).abs() <= 1e-8 * b.abs(), "{a} {b}");
         }
     }
 }
