@@ -104,7 +104,7 @@ impl<V: VehicleModel> Evaluator<V> {
 
     /// [`Self::gradient_into`] with the terms `extra` of another quantity's derivative
     /// gathered by the same adjoint solve (the weighted variances of the composed engine's
-    /// fast path, `composed/modal_gradient.rs`), added to the gradient but not to the value.
+    /// fast path, `composed/modal/gradient.rs`), added to the gradient but not to the value.
     ///
     /// # Errors
     /// As [`Self::gradient_into`].
@@ -125,6 +125,22 @@ impl<V: VehicleModel> Evaluator<V> {
             });
         }
         let (n, m, w) = (self.n, self.inputs, 2 * self.n);
+        if let Some(extra) = extra {
+            let delayed = self.ws.phi.len();
+            let sizes = [
+                (extra.ga.len(), n * w),
+                (extra.gb.len(), n * m),
+                (extra.delayed.len(), delayed),
+                (extra.weight.len() % (2 * w), 0),
+            ];
+            if let Some(&(got, expected)) = sizes.iter().find(|(got, want)| got != want) {
+                return Err(ResponseError::Count {
+                    quantity: "entries of another quantity's gradient terms",
+                    got,
+                    expected,
+                });
+            }
+        }
         let (ws, gw) = (&mut self.ws, &mut self.gradient_work);
         // the weights of the output variances, from the response at unit intensity (kept
         // between calls: assembled again in place, without allocation)
