@@ -306,17 +306,26 @@ impl ExpmWork {
     }
 
     /// Forms the whole $r^{2^s}$ for the factor of the last prepare when `count` more
-    /// products with vectors are to come and the $\min(s, 4)$ squarings ($n^3$ each) cost less
-    /// than the $2^{\min(s,4)} - 1$ extra products with a vector ($n^2$ each) that every
+    /// products with vectors are to come (and an adjoint Fréchet derivative with `count`
+    /// factors) and the squarings it costs ($n^3$ each) cost less than the
+    /// $2^{\min(s,4)} - 1$ extra products with a vector ($n^2$ each) that every
     /// [`Self::apply`] or [`Self::apply_transpose`] saves then: the gradient's many delayed
-    /// terms. The value is unchanged to rounding (the same powers of $r$).
+    /// terms. The squarings it costs are $\min(s, 4)$, or one when that derivative takes its
+    /// doubling route with $s \le 4$, which forms the first $s - 1$ of them anyway
+    /// ([`Self::adjoint_frechet`]). The value is unchanged to rounding (the same powers of $r$).
     pub(crate) fn expect_applications(&mut self, count: usize) {
         let n = self.n;
         let squarings = self.s.clamp(0, 4) as usize;
+        // the doubling reuses these squares only for s <= 4 (above, `num` is already squared)
+        let extra = if self.s <= 4 && !self.frechet_low_rank(count) {
+            1
+        } else {
+            squarings
+        };
         if self.power_ready
             || !self.t.is_finite()
             || squarings == 0
-            || count * ((1 << squarings) - 1) <= squarings * n
+            || count * ((1 << squarings) - 1) <= extra * n
         {
             return;
         }

@@ -40,11 +40,16 @@ impl ExpmWork {
         right: &[f64],
         out: &mut [f64],
     ) -> Result<(), ResponseError> {
-        let (pairs, steps) = (left.len() / self.n.max(1), 1usize << self.s.clamp(0, 30));
-        // the cheaper route for the squarings: 3N n^2 per factor against (3s - 1) n^3
-        let low_rank =
-            self.s <= 4 && 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n;
+        let pairs = left.len() / self.n.max(1);
+        let low_rank = self.frechet_low_rank(pairs);
         self.adjoint_frechet_via(left, right, out, low_rank)
+    }
+
+    /// Whether [`Self::adjoint_frechet`] with `pairs` factors reverses the squarings by its
+    /// low-rank route: $3Nn^2$ per factor against $(3s - 1)n^3$ for the doubling, $s \le 4$.
+    pub(super) fn frechet_low_rank(&self, pairs: usize) -> bool {
+        let steps = 1usize << self.s.clamp(0, 30);
+        self.s <= 4 && 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n
     }
 
     /// [`Self::adjoint_frechet`] by the chosen route for the squarings (`low_rank` needs

@@ -154,9 +154,12 @@ fn the_formed_power_acts_as_the_repeated_products() {
         let (mut by_products, mut by_products_t) = (vec![0.0; 4], vec![0.0; 4]);
         work.apply(&v, &mut by_products).unwrap();
         work.apply_transpose(&v, &mut by_products_t).unwrap();
-        // few products: not formed (count (2^q - 1) <= q n)
+        // few products: formed only when count (2^q - 1) > q n, or > n when the Fréchet
+        // derivative takes its doubling route (which forms the squares anyway)
+        let doubling = work.s <= 4 && !work.frechet_low_rank(1);
+        let extra = if doubling { 1 } else { squarings };
         work.expect_applications(1);
-        assert_eq!(work.power_ready, (1 << squarings) - 1 > squarings * 4);
+        assert_eq!(work.power_ready, (1 << squarings) - 1 > extra * 4);
         work.expect_applications(100);
         assert!(work.power_ready);
         let (mut formed, mut formed_t) = (vec![0.0; 4], vec![0.0; 4]);
