@@ -281,7 +281,7 @@ impl<V: VehicleModel> Composed<V> {
         let kept = out.iso2631.take();
         plant.response_into(values, out)?;
         let (f, h) = plant.f_and_h();
-        let n = (f.len() as f64).sqrt().round() as usize;
+        let n = plant.dof();
         let w = 2 * n;
         let FastWork {
             modal: works,
@@ -300,15 +300,7 @@ impl<V: VehicleModel> Composed<V> {
         let actions = plant.delayed_actions();
         let mut weighted = [0.0f64; 3];
         for ((filter, (modal, c)), work) in self.filters.iter().zip(&self.modal).zip(works) {
-            // the head acceleration's row [-F^T c; -H^T c]
-            acc.clear();
-            acc.resize(w, 0.0);
-            for j in 0..n {
-                for i in 0..n {
-                    acc[j] -= f[i * n + j] * c[i];
-                    acc[n + j] -= h[i * n + j] * c[i];
-                }
-            }
+            acceleration_row(f, h, c, acc);
             let v = modal.variance(a, p, b, acc, pairs, self.intensity, actions, work)?;
             if !v.is_finite() {
                 return Err(ResponseError::NotFinite {
@@ -330,6 +322,20 @@ impl<V: VehicleModel> Composed<V> {
             self.vehicle = self.vehicle.with_parameter(name, v)?;
         }
         Ok(())
+    }
+}
+
+/// `acc` $= [-F^Tc;\ -H^Tc]$: the state row of the acceleration $c^T\ddot q$ for the row-major
+/// $F$ and $H$ of `c.len()` degrees of freedom.
+fn acceleration_row(f: &[f64], h: &[f64], c: &[f64], acc: &mut Vec<f64>) {
+    let n = c.len();
+    acc.clear();
+    acc.resize(2 * n, 0.0);
+    for j in 0..n {
+        for i in 0..n {
+            acc[j] -= f[i * n + j] * c[i];
+            acc[n + j] -= h[i * n + j] * c[i];
+        }
     }
 }
 

@@ -24,7 +24,9 @@
 
 use ridehold_vehicle::VehicleModel;
 
-use super::{delayed_pairs as delayed, dot_real, FastWork, Kept, ModalFilter, ModalWork, C};
+use super::{
+    acceleration_row, delayed_pairs as delayed, dot_real, FastWork, Kept, ModalFilter, ModalWork, C,
+};
 use crate::composed::Composed;
 use crate::evaluator::PlantTerms;
 use crate::input::NoisePair;
@@ -123,7 +125,17 @@ impl ModalFilter {
                     up += u[i] * ps;
                 }
                 u_psi[d] = up;
-                b_v[d] = dot_real(column(k), v);
+                let bv = dot_real(column(k), v);
+                b_v[d] = bv;
+                // the pair's inputs and its Fréchet coefficient
+                let (on_k, on_j) = (kappa * up, kappa * bv);
+                for i in 0..n {
+                    terms.gb[i * m + k] += k4 * (on_k * v[i]).re;
+                    terms.gb[i * m + j] -= k4 * (on_j * growth * u[i]).re;
+                }
+                for (r, &ui) in terms.delayed[d * w..(d + 1) * w].iter_mut().zip(u.iter()) {
+                    *r += k4 * (on_j * ui).re;
+                }
             }
             let mut t = dot_real(pa, v);
             for (&up, &bv) in u_psi.iter().zip(b_v.iter()) {
@@ -167,18 +179,6 @@ impl ModalFilter {
                 let row = &mut terms.ga[r * w..(r + 1) * w];
                 for ((g, &yb), &zb) in row.iter_mut().zip(y.iter()).zip(z.iter()) {
                     *g -= k4 * (vr * yb + ur * zb).re;
-                }
-            }
-            // the delayed pairs' inputs and their Fréchet coefficient
-            for (d, (j, k, tau)) in delayed(pairs) {
-                let growth = (mu * tau).exp();
-                let (on_k, on_j) = (kappa * u_psi[d], kappa * b_v[d]);
-                for i in 0..n {
-                    terms.gb[i * m + k] += k4 * (on_k * v[i]).re;
-                    terms.gb[i * m + j] -= k4 * (on_j * growth * u[i]).re;
-                }
-                for (r, &ui) in terms.delayed[d * w..(d + 1) * w].iter_mut().zip(u.iter()) {
-                    *r += k4 * (on_j * ui).re;
                 }
             }
         }
@@ -241,7 +241,7 @@ impl<V: VehicleModel> Composed<V> {
             }
         }
         let (f, h) = plant.f_and_h();
-        let n = (f.len() as f64).sqrt().round() as usize;
+        let n = plant.dof();
         let w = 2 * n;
         let (b, p, pairs) = (
             plant.input_columns(),
@@ -276,14 +276,7 @@ impl<V: VehicleModel> Composed<V> {
             for ((modal, c), ModalWork { kept, variance, .. }) in
                 self.modal.iter().zip(works.iter())
             {
-                acc.clear();
-                acc.resize(w, 0.0);
-                for j in 0..n {
-                    for i in 0..n {
-                        acc[j] -= f[i * n + j] * c[i];
-                        acc[n + j] -= h[i * n + j] * c[i];
-                    }
-                }
+                acceleration_row(f, h, c, acc);
                 let unit = modal.gradient_terms(p, b, acc, c, pairs, actions, scale, kept, work)?;
                 // the terms come from the value's own solves: their formula must give the
                 // value's variance (the double sum) to rounding, or the dense route decides
