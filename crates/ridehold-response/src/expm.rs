@@ -12,6 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::linalg::{dot, lu_factor_into, lu_solve_rows, matmul_into};
+use crate::simd::vectorized;
 use crate::ResponseError;
 
 mod blocks;
@@ -341,6 +342,13 @@ impl ExpmWork {
 
     /// `out` $= e^{At}v$ with the factor of the last [`ExpmWork::prepare`].
     pub(crate) fn apply(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
+        let work = self;
+        vectorized!('a; work: &'a mut ExpmWork, v: &'a [f64], out: &'a mut [f64]
+            => Result<(), ResponseError>, work.apply_body(v, out))
+    }
+
+    #[inline(always)]
+    fn apply_body(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;
         // y = D^{-1} v, then r^(2^s) y, then D y
         for i in 0..n {
@@ -373,6 +381,13 @@ impl ExpmWork {
         v: &[f64],
         out: &mut [f64],
     ) -> Result<(), ResponseError> {
+        let work = self;
+        vectorized!('a; work: &'a mut ExpmWork, v: &'a [f64], out: &'a mut [f64]
+            => Result<(), ResponseError>, work.apply_transpose_body(v, out))
+    }
+
+    #[inline(always)]
+    fn apply_transpose_body(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;
         for i in 0..n {
             self.y[i] = v[i] * self.d[i];
@@ -427,6 +442,7 @@ impl ExpmWork {
 /// What [`ExpmWork::expect_applications`] formed: $q^{2^k}$ ($q$ = `num`) for
 /// $1 \le k \le \min(s, 4)$, and for `k = 0` the last, the whole balanced, scaled exponential;
 /// `None` when it formed nothing or `k` is out of range.
+#[inline(always)]
 fn formed(squares: &[f64], ready: bool, s: i32, n: usize, k: usize) -> Option<&[f64]> {
     let (nn, top) = (n * n, s.clamp(0, 4) as usize);
     let k = if k == 0 { top } else { k };

@@ -154,7 +154,7 @@ pub(crate) fn matmul_into(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
 }
 
 #[inline(always)]
-fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     match n {
         4 => return matmul_fixed::<4>(a, b, c),
         8 => return matmul_fixed::<8>(a, b, c),
@@ -177,17 +177,20 @@ fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     }
 }
 
-/// $C = MX$ for a row-major $2h\times 2h$ `m` of the structure of a balanced, scaled
-/// second-order state matrix, $M = \begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal
-/// (`expm.rs`), and any row-major `x`: the top rows are scaled rows of $X$, about half the
-/// work of [`matmul_into`].
+/// [`state_left_any`] dispatched on its own (the tests compare its two copies).
+#[cfg(test)]
 pub(crate) fn matmul_state_left(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
     vectorized!('a; m: &'a [f64], x: &'a [f64], c: &'a mut [f64], h: usize => (),
         state_left_any(m, x, c, h))
 }
 
+/// $C = MX$ for a row-major $2h\times 2h$ `m` of the structure of a balanced, scaled
+/// second-order state matrix, $M = \begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal
+/// (`expm.rs`), and any row-major `x`: the top rows are scaled rows of $X$, about half the
+/// work of [`matmul_into`]. Inlined into its callers' dispatched copies
+/// (the adjoint Fréchet derivative, `expm/frechet.rs`).
 #[inline(always)]
-fn state_left_any(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
+pub(crate) fn state_left_any(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_left_fixed::<8>(m, x, c),
         7 => state_left_fixed::<14>(m, x, c),
@@ -221,15 +224,17 @@ fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
     state_left(m, x, c, W);
 }
 
-/// $C = XM$ for `m` of the structure of [`matmul_state_left`]: only the bottom rows of $M$ and the
-/// diagonal of $T$ enter.
+/// [`state_right_any`] dispatched on its own (the tests compare its two copies).
+#[cfg(test)]
 pub(crate) fn matmul_state_right(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
     vectorized!('a; x: &'a [f64], m: &'a [f64], c: &'a mut [f64], h: usize => (),
         state_right_any(x, m, c, h))
 }
 
+/// $C = XM$ for `m` of the structure of [`state_left_any`]: only the bottom rows of $M$ and the
+/// diagonal of $T$ enter.
 #[inline(always)]
-fn state_right_any(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
+pub(crate) fn state_right_any(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_right_fixed::<8>(x, m, c),
         7 => state_right_fixed::<14>(x, m, c),
@@ -494,7 +499,7 @@ pub(crate) fn lu_solve_rows(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) 
 }
 
 #[inline(always)]
-fn lu_solve_rows_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+pub(crate) fn lu_solve_rows_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     // the sizes of the bundled models' exponentials (the half cars' 8 states, the full car's
     // blocks of 8 and 6 and its 14): constant lengths the compiler unrolls
     match n {

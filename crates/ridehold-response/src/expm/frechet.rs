@@ -3,7 +3,9 @@
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
 use super::{formed, ExpmWork, B13};
-use crate::linalg::{dot, lu_solve_rows, matmul_into, matmul_state_left, matmul_state_right};
+// the kernels' inlined forms: the whole derivative is compiled for the processor's vector width
+use crate::linalg::{dot, lu_solve_rows_any, matmul_any, state_left_any, state_right_any};
+use crate::simd::vectorized;
 use crate::ResponseError;
 
 impl ExpmWork {
@@ -55,6 +57,20 @@ impl ExpmWork {
     /// [`Self::adjoint_frechet`] by the chosen route for the squarings (`low_rank` needs
     /// $s \le 4$).
     pub(super) fn adjoint_frechet_via(
+        &mut self,
+        left: &[f64],
+        right: &[f64],
+        out: &mut [f64],
+        low_rank: bool,
+    ) -> Result<(), ResponseError> {
+        let work = self;
+        vectorized!('a; work: &'a mut ExpmWork, left: &'a [f64], right: &'a [f64],
+            out: &'a mut [f64], low_rank: bool => Result<(), ResponseError>,
+            work.adjoint_frechet_body(left, right, out, low_rank))
+    }
+
+    #[inline(always)]
+    pub(super) fn adjoint_frechet_body(
         &mut self,
         left: &[f64],
         right: &[f64],
@@ -146,12 +162,12 @@ impl ExpmWork {
                     (_, Some(p)) => p,
                     _ => rp,
                 };
-                matmul_into(g, power, x, n);
-                matmul_into(power, g, y, n);
+                matmul_any(g, power, x, n);
+                matmul_any(power, g, y, n);
                 sum2(g, x, y);
                 if !shared && step + 1 < self.s as usize {
                     let from: &[f64] = if step == 0 { &self.ratio } else { rp };
-                    matmul_into(from, from, x, n);
+                    matmul_any(from, from, x, n);
                     std::mem::swap(rp, x);
                 }
             }
@@ -162,51 +178,51 @@ impl ExpmWork {
         // the products with M itself by its structure when it has that of a second-order state
         let half = state_half(m, n);
         let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
-            Some(h) => matmul_state_left(a, b, c, h),
-            None => matmul_into(a, b, c, n),
+            Some(h) => state_left_any(a, b, c, h),
+            None => matmul_any(a, b, c, n),
         };
         let right = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
-            Some(h) => matmul_state_right(a, b, c, h),
-            None => matmul_into(a, b, c, n),
+            Some(h) => state_right_any(a, b, c, h),
+            None => matmul_any(a, b, c, n),
         };
         left(m, g, y);
         right(g, m, z);
         sum2(rp, y, z);
-        matmul_into(m2, rp, y, n);
-        matmul_into(rp, m2, z, n);
+        matmul_any(m2, rp, y, n);
+        matmul_any(rp, m2, z, n);
         sum2(x, y, z);
         // L6 = M4 L2 + L4 M2 (into t1)
         let l6 = &mut self.t1;
-        matmul_into(m4, rp, y, n);
-        matmul_into(x, m2, z, n);
+        matmul_any(m4, rp, y, n);
+        matmul_any(x, m2, z, n);
         sum2(l6, y, z);
         let b = |k: usize| B13[k];
         // L_W = L6 W1 + M6 L_W1 + L_W2, L_W1 = b13 L6 + b11 L4 + b9 L2, L_W2 = b7 L6 + b5 L4 + b3 L2
         lin3(z, [b(13), b(11), b(9)], [l6, x, rp]);
-        matmul_into(m6, z, y, n);
-        matmul_into(l6, &self.w1, z, n);
+        matmul_any(m6, z, y, n);
+        matmul_any(l6, &self.w1, z, n);
         add_lin3(y, z, [b(7), b(5), b(3)], [l6, x, rp]);
         // L_U = G W + M L_W (into u)
         let lu_ = &mut self.u;
         left(m, y, z);
-        matmul_into(g, &self.w, lu_, n);
+        matmul_any(g, &self.w, lu_, n);
         for (l, &v) in lu_.iter_mut().zip(z.iter()) {
             *l += v;
         }
         // L_V = L6 Z1 + M6 L_Z1 + L_Z2, L_Z1 = b12 L6 + b10 L4 + b8 L2, L_Z2 = b6 L6 + b4 L4 + b2 L2
         lin3(z, [b(12), b(10), b(8)], [l6, x, rp]);
-        matmul_into(m6, z, y, n);
-        matmul_into(l6, &self.z1, z, n);
+        matmul_any(m6, z, y, n);
+        matmul_any(l6, &self.z1, z, n);
         add_lin3(y, z, [b(6), b(4), b(2)], [l6, x, rp]);
         // L_r = (V - U)^-1 (L_V + L_U - (L_V - L_U) r)
         for ((xv, &yv), &lv) in x.iter_mut().zip(y.iter()).zip(lu_.iter()) {
             *xv = yv - lv;
         }
-        matmul_into(x, &self.ratio, z, n);
+        matmul_any(x, &self.ratio, z, n);
         for (((gv, &yv), &lv), &zv) in g.iter_mut().zip(y.iter()).zip(lu_.iter()).zip(z.iter()) {
             *gv = yv + lv - zv;
         }
-        lu_solve_rows(&self.lu, &self.piv, n, g);
+        lu_solve_rows_any(&self.lu, &self.piv, n, g);
         let scale = self.t * 2f64.powi(-self.s);
         for ((orow, grow), &di) in out.chunks_exact_mut(n).zip(g.chunks_exact(n)).zip(&self.d) {
             for ((o, &gv), &dj) in orow.iter_mut().zip(grow).zip(&self.dinv) {
@@ -223,6 +239,7 @@ impl ExpmWork {
 
 /// $h$ when the row-major $n\times n$ `m` has the structure of a (balanced, scaled) second-order
 /// state matrix, $\begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal and $n = 2h$.
+#[inline(always)]
 fn state_half(m: &[f64], n: usize) -> Option<usize> {
     let h = n / 2;
     let structured = n.is_multiple_of(2)
@@ -233,6 +250,7 @@ fn state_half(m: &[f64], n: usize) -> Option<usize> {
 }
 
 /// `out` $= x + y$ elementwise.
+#[inline(always)]
 fn sum2(out: &mut [f64], x: &[f64], y: &[f64]) {
     for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
         *o = a + b;
@@ -240,6 +258,7 @@ fn sum2(out: &mut [f64], x: &[f64], y: &[f64]) {
 }
 
 /// `out` $= c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+#[inline(always)]
 fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
     for (((o, &a), &b), &d) in out.iter_mut().zip(x[0]).zip(x[1]).zip(x[2]) {
         *o = c[0] * a + c[1] * b + c[2] * d;
@@ -247,6 +266,7 @@ fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
 }
 
 /// `out` $\mathrel{+}= w + c_0x_0 + c_1x_1 + c_2x_2$ elementwise.
+#[inline(always)]
 fn add_lin3(out: &mut [f64], w: &[f64], c: [f64; 3], x: [&[f64]; 3]) {
     for ((((o, &v), &a), &b), &d) in out.iter_mut().zip(w).zip(x[0]).zip(x[1]).zip(x[2]) {
         *o += v + c[0] * a + c[1] * b + c[2] * d;

@@ -184,3 +184,62 @@ fn the_formed_power_acts_as_the_repeated_products() {
         assert!(!work.power_ready);
     }
 }
+
+/// The derivative and both actions run as one copy compiled for the processor's vector width
+/// (`crate::simd`): it performs the roundings of the baseline copy (the bodies called from
+/// this test, compiled without those instructions) in the same order, so both agree to the bit,
+/// on a second-order 8-state matrix (the structured products), by both squaring routes and
+/// with the power formed.
+#[test]
+fn the_dispatched_copies_equal_the_baseline_to_the_bit() {
+    let n = 8;
+    let h = n / 2;
+    // a second-order state matrix [0 I; -F -H]
+    let mut a = vec![0.0; n * n];
+    for i in 0..h {
+        a[i * n + h + i] = 1.0;
+        for j in 0..h {
+            let f = ((3 * i + 5 * j) % 7) as f64 * 40.0 - 90.0 + if i == j { 900.0 } else { 0.0 };
+            let d = ((2 * i + j) % 5) as f64 * 0.8 - 1.0 + if i == j { 12.0 } else { 0.0 };
+            a[(h + i) * n + j] = -f;
+            a[(h + i) * n + h + j] = -d;
+        }
+    }
+    let left: Vec<f64> = (0..2 * n)
+        .map(|k| ((k * 7) % 11) as f64 * 0.3 - 1.2)
+        .collect();
+    let right: Vec<f64> = (0..2 * n)
+        .map(|k| ((k * 5) % 13) as f64 * 0.2 - 1.1)
+        .collect();
+    let v: Vec<f64> = (0..n).map(|k| k as f64 * 0.5 - 1.5).collect();
+    let same = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
+    for t in [0.004, 0.05, 0.3, 2.0] {
+        let mut work = ExpmWork::new(n);
+        work.fix_balance(&a);
+        work.prepare(&a, t).unwrap();
+        for low_rank in [false, work.s <= 4] {
+            let (mut fast, mut base) = (vec![0.0; n * n], vec![0.0; n * n]);
+            work.adjoint_frechet_via(&left, &right, &mut fast, low_rank)
+                .unwrap();
+            work.adjoint_frechet_body(&left, &right, &mut base, low_rank)
+                .unwrap();
+            assert!(same(&fast, &base), "t = {t}, low rank {low_rank}");
+        }
+        for count in [1, 100] {
+            work.expect_applications(count);
+            let (mut fast, mut base) = (vec![0.0; n], vec![0.0; n]);
+            work.apply(&v, &mut fast).unwrap();
+            work.apply_body(&v, &mut base).unwrap();
+            assert!(
+                same(&fast, &base),
+                "t = {t}, e^(At) v, {count} applications"
+            );
+            work.apply_transpose(&v, &mut fast).unwrap();
+            work.apply_transpose_body(&v, &mut base).unwrap();
+            assert!(
+                same(&fast, &base),
+                "t = {t}, e^(A^T t) v, {count} applications"
+            );
+        }
+    }
+}
