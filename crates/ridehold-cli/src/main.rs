@@ -300,6 +300,13 @@ struct EvalArgs {
     json: bool,
 }
 
+/// mimalloc for the binary: argmin allocates at every iteration of an optimisation (about 40
+/// small allocations per evaluation of a sweep), and mimalloc serves them faster than the system
+/// allocator (a sweep 4 % faster, `docs/performance.md`). The library crates leave the choice
+/// of allocator to the program that links them.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

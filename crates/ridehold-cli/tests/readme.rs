@@ -40,11 +40,17 @@ fn every_readme_command_runs_as_written() {
     std::fs::create_dir_all(&dir).unwrap();
     let bin = env!("CARGO_BIN_EXE_ridehold");
     for cmd in cmds {
-        // the README's relative paths are from the repository root; redirections go to a
-        // scratch folder
+        // the README's relative paths are from the repository root; every redirection goes
+        // to a scratch folder (none may write into the repository)
         let shell = cmd
             .replacen("ridehold ", &format!("{bin} "), 1)
-            .replace("> road.csv", &format!("> {}/road.csv", dir.display()));
+            .replace("> ", &format!("> {}/", dir.display()));
+        // the names it redirects into, to be found in the scratch folder afterwards
+        let targets: Vec<&str> = cmd
+            .split("> ")
+            .skip(1)
+            .filter_map(|rest| rest.split_whitespace().next())
+            .collect();
         let out = Command::new("sh")
             .arg("-c")
             .arg(&shell)
@@ -56,6 +62,12 @@ fn every_readme_command_runs_as_written() {
             "{cmd}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
+        for t in targets {
+            assert!(
+                dir.join(t).is_file(),
+                "{cmd}: {t} not in the scratch folder"
+            );
+        }
     }
 }
 
