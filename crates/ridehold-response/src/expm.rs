@@ -342,13 +342,6 @@ impl ExpmWork {
 
     /// `out` $= e^{At}v$ with the factor of the last [`ExpmWork::prepare`].
     pub(crate) fn apply(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
-        let work = self;
-        vectorized!('a; work: &'a mut ExpmWork, v: &'a [f64], out: &'a mut [f64]
-            => Result<(), ResponseError>, work.apply_body(v, out))
-    }
-
-    #[inline(always)]
-    fn apply_body(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;
         // y = D^{-1} v, then r^(2^s) y, then D y
         for i in 0..n {

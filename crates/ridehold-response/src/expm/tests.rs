@@ -185,7 +185,7 @@ fn the_formed_power_acts_as_the_repeated_products() {
     }
 }
 
-/// The derivative and both actions run as one copy compiled for the processor's vector width
+/// The derivative and the transposed action run as one copy compiled for the processor's vector width
 /// (`crate::simd`): it performs the roundings of the baseline copy (the bodies called from
 /// this test, compiled without those instructions) in the same order, so both agree to the bit,
 /// on a second-order 8-state matrix (the structured products), by both squaring routes and
@@ -228,12 +228,6 @@ fn the_dispatched_copies_equal_the_baseline_to_the_bit() {
         for count in [1, 100] {
             work.expect_applications(count);
             let (mut fast, mut base) = (vec![0.0; n], vec![0.0; n]);
-            work.apply(&v, &mut fast).unwrap();
-            work.apply_body(&v, &mut base).unwrap();
-            assert!(
-                same(&fast, &base),
-                "t = {t}, e^(At) v, {count} applications"
-            );
             work.apply_transpose(&v, &mut fast).unwrap();
             work.apply_transpose_body(&v, &mut base).unwrap();
             assert!(
