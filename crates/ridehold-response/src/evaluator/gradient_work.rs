@@ -198,7 +198,8 @@ pub(super) fn sandwich(
 }
 
 /// [`sandwich`] for a diagonal $T_2$ (the diagonal `t2` of a diagonal mass matrix: every
-/// bundled model), a quarter of the work.
+/// bundled model), a quarter of the work; the bundled models' sizes as constants, whose loops
+/// the compiler unrolls (the same operations in the same order).
 pub(super) fn sandwich_diagonal(
     t1: &[f64],
     t2: &[f64],
@@ -207,7 +208,30 @@ pub(super) fn sandwich_diagonal(
     out: &mut [f64],
     n: usize,
 ) {
+    match n {
+        4 => sandwich_diagonal_sized(t1, t2, y, tmp, out, 4),
+        7 => sandwich_diagonal_sized(t1, t2, y, tmp, out, 7),
+        _ => sandwich_diagonal_sized(t1, t2, y, tmp, out, n),
+    }
+}
+
+#[inline(always)]
+fn sandwich_diagonal_sized(
+    t1: &[f64],
+    t2: &[f64],
+    y: &[f64],
+    tmp: &mut [f64],
+    out: &mut [f64],
+    n: usize,
+) {
     let w = 2 * n;
+    let (t1, t2, y, tmp, out) = (
+        &t1[..n * n],
+        &t2[..n],
+        &y[..w * w],
+        &mut tmp[..w * w],
+        &mut out[..w * w],
+    );
     // tmp = Y T
     for (trow, yrow) in tmp.chunks_exact_mut(w).zip(y.chunks_exact(w)) {
         let (lo, hi) = trow.split_at_mut(n);
