@@ -254,7 +254,18 @@ impl SecondOrderWork {
 
     /// The reduced right-hand side of `q` into `rhs` (and `q11`, `q12`).
     fn reduced_rhs(&mut self, fr: &[f64], hr: &[f64], q: &[f64]) {
-        let n = self.n;
+        // the bundled models' sizes as constants, whose loops the compiler unrolls (the same
+        // operations in the same order)
+        match self.n {
+            3 => self.reduced_rhs_sized(fr, hr, q, 3),
+            4 => self.reduced_rhs_sized(fr, hr, q, 4),
+            7 => self.reduced_rhs_sized(fr, hr, q, 7),
+            n => self.reduced_rhs_sized(fr, hr, q, n),
+        }
+    }
+
+    #[inline(always)]
+    fn reduced_rhs_sized(&mut self, fr: &[f64], hr: &[f64], q: &[f64], n: usize) {
         let w = 2 * n;
         for i in 0..n {
             for j in 0..n {
@@ -302,9 +313,19 @@ impl SecondOrderWork {
 
     /// The reduced matrix of `fr` and `hr`, factorised in place (`lhs`, `piv`; its copy and
     /// the right-hand side's kept for the refinement).
-    #[allow(non_snake_case)]
     fn factor(&mut self, fr: &[f64], hr: &[f64]) -> Result<(), ResponseError> {
-        let n = self.n;
+        // the bundled models' sizes as constants (see `reduced_rhs`)
+        match self.n {
+            3 => self.factor_sized(fr, hr, 3),
+            4 => self.factor_sized(fr, hr, 4),
+            7 => self.factor_sized(fr, hr, 7),
+            n => self.factor_sized(fr, hr, n),
+        }
+    }
+
+    #[allow(non_snake_case)]
+    #[inline(always)]
+    fn factor_sized(&mut self, fr: &[f64], hr: &[f64], n: usize) -> Result<(), ResponseError> {
         let n_sym = n * (n + 1) / 2;
         let m = n * n;
         let pairs = &self.pairs;
@@ -355,7 +376,6 @@ impl SecondOrderWork {
 
     /// Solves with the factor, refines once when `refine` (the certificate), and assembles $P$
     /// into `p`.
-    #[allow(non_snake_case)]
     fn finish(
         &mut self,
         fr: &[f64],
@@ -364,7 +384,26 @@ impl SecondOrderWork {
         p: &mut [f64],
         refine: bool,
     ) -> Result<(), ResponseError> {
-        let n = self.n;
+        // the bundled models' sizes as constants (see `reduced_rhs`)
+        match self.n {
+            3 => self.finish_sized(fr, hr, q, p, refine, 3),
+            4 => self.finish_sized(fr, hr, q, p, refine, 4),
+            7 => self.finish_sized(fr, hr, q, p, refine, 7),
+            n => self.finish_sized(fr, hr, q, p, refine, n),
+        }
+    }
+
+    #[allow(non_snake_case)]
+    #[inline(always)]
+    fn finish_sized(
+        &mut self,
+        fr: &[f64],
+        hr: &[f64],
+        q: &[f64],
+        p: &mut [f64],
+        refine: bool,
+        n: usize,
+    ) -> Result<(), ResponseError> {
         let w = 2 * n;
         let n_sym = n * (n + 1) / 2;
         let m = n * n;
