@@ -135,7 +135,18 @@ fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Res
 /// $A = \begin{bmatrix}0 & I\\ -F & -H\end{bmatrix}$ ($2n\times 2n$, row-major, into `a`) from the
 /// row-major $n\times n$ `f` $= M^{-1}K$ and `h` $= M^{-1}C$.
 pub(crate) fn second_order_state_into(f: &[f64], h: &[f64], n: usize, a: &mut [f64]) {
+    // the bundled models' sizes as constants, whose loops the compiler unrolls
+    match n {
+        4 => state_into_sized(f, h, 4, a),
+        7 => state_into_sized(f, h, 7, a),
+        _ => state_into_sized(f, h, n, a),
+    }
+}
+
+#[inline(always)]
+fn state_into_sized(f: &[f64], h: &[f64], n: usize, a: &mut [f64]) {
     let w = 2 * n;
+    let (f, h, a) = (&f[..n * n], &h[..n * n], &mut a[..w * w]);
     for i in 0..n {
         for j in 0..n {
             a[i * w + j] = 0.0;

@@ -11,6 +11,17 @@ use crate::ResponseError;
 impl<V: VehicleModel> Evaluator<V> {
     /// Validates `values` and builds $C$, $K$, $F$, $H$, $S$, $B$ and (for delays) $A$.
     pub(super) fn state_matrix(&mut self, values: &[f64]) -> Result<(), ResponseError> {
+        // the bundled models' sizes as constants, whose loops the compiler unrolls (the same
+        // operations in the same order)
+        match self.n {
+            4 => self.state_matrix_sized(values, 4),
+            7 => self.state_matrix_sized(values, 7),
+            n => self.state_matrix_sized(values, n),
+        }
+    }
+
+    #[inline(always)]
+    fn state_matrix_sized(&mut self, values: &[f64], n: usize) -> Result<(), ResponseError> {
         if values.len() != self.names.len() {
             return Err(ResponseError::Count {
                 quantity: "parameter values",
@@ -21,7 +32,7 @@ impl<V: VehicleModel> Evaluator<V> {
         for (name, &v) in self.names.iter().zip(values) {
             self.vehicle = self.vehicle.with_parameter(name, v)?;
         }
-        let (n, m, w) = (self.n, self.inputs, 2 * self.n);
+        let (m, w) = (self.inputs, 2 * n);
         let ws = &mut self.ws;
         // C and K are affine in every rate: value at the prepared point plus slopes.
         ws.damping.copy_from_slice(&self.damping_base);
