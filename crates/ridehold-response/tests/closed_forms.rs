@@ -46,11 +46,23 @@ proptest! {
             // Different algorithms on a 4x4 system: agreement to ~1e-9 relative.
             prop_assert!((r.j1 / qc::comfort_index(&p, q) - 1.0).abs() < 1e-9, "{s:?} J1");
             prop_assert!((r.j2 / qc::road_holding_index(&p, q) - 1.0).abs() < 1e-9, "{s:?} J2");
-            // the working space: the damper's alone (the same agreement as the indices)
+            // The working space: the damper's alone. The travel's variance can be thousands of
+            // times below the largest entry of P (the velocities'): a normwise backward-stable
+            // solver (Bartels-Stewart) errs by a small multiple of eps |P| in every entry, so an
+            // entry that small is held to 1e-9 relative plus 1e-11 max|P| absolute. Measured at
+            // the worst case found (the regression file: max|P| = 5000 x the travel, heavily
+            // damped), Bartels-Stewart's error is 1.2e-12 max|P| (6e-9 relative); the
+            // second-order and direct solvers stay below 1e-12 relative there.
             let travel = r.wheels[0].suspension_deflection_rms.powi(2);
+            let exact = qc::suspension_deflection_variance(&p, q);
+            let p_max = covariance(&QuarterCar::new(p).unwrap(), &ex, s)
+                .unwrap()
+                .p
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()));
             prop_assert!(
-                (travel / qc::suspension_deflection_variance(&p, q) - 1.0).abs() < 1e-9,
-                "{s:?} travel"
+                (travel - exact).abs() < 1e-9 * exact + 1e-11 * p_max,
+                "{s:?} travel: {travel} against {exact}, max|P| {p_max}"
             );
         }
     }
