@@ -1,7 +1,7 @@
 //! Small dense kernels on row-major slices for the hot paths.
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
-use crate::simd::vectorized;
+use crate::simd::{sized, vectorized};
 use crate::ResponseError;
 
 /// LU factorisation with partial pivoting of a row-major $n\times n$ matrix, in place; returns
@@ -135,12 +135,8 @@ fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Res
 /// $A = \begin{bmatrix}0 & I\\ -F & -H\end{bmatrix}$ ($2n\times 2n$, row-major, into `a`) from the
 /// row-major $n\times n$ `f` $= M^{-1}K$ and `h` $= M^{-1}C$.
 pub(crate) fn second_order_state_into(f: &[f64], h: &[f64], n: usize, a: &mut [f64]) {
-    // the bundled models' sizes as constants, whose loops the compiler unrolls
-    match n {
-        4 => state_into_sized(f, h, 4, a),
-        7 => state_into_sized(f, h, 7, a),
-        _ => state_into_sized(f, h, n, a),
-    }
+    // the bundled models' sizes as constants (`crate::simd::sized`)
+    sized!(n in [4, 7] => state_into_sized(f, h, n, a))
 }
 
 #[inline(always)]

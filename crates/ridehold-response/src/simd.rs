@@ -34,3 +34,21 @@ macro_rules! vectorized {
 }
 
 pub(crate) use vectorized;
+
+/// Evaluates `$body` with `$n` bound to a constant when its value is one of the listed sizes
+/// (the bundled models': 3, 4 or 7 degrees of freedom in a block), else to its value. An
+/// `#[inline(always)]` body called in `$body` is then compiled once per constant, its loops
+/// unrolled; the operations and their order are the body's, so every copy gives the same bits.
+macro_rules! sized {
+    ($n:ident in [$($k:literal),+] => $body:expr) => {
+        match $n {
+            $($k => {
+                let $n: usize = $k;
+                $body
+            })+
+            _ => $body,
+        }
+    };
+}
+
+pub(crate) use sized;

@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)] // index loops over small matrices read as the formulas
 
 use crate::input::NoisePair;
+use crate::simd::sized;
 use crate::RideResponse;
 
 /// The delayed terms sharing one delay: one Fréchet derivative serves them all.
@@ -208,11 +209,7 @@ pub(super) fn sandwich_diagonal(
     out: &mut [f64],
     n: usize,
 ) {
-    match n {
-        4 => sandwich_diagonal_sized(t1, t2, y, tmp, out, 4),
-        7 => sandwich_diagonal_sized(t1, t2, y, tmp, out, 7),
-        _ => sandwich_diagonal_sized(t1, t2, y, tmp, out, n),
-    }
+    sized!(n in [4, 7] => sandwich_diagonal_sized(t1, t2, y, tmp, out, n))
 }
 
 #[inline(always)]

@@ -6,18 +6,15 @@ use ridehold_vehicle::VehicleModel;
 
 use super::Evaluator;
 use crate::linalg::{lu_factor_into, lu_solve, matmul_into, second_order_state_into};
+use crate::simd::sized;
 use crate::ResponseError;
 
 impl<V: VehicleModel> Evaluator<V> {
     /// Validates `values` and builds $C$, $K$, $F$, $H$, $S$, $B$ and (for delays) $A$.
     pub(super) fn state_matrix(&mut self, values: &[f64]) -> Result<(), ResponseError> {
-        // the bundled models' sizes as constants, whose loops the compiler unrolls (the same
-        // operations in the same order)
-        match self.n {
-            4 => self.state_matrix_sized(values, 4),
-            7 => self.state_matrix_sized(values, 7),
-            n => self.state_matrix_sized(values, n),
-        }
+        // the bundled models' sizes as constants (`crate::simd::sized`)
+        let n = self.n;
+        sized!(n in [4, 7] => self.state_matrix_sized(values, n))
     }
 
     #[inline(always)]

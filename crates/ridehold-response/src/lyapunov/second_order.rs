@@ -2,6 +2,7 @@
 use nalgebra::DMatrix;
 
 use crate::linalg::{dot, lu_columns_into, lu_factor_into, lu_solve_columns, matmul_into};
+use crate::simd::sized;
 use crate::ResponseError;
 
 mod cross_check;
@@ -254,14 +255,9 @@ impl SecondOrderWork {
 
     /// The reduced right-hand side of `q` into `rhs` (and `q11`, `q12`).
     fn reduced_rhs(&mut self, fr: &[f64], hr: &[f64], q: &[f64]) {
-        // the bundled models' sizes as constants, whose loops the compiler unrolls (the same
-        // operations in the same order)
-        match self.n {
-            3 => self.reduced_rhs_sized(fr, hr, q, 3),
-            4 => self.reduced_rhs_sized(fr, hr, q, 4),
-            7 => self.reduced_rhs_sized(fr, hr, q, 7),
-            n => self.reduced_rhs_sized(fr, hr, q, n),
-        }
+        // the bundled models' sizes as constants (`crate::simd::sized`)
+        let n = self.n;
+        sized!(n in [3, 4, 7] => self.reduced_rhs_sized(fr, hr, q, n))
     }
 
     #[inline(always)]
@@ -314,13 +310,8 @@ impl SecondOrderWork {
     /// The reduced matrix of `fr` and `hr`, factorised in place (`lhs`, `piv`; its copy and
     /// the right-hand side's kept for the refinement).
     fn factor(&mut self, fr: &[f64], hr: &[f64]) -> Result<(), ResponseError> {
-        // the bundled models' sizes as constants (see `reduced_rhs`)
-        match self.n {
-            3 => self.factor_sized(fr, hr, 3),
-            4 => self.factor_sized(fr, hr, 4),
-            7 => self.factor_sized(fr, hr, 7),
-            n => self.factor_sized(fr, hr, n),
-        }
+        let n = self.n;
+        sized!(n in [3, 4, 7] => self.factor_sized(fr, hr, n))
     }
 
     #[allow(non_snake_case)]
@@ -384,13 +375,8 @@ impl SecondOrderWork {
         p: &mut [f64],
         refine: bool,
     ) -> Result<(), ResponseError> {
-        // the bundled models' sizes as constants (see `reduced_rhs`)
-        match self.n {
-            3 => self.finish_sized(fr, hr, q, p, refine, 3),
-            4 => self.finish_sized(fr, hr, q, p, refine, 4),
-            7 => self.finish_sized(fr, hr, q, p, refine, 7),
-            n => self.finish_sized(fr, hr, q, p, refine, n),
-        }
+        let n = self.n;
+        sized!(n in [3, 4, 7] => self.finish_sized(fr, hr, q, p, refine, n))
     }
 
     #[allow(non_snake_case)]
