@@ -379,6 +379,7 @@ impl ExpmWork {
             => Result<(), ResponseError>, work.apply_transpose_body(v, out))
     }
 
+    /// [`Self::apply_transpose`]'s body, inlined into its dispatched copy.
     #[inline(always)]
     fn apply_transpose_body(&mut self, v: &[f64], out: &mut [f64]) -> Result<(), ResponseError> {
         let n = self.n;

@@ -69,6 +69,8 @@ impl ExpmWork {
             work.adjoint_frechet_body(left, right, out, low_rank))
     }
 
+    /// [`Self::adjoint_frechet_via`]'s body, inlined into its dispatched copy (and called
+    /// directly, the baseline copy, by the test that compares the two).
     #[inline(always)]
     pub(super) fn adjoint_frechet_body(
         &mut self,
