@@ -32,6 +32,7 @@ mod error;
 mod minimise;
 mod optimise;
 mod pareto;
+mod point;
 mod problem;
 pub mod qcm;
 mod solve;

@@ -4,9 +4,14 @@
 use argmin::core::{Error as ArgminError, Executor, State, TerminationReason, TerminationStatus};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
+use argmin_math::{
+    ArgminAdd, ArgminDot, ArgminL1Norm, ArgminL2Norm, ArgminMinMax, ArgminMul, ArgminSignum,
+    ArgminSub, ArgminZeroLike,
+};
 use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
+use crate::point::{Coordinates, Point, CAPACITY};
 use crate::problem::{Boxed, Cached, Problem};
 use crate::OptimError;
 
@@ -79,6 +84,36 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
     x0: Vec<f64>,
     max_iterations: u64,
 ) -> Result<Minimised, OptimError> {
+    // argmin's vectors on the stack when they fit (`point.rs`): the same bits, no allocation
+    if x0.len() <= CAPACITY {
+        minimise_in::<V, Point>(make, x0, max_iterations)
+    } else {
+        minimise_in::<V, Vec<f64>>(make, x0, max_iterations)
+    }
+}
+
+/// [`minimise`] with `P` argmin's parameter and gradient type.
+fn minimise_in<'a, V: VehicleModel + 'a, P>(
+    make: impl Fn() -> Problem<'a, V>,
+    x0: Vec<f64>,
+    max_iterations: u64,
+) -> Result<Minimised, OptimError>
+where
+    P: Coordinates
+        + ArgminAdd<P, P>
+        + ArgminAdd<f64, P>
+        + ArgminSub<P, P>
+        + ArgminSub<f64, P>
+        + ArgminMul<P, P>
+        + ArgminMul<f64, P>
+        + ArgminDot<P, f64>
+        + ArgminL1Norm<f64>
+        + ArgminL2Norm<f64>
+        + ArgminSignum
+        + ArgminZeroLike
+        + ArgminMinMax,
+    f64: ArgminMul<P, P>,
+{
     let mut x = x0;
     let mut iterations = 0;
     let mut last_cost = f64::INFINITY;
@@ -89,13 +124,13 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
             .with_tolerance_cost(COST_TOLERANCE)
             .map_err(|e| OptimError::Solver(e.to_string()))?;
         let budget = max_iterations.saturating_sub(iterations);
-        let start = x.clone();
-        let mut result = Executor::new(Boxed(Box::new(make())), solver)
+        let start = P::from_slice(&x);
+        let mut result = Executor::new(Boxed::<V, P>::new(make()), solver)
             .configure(|state| state.param(start).max_iters(budget))
             .run()
             .map_err(typed)?;
         let (last, refused) = match result.problem.take_problem() {
-            Some(Boxed(p)) => {
+            Some(Boxed(p, _)) => {
                 let refused = p.last_refused.get();
                 let (cached, response) = (p.cache.into_inner(), p.response.into_inner());
                 (cached.zip(response), refused)
@@ -105,7 +140,7 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
         let state = result.state();
         iterations += state.get_iter();
         if let Some(best) = state.get_best_param() {
-            x = best.clone();
+            x = best.as_slice().to_vec();
         }
         let termination = unrefused(state.get_termination_status().clone(), refused);
         let cost = state.get_best_cost();

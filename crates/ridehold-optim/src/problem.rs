@@ -4,6 +4,7 @@
 //! gradient calls (argmin's L-BFGS on it: `minimise.rs`).
 
 use std::cell::{Cell, RefCell};
+use std::marker::PhantomData;
 
 use argmin::core::{CostFunction, Error as ArgminError, Gradient};
 pub(crate) use ridehold_response::Engine;
@@ -13,6 +14,7 @@ use ridehold_response::{
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
 use crate::constraints::Penalty;
+use crate::point::Coordinates;
 use crate::OptimError;
 
 /// The transforms of the varied `names` under `bounds`, validated: a lower bound finite and
@@ -538,49 +540,42 @@ impl<V: VehicleModel> Problem<'_, V> {
     }
 }
 
-impl<V: VehicleModel> CostFunction for Problem<'_, V> {
-    type Param = Vec<f64>;
+/// argmin's problem: a [`Problem`] behind a pointer, with `P` (a [`Point`](crate::point::Point) or a `Vec<f64>`)
+/// argmin's parameter and gradient type. argmin moves its problem by value at every iteration
+/// (into the line search's executor and back), and a [`Problem`] with its buffers is hundreds of
+/// bytes.
+pub(crate) struct Boxed<'a, V: VehicleModel, P>(pub(crate) Box<Problem<'a, V>>, pub(crate) PhantomData<P>);
+
+impl<'a, V: VehicleModel, P> Boxed<'a, V, P> {
+    pub(crate) fn new(problem: Problem<'a, V>) -> Self {
+        Boxed(Box::new(problem), PhantomData)
+    }
+}
+
+impl<V: VehicleModel, P: Coordinates> CostFunction for Boxed<'_, V, P> {
+    type Param = P;
     type Output = f64;
-    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
-        Ok(match self.trial(x)? {
+    fn cost(&self, x: &P) -> Result<f64, ArgminError> {
+        Ok(match self.0.trial(x.as_slice())? {
             Trial::Evaluated(f) | Trial::Refused(f) => f,
         })
     }
 }
 
-impl<V: VehicleModel> Gradient for Problem<'_, V> {
-    type Param = Vec<f64>;
-    type Gradient = Vec<f64>;
-    fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
-        Ok(match self.trial(x)? {
+impl<V: VehicleModel, P: Coordinates> Gradient for Boxed<'_, V, P> {
+    type Param = P;
+    type Gradient = P;
+    fn gradient(&self, x: &P) -> Result<P, ArgminError> {
+        let zero = || P::from_slice(&vec![0.0; x.as_slice().len()]);
+        Ok(match self.0.trial(x.as_slice())? {
             Trial::Evaluated(_) => self
+                .0
                 .cache
                 .borrow()
                 .as_ref()
-                .map(|(_, _, g)| g.clone())
-                .unwrap_or_else(|| vec![0.0; x.len()]),
-            Trial::Refused(_) => vec![0.0; x.len()],
+                .map(|(_, _, g)| P::from_slice(g))
+                .unwrap_or_else(zero),
+            Trial::Refused(_) => zero(),
         })
-    }
-}
-
-/// argmin's problem: a [`Problem`] behind a pointer. argmin moves its problem by value at every
-/// iteration (into the line search's executor and back), and a [`Problem`] with its buffers is
-/// hundreds of bytes.
-pub(crate) struct Boxed<'a, V: VehicleModel>(pub(crate) Box<Problem<'a, V>>);
-
-impl<V: VehicleModel> CostFunction for Boxed<'_, V> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
-        self.0.cost(x)
-    }
-}
-
-impl<V: VehicleModel> Gradient for Boxed<'_, V> {
-    type Param = Vec<f64>;
-    type Gradient = Vec<f64>;
-    fn gradient(&self, x: &Self::Param) -> Result<Vec<f64>, ArgminError> {
-        self.0.gradient(x)
     }
 }

@@ -1,0 +1,239 @@
+//! argmin's parameter and gradient vectors without the heap: [`Point`], up to [`CAPACITY`]
+//! transformed parameters in place.
+//!
+//! argmin's L-BFGS does its vector algebra by value: every `sub`, `mul` or `add` of the two-loop
+//! recursion, of the line search and of the state's bookkeeping returns a new vector. With
+//! argmin-math's `Vec<f64>` each is an allocation, about forty per evaluation of a four-parameter
+//! problem, a few per cent of a speed sweep (`docs/performance.md`). A [`Point`] is a copy on the
+//! stack. Every operation is the `Vec<f64>` backend's, element by element in the same order, so
+//! an optimisation gives the same bits with either type (tested below and by the sweeps).
+
+use argmin_math::{
+    ArgminAdd, ArgminDot, ArgminL1Norm, ArgminL2Norm, ArgminMinMax, ArgminMul, ArgminSignum,
+    ArgminSub, ArgminZeroLike,
+};
+
+/// The most transformed parameters a [`Point`] holds: every bundled model's design parameters
+/// (six for the full car) with room; a larger problem runs on `Vec<f64>`.
+pub(crate) const CAPACITY: usize = 8;
+
+/// What [`crate::minimise`] needs of argmin's parameter type besides argmin-math's traits:
+/// conversion from and to a slice.
+pub(crate) trait Coordinates: Clone {
+    /// The vector holding `x`.
+    fn from_slice(x: &[f64]) -> Self;
+    /// Its entries.
+    fn as_slice(&self) -> &[f64];
+}
+
+impl Coordinates for Vec<f64> {
+    fn from_slice(x: &[f64]) -> Self {
+        x.to_vec()
+    }
+    fn as_slice(&self) -> &[f64] {
+        self
+    }
+}
+
+/// Up to [`CAPACITY`] transformed parameters, in place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Point {
+    len: usize,
+    v: [f64; CAPACITY],
+}
+
+impl Point {
+    /// The point with `len` entries `f(i)`.
+    #[inline]
+    fn from_fn(len: usize, f: impl Fn(usize) -> f64) -> Self {
+        let mut v = [0.0; CAPACITY];
+        for (i, x) in v[..len].iter_mut().enumerate() {
+            *x = f(i);
+        }
+        Point { len, v }
+    }
+
+    /// The entries of `self` and `other` pairwise combined by `f`; the lengths must agree
+    /// (as the `Vec<f64>` backend asserts).
+    #[inline]
+    fn zip(&self, other: &Point, f: impl Fn(f64, f64) -> f64) -> Self {
+        assert_eq!(self.len, other.len, "points of different lengths");
+        Point::from_fn(self.len, |i| f(self.v[i], other.v[i]))
+    }
+}
+
+impl Coordinates for Point {
+    /// # Panics
+    /// For more than [`CAPACITY`] entries ([`crate::minimise`] chooses `Vec<f64>` then).
+    fn from_slice(x: &[f64]) -> Self {
+        assert!(x.len() <= CAPACITY, "a point holds at most {CAPACITY} entries");
+        Point::from_fn(x.len(), |i| x[i])
+    }
+    fn as_slice(&self) -> &[f64] {
+        &self.v[..self.len]
+    }
+}
+
+impl ArgminAdd<Point, Point> for Point {
+    #[inline]
+    fn add(&self, other: &Point) -> Point {
+        self.zip(other, |a, b| a + b)
+    }
+}
+
+impl ArgminAdd<f64, Point> for Point {
+    #[inline]
+    fn add(&self, other: &f64) -> Point {
+        Point::from_fn(self.len, |i| self.v[i] + other)
+    }
+}
+
+impl ArgminSub<Point, Point> for Point {
+    #[inline]
+    fn sub(&self, other: &Point) -> Point {
+        self.zip(other, |a, b| a - b)
+    }
+}
+
+impl ArgminSub<f64, Point> for Point {
+    #[inline]
+    fn sub(&self, other: &f64) -> Point {
+        Point::from_fn(self.len, |i| self.v[i] - other)
+    }
+}
+
+impl ArgminMul<Point, Point> for Point {
+    #[inline]
+    fn mul(&self, other: &Point) -> Point {
+        self.zip(other, |a, b| a * b)
+    }
+}
+
+impl ArgminMul<f64, Point> for Point {
+    #[inline]
+    fn mul(&self, other: &f64) -> Point {
+        Point::from_fn(self.len, |i| self.v[i] * other)
+    }
+}
+
+/// A scalar times a point (the line search's scaled add).
+impl ArgminMul<Point, Point> for f64 {
+    #[inline]
+    fn mul(&self, other: &Point) -> Point {
+        Point::from_fn(other.len, |i| other.v[i] * self)
+    }
+}
+
+impl ArgminDot<Point, f64> for Point {
+    #[inline]
+    fn dot(&self, other: &Point) -> f64 {
+        self.as_slice()
+            .iter()
+            .zip(other.as_slice())
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+}
+
+impl ArgminL1Norm<f64> for Point {
+    #[inline]
+    fn l1_norm(&self) -> f64 {
+        self.as_slice().iter().map(|a| a.abs()).sum()
+    }
+}
+
+impl ArgminL2Norm<f64> for Point {
+    #[inline]
+    fn l2_norm(&self) -> f64 {
+        self.as_slice().iter().map(|a| a.powi(2)).sum::<f64>().sqrt()
+    }
+}
+
+impl ArgminSignum for Point {
+    #[inline]
+    fn signum(mut self) -> Self {
+        for x in &mut self.v[..self.len] {
+            *x = x.signum();
+        }
+        self
+    }
+}
+
+impl ArgminZeroLike for Point {
+    #[inline]
+    fn zero_like(&self) -> Self {
+        Point::from_fn(self.len, |_| 0.0)
+    }
+}
+
+impl ArgminMinMax for Point {
+    fn min(x: &Self, y: &Self) -> Self {
+        x.zip(y, |a, b| if a < b { a } else { b })
+    }
+    fn max(x: &Self, y: &Self) -> Self {
+        x.zip(y, |a, b| if a > b { a } else { b })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use argmin_math::ArgminScaledAdd;
+    use proptest::prelude::*;
+
+    /// Two vectors of one length, with signed zeros, infinities and NaN among the entries.
+    fn pair() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, f64)> {
+        let entry = prop_oneof![
+            8 => -1e6..1e6f64,
+            1 => Just(0.0),
+            1 => Just(-0.0),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::NAN),
+        ];
+        (1..=CAPACITY).prop_flat_map(move |n| {
+            (
+                prop::collection::vec(entry.clone(), n),
+                prop::collection::vec(entry.clone(), n),
+                -1e3..1e3f64,
+            )
+        })
+    }
+
+    fn same(p: &Point, v: &[f64]) -> bool {
+        p.as_slice().len() == v.len()
+            && p.as_slice()
+                .iter()
+                .zip(v)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+
+    proptest! {
+        /// Every operation argmin's L-BFGS and More-Thuente line search use gives the bits of
+        /// argmin-math's `Vec<f64>` backend.
+        #[test]
+        fn every_operation_is_the_vec_backends((a, b, s) in pair()) {
+            let (pa, pb) = (Point::from_slice(&a), Point::from_slice(&b));
+            prop_assert!(same(&pa, &a));
+            prop_assert!(same(&pa.add(&pb), &ArgminAdd::<Vec<f64>, Vec<f64>>::add(&a, &b)));
+            prop_assert!(same(&pa.add(&s), &ArgminAdd::<f64, Vec<f64>>::add(&a, &s)));
+            prop_assert!(same(&pa.sub(&pb), &ArgminSub::<Vec<f64>, Vec<f64>>::sub(&a, &b)));
+            prop_assert!(same(&pa.sub(&s), &ArgminSub::<f64, Vec<f64>>::sub(&a, &s)));
+            prop_assert!(same(&pa.mul(&pb), &ArgminMul::<Vec<f64>, Vec<f64>>::mul(&a, &b)));
+            prop_assert!(same(&pa.mul(&s), &ArgminMul::<f64, Vec<f64>>::mul(&a, &s)));
+            prop_assert!(same(
+                &pa.scaled_add(&s, &pb),
+                &ArgminScaledAdd::<Vec<f64>, f64, Vec<f64>>::scaled_add(&a, &s, &b)
+            ));
+            let dot: f64 = ArgminDot::<Vec<f64>, f64>::dot(&a, &b);
+            prop_assert_eq!(pa.dot(&pb).to_bits(), dot.to_bits());
+            let l1: f64 = a.l1_norm();
+            prop_assert_eq!(pa.l1_norm().to_bits(), l1.to_bits());
+            let l2: f64 = a.l2_norm();
+            prop_assert_eq!(pa.l2_norm().to_bits(), l2.to_bits());
+            prop_assert!(same(&pa.signum(), &a.clone().signum()));
+            prop_assert!(same(&pa.zero_like(), &a.zero_like()));
+            prop_assert!(same(&Point::min(&pa, &pb), &<Vec<f64> as ArgminMinMax>::min(&a, &b)));
+            prop_assert!(same(&Point::max(&pa, &pb), &<Vec<f64> as ArgminMinMax>::max(&a, &b)));
+        }
+    }
+}
