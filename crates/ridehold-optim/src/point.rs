@@ -66,7 +66,10 @@ impl Coordinates for Point {
     /// # Panics
     /// For more than [`CAPACITY`] entries ([`crate::minimise`] chooses `Vec<f64>` then).
     fn from_slice(x: &[f64]) -> Self {
-        assert!(x.len() <= CAPACITY, "a point holds at most {CAPACITY} entries");
+        assert!(
+            x.len() <= CAPACITY,
+            "a point holds at most {CAPACITY} entries"
+        );
         Point::from_fn(x.len(), |i| x[i])
     }
     fn as_slice(&self) -> &[f64] {
@@ -145,7 +148,11 @@ impl ArgminL1Norm<f64> for Point {
 impl ArgminL2Norm<f64> for Point {
     #[inline]
     fn l2_norm(&self) -> f64 {
-        self.as_slice().iter().map(|a| a.powi(2)).sum::<f64>().sqrt()
+        self.as_slice()
+            .iter()
+            .map(|a| a.powi(2))
+            .sum::<f64>()
+            .sqrt()
     }
 }
 
@@ -199,12 +206,14 @@ mod tests {
         })
     }
 
+    /// The same bits, or both NaN (Rust leaves a NaN's sign and payload unspecified, so two
+    /// compilations of one expression may differ there).
+    fn bits(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
     fn same(p: &Point, v: &[f64]) -> bool {
-        p.as_slice().len() == v.len()
-            && p.as_slice()
-                .iter()
-                .zip(v)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
+        p.as_slice().len() == v.len() && p.as_slice().iter().zip(v).all(|(&a, &b)| bits(a, b))
     }
 
     proptest! {
@@ -225,11 +234,11 @@ mod tests {
                 &ArgminScaledAdd::<Vec<f64>, f64, Vec<f64>>::scaled_add(&a, &s, &b)
             ));
             let dot: f64 = ArgminDot::<Vec<f64>, f64>::dot(&a, &b);
-            prop_assert_eq!(pa.dot(&pb).to_bits(), dot.to_bits());
+            prop_assert!(bits(pa.dot(&pb), dot));
             let l1: f64 = a.l1_norm();
-            prop_assert_eq!(pa.l1_norm().to_bits(), l1.to_bits());
+            prop_assert!(bits(pa.l1_norm(), l1));
             let l2: f64 = a.l2_norm();
-            prop_assert_eq!(pa.l2_norm().to_bits(), l2.to_bits());
+            prop_assert!(bits(pa.l2_norm(), l2));
             prop_assert!(same(&pa.signum(), &a.clone().signum()));
             prop_assert!(same(&pa.zero_like(), &a.zero_like()));
             prop_assert!(same(&Point::min(&pa, &pb), &<Vec<f64> as ArgminMinMax>::min(&a, &b)));

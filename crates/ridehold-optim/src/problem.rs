@@ -544,7 +544,10 @@ impl<V: VehicleModel> Problem<'_, V> {
 /// argmin's parameter and gradient type. argmin moves its problem by value at every iteration
 /// (into the line search's executor and back), and a [`Problem`] with its buffers is hundreds of
 /// bytes.
-pub(crate) struct Boxed<'a, V: VehicleModel, P>(pub(crate) Box<Problem<'a, V>>, pub(crate) PhantomData<P>);
+pub(crate) struct Boxed<'a, V: VehicleModel, P>(
+    pub(crate) Box<Problem<'a, V>>,
+    pub(crate) PhantomData<P>,
+);
 
 impl<'a, V: VehicleModel, P> Boxed<'a, V, P> {
     pub(crate) fn new(problem: Problem<'a, V>) -> Self {

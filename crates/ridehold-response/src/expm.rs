@@ -11,9 +11,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::{dot, lu_factor_into, lu_solve_rows, matmul_into};
+use crate::linalg::{dot, lu_factor_into, lu_solve_rows, matmul_into, matmul_state_left};
 use crate::simd::vectorized;
 use crate::ResponseError;
+use frechet::state_half;
 
 mod blocks;
 mod frechet;
@@ -272,14 +273,21 @@ impl ExpmWork {
     /// prepared `m`: `num` $= V + U$ and `lu` $= V - U$ (before factorisation).
     fn pade13(&mut self) {
         let n = self.n;
-        matmul_into(&self.m, &self.m, &mut self.m2, n);
+        // the products with M itself by its structure when it has that of a second-order
+        // state (half the work: the same sums, the skipped terms being exact zeros)
+        let half = state_half(&self.m, n);
+        let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
+            Some(h) => matmul_state_left(a, b, c, h),
+            None => matmul_into(a, b, c, n),
+        };
+        left(&self.m, &self.m, &mut self.m2);
         matmul_into(&self.m2, &self.m2, &mut self.m4, n);
         matmul_into(&self.m4, &self.m2, &mut self.m6, n);
         // U = M [M6 (b13 M6 + b11 M4 + b9 M2) + b7 M6 + b5 M4 + b3 M2 + b1 I]
         self.even_part(13);
         self.w1.copy_from_slice(&self.t1);
         self.w.copy_from_slice(&self.t2);
-        matmul_into(&self.m, &self.t2, &mut self.u, n);
+        left(&self.m, &self.t2, &mut self.u);
         // V = M6 (b12 M6 + b10 M4 + b8 M2) + b6 M6 + b4 M4 + b2 M2 + b0 I
         self.even_part(12);
         self.z1.copy_from_slice(&self.t1);

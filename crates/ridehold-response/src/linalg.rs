@@ -184,8 +184,8 @@ pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     }
 }
 
-/// [`state_left_any`] dispatched on its own (the tests compare its two copies).
-#[cfg(test)]
+/// [`state_left_any`] dispatched on its own: the exponential's Padé factor (`expm.rs`), and the
+/// tests that compare its two copies.
 pub(crate) fn matmul_state_left(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
     vectorized!('a; m: &'a [f64], x: &'a [f64], c: &'a mut [f64], h: usize => (),
         state_left_any(m, x, c, h))
@@ -226,9 +226,29 @@ fn state_left(m: &[f64], x: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
+/// [`state_left`] for a size known at compile time, each row summed in registers (the same
+/// sums in the same order).
 #[inline(always)]
 fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
-    state_left(m, x, c, W);
+    let h = W / 2;
+    let (m, x, c) = (&m[..W * W], &x[..W * W], &mut c[..W * W]);
+    for (i, ci) in c.chunks_exact_mut(W).enumerate() {
+        let mut row = [0.0; W];
+        if i < h {
+            let t = m[i * W + h + i];
+            for j in 0..W {
+                row[j] = t * x[(h + i) * W + j];
+            }
+        } else {
+            for k in 0..W {
+                let mik = m[i * W + k];
+                for j in 0..W {
+                    row[j] += mik * x[k * W + j];
+                }
+            }
+        }
+        ci.copy_from_slice(&row);
+    }
 }
 
 /// [`state_right_any`] dispatched on its own (the tests compare its two copies).
@@ -266,9 +286,25 @@ fn state_right(x: &[f64], m: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
+/// [`state_right`] for a size known at compile time, each row summed in registers (the same
+/// sums in the same order).
 #[inline(always)]
 fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
-    state_right(x, m, c, W);
+    let h = W / 2;
+    let (m, x, c) = (&m[..W * W], &x[..W * W], &mut c[..W * W]);
+    for (ci, xi) in c.chunks_exact_mut(W).zip(x.chunks_exact(W)) {
+        let mut row = [0.0; W];
+        for k in h..W {
+            let xik = xi[k];
+            for j in 0..W {
+                row[j] += xik * m[k * W + j];
+            }
+        }
+        for j in 0..h {
+            row[h + j] += xi[j] * m[j * W + h + j];
+        }
+        ci.copy_from_slice(&row);
+    }
 }
 
 /// [`matmul_into`] for a size known at compile time: the row loop unrolls into full-width

@@ -52,6 +52,26 @@ pub enum VehicleError {
         /// The model's parameter names, comma separated.
         known: String,
     },
+    /// Parameter names and values of different lengths ([`crate::VehicleModel::with_parameters`]).
+    #[error("{names} parameter names but {values} values")]
+    Count {
+        /// The number of names.
+        names: usize,
+        /// The number of values.
+        values: usize,
+    },
+}
+
+/// [`VehicleError::Count`] unless `names` and `values` have one length.
+pub(crate) fn count(names: &[&str], values: &[f64]) -> Result<(), VehicleError> {
+    if names.len() == values.len() {
+        Ok(())
+    } else {
+        Err(VehicleError::Count {
+            names: names.len(),
+            values: values.len(),
+        })
+    }
 }
 
 pub(crate) fn positive(field: &str, value: f64) -> Result<f64, VehicleError> {

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, non_negative, positive};
+use crate::error::{count, finite, non_negative, positive};
 use crate::system::{add_element, unit};
 use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, VehicleModel};
 
@@ -451,6 +451,19 @@ impl VehicleModel for FullCar {
         match copy.field(name) {
             Some(v) => *v = value,
             None => return Err(self.unknown(name)),
+        }
+        FullCar::new(copy.p)
+    }
+
+    /// Sets every named field, then validates once.
+    fn with_parameters(&self, names: &[&str], values: &[f64]) -> Result<Self, VehicleError> {
+        count(names, values)?;
+        let mut copy = *self;
+        for (name, &value) in names.iter().zip(values) {
+            match copy.field(name) {
+                Some(v) => *v = value,
+                None => return Err(self.unknown(name)),
+            }
         }
         FullCar::new(copy.p)
     }

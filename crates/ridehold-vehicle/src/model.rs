@@ -1,5 +1,6 @@
 use nalgebra::DMatrix;
 
+use crate::error::count;
 use crate::{Contact, MechanicalSystem, Output, VehicleError};
 
 /// Standard gravity $g$ [m/s$^2$], as ISO 8608 users and tyre data sheets use it (9.81).
@@ -100,6 +101,22 @@ pub trait VehicleModel: Clone + std::fmt::Debug {
     /// # Errors
     /// [`VehicleError::UnknownParameter`], or the validation error of the new value.
     fn with_parameter(&self, name: &str, value: f64) -> Result<Self, VehicleError>;
+
+    /// A copy with each of the named parameters set to its value, validated like the
+    /// constructor: [`Self::with_parameter`] for each pair in turn (a model may set them all
+    /// and validate once, the evaluators' hot path).
+    ///
+    /// # Errors
+    /// As [`Self::with_parameter`]; `names` and `values` of different lengths are
+    /// [`VehicleError::Count`].
+    fn with_parameters(&self, names: &[&str], values: &[f64]) -> Result<Self, VehicleError> {
+        count(names, values)?;
+        let mut v = self.clone();
+        for (name, &x) in names.iter().zip(values) {
+            v = v.with_parameter(name, x)?;
+        }
+        Ok(v)
+    }
 
     /// The model's equivalent quarter cars, one per distinct spring and damper: itself for the
     /// quarter car, one corner with $m_s/2$ for the roll half car (both sides share the

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{non_negative, positive};
+use crate::error::{count, non_negative, positive};
 use crate::system::{add_element, add_grounded, unit};
 use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, VehicleModel};
 
@@ -299,6 +299,19 @@ impl VehicleModel for PitchHalfCar {
         match copy.field(name) {
             Some(v) => *v = value,
             None => return Err(self.unknown(name)),
+        }
+        PitchHalfCar::new(copy.p)
+    }
+
+    /// Sets every named field, then validates once.
+    fn with_parameters(&self, names: &[&str], values: &[f64]) -> Result<Self, VehicleError> {
+        count(names, values)?;
+        let mut copy = *self;
+        for (name, &value) in names.iter().zip(values) {
+            match copy.field(name) {
+                Some(v) => *v = value,
+                None => return Err(self.unknown(name)),
+            }
         }
         PitchHalfCar::new(copy.p)
     }

@@ -66,6 +66,15 @@ impl VehicleModel for Vehicle {
             Vehicle::FullCar(v) => Vehicle::FullCar(v.with_parameter(name, value)?),
         })
     }
+
+    fn with_parameters(&self, names: &[&str], values: &[f64]) -> Result<Self, VehicleError> {
+        Ok(match self {
+            Vehicle::QuarterCar(v) => Vehicle::QuarterCar(v.with_parameters(names, values)?),
+            Vehicle::RollHalfCar(v) => Vehicle::RollHalfCar(v.with_parameters(names, values)?),
+            Vehicle::PitchHalfCar(v) => Vehicle::PitchHalfCar(v.with_parameters(names, values)?),
+            Vehicle::FullCar(v) => Vehicle::FullCar(v.with_parameters(names, values)?),
+        })
+    }
     fn sensitivity(&self, name: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), VehicleError> {
         each!(self, v => v.sensitivity(name))
     }
@@ -229,5 +238,61 @@ mod registry_tests {
             Vehicle::from_values("half-car-pitch", |n| (n != "rear.damping").then_some(1.0)),
             Err(VehicleError::MissingParameter { name }) if name == "rear.damping"
         ));
+    }
+
+    /// Setting several parameters at once is setting them one by one: the same vehicle for
+    /// valid values, the same kind of error for an invalid one, on every model (the pitch
+    /// half car and the full car set all, then validate once).
+    #[test]
+    fn setting_parameters_at_once_is_setting_them_in_turn() {
+        use proptest::prelude::*;
+        let cars: Vec<Vehicle> = vec![
+            crate::thesis::section_3_5(16e3, 1200.0).unwrap().into(),
+            crate::thesis::table_4_1(10e3, 770.0, 7500.0)
+                .unwrap()
+                .into(),
+            crate::thesis::table_5_2_road_holding().unwrap().into(),
+            FullCar::example().into(),
+        ];
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        for car in &cars {
+            let design = car.design_parameters();
+            let strategy = prop::collection::vec(
+                (
+                    0..design.len(),
+                    prop_oneof![4 => 1.0..1e5f64, 1 => Just(-1.0), 1 => Just(f64::NAN)],
+                ),
+                1..=design.len(),
+            );
+            runner
+                .run(&strategy, |pairs| {
+                    let names: Vec<&str> = pairs.iter().map(|&(i, _)| design[i]).collect();
+                    let values: Vec<f64> = pairs.iter().map(|&(_, v)| v).collect();
+                    let mut one_by_one = Ok(car.clone());
+                    for (n, &v) in names.iter().zip(&values) {
+                        one_by_one = one_by_one.and_then(|c| c.with_parameter(n, v));
+                    }
+                    let at_once = car.with_parameters(&names, &values);
+                    // both fail, or both give the same vehicle
+                    match (one_by_one, at_once) {
+                        (Ok(a), Ok(b)) => prop_assert_eq!(a, b),
+                        (Err(_), Err(_)) => {}
+                        (a, b) => prop_assert!(false, "one by one {a:?}, at once {b:?}"),
+                    }
+                    Ok(())
+                })
+                .unwrap();
+            assert!(matches!(
+                car.with_parameters(&["no_such"], &[1.0]),
+                Err(VehicleError::UnknownParameter { .. })
+            ));
+            assert_eq!(
+                car.with_parameters(&[design[0]], &[1.0, 2.0]),
+                Err(VehicleError::Count {
+                    names: 1,
+                    values: 2
+                })
+            );
+        }
     }
 }

@@ -318,9 +318,7 @@ impl<V: VehicleModel> Composed<V> {
             }
             None => Iso2631::from_rms(rms),
         });
-        for (name, &v) in self.names.iter().zip(values) {
-            self.vehicle = self.vehicle.with_parameter(name, v)?;
-        }
+        self.vehicle = self.vehicle.with_parameters(&self.names, values)?;
         Ok(())
     }
 }

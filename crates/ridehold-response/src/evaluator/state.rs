@@ -26,9 +26,8 @@ impl<V: VehicleModel> Evaluator<V> {
                 expected: self.names.len(),
             });
         }
-        for (name, &v) in self.names.iter().zip(values) {
-            self.vehicle = self.vehicle.with_parameter(name, v)?;
-        }
+        // validated like the model's constructor, once for all the values
+        self.vehicle = self.vehicle.with_parameters(&self.names, values)?;
         let (m, w) = (self.inputs, 2 * n);
         let ws = &mut self.ws;
         // C and K are affine in every rate: value at the prepared point plus slopes.

@@ -242,7 +242,7 @@ impl ExpmWork {
 /// $h$ when the row-major $n\times n$ `m` has the structure of a (balanced, scaled) second-order
 /// state matrix, $\begin{bmatrix}0 & T\\ P & Q\end{bmatrix}$ with $T$ diagonal and $n = 2h$.
 #[inline(always)]
-fn state_half(m: &[f64], n: usize) -> Option<usize> {
+pub(super) fn state_half(m: &[f64], n: usize) -> Option<usize> {
     let h = n / 2;
     let structured = n.is_multiple_of(2)
         && (0..h).all(|i| {
