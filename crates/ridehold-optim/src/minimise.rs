@@ -85,7 +85,9 @@ pub(crate) fn minimise<'a, V: VehicleModel + 'a>(
     max_iterations: u64,
 ) -> Result<Minimised, OptimError> {
     // argmin's vectors on the stack when they fit (`point.rs`): the same bits, no allocation
-    if x0.len() <= CAPACITY {
+    if x0.len() <= 4 {
+        minimise_in::<V, Point<4>>(make, x0, max_iterations)
+    } else if x0.len() <= CAPACITY {
         minimise_in::<V, Point>(make, x0, max_iterations)
     } else {
         minimise_in::<V, Vec<f64>>(make, x0, max_iterations)

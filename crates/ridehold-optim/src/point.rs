@@ -14,7 +14,9 @@ use argmin_math::{
 };
 
 /// The most transformed parameters a [`Point`] holds: every bundled model's design parameters
-/// (six for the full car) with room; a larger problem runs on `Vec<f64>`.
+/// (six for the full car) with room; a larger problem runs on `Vec<f64>`. A problem of up to
+/// four ([`Point<4>`]: the half cars' springs and dampers) runs on a smaller point, which argmin
+/// moves faster (its state holds six of them).
 pub(crate) const CAPACITY: usize = 8;
 
 /// What [`crate::minimise`] needs of argmin's parameter type besides argmin-math's traits:
@@ -35,18 +37,18 @@ impl Coordinates for Vec<f64> {
     }
 }
 
-/// Up to [`CAPACITY`] transformed parameters, in place.
+/// Up to `N` transformed parameters, in place.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Point {
+pub(crate) struct Point<const N: usize = CAPACITY> {
     len: usize,
-    v: [f64; CAPACITY],
+    v: [f64; N],
 }
 
-impl Point {
+impl<const N: usize> Point<N> {
     /// The point with `len` entries `f(i)`.
     #[inline]
     fn from_fn(len: usize, f: impl Fn(usize) -> f64) -> Self {
-        let mut v = [0.0; CAPACITY];
+        let mut v = [0.0; N];
         for (i, x) in v[..len].iter_mut().enumerate() {
             *x = f(i);
         }
@@ -56,20 +58,17 @@ impl Point {
     /// The entries of `self` and `other` pairwise combined by `f`; the lengths must agree
     /// (as the `Vec<f64>` backend asserts).
     #[inline]
-    fn zip(&self, other: &Point, f: impl Fn(f64, f64) -> f64) -> Self {
+    fn zip(&self, other: &Self, f: impl Fn(f64, f64) -> f64) -> Self {
         assert_eq!(self.len, other.len, "points of different lengths");
         Point::from_fn(self.len, |i| f(self.v[i], other.v[i]))
     }
 }
 
-impl Coordinates for Point {
+impl<const N: usize> Coordinates for Point<N> {
     /// # Panics
-    /// For more than [`CAPACITY`] entries ([`crate::minimise`] chooses `Vec<f64>` then).
+    /// For more than `N` entries ([`crate::minimise`] chooses a large enough type).
     fn from_slice(x: &[f64]) -> Self {
-        assert!(
-            x.len() <= CAPACITY,
-            "a point holds at most {CAPACITY} entries"
-        );
+        assert!(x.len() <= N, "a point holds at most {N} entries");
         Point::from_fn(x.len(), |i| x[i])
     }
     fn as_slice(&self) -> &[f64] {
@@ -77,59 +76,59 @@ impl Coordinates for Point {
     }
 }
 
-impl ArgminAdd<Point, Point> for Point {
+impl<const N: usize> ArgminAdd<Point<N>, Point<N>> for Point<N> {
     #[inline]
-    fn add(&self, other: &Point) -> Point {
+    fn add(&self, other: &Point<N>) -> Point<N> {
         self.zip(other, |a, b| a + b)
     }
 }
 
-impl ArgminAdd<f64, Point> for Point {
+impl<const N: usize> ArgminAdd<f64, Point<N>> for Point<N> {
     #[inline]
-    fn add(&self, other: &f64) -> Point {
+    fn add(&self, other: &f64) -> Point<N> {
         Point::from_fn(self.len, |i| self.v[i] + other)
     }
 }
 
-impl ArgminSub<Point, Point> for Point {
+impl<const N: usize> ArgminSub<Point<N>, Point<N>> for Point<N> {
     #[inline]
-    fn sub(&self, other: &Point) -> Point {
+    fn sub(&self, other: &Point<N>) -> Point<N> {
         self.zip(other, |a, b| a - b)
     }
 }
 
-impl ArgminSub<f64, Point> for Point {
+impl<const N: usize> ArgminSub<f64, Point<N>> for Point<N> {
     #[inline]
-    fn sub(&self, other: &f64) -> Point {
+    fn sub(&self, other: &f64) -> Point<N> {
         Point::from_fn(self.len, |i| self.v[i] - other)
     }
 }
 
-impl ArgminMul<Point, Point> for Point {
+impl<const N: usize> ArgminMul<Point<N>, Point<N>> for Point<N> {
     #[inline]
-    fn mul(&self, other: &Point) -> Point {
+    fn mul(&self, other: &Point<N>) -> Point<N> {
         self.zip(other, |a, b| a * b)
     }
 }
 
-impl ArgminMul<f64, Point> for Point {
+impl<const N: usize> ArgminMul<f64, Point<N>> for Point<N> {
     #[inline]
-    fn mul(&self, other: &f64) -> Point {
+    fn mul(&self, other: &f64) -> Point<N> {
         Point::from_fn(self.len, |i| self.v[i] * other)
     }
 }
 
 /// A scalar times a point (the line search's scaled add).
-impl ArgminMul<Point, Point> for f64 {
+impl<const N: usize> ArgminMul<Point<N>, Point<N>> for f64 {
     #[inline]
-    fn mul(&self, other: &Point) -> Point {
+    fn mul(&self, other: &Point<N>) -> Point<N> {
         Point::from_fn(other.len, |i| other.v[i] * self)
     }
 }
 
-impl ArgminDot<Point, f64> for Point {
+impl<const N: usize> ArgminDot<Point<N>, f64> for Point<N> {
     #[inline]
-    fn dot(&self, other: &Point) -> f64 {
+    fn dot(&self, other: &Point<N>) -> f64 {
         self.as_slice()
             .iter()
             .zip(other.as_slice())
@@ -138,14 +137,14 @@ impl ArgminDot<Point, f64> for Point {
     }
 }
 
-impl ArgminL1Norm<f64> for Point {
+impl<const N: usize> ArgminL1Norm<f64> for Point<N> {
     #[inline]
     fn l1_norm(&self) -> f64 {
         self.as_slice().iter().map(|a| a.abs()).sum()
     }
 }
 
-impl ArgminL2Norm<f64> for Point {
+impl<const N: usize> ArgminL2Norm<f64> for Point<N> {
     #[inline]
     fn l2_norm(&self) -> f64 {
         self.as_slice()
@@ -156,7 +155,7 @@ impl ArgminL2Norm<f64> for Point {
     }
 }
 
-impl ArgminSignum for Point {
+impl<const N: usize> ArgminSignum for Point<N> {
     #[inline]
     fn signum(mut self) -> Self {
         for x in &mut self.v[..self.len] {
@@ -166,14 +165,14 @@ impl ArgminSignum for Point {
     }
 }
 
-impl ArgminZeroLike for Point {
+impl<const N: usize> ArgminZeroLike for Point<N> {
     #[inline]
     fn zero_like(&self) -> Self {
         Point::from_fn(self.len, |_| 0.0)
     }
 }
 
-impl ArgminMinMax for Point {
+impl<const N: usize> ArgminMinMax for Point<N> {
     fn min(x: &Self, y: &Self) -> Self {
         x.zip(y, |a, b| if a < b { a } else { b })
     }
@@ -243,6 +242,13 @@ mod tests {
             prop_assert!(same(&pa.zero_like(), &a.zero_like()));
             prop_assert!(same(&Point::min(&pa, &pb), &<Vec<f64> as ArgminMinMax>::min(&a, &b)));
             prop_assert!(same(&Point::max(&pa, &pb), &<Vec<f64> as ArgminMinMax>::max(&a, &b)));
+            // the smaller point of the half cars' problems, the same generic code
+            if a.len() <= 4 {
+                let (qa, qb) = (Point::<4>::from_slice(&a), Point::<4>::from_slice(&b));
+                let (small, large) = (qa.scaled_add(&s, &qb), pa.scaled_add(&s, &pb));
+                prop_assert!(small.as_slice().iter().zip(large.as_slice()).all(|(&x, &y)| bits(x, y)));
+                prop_assert!(bits(qa.dot(&qb), dot));
+            }
         }
     }
 }
