@@ -285,13 +285,12 @@ impl ExpmWork {
         matmul_into(&self.m4, &self.m2, &mut self.m6, n);
         // U = M [M6 (b13 M6 + b11 M4 + b9 M2) + b7 M6 + b5 M4 + b3 M2 + b1 I]
         self.even_part(13);
-        // kept for the adjoint by exchanging buffers (`even_part` overwrites t1 and t2 whole)
-        std::mem::swap(&mut self.w1, &mut self.t1);
-        std::mem::swap(&mut self.w, &mut self.t2);
-        left(&self.m, &self.w, &mut self.u);
+        self.w1.copy_from_slice(&self.t1);
+        self.w.copy_from_slice(&self.t2);
+        left(&self.m, &self.t2, &mut self.u);
         // V = M6 (b12 M6 + b10 M4 + b8 M2) + b6 M6 + b4 M4 + b2 M2 + b0 I
         self.even_part(12);
-        std::mem::swap(&mut self.z1, &mut self.t1);
+        self.z1.copy_from_slice(&self.t1);
         for k in 0..n * n {
             self.num[k] = self.t2[k] + self.u[k];
             self.lu[k] = self.t2[k] - self.u[k];
