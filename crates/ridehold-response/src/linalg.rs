@@ -200,6 +200,7 @@ pub(crate) fn matmul_state_left(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
 pub(crate) fn state_left_any(m: &[f64], x: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_left_fixed::<8>(m, x, c),
+        3 => state_left_fixed::<6>(m, x, c),
         7 => state_left_fixed::<14>(m, x, c),
         _ => state_left(m, x, c, 2 * h),
     }
@@ -264,6 +265,7 @@ pub(crate) fn matmul_state_right(x: &[f64], m: &[f64], c: &mut [f64], h: usize) 
 pub(crate) fn state_right_any(x: &[f64], m: &[f64], c: &mut [f64], h: usize) {
     match h {
         4 => state_right_fixed::<8>(x, m, c),
+        3 => state_right_fixed::<6>(x, m, c),
         7 => state_right_fixed::<14>(x, m, c),
         _ => state_right(x, m, c, 2 * h),
     }
