@@ -212,19 +212,23 @@ impl Vehicle {
 mod registry_tests {
     use super::*;
 
-    /// Every model rebuilds itself from its own parameters, and the registry's names are the
-    /// model's.
-    #[test]
-    fn every_model_round_trips_through_its_values() {
-        let cars: Vec<Vehicle> = vec![
+    /// One vehicle of every model.
+    fn bundled() -> Vec<Vehicle> {
+        vec![
             crate::thesis::section_3_5(16e3, 1200.0).unwrap().into(),
             crate::thesis::table_4_1(10e3, 770.0, 7500.0)
                 .unwrap()
                 .into(),
             crate::thesis::table_5_2_road_holding().unwrap().into(),
             FullCar::example().into(),
-        ];
-        for car in cars {
+        ]
+    }
+
+    /// Every model rebuilds itself from its own parameters, and the registry's names are the
+    /// model's.
+    #[test]
+    fn every_model_round_trips_through_its_values() {
+        for car in bundled() {
             let names = Vehicle::parameter_names_of(car.model_name()).unwrap();
             assert_eq!(names, car.parameter_names());
             let again = Vehicle::from_values(car.model_name(), |n| car.parameter(n).ok()).unwrap();
@@ -246,14 +250,7 @@ mod registry_tests {
     #[test]
     fn setting_parameters_at_once_is_setting_them_in_turn() {
         use proptest::prelude::*;
-        let cars: Vec<Vehicle> = vec![
-            crate::thesis::section_3_5(16e3, 1200.0).unwrap().into(),
-            crate::thesis::table_4_1(10e3, 770.0, 7500.0)
-                .unwrap()
-                .into(),
-            crate::thesis::table_5_2_road_holding().unwrap().into(),
-            FullCar::example().into(),
-        ];
+        let cars = bundled();
         let mut runner = proptest::test_runner::TestRunner::deterministic();
         for car in &cars {
             let design = car.design_parameters();
