@@ -156,6 +156,10 @@ pub(crate) struct ExpmWork {
     /// prepare (`power_ready`).
     squares: Vec<f64>,
     power_ready: bool,
+    /// $h$ when the prepared `m` has the structure of a second-order state
+    /// ([`frechet::state_half`]): its products with $M$ take the structured kernels, in the
+    /// Padé factor and in its adjoint.
+    half: Option<usize>,
 }
 
 impl ExpmWork {
@@ -188,6 +192,7 @@ impl ExpmWork {
             powers: vec![0.0; 16 * n],
             squares: vec![0.0; 4 * n * n],
             power_ready: false,
+            half: None,
         }
     }
 
@@ -275,7 +280,8 @@ impl ExpmWork {
         let n = self.n;
         // the products with M itself by its structure when it has that of a second-order
         // state (half the work: the same sums, the skipped terms being exact zeros)
-        let half = state_half(&self.m, n);
+        self.half = state_half(&self.m, n);
+        let half = self.half;
         let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
             Some(h) => matmul_state_left(a, b, c, h),
             None => matmul_into(a, b, c, n),

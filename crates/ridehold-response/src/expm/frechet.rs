@@ -178,7 +178,8 @@ impl ExpmWork {
         // L2 = M G + G M (into rp), L4 = M2 L2 + L2 M2 (into x)
         let (m, m2, m4, m6) = (&self.m, &self.m2, &self.m4, &self.m6);
         // the products with M itself by its structure when it has that of a second-order state
-        let half = state_half(m, n);
+        // (found by the prepare)
+        let half = self.half;
         let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
             Some(h) => state_left_any(a, b, c, h),
             None => matmul_any(a, b, c, n),
