@@ -164,8 +164,10 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     );
     out += "\n";
     out += &summary_text("optimum", &o.design);
-    out += "\n";
-    out += &summary_text("your file", &o.initial);
+    if let Some(initial) = &o.initial {
+        out += "\n";
+        out += &summary_text("your file", initial);
+    }
     for c in &o.constraints {
         out += &format!(
             "\n  constraint {} <= {}: {} ({})",
@@ -196,7 +198,9 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         return Err("--speeds: speeds must be positive".into());
     }
     let ex = s.excitation()?;
-    let opts = options(&a.design, &s.vehicle)?;
+    let mut opts = options(&a.design, &s.vehicle)?;
+    // the CSV has no columns for the file's own design: not evaluated at every speed
+    opts.report_initial = a.json;
     let bar = progress_bar(speeds.len() as u64, "speeds");
     let tick = || bar.inc(1);
     let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)

@@ -208,7 +208,7 @@ pub fn optimum_json(o: &Optimum<Vehicle>) -> Value {
         "degenerate": o.degenerate,
         "constraints": o.constraints,
         "design": summary_json(&o.design),
-        "initial": summary_json(&o.initial),
+        "initial": o.initial.as_ref().map(summary_json),
         "qcm": {
             "parameters": object(&o.qcm.parameters),
             "j": o.qcm.j,

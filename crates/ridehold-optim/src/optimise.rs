@@ -44,6 +44,10 @@ pub struct Options {
     /// Inequality constraints `value <= limit` on RMS outputs (travel, tyre loads, the other
     /// index), honoured by an augmented Lagrangian (`constraints.rs`).
     pub constraints: Vec<Constraint>,
+    /// Whether to evaluate the vehicle's own design for the report ([`Optimum::initial`]);
+    /// `true` by default. A speed sweep whose output does not show it saves one evaluation of
+    /// a fixed design per speed (about 4 % of `ridehold sweep`'s time).
+    pub report_initial: bool,
 }
 
 impl Options {
@@ -56,6 +60,7 @@ impl Options {
             max_iterations: 200,
             start: None,
             constraints: Vec::new(),
+            report_initial: true,
         }
     }
 }
@@ -106,8 +111,9 @@ pub struct Optimum<V> {
     pub constraints: Vec<ConstraintReport>,
     /// Both indices and the per-wheel values at the optimum.
     pub design: DesignSummary,
-    /// The same for the vehicle as given (the user's own design).
-    pub initial: DesignSummary,
+    /// The same for the vehicle as given (the user's own design); `None` when
+    /// [`Options::report_initial`] is `false`.
+    pub initial: Option<DesignSummary>,
     /// The QCM baseline.
     pub qcm: QcmBaseline,
 }
@@ -312,11 +318,15 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         .map(|((n, v), q)| (n.clone(), v / q))
         .collect();
     let degenerate = degenerate(vehicle, options, comfort, &on_bound);
-    let own: Vec<f64> = names
-        .iter()
-        .map(|n| vehicle.parameter(n))
-        .collect::<Result<_, _>>()?;
-    let initial = fixed(&mut own_engine, &own)?;
+    let initial = if options.report_initial {
+        let own: Vec<f64> = names
+            .iter()
+            .map(|n| vehicle.parameter(n))
+            .collect::<Result<_, _>>()?;
+        Some(DesignSummary::new(vehicle, &fixed(&mut own_engine, &own)?))
+    } else {
+        None
+    };
     drop(report);
     if let Some(slot) = slot {
         *slot = Some(Engines {
@@ -339,7 +349,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         degenerate,
         constraints: reports(&options.constraints, &solved.multipliers, &best_response),
         design: DesignSummary::new(&best, &best_response),
-        initial: DesignSummary::new(vehicle, &initial),
+        initial,
         qcm: QcmBaseline {
             parameters: names.iter().cloned().zip(qcm_values).collect(),
             j: j_qcm,

@@ -264,7 +264,8 @@ fn both_indices_and_per_wheel_ratios_at_the_optimum_and_the_file() {
         assert!((w.tyre_load_ratio * load - w.tyre_load_rms).abs() < 1e-9 * w.tyre_load_rms);
     }
     let mine = evaluate(&car, &ex).unwrap();
-    assert!((best.initial.j1 - mine.j1).abs() < 1e-12 * mine.j1);
+    let initial = best.initial.as_ref().expect("reported by default");
+    assert!((initial.j1 - mine.j1).abs() < 1e-12 * mine.j1);
 }
 
 #[test]

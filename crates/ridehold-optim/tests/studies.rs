@@ -86,3 +86,52 @@ fn a_sweep_is_optimise_at_each_speed() {
     );
     check(&FullCar::example(), Index::Comfort);
 }
+
+/// A sweep that does not report the vehicle's own design (`Options::report_initial`, what
+/// `ridehold sweep` does for its CSV, which has no column for it) finds the same optima, to
+/// the bit, with the same QCM baseline, and reports no own design; by default every point
+/// reports it, the response of the unchanged vehicle at that speed.
+#[test]
+fn a_sweep_without_the_own_design_finds_the_same_optima() {
+    use ridehold_optim::studies::speed_sweep;
+    use ridehold_optim::{Optimum, Options};
+    let car = thesis::table_5_2_road_holding().unwrap();
+    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let speeds = [5.0, 17.5, 30.0];
+    let options = Options::new(Index::RoadHolding);
+    let with = speed_sweep(&car, &ex, &options, &speeds).unwrap();
+    let without = speed_sweep(
+        &car,
+        &ex,
+        &Options {
+            report_initial: false,
+            ..options.clone()
+        },
+        &speeds,
+    )
+    .unwrap();
+    for ((a, b), &speed) in with.iter().zip(&without).zip(&speeds) {
+        assert!(b.optimum.initial.is_none());
+        let own = a.optimum.initial.as_ref().expect("reported by default");
+        let road = ridehold_testkit::class_road(Iso8608Class::B, speed, Correlation::Delayed);
+        let direct = ridehold_response::evaluate(&car, &road).unwrap();
+        assert!(
+            (own.j2 - direct.j2).abs() <= 1e-12 * direct.j2,
+            "{speed} m/s"
+        );
+        let without_own = |o: &Optimum<_>| {
+            format!(
+                "{:?}",
+                Optimum {
+                    initial: None,
+                    ..o.clone()
+                }
+            )
+        };
+        assert_eq!(
+            without_own(&a.optimum),
+            without_own(&b.optimum),
+            "{speed} m/s"
+        );
+    }
+}

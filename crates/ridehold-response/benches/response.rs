@@ -102,7 +102,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("Bartels-Stewart solve", |b| {
         b.iter(|| bartels_stewart(black_box(&state.a), &q).unwrap())
     });
-    g.bench_function("Cholesky certificate of P", |b| {
+    g.bench_function("nalgebra Cholesky of P", |b| {
         let p = ridehold_response::lyapunov::second_order(&state.f, &state.h, &q).unwrap();
         b.iter(|| black_box(&p).clone().cholesky().is_some())
     });

@@ -7,9 +7,9 @@ use nalgebra::DMatrix;
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
 
 use crate::expm::BlockExpm;
-use crate::input::{noise_pairs, NoisePair, RoadExcitation};
+use crate::input::{noise_pairs_into, NoisePair, RoadExcitation};
 use crate::lyapunov::BlockSecondOrder;
-use crate::road_height::input_delays;
+use crate::road_height::input_delays_into;
 use crate::{ResponseError, RideResponse};
 
 mod adjoint;
@@ -40,12 +40,22 @@ enum Kind {
     /// $y = c_q^Tq + c_r^Tr$: row $[c_q; 0]$, stationary only if $S^Tc_q + c_r = 0$.
     Kinematic {
         coordinates: Vec<f64>,
+        /// $\|c_q\|$, for the rounding scales of the road coefficients.
+        coordinate_norm: f64,
         road: Vec<f64>,
     },
     /// $y = c^T\dot q$: row $[0; c]$.
     Velocity(Vec<f64>),
     /// $y = c^T\ddot q$: row $[-F^Tc; -H^Tc]$.
     Acceleration(Vec<f64>),
+}
+
+/// A road's tracks, noise pairs and input delays, built before they replace the evaluator's.
+#[derive(Debug, Clone, Default)]
+struct SpareRoad {
+    tracks: Vec<crate::Track>,
+    noise: Vec<NoisePair>,
+    delays: Vec<(usize, f64)>,
 }
 
 /// Buffers of one evaluation, reused.
@@ -59,6 +69,8 @@ struct Workspace {
     stiffness_piv: Vec<usize>,
     /// Static response $S = K^{-1}F_r$, one column per input (`m` blocks of `n`).
     static_response: Vec<f64>,
+    /// The Euclidean norm of each column of $S$ (for the road coefficients' rounding scales).
+    column_norms: Vec<f64>,
     /// $B = [-S; 0]$, one column per input (`m` blocks of $2n$).
     b: Vec<f64>,
     a: Vec<f64>,
@@ -96,7 +108,7 @@ struct Workspace {
 /// every rate, their value and slope in each chosen parameter. Each evaluation then builds
 /// $C$, $K$, $F = M^{-1}K$, $H = M^{-1}C$, $S = K^{-1}F_r$ and $A$ from the parameter values,
 /// forms $e^{At_d}b_1$ for the delayed inputs (Eq. 5.20), solves the Lyapunov equation with the
-/// second-order reduction, certifies stability by a Cholesky factor of $P$ and weights $P$ into
+/// second-order reduction, certifies stability by an $LDL^T$ factor of $P$ and weights $P$ into
 /// the outputs: the same algorithms as [`crate::evaluate`] (which is built on it), in buffers
 /// allocated once. Every value is validated by the model's own rules
 /// ([`VehicleModel::with_parameter`]).
@@ -143,6 +155,8 @@ pub struct Evaluator<V: VehicleModel> {
     /// The independent tracks of the road and, per input, its track and delay.
     tracks: Vec<crate::Track>,
     delays: Vec<(usize, f64)>,
+    /// The buffers [`Self::set_excitation`] builds the next road in.
+    spare_road: SpareRoad,
     mass_rows: Vec<f64>,
     needs_state_matrix: bool,
     intensity: f64,
@@ -234,8 +248,10 @@ impl<V: VehicleModel> Evaluator<V> {
                 Quantity::Kinematic { coordinates, road } => {
                     check(out.name, coordinates.len(), n)?;
                     check(out.name, road.len(), m)?;
+                    let coordinates: Vec<f64> = coordinates.iter().copied().collect();
                     Kind::Kinematic {
-                        coordinates: coordinates.iter().copied().collect(),
+                        coordinate_norm: crate::road_height::euclidean(&coordinates),
+                        coordinates,
                         road: road.iter().copied().collect(),
                     }
                 }
@@ -290,6 +306,7 @@ impl<V: VehicleModel> Evaluator<V> {
             stiffness_lu: nn,
             stiffness_piv: vec![0; n],
             static_response: vec![0.0; n * m],
+            column_norms: vec![0.0; m],
             b: vec![0.0; w * m],
             a: ww.clone(),
             q: ww.clone(),
@@ -339,6 +356,7 @@ impl<V: VehicleModel> Evaluator<V> {
             noise: Vec::new(),
             tracks: Vec::new(),
             delays: Vec::new(),
+            spare_road: SpareRoad::default(),
             mass_rows: row_major(&system.mass),
             needs_state_matrix: false,
             intensity: excitation.intensity(),
@@ -384,25 +402,28 @@ impl<V: VehicleModel> Evaluator<V> {
         }
         self.evaluated = false;
         let m = self.inputs;
-        let tracks = excitation.tracks(&self.contacts);
-        let noise = noise_pairs(&tracks, m)?;
-        let delays = input_delays(&tracks, m);
+        // the new road into the spare buffers, kept only when valid (no allocation once sized)
+        let spare = &mut self.spare_road;
+        excitation.tracks_into(&self.contacts, &mut spare.tracks);
+        noise_pairs_into(&spare.tracks, m, &mut spare.noise)?;
+        input_delays_into(&spare.tracks, m, &mut spare.delays);
+        std::mem::swap(&mut self.tracks, &mut spare.tracks);
+        std::mem::swap(&mut self.noise, &mut spare.noise);
+        std::mem::swap(&mut self.delays, &mut spare.delays);
+        let (noise, delays) = (&self.noise, &self.delays);
         let had_state_matrix = self.needs_state_matrix;
         self.needs_state_matrix = noise.iter().any(|p| matches!(p, NoisePair::Delayed { .. }));
         if self.needs_state_matrix && !had_state_matrix {
             // A was not built for the last values
             self.matrices_current = false;
         }
-        self.gradient_work.set_road(&noise, &delays);
+        self.gradient_work.set_road(noise, delays);
         let delayed = noise
             .iter()
             .filter(|p| matches!(p, NoisePair::Delayed { .. }))
             .count();
         self.ws.phi.clear();
         self.ws.phi.resize(delayed * 2 * self.n, 0.0);
-        self.tracks = tracks;
-        self.noise = noise;
-        self.delays = delays;
         self.intensity = excitation.intensity();
         if self.needs_state_matrix && !self.ws.expm.has_fixed_balance() {
             // Balance e^{A t_d} once, at the prepared point (deterministic: independent of the

@@ -249,12 +249,13 @@ impl ExpmWork {
             return Err(ResponseError::NotFinite { quantity: "A t_d" });
         }
         let s = if norm1 > THETA_13 {
-            (norm1 / THETA_13).log2().ceil() as i32
+            squarings(norm1 / THETA_13)
         } else {
             0
         };
         if s > 0 {
-            let scale = 2f64.powi(-s);
+            // 2^-s, exact (s <= 1022 for a finite norm)
+            let scale = f64::from_bits(((1023 - s) as u64) << 52);
             for v in &mut self.m {
                 *v *= scale;
             }
@@ -444,6 +445,19 @@ impl ExpmWork {
                 out[i * n + j] = self.t1[i * n + j] * self.d[i] * self.dinv[j];
             }
         }
+    }
+}
+
+/// $\lceil\log_2 x\rceil$ for a finite $x > 1$, from the bits: the exponent of $x$, plus one
+/// unless $x$ is a power of two (exact, where `x.log2().ceil()` can round a value just above a
+/// power of two down to it).
+fn squarings(x: f64) -> i32 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i32 - 1023;
+    if bits & ((1u64 << 52) - 1) == 0 {
+        exponent
+    } else {
+        exponent + 1
     }
 }
 

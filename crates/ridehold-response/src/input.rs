@@ -83,32 +83,44 @@ impl RoadExcitation {
 
     /// Groups the inputs into independent tracks with their delays behind the track's first wheel.
     pub fn tracks(&self, contacts: &[Contact]) -> Vec<Track> {
-        let mut tracks: Vec<(usize, Track)> = Vec::new();
+        let mut tracks = Vec::new();
+        self.tracks_into(contacts, &mut tracks);
+        tracks
+    }
+
+    /// [`Self::tracks`] written into `tracks`, reusing its vectors (a speed sweep moves its
+    /// engines to every speed without allocating).
+    pub(crate) fn tracks_into(&self, contacts: &[Contact], tracks: &mut Vec<Track>) {
+        let key = |j: usize| match self.correlation {
+            Correlation::Uncorrelated => j,
+            _ => contacts[j].track,
+        };
+        // first the inputs of each track with their positions, in the order of first contact
+        let mut used = 0;
         for (j, c) in contacts.iter().enumerate() {
-            let key = match self.correlation {
-                Correlation::Uncorrelated => j,
-                _ => c.track,
-            };
-            match tracks.iter_mut().find(|(k, _)| *k == key) {
-                Some((_, t)) => t.push((j, c.position)),
-                None => tracks.push((key, vec![(j, c.position)])),
+            match tracks[..used].iter_mut().find(|t| key(t[0].0) == key(j)) {
+                Some(t) => t.push((j, c.position)),
+                None => {
+                    if used == tracks.len() {
+                        tracks.push(Vec::new());
+                    }
+                    tracks[used].clear();
+                    tracks[used].push((j, c.position));
+                    used += 1;
+                }
             }
         }
-        tracks
-            .into_iter()
-            .map(|(_, t)| {
-                let lead = t.iter().map(|&(_, x)| x).fold(f64::NEG_INFINITY, f64::max);
-                t.into_iter()
-                    .map(|(j, x)| {
-                        let delay = match self.correlation {
-                            Correlation::Delayed => (lead - x) / self.speed,
-                            _ => 0.0,
-                        };
-                        (j, delay)
-                    })
-                    .collect()
-            })
-            .collect()
+        tracks.truncate(used);
+        // then each position as the delay behind the track's lead
+        for t in tracks.iter_mut() {
+            let lead = t.iter().map(|&(_, x)| x).fold(f64::NEG_INFINITY, f64::max);
+            for (_, x) in t.iter_mut() {
+                *x = match self.correlation {
+                    Correlation::Delayed => (lead - *x) / self.speed,
+                    _ => 0.0,
+                };
+            }
+        }
     }
 }
 
@@ -243,6 +255,17 @@ pub(crate) fn noise_pairs(
     inputs: usize,
 ) -> Result<Vec<NoisePair>, ResponseError> {
     let mut pairs = Vec::new();
+    noise_pairs_into(tracks, inputs, &mut pairs)?;
+    Ok(pairs)
+}
+
+/// [`noise_pairs`] written into `pairs`, reusing it.
+pub(crate) fn noise_pairs_into(
+    tracks: &[Track],
+    inputs: usize,
+    pairs: &mut Vec<NoisePair>,
+) -> Result<(), ResponseError> {
+    pairs.clear();
     for track in tracks {
         for &(j, tj) in track {
             for &(k, tk) in track {
@@ -277,5 +300,5 @@ pub(crate) fn noise_pairs(
         };
         d(x).total_cmp(&d(y))
     });
-    Ok(pairs)
+    Ok(())
 }

@@ -206,30 +206,47 @@ fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
     }
 }
 
-/// Cholesky factorisation $P = LL^T$ of a symmetric row-major $n\times n$ matrix, in place (the
-/// lower triangle is overwritten by $L$). Returns whether $P$ is positive definite.
-pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
-    vectorized!('a; a: &'a mut [f64], n: usize => bool, cholesky_any(a, n))
+/// Whether the symmetric row-major $n\times n$ matrix `a` is positive definite: every pivot
+/// $d_j$ of its factorisation $A = LDL^T$ ($L$ unit lower triangular, no pivoting) is positive
+/// and finite. The same test as a Cholesky factor's (whose pivots are $\sqrt{d_j}$), without
+/// the square roots and with one division per column, which the columns wait for in turn.
+/// Overwrites the strict lower triangle of `a` with $LD$ and the diagonal with $1/d_j$.
+pub(crate) fn positive_definite_in_place(a: &mut [f64], n: usize) -> bool {
+    vectorized!('a; a: &'a mut [f64], n: usize => bool, ldl_any(a, n))
+}
+
+/// [`positive_definite_in_place`] with the bundled models' state sizes as constants.
+#[inline(always)]
+fn ldl_any(a: &mut [f64], n: usize) -> bool {
+    match n {
+        8 => ldl_sized(a, 8),
+        6 => ldl_sized(a, 6),
+        14 => ldl_sized(a, 14),
+        _ => ldl_sized(a, n),
+    }
 }
 
 #[inline(always)]
-fn cholesky_any(a: &mut [f64], n: usize) -> bool {
+fn ldl_sized(a: &mut [f64], n: usize) -> bool {
+    let a = &mut a[..n * n];
     for j in 0..n {
+        // row j holds c_jk = l_jk d_k (k < j); the diagonal of the rows above, 1/d_k
         let mut d = a[j * n + j];
         for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+            let c = a[j * n + k];
+            d -= c * c * a[k * n + k];
         }
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        let d = d.sqrt();
-        a[j * n + j] = d;
+        let dinv = 1.0 / d;
+        a[j * n + j] = dinv;
         for i in (j + 1)..n {
-            let mut s = a[i * n + j];
+            let mut c = a[i * n + j];
             for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+                c -= a[i * n + k] * a[j * n + k] * a[k * n + k];
             }
-            a[i * n + j] = s / d;
+            a[i * n + j] = c;
         }
     }
     true

@@ -6,7 +6,7 @@ use ridehold_vehicle::{Role, VehicleModel};
 use serde::Serialize;
 
 use crate::input::{noise_term, RoadExcitation};
-use crate::linalg::cholesky_in_place;
+use crate::linalg::positive_definite_in_place;
 #[cfg(feature = "direct")]
 use crate::lyapunov::direct;
 use crate::lyapunov::{bartels_stewart, second_order, RealSchur};
@@ -69,7 +69,8 @@ pub fn stationary_covariance(
 ///
 /// - the certificate: $Q \succeq 0$ and a positive-definite solution of the uniquely solvable
 ///   equation imply $\mathrm{Re}\,\lambda < 0$ for every eigenvalue (Lyapunov's theorem; the
-///   imaginary axis is excluded by uniqueness), checked by a Cholesky factor in `chol`;
+///   imaginary axis is excluded by uniqueness), checked by the pivots of an $LDL^T$ factor
+///   in `chol` ([`crate::linalg::positive_definite_in_place`]);
 /// - when some mode is not excited (in-phase inputs on a symmetric car) $P$ is only
 ///   semi-definite, and a singular reduced system means an eigenvalue pair on the imaginary
 ///   axis or worse: then the mode-wise damping certificate decides (`stability.rs`: exact for
@@ -96,7 +97,7 @@ pub(crate) fn certify_stable(
     match solution {
         Ok(p) => {
             chol[..w * w].copy_from_slice(&p[..w * w]);
-            if !cholesky_in_place(chol, w) {
+            if !positive_definite_in_place(chol, w) {
                 decide()?;
             }
             Ok(())

@@ -45,12 +45,42 @@ pub(crate) fn road_coefficients(
     scale: &mut [f64],
 ) {
     let n = coordinates.len();
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let c = norm(coordinates);
+    let norms: Vec<f64> = (0..road.len())
+        .map(|j| euclidean(&static_response[j * n..(j + 1) * n]))
+        .collect();
+    road_coefficients_by_norms(
+        coordinates,
+        euclidean(coordinates),
+        road,
+        static_response,
+        &norms,
+        g,
+        scale,
+    );
+}
+
+/// The Euclidean norm of `v` (as [`road_coefficients`] takes it for the scales).
+pub(crate) fn euclidean(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// [`road_coefficients`] given the norm of `coordinates` and of each column of $S$
+/// (`column_norms`, [`euclidean`]): the prepared evaluator forms them once, not per output.
+pub(crate) fn road_coefficients_by_norms(
+    coordinates: &[f64],
+    coordinate_norm: f64,
+    road: &[f64],
+    static_response: &[f64],
+    column_norms: &[f64],
+    g: &mut [f64],
+    scale: &mut [f64],
+) {
+    let n = coordinates.len();
+    let c = coordinate_norm;
     for (j, &r) in road.iter().enumerate() {
         let s = &static_response[j * n..(j + 1) * n];
         let sum = r + coordinates.iter().zip(s).map(|(c, s)| c * s).sum::<f64>();
-        scale[j] = c * norm(s) + r.abs();
+        scale[j] = c * column_norms[j] + r.abs();
         g[j] = if sum.abs() <= ROUNDING * scale[j] {
             0.0
         } else {
@@ -106,7 +136,15 @@ pub(crate) fn stationary_on(g: &[f64], scale: &[f64], tracks: &[Track]) -> bool 
 
 /// The track and the delay behind the track's lead of every input (`m` entries).
 pub(crate) fn input_delays(tracks: &[Track], inputs: usize) -> Vec<(usize, f64)> {
-    let mut out = vec![(usize::MAX, 0.0); inputs];
+    let mut out = Vec::new();
+    input_delays_into(tracks, inputs, &mut out);
+    out
+}
+
+/// [`input_delays`] written into `out`, reusing it.
+pub(crate) fn input_delays_into(tracks: &[Track], inputs: usize, out: &mut Vec<(usize, f64)>) {
+    out.clear();
+    out.resize(inputs, (usize::MAX, 0.0));
     for (t, track) in tracks.iter().enumerate() {
         for &(j, delay) in track {
             if let Some(slot) = out.get_mut(j) {
@@ -114,7 +152,6 @@ pub(crate) fn input_delays(tracks: &[Track], inputs: usize) -> Vec<(usize, f64)>
             }
         }
     }
-    out
 }
 
 /// The road-height part of an output's variance at unit intensity,

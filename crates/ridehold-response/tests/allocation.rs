@@ -119,3 +119,38 @@ fn the_weighted_fast_path_allocates_nothing_on_the_pitch_car() {
 fn the_weighted_fast_path_allocates_nothing_on_the_full_car() {
     weighted_fast_path_allocates_nothing(&FullCar::example());
 }
+
+/// A speed sweep moves its engines to every speed ([`Evaluator::set_excitation`]): once the
+/// evaluator's buffers hold a road of that shape (its tracks, noise pairs, delays and delay
+/// groups), a move to another speed and the evaluation there allocate nothing, on the pitch
+/// half car and on the full car.
+#[test]
+fn moving_to_another_speed_allocates_nothing() {
+    fn check<V: VehicleModel>(car: &V) {
+        let at = |v: f64| {
+            RoadExcitation::new(Road::from_class(Iso8608Class::B), v, Correlation::Delayed).unwrap()
+        };
+        let names = car.design_parameters();
+        let values: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
+        let mut e = Evaluator::new(car, &at(25.0), names).unwrap();
+        // the first move fills the spare buffers
+        e.set_excitation(&at(26.0)).unwrap();
+        e.evaluate(&values).unwrap();
+        let roads: Vec<RoadExcitation> = [3.0, 40.0, 70.0].into_iter().map(at).collect();
+        let counted = allocation_counter::measure(|| {
+            for road in &roads {
+                e.set_excitation(road).unwrap();
+                e.evaluate(&values).unwrap();
+            }
+        });
+        assert_eq!(
+            counted.count_total,
+            0,
+            "{}: {} allocations",
+            car.model_name(),
+            counted.count_total
+        );
+    }
+    check(&thesis::table_5_2_road_holding().unwrap());
+    check(&FullCar::example());
+}

@@ -12,7 +12,8 @@ use crate::linalg::{dot, lu_solve};
 use crate::lyapunov::CERTIFIED_TOLERANCE;
 use crate::response::certify_stable;
 use crate::road_height::{
-    apply_state_inverse, height_variance, not_stationary, road_coefficients, stationary_on,
+    apply_state_inverse, euclidean, height_variance, not_stationary, road_coefficients_by_norms,
+    stationary_on,
 };
 use crate::ResponseError;
 
@@ -29,14 +30,33 @@ impl<V: VehicleModel> Evaluator<V> {
         // The road coefficients g = S^T c_q + c_r of the kinematic outputs (S changes with the
         // springs: checked at every evaluation), stationary only if they cancel per track.
         let mut sees_road = false;
+        for (norm, column) in ws
+            .column_norms
+            .iter_mut()
+            .zip(ws.static_response.chunks_exact(n))
+        {
+            *norm = euclidean(column);
+        }
         for (o, out) in self.outputs.iter().enumerate() {
             let (g, scale) = (
                 &mut ws.road[o * m..(o + 1) * m],
                 &mut ws.road_scale[o * m..(o + 1) * m],
             );
             match &out.kind {
-                Kind::Kinematic { coordinates, road } => {
-                    road_coefficients(coordinates, road, &ws.static_response, g, scale);
+                Kind::Kinematic {
+                    coordinates,
+                    coordinate_norm,
+                    road,
+                } => {
+                    road_coefficients_by_norms(
+                        coordinates,
+                        *coordinate_norm,
+                        road,
+                        &ws.static_response,
+                        &ws.column_norms,
+                        g,
+                        scale,
+                    );
                     if !stationary_on(g, scale, &self.tracks) {
                         return Err(not_stationary(out.name, &ws.stiffness, n));
                     }

@@ -96,7 +96,7 @@ impl GradientWork {
     /// The same buffers for another road of the same vehicle (a speed sweep's next speed):
     /// only the delay groups change, and the Fréchet factors grow when a group grows.
     pub(super) fn set_road(&mut self, noise: &[NoisePair], delays: &[(usize, f64)]) {
-        self.groups = delay_groups(noise, delays);
+        delay_groups_into(noise, delays, &mut self.groups);
         let size = most_factors(&self.groups) * self.u.len();
         if self.left.len() < size {
             self.left.resize(size, 0.0);
@@ -108,48 +108,57 @@ impl GradientWork {
 /// The delayed terms of the noise pairs `noise` and of the warp pairs of the per-input
 /// `(track, delay)` of `delays`, grouped by delay (to the bit).
 fn delay_groups(noise: &[NoisePair], delays: &[(usize, f64)]) -> Vec<DelayGroup> {
-    let mut groups: Vec<DelayGroup> = Vec::new();
-    let mut group = |delay: f64| -> usize {
-        match groups
+    let mut groups = Vec::new();
+    delay_groups_into(noise, delays, &mut groups);
+    groups
+}
+
+/// [`delay_groups`] written into `groups`, reusing its vectors: the groups in the order their
+/// delays first appear (the noise pairs first, then the warp pairs), each with its pairs in
+/// order.
+fn delay_groups_into(noise: &[NoisePair], delays: &[(usize, f64)], groups: &mut Vec<DelayGroup>) {
+    let mut used = 0;
+    let mut group = |groups: &mut Vec<DelayGroup>, delay: f64| -> usize {
+        if let Some(i) = groups[..used]
             .iter()
             .position(|g| g.delay.to_bits() == delay.to_bits())
         {
-            Some(i) => i,
-            None => {
-                groups.push(DelayGroup {
-                    delay,
-                    noise: Vec::new(),
-                    warp: Vec::new(),
-                });
-                groups.len() - 1
-            }
+            return i;
         }
+        if used == groups.len() {
+            groups.push(DelayGroup {
+                delay,
+                noise: Vec::new(),
+                warp: Vec::new(),
+            });
+        }
+        let g = &mut groups[used];
+        g.delay = delay;
+        g.noise.clear();
+        g.warp.clear();
+        used += 1;
+        used - 1
     };
-    let mut noise_pairs = Vec::new();
+    let mut d = 0;
     for p in noise {
         if let NoisePair::Delayed { j, k, delay } = *p {
-            let d = noise_pairs.len();
-            noise_pairs.push((group(delay), j, k, d));
+            let g = group(groups, delay);
+            groups[g].noise.push((j, k, d));
+            d += 1;
         }
     }
-    let mut warp_pairs = Vec::new();
     for (j, &(track, tau_j)) in delays.iter().enumerate() {
         if tau_j == 0.0 {
             continue;
         }
         for (k, &(track_k, tau_k)) in delays.iter().enumerate() {
             if track_k == track && tau_k < tau_j {
-                warp_pairs.push((group(tau_j - tau_k), j, k));
+                let g = group(groups, tau_j - tau_k);
+                groups[g].warp.push((j, k));
             }
         }
     }
-    for (g, j, k, d) in noise_pairs {
-        groups[g].noise.push((j, k, d));
-    }
-    for (g, j, k) in warp_pairs {
-        groups[g].warp.push((j, k));
-    }
-    groups
+    groups.truncate(used);
 }
 
 /// The most pairs of one group: the Fréchet factors one derivative takes.

@@ -237,3 +237,28 @@ fn the_dispatched_copies_equal_the_baseline_to_the_bit() {
         }
     }
 }
+
+/// The number of squarings is $\lceil\log_2(\|M\|_1/\theta_{13})\rceil$ exactly: at powers of
+/// two, one ulp either side of them, and between them (against `log2().ceil()`, which agrees
+/// away from the powers of two).
+#[test]
+fn squarings_are_the_ceiling_of_the_logarithm() {
+    for e in [1i32, 2, 3, 7, 30, 100, 1000, 1021] {
+        let p = 2f64.powi(e);
+        assert_eq!(squarings(p), e, "2^{e}");
+        assert_eq!(
+            squarings(f64::from_bits(p.to_bits() + 1)),
+            e + 1,
+            "just above 2^{e}"
+        );
+        assert_eq!(
+            squarings(f64::from_bits(p.to_bits() - 1)),
+            e,
+            "just below 2^{e}"
+        );
+        let between = 1.5 * p;
+        assert_eq!(squarings(between), between.log2().ceil() as i32);
+    }
+    assert_eq!(squarings(f64::from_bits(1f64.to_bits() + 1)), 1);
+    assert_eq!(squarings(f64::MAX), 1024);
+}

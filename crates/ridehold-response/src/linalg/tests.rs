@@ -80,7 +80,7 @@ fn lu_solves_with_pivoting() {
 }
 
 #[test]
-fn matmul_and_cholesky() {
+fn matmul_and_positive_definiteness() {
     let a = [1.0, 2.0, 0.0, -1.0, 3.0, 1.0, 2.0, 0.5, 4.0];
     let b = [0.5, 1.0, -2.0, 0.0, 1.0, 3.0, 1.0, -1.0, 2.0];
     let mut c = [0.0; 9];
@@ -110,16 +110,30 @@ fn matmul_and_cholesky() {
                 + if i == j { 1.0 } else { 0.0 };
         }
     }
-    let mut l = p;
-    assert!(cholesky_in_place(&mut l, 3));
+    // its LDL^T factor (L D below the diagonal, 1/d on it) reproduces it
+    let mut f = p;
+    assert!(positive_definite_in_place(&mut f, 3));
+    let d = |k: usize| 1.0 / f[k * 3 + k];
+    let l = |i: usize, k: usize| match i.cmp(&k) {
+        std::cmp::Ordering::Equal => 1.0,
+        std::cmp::Ordering::Greater => f[i * 3 + k] / d(k),
+        std::cmp::Ordering::Less => 0.0,
+    };
     for i in 0..3 {
+        assert!(d(i) > 0.0);
         for j in 0..=i {
-            let llt: f64 = (0..=j).map(|k| l[i * 3 + k] * l[j * 3 + k]).sum();
-            assert!((llt - p[i * 3 + j]).abs() < 1e-12 * p[i * 3 + i]);
+            let ldlt: f64 = (0..=j).map(|k| l(i, k) * d(k) * l(j, k)).sum();
+            assert!((ldlt - p[i * 3 + j]).abs() < 1e-12 * p[i * 3 + i]);
         }
     }
-    let mut indefinite = [1.0, 2.0, 2.0, 1.0];
-    assert!(!cholesky_in_place(&mut indefinite, 2));
+    // indefinite, singular (semi-definite) and non-finite matrices are not positive definite
+    for mut not in [
+        [1.0, 2.0, 2.0, 1.0],
+        [1.0, 1.0, 1.0, 1.0],
+        [1.0, 0.0, 0.0, f64::NAN],
+    ] {
+        assert!(!positive_definite_in_place(&mut not, 2), "{not:?}");
+    }
 }
 
 /// Entries of mixed signs and magnitudes (six decades), so that a kernel rounding in another
@@ -193,8 +207,8 @@ fn vectorised_kernels_agree_to_the_bit() {
             }
         }
         let (mut l, mut l_base) = (p.clone(), p);
-        assert!(cholesky_in_place(&mut l, n) && cholesky_any(&mut l_base, n));
-        assert!(same_bits(&l, &l_base), "Cholesky, n = {n}");
+        assert!(positive_definite_in_place(&mut l, n) && ldl_any(&mut l_base, n));
+        assert!(same_bits(&l, &l_base), "LDL^T, n = {n}");
     }
     for h in [3, 4, 7] {
         let w = 2 * h;
