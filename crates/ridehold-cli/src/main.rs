@@ -296,10 +296,12 @@ struct EvalArgs {
     json: bool,
 }
 
-/// mimalloc for the binary: argmin allocates at every iteration of an optimisation (about 40
-/// small allocations per evaluation of a sweep), and mimalloc serves them faster than the system
-/// allocator (a sweep 4 % faster, `docs/performance.md`). The library crates leave the choice
-/// of allocator to the program that links them.
+/// mimalloc for the binary (the default feature `mimalloc`): argmin allocates at every
+/// iteration of an optimisation (about 17 small allocations per evaluation of a sweep), and
+/// mimalloc serves them faster than the system allocator (a sweep 4 % faster,
+/// `docs/performance.md`). The library crates leave the choice of allocator to the program that
+/// links them.
+#[cfg(feature = "mimalloc")]
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
