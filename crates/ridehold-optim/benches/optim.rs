@@ -140,7 +140,11 @@ fn bench(c: &mut Criterion) {
         .build()
         .unwrap();
     let sweep_speeds: Vec<f64> = (0..=690).map(|i| 1.0 + 0.1 * f64::from(i)).collect();
-    let holding = Options::new(Index::RoadHolding);
+    // as the CLI's CSV, which has no column for the file's own design
+    let holding = Options {
+        report_initial: false,
+        ..Options::new(Index::RoadHolding)
+    };
     let evaluations: u64 = speed_sweep(&pitch, &ex, &holding, &sweep_speeds)
         .unwrap()
         .iter()
