@@ -447,12 +447,7 @@ impl VehicleModel for FullCar {
     }
 
     fn with_parameter(&self, name: &str, value: f64) -> Result<Self, VehicleError> {
-        let mut copy = *self;
-        match copy.field(name) {
-            Some(v) => *v = value,
-            None => return Err(self.unknown(name)),
-        }
-        FullCar::new(copy.p)
+        self.with_parameters(&[name], &[value])
     }
 
     /// Sets every named field, then validates once.
