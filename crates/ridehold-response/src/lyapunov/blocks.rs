@@ -18,8 +18,11 @@
 //! For the full car this turns one system of $7^2 = 49$ unknowns into two of 16 and 9: the
 //! factorisation cost falls from $49^3$ to $16^3 + 9^3$.
 
-use super::SecondOrderWork;
+use super::{SecondOrderWork, CROSS_CHECK_ABOVE};
 use crate::ResponseError;
+
+mod coupling;
+use coupling::CouplingWork;
 
 /// The relative size of a noise coupling between blocks that is treated as rounding.
 pub(crate) const COUPLING_FLOOR: f64 = 1e-13;
@@ -75,6 +78,11 @@ pub(crate) struct BlockSecondOrder {
     checked: Vec<f64>,
     /// $\sqrt{|q_{rr}|}$ of the last right-hand side tested for coupling.
     root_diagonal: Vec<f64>,
+    /// The cross blocks of a right-hand side that couples the blocks ([`Self::solve_again`]):
+    /// the solver, and the block of $Q$ and of $P$.
+    coupling: CouplingWork,
+    cross_q: Vec<f64>,
+    cross_p: Vec<f64>,
 }
 
 impl BlockSecondOrder {
@@ -145,6 +153,9 @@ impl BlockSecondOrder {
             full_current: false,
             checked: Vec::new(),
             root_diagonal: Vec::with_capacity(2 * n),
+            coupling: CouplingWork::default(),
+            cross_q: Vec::new(),
+            cross_p: Vec::new(),
         }
     }
 
@@ -255,8 +266,12 @@ impl BlockSecondOrder {
 
     /// As [`SecondOrderWork::solve_again`]: another right-hand side with the `f` and `h` of the
     /// last successful [`Self::solve`], reusing its factorisations. When the last solve was by
-    /// blocks and `q` couples them (an output that mixes the groups), the undivided system is
-    /// factorised once (and reused from then on for the same `f` and `h`).
+    /// blocks and `q` couples them (an output that mixes the groups), the diagonal blocks are
+    /// solved with their factors and each cross block by its own reduced Sylvester equation
+    /// (`blocks/coupling.rs`: 24 unknowns for the full car, not the undivided system's 49);
+    /// only when a block or a cross block is ill-conditioned (a cross-check, or a refinement
+    /// estimate above [`CROSS_CHECK_ABOVE`]) is the undivided system factorised (and reused from
+    /// then on for the same `f` and `h`).
     ///
     /// # Errors
     /// As [`Self::solve`].
@@ -274,6 +289,9 @@ impl BlockSecondOrder {
             return Err(ResponseError::NotEvaluated);
         }
         if !self.noise_decouples(q) {
+            if self.blocks_current && self.solve_coupled(q, p)? {
+                return Ok(());
+            }
             self.full_solver().solve(f, h, q, p)?;
             // the primal's blocks stay valid for the same f and h; later right-hand sides that
             // couple them reuse this factor
@@ -287,6 +305,57 @@ impl BlockSecondOrder {
         }
         self.scatter(p);
         Ok(())
+    }
+
+    /// [`Self::solve_again`] for a `q` that couples the blocks, by blocks: the diagonal blocks
+    /// with their factors, each cross block by [`CouplingWork`]. `false` (and `p` unfinished)
+    /// when a block was cross-checked or a cross block's refinement estimate is above
+    /// [`CROSS_CHECK_ABOVE`]: the undivided solve decides then.
+    ///
+    /// # Errors
+    /// As [`Self::solve`].
+    fn solve_coupled(&mut self, q: &[f64], p: &mut [f64]) -> Result<bool, ResponseError> {
+        let (n, w) = (self.n, 2 * self.n);
+        for b in &mut self.blocks {
+            b.gather_noise(q, n);
+            b.work.solve_again(&b.f, &b.h, &b.q, &mut b.p)?;
+        }
+        self.scatter(p);
+        if !self.checked.is_empty() {
+            return Ok(false);
+        }
+        let Self {
+            blocks,
+            coupling,
+            cross_q,
+            cross_p,
+            ..
+        } = self;
+        for (i, a) in blocks.iter().enumerate() {
+            for b in &blocks[i + 1..] {
+                let (sa, sb) = (a.states.len(), b.states.len());
+                cross_q.clear();
+                for &r in &a.states {
+                    cross_q.extend(b.states.iter().map(|&c| q[r * w + c]));
+                }
+                cross_p.clear();
+                cross_p.resize(sa * sb, 0.0);
+                let (ma, mb) = (a.coordinates.len(), b.coordinates.len());
+                match coupling.solve((&a.f, &a.h, ma), (&b.f, &b.h, mb), cross_q, cross_p) {
+                    Ok(()) if coupling.error_estimate <= CROSS_CHECK_ABOVE => {}
+                    Ok(()) | Err(ResponseError::Singular) => return Ok(false),
+                    Err(e) => return Err(e),
+                }
+                for (r, &i) in a.states.iter().enumerate() {
+                    for (c, &j) in b.states.iter().enumerate() {
+                        let x = cross_p[r * sb + c];
+                        p[i * w + j] = x;
+                        p[j * w + i] = x;
+                    }
+                }
+            }
+        }
+        Ok(true)
     }
 
     /// The undivided solver, built when first needed.
