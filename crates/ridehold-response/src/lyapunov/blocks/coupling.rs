@@ -52,7 +52,6 @@ impl CouplingWork {
     /// # Errors
     /// [`ResponseError::Singular`] when the reduced system is singular (an eigenvalue of $A_a$
     /// and one of $-A_b$ coincide); [`ResponseError::NotFinite`] for a non-finite solution.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn solve(
         &mut self,
         (fa, ha, ma): (&[f64], &[f64], usize),
