@@ -34,44 +34,22 @@ use crate::{ResponseError, StateOutput, StateSpace, Track};
 /// zero in exact arithmetic comes out as $10^{-17}$ of its column).
 pub(crate) const ROUNDING: f64 = 1e-9;
 
-/// $g = S^Tc_q + c_r$ of a kinematic output into `g` (one entry per input), each entry at the
-/// rounding level of its terms set to zero, and the scales of the entries into `scale`.
-/// `static_response` is $S$ column-major ($n\times m$).
-pub(crate) fn road_coefficients(
-    coordinates: &[f64],
-    road: &[f64],
-    static_response: &[f64],
-    g: &mut [f64],
-    scale: &mut [f64],
-) {
-    let n = coordinates.len();
-    let norms: Vec<f64> = (0..road.len())
-        .map(|j| euclidean(&static_response[j * n..(j + 1) * n]))
-        .collect();
-    road_coefficients_by_norms(
-        coordinates,
-        euclidean(coordinates),
-        road,
-        static_response,
-        &norms,
-        g,
-        scale,
-    );
-}
-
-/// The Euclidean norm of `v` (as [`road_coefficients`] takes it for the scales).
+/// The Euclidean norm of `v`, as the rounding scales of [`road_coefficients`] take it.
 pub(crate) fn euclidean(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// [`road_coefficients`] given the norm of `coordinates` and of each column of $S$
-/// (`column_norms`, [`euclidean`]): the prepared evaluator forms them once, not per output.
-pub(crate) fn road_coefficients_by_norms(
+/// $g = S^Tc_q + c_r$ of a kinematic output into `g` (one entry per input), each entry at the
+/// rounding level of its terms set to zero, and the scales of the entries into `scale`.
+/// `static_response` is $S$ column-major ($n\times m$); `coordinate_norm` is $\|c_q\|$ and
+/// `column_norm(j)` $\|S_{:,j}\|$ ([`euclidean`]), which the prepared evaluator forms once
+/// per evaluation rather than per output.
+pub(crate) fn road_coefficients(
     coordinates: &[f64],
     coordinate_norm: f64,
     road: &[f64],
     static_response: &[f64],
-    column_norms: &[f64],
+    column_norm: impl Fn(usize) -> f64,
     g: &mut [f64],
     scale: &mut [f64],
 ) {
@@ -80,7 +58,7 @@ pub(crate) fn road_coefficients_by_norms(
     for (j, &r) in road.iter().enumerate() {
         let s = &static_response[j * n..(j + 1) * n];
         let sum = r + coordinates.iter().zip(s).map(|(c, s)| c * s).sum::<f64>();
-        scale[j] = c * column_norms[j] + r.abs();
+        scale[j] = c * column_norm(j) + r.abs();
         g[j] = if sum.abs() <= ROUNDING * scale[j] {
             0.0
         } else {

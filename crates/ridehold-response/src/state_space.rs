@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{MechanicalSystem, Output, Quantity, Role};
 
-use crate::road_height::{road_coefficients, stationary_on};
+use crate::road_height::{euclidean, road_coefficients, stationary_on};
 use crate::ResponseError;
 
 /// One output as a row of the state: $y = c^T x$.
@@ -101,10 +101,13 @@ impl StateSpace {
                 Quantity::Kinematic { coordinates, road } => {
                     check_len(out.name, coordinates.len(), n)?;
                     check_len(out.name, road.len(), m)?;
+                    let (c, s) = (coordinates.as_slice(), static_response.as_slice());
                     road_coefficients(
-                        coordinates.as_slice(),
+                        c,
+                        euclidean(c),
                         road.as_slice(),
-                        static_response.as_slice(),
+                        s,
+                        |j| euclidean(&s[j * n..(j + 1) * n]),
                         g.as_mut_slice(),
                         scale.as_mut_slice(),
                     );

@@ -12,7 +12,7 @@ use crate::linalg::{dot, lu_solve};
 use crate::lyapunov::CERTIFIED_TOLERANCE;
 use crate::response::certify_stable;
 use crate::road_height::{
-    apply_state_inverse, euclidean, height_variance, not_stationary, road_coefficients_by_norms,
+    apply_state_inverse, euclidean, height_variance, not_stationary, road_coefficients,
     stationary_on,
 };
 use crate::ResponseError;
@@ -48,12 +48,13 @@ impl<V: VehicleModel> Evaluator<V> {
                     coordinate_norm,
                     road,
                 } => {
-                    road_coefficients_by_norms(
+                    let norms = &ws.column_norms;
+                    road_coefficients(
                         coordinates,
                         *coordinate_norm,
                         road,
                         &ws.static_response,
-                        &ws.column_norms,
+                        |j| norms[j],
                         g,
                         scale,
                     );
