@@ -272,6 +272,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         x0,
         &options.constraints,
         options.max_iterations,
+        None,
     )?;
     let evaluations = counter.get();
     // The final gradient for the report, outside argmin (which may keep its problem).

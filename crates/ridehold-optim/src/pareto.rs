@@ -47,7 +47,8 @@ pub struct ParetoPoint {
 /// The $J_1$-$J_2$ Pareto front (Fig. 3.6) by the weighted-sum method on normalised indices:
 /// for $w = 0, 1/N, \dots, (N-1)/N$ minimise $wJ_1/r_1 + (1 - w)J_2/r_2$, with $r_1$, $r_2$ the
 /// indices at the road-holding optimum (the front's $w = 0$ end), each point warm-started from
-/// its neighbour. `options.index` chooses the comfort measure: [`Index::ComfortIso2631`] puts the
+/// its neighbour: its design and, under constraints, its augmented Lagrangian's multipliers.
+/// `options.index` chooses the comfort measure: [`Index::ComfortIso2631`] puts the
 /// ISO 2631-1 weighted total in place of $J_1$ (exact gradients by the composed engine), any
 /// other index keeps $J_1$; `options.vary` defaults to the road-holding set.
 ///
@@ -93,11 +94,22 @@ pub fn pareto_front<V: VehicleModel>(
         transforms.clone(),
         comfort == Index::ComfortIso2631,
     )?;
+    // each point starts from the last one's design and multipliers: the front is a continuation
+    // in w, and multipliers restarted at 0 let the comfort weight pull a constrained design far
+    // off its active limits first (a spring towards 0, where accuracy cannot be certified)
+    let mut multipliers: Option<Vec<f64>> = None;
     for i in 0..points {
         let w = i as f64 / points as f64;
         let objective = Objective::Weighted { comfort, w, r1, r2 };
         let make = |penalty| setup.problem(objective, 1.0, penalty, &pareto_counter);
-        let solved = solve(make, x, &options.constraints, options.max_iterations)?;
+        let solved = solve(
+            make,
+            x,
+            &options.constraints,
+            options.max_iterations,
+            multipliers.as_deref(),
+        )?;
+        multipliers = Some(solved.multipliers.clone());
         let (best, termination) = (solved.x, solved.termination);
         x = best;
         let converged = solved.kkt

@@ -27,12 +27,14 @@ pub(crate) struct Solved {
 }
 
 /// Minimises the problem that `make` builds (with the augmented Lagrangian's terms when there are
-/// constraints, `constraints.rs`) from `x0`.
+/// constraints, `constraints.rs`) from `x0`, the multipliers starting at `warm` (one per
+/// constraint: a neighbouring problem's, along a continuation such as a Pareto front) or at 0.
 pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     make: impl Fn(Option<Penalty>) -> Problem<'a, V>,
     x0: Vec<f64>,
     constraints: &[Constraint],
     max_iterations: u64,
+    warm: Option<&[f64]>,
 ) -> Result<Solved, OptimError> {
     if constraints.is_empty() {
         let m = minimise(|| make(None), x0, max_iterations)?;
@@ -46,9 +48,15 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
             kkt: true,
         });
     }
+    let multipliers = match warm {
+        Some(w) if w.len() == constraints.len() && w.iter().all(|l| l.is_finite() && *l >= 0.0) => {
+            w.to_vec()
+        }
+        _ => vec![0.0; constraints.len()],
+    };
     let mut penalty = Penalty {
         constraints: constraints.to_vec(),
-        multipliers: vec![0.0; constraints.len()],
+        multipliers,
         mu: 10.0,
     };
     let mut x = x0;

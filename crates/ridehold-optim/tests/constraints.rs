@@ -279,6 +279,11 @@ fn a_constrained_pareto_front_honours_the_limit() {
     ];
     let front = pareto_front(&car, &ex, &o, 6).unwrap();
     for p in &front {
+        // every point converges: with its multipliers restarted at 0, the w = 5/6 point's
+        // first inner solve ran its front spring towards 0 (44 iterations, into designs whose
+        // accuracy cannot be certified) and stopped there, unconverged and worse in J1 than
+        // its neighbour
+        assert!(p.converged, "{p:?}");
         for w in &p.design.wheels {
             assert!(w.suspension_deflection_rms <= 0.008 * (1.0 + 1e-6), "{p:?}");
         }
