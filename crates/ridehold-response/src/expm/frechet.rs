@@ -4,8 +4,8 @@
 
 use super::{formed, ExpmWork, B13};
 // the kernels' inlined forms: the whole derivative is compiled for the processor's vector width
-use crate::linalg::{dot, lu_solve_rows_any, matmul_any, state_left_any, state_right_any};
-use crate::simd::vectorized;
+use crate::linalg::{lu_solve_rows_any, matmul_any, state_left_any, state_right_any};
+use crate::simd::{sized, vectorized};
 use crate::ResponseError;
 
 impl ExpmWork {
@@ -48,10 +48,14 @@ impl ExpmWork {
     }
 
     /// Whether [`Self::adjoint_frechet`] with `pairs` factors reverses the squarings by its
-    /// low-rank route: $3Nn^2$ per factor against $(3s - 1)n^3$ for the doubling, $s \le 4$.
+    /// low-rank route, for $s \le 4$: $3Nn^2$ multiply-adds per factor against $(3s - 1)n^3$ for
+    /// the doubling, the low-rank ones weighted 4 (its products with a vector wait on each
+    /// other, where the doubling's matrix products fill the vector units; measured on the half
+    /// cars' $n = 8$, where the doubling is as fast for one factor and $s \le 2$ and faster
+    /// otherwise).
     pub(super) fn frechet_low_rank(&self, pairs: usize) -> bool {
         let steps = 1usize << self.s.clamp(0, 30);
-        self.s <= 4 && 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n
+        self.s <= 4 && 4 * 3 * pairs * steps <= (3 * self.s as usize).saturating_sub(1) * self.n
     }
 
     /// [`Self::adjoint_frechet`] by the chosen route for the squarings (`low_rank` needs
@@ -99,40 +103,13 @@ impl ExpmWork {
         // else by doubling (three matrix products per squaring)
         g.fill(0.0);
         if low_rank && self.s <= 4 {
-            let (a, c) = (&mut self.powers, &mut self.buf);
-            for p in 0..pairs {
-                for i in 0..n {
-                    a[i] = left[p * n + i] * self.dinv[i];
-                    c[i] = right[p * n + i] * self.d[i];
-                }
-                for k in 1..steps {
-                    let (done, next) = a.split_at_mut(k * n);
-                    let prev = &done[(k - 1) * n..];
-                    for (o, row) in next[..n].iter_mut().zip(self.ratio.chunks_exact(n)) {
-                        *o = dot(row, prev);
-                    }
-                }
-                for m in 0..steps {
-                    let ak = &a[(steps - 1 - m) * n..(steps - m) * n];
-                    for (i, &av) in ak.iter().enumerate() {
-                        if av != 0.0 {
-                            for (gv, &cv) in g[i * n..(i + 1) * n].iter_mut().zip(c.iter()) {
-                                *gv += av * cv;
-                            }
-                        }
-                    }
-                    if m + 1 < steps {
-                        // c <- R^T c
-                        self.y.fill(0.0);
-                        for (row, &cr) in self.ratio.chunks_exact(n).zip(c.iter()) {
-                            for (o, &r) in self.y.iter_mut().zip(row) {
-                                *o += r * cr;
-                            }
-                        }
-                        c.copy_from_slice(&self.y);
-                    }
-                }
-            }
+            let (ratio, d, dinv) = (&self.ratio, &self.d, &self.dinv);
+            let (a, c, y) = (&mut self.powers, &mut self.buf, &mut self.y);
+            // R^T in rp, free until the polynomials' derivatives
+            let (rt, g) = (&mut *rp, &mut *g);
+            sized!(n in [8, 6, 14] => low_rank_gamma(
+                LowRank { ratio, d, dinv, left, right }, [a, c, y], rt, g, n, steps,
+            ));
         } else {
             // E~ = sum_p (D^-1 l_p)(D r_p)^T, row by row
             for (lp, rp_) in left.chunks_exact(n).zip(right.chunks_exact(n)) {
@@ -273,5 +250,82 @@ fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
 fn add_lin3(out: &mut [f64], w: &[f64], c: [f64; 3], x: [&[f64]; 3]) {
     for ((((o, &v), &a), &b), &d) in out.iter_mut().zip(w).zip(x[0]).zip(x[1]).zip(x[2]) {
         *o += v + c[0] * a + c[1] * b + c[2] * d;
+    }
+}
+
+/// What [`low_rank_gamma`] reads: the ratio $R$, the balancing $D$ and $D^{-1}$, and the factors
+/// $l_p$, $r_p$ of $E$ one after the other.
+struct LowRank<'a> {
+    ratio: &'a [f64],
+    d: &'a [f64],
+    dinv: &'a [f64],
+    left: &'a [f64],
+    right: &'a [f64],
+}
+
+/// `g` $\mathrel{+}= \Gamma = \sum_{k<N}R^k\tilde ER^{N-1-k}$ for $\tilde E = \sum_p(D^{-1}l_p)
+/// (Dr_p)^T$, as $N$ outer products per factor of $a_k = R^kD^{-1}l_p$ and $c_m = (R^T)^mDr_p$
+/// (`steps` $= N \le 16$; `work` holds the $a_k$ ($16n$), $c$ and one more vector; `rt`
+/// receives $R^T$). Every product with a vector is a sum of matrix rows scaled by the vector's
+/// entries (of $R^T$ for $Ra$), which vectorises where $n$ dot products would reduce across
+/// lanes; inlined with `n` a constant for the bundled sizes, so that its loops unroll.
+#[inline(always)]
+fn low_rank_gamma(
+    input: LowRank<'_>,
+    work: [&mut [f64]; 3],
+    rt: &mut [f64],
+    g: &mut [f64],
+    n: usize,
+    steps: usize,
+) {
+    let LowRank {
+        ratio,
+        d,
+        dinv,
+        left,
+        right,
+    } = input;
+    let [a, c, y] = work;
+    let (ratio, rt, g) = (&ratio[..n * n], &mut rt[..n * n], &mut g[..n * n]);
+    let (c, y) = (&mut c[..n], &mut y[..n]);
+    for (i, row) in ratio.chunks_exact(n).enumerate() {
+        for (j, &r) in row.iter().enumerate() {
+            rt[j * n + i] = r;
+        }
+    }
+    for (lp, rp) in left.chunks_exact(n).zip(right.chunks_exact(n)) {
+        for i in 0..n {
+            a[i] = lp[i] * dinv[i];
+            c[i] = rp[i] * d[i];
+        }
+        for k in 1..steps {
+            // a_k = R a_(k-1)
+            let (done, rest) = a.split_at_mut(k * n);
+            let (prev, out) = (&done[(k - 1) * n..], &mut rest[..n]);
+            out.fill(0.0);
+            for (row, &v) in rt.chunks_exact(n).zip(prev) {
+                for (o, &r) in out.iter_mut().zip(row) {
+                    *o += v * r;
+                }
+            }
+        }
+        for m in 0..steps {
+            let ak = &a[(steps - 1 - m) * n..(steps - m) * n];
+            for (row, &av) in g.chunks_exact_mut(n).zip(ak) {
+                for (gv, &cv) in row.iter_mut().zip(c.iter()) {
+                    *gv += av * cv;
+                }
+            }
+            if m + 1 < steps {
+                // c <- R^T c
+                y.fill(0.0);
+                for (row, &cr) in ratio.chunks_exact(n).zip(c.iter()) {
+                    for (o, &r) in y.iter_mut().zip(row) {
+                        *o += r * cr;
+                    }
+                }
+                c.copy_from_slice(y);
+            }
+        }
     }
 }
