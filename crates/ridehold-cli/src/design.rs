@@ -183,6 +183,9 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     if let Some(d) = &o.degenerate {
         out += &format!("\n  {d}");
     }
+    if !o.converged {
+        out += &format!("\n  not converged: {}", o.termination);
+    }
     Ok(out)
 }
 

@@ -170,7 +170,9 @@ pub fn optim_message(e: OptimError) -> String {
         OptimError::BadRange { what, reason } if what == "points" => {
             format!("--points: {reason}")
         }
-        e @ (OptimError::BadConstraint { .. } | OptimError::Infeasible { .. }) => {
+        e @ (OptimError::BadConstraint { .. }
+        | OptimError::Infeasible { .. }
+        | OptimError::Stalled { .. }) => {
             format!("--constraint: {e}")
         }
         OptimError::BadRange { what, reason } => format!("{what}: {reason}"),

@@ -16,6 +16,13 @@
 //! first-order (KKT) conditions hold: the inner gradient below tolerance (stationarity of the
 //! Lagrangian), $g_i \le 10^{-6}$ (feasibility), $\lambda_i \ge 0$ by construction, and
 //! $|\lambda_ig_i| \le 10^{-6}$ (complementarity).
+//!
+//! A comfort objective can pull rates that no limit holds towards 0 (one axle's travel limited,
+//! the other's free): a degenerate problem, whose inner solves then stall among designs whose
+//! accuracy cannot be certified, outside the limits. When the iteration ends outside them, the
+//! best design met within them (the start included) is reported, unconverged; with none, the
+//! error is [`OptimError::Stalled`] naming the rates that ran towards 0 when some did (the
+//! limits are not shown impossible), and [`OptimError::Infeasible`] only when none did.
 
 use ridehold_response::{Index, Measure, RideResponse};
 use ridehold_vehicle::VehicleModel;

@@ -59,6 +59,21 @@ pub enum OptimError {
         /// The smallest violation found: its value there.
         value: f64,
     },
+    /// The constraints were not met because the iteration stalled where the objective pulled
+    /// rates towards 0 (a degenerate problem, such as comfort with one axle's travel free):
+    /// no design met within the limits, and none of the stalled design's neighbours along the
+    /// descent could be certified. Not a proof that the limits cannot be met.
+    #[error("{name} <= {limit} was not met: the iteration stalled at {name} = {value:.6e} with {} run towards 0, a degenerate problem (the objective keeps falling as they vanish); limit the travel they leave free, or give them a lower bound", .collapsed.join(", "))]
+    Stalled {
+        /// The constraint furthest from its limit at the end.
+        name: String,
+        /// Its limit.
+        limit: f64,
+        /// Its value at the stalled design.
+        value: f64,
+        /// The varied rates that ran towards 0 (below $10^{-3}$ of their start).
+        collapsed: Vec<String>,
+    },
     /// The optimiser itself failed.
     #[error("the optimiser failed: {0}")]
     Solver(String),

@@ -1,7 +1,8 @@
 //! The augmented-Lagrangian driver around L-BFGS (`constraints.rs` gives the terms), shared by
 //! [`crate::optimise`] and [`crate::pareto_front`].
 
-use argmin::core::TerminationStatus;
+use argmin::core::{TerminationReason, TerminationStatus};
+use ridehold_response::ResponseError;
 use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
@@ -59,22 +60,67 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         multipliers,
         mu: 10.0,
     };
+    // the scaled constraints g at a design, from one evaluation of every measure
+    let constraints_at = |x: &[f64]| -> Result<Vec<f64>, OptimError> {
+        let r = make(None).response_at(x)?;
+        Ok(constraints
+            .iter()
+            .map(|c| c.value(&r) / c.limit - 1.0)
+            .collect())
+    };
+    // The best design met that honours every limit (the objective without the constraint
+    // terms, and the design), the start included: what is reported, unconverged, when the
+    // iteration ends outside the limits. A comfort objective can pull an axle whose travel is
+    // free towards springs and dampers of 0, a degenerate problem whose inner solves then stall
+    // among designs whose accuracy cannot be certified; the limits are not then impossible.
+    let mut best_feasible: Option<(f64, Vec<f64>)> = None;
+    let mut consider = |x: &[f64], g: &[f64]| -> Result<(), OptimError> {
+        if g.iter().all(|&gi| gi <= FEASIBILITY) {
+            let f = make(None).value(x)?;
+            if best_feasible.as_ref().is_none_or(|(b, _)| f < *b) {
+                best_feasible = Some((f, x.to_vec()));
+            }
+        }
+        Ok(())
+    };
+    let g0 = match constraints_at(&x0) {
+        Ok(g) => {
+            consider(&x0, &g)?;
+            Some(g)
+        }
+        // a start whose accuracy cannot be certified is no candidate
+        Err(e) if refusable(&e) => None,
+        Err(e) => return Err(e),
+    };
+    let start = x0.clone();
     let mut x = x0;
     let mut iterations = 0;
     let mut previous_violation = f64::INFINITY;
     let mut last = None;
+    let mut stalled = None;
     for _ in 0..OUTER_ITERATIONS {
-        let m = minimise(|| make(Some(penalty.clone())), x, max_iterations)?;
+        let m = match minimise(|| make(Some(penalty.clone())), x.clone(), max_iterations) {
+            Ok(m) => m,
+            // an inner solve that met a design it cannot certify outside its line search
+            Err(e) if refusable(&e) => {
+                stalled = Some(e);
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         let (termination, at_best) = (m.termination, m.at_best);
         x = m.x;
         iterations += m.iterations;
-        // the constraints at the inner optimum, from one evaluation of every measure
-        let probe = make(None);
-        let r = probe.response_at(&x)?;
-        let g: Vec<f64> = constraints
-            .iter()
-            .map(|c| c.value(&r) / c.limit - 1.0)
-            .collect();
+        let g = match constraints_at(&x) {
+            Ok(g) => g,
+            // the inner optimum itself cannot be certified: the iteration cannot go on from it
+            Err(e) if refusable(&e) => {
+                stalled = Some(e);
+                break;
+            }
+            Err(e) => return Err(e),
+        };
+        consider(&x, &g)?;
         let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
         let updated: Vec<f64> = penalty
             .multipliers
@@ -98,11 +144,39 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         }
         previous_violation = violation;
     }
-    let Some((g, termination, at_inner, at_best)) = last else {
-        return Err(OptimError::Solver("no outer iteration ran".into()));
+    let violation = last.as_ref().map_or(f64::INFINITY, |(g, ..)| {
+        g.iter().fold(0.0f64, |m: f64, &gi| m.max(gi))
+    });
+    if stalled.is_some() || violation > FEASIBILITY {
+        if let Some((_, best)) = best_feasible {
+            // not a KKT point: its multipliers are unknown, and reported as 0
+            let multipliers = vec![0.0; constraints.len()];
+            return Ok(Solved {
+                x: best,
+                iterations,
+                termination: TerminationStatus::Terminated(TerminationReason::SolverExit(
+                    "Constraints: the iteration ended outside the limits (a rate run towards 0 \
+                     by the objective?); the best design met within them is reported"
+                        .into(),
+                )),
+                penalty: Some(penalty),
+                multipliers,
+                kkt: false,
+                at_best: None,
+            });
+        }
+    }
+    let (g, termination, at_inner, at_best) = match (last, g0) {
+        (Some(last), _) => last,
+        // stalled at the first inner optimum: the start's constraints are the last known
+        (None, Some(g0)) if stalled.is_some() => {
+            (g0, TerminationStatus::NotTerminated, penalty.clone(), None)
+        }
+        _ => {
+            return Err(stalled.unwrap_or(OptimError::Solver("no outer iteration ran".into())));
+        }
     };
-    let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
-    if violation > FEASIBILITY {
+    if stalled.is_some() || violation > FEASIBILITY {
         // the constraint furthest from its limit cannot be met
         let (worst, _) = g
             .iter()
@@ -115,10 +189,20 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
                 }
             });
         let c = &constraints[worst];
-        return Err(OptimError::Infeasible {
-            name: c.name.clone(),
-            limit: c.limit,
-            value: (1.0 + g[worst]) * c.limit,
+        let (name, limit, value) = (c.name.clone(), c.limit, (1.0 + g[worst]) * c.limit);
+        // the last design whose constraints are known (the one before an uncertifiable inner
+        // optimum), and the rates that ran towards 0 by the end
+        let collapsed = collapsed(&make(None), &start, &x);
+        return Err(match (collapsed.is_empty(), stalled) {
+            // an uncertifiable design with no rate gone: the refusal itself
+            (true, Some(refusal)) => refusal,
+            (true, None) => OptimError::Infeasible { name, limit, value },
+            _ => OptimError::Stalled {
+                name,
+                limit,
+                value,
+                collapsed,
+            },
         });
     }
     let complementarity = penalty
@@ -158,5 +242,33 @@ pub(crate) fn reports(
                 multiplier,
             }
         })
+        .collect()
+}
+
+/// Whether `e` refuses a design as numerically unsound (as [`Problem`]'s line search treats a
+/// trial point), rather than reporting a bad input.
+fn refusable(e: &OptimError) -> bool {
+    matches!(
+        e,
+        OptimError::Response(
+            ResponseError::Inaccurate { .. }
+                | ResponseError::NotFinite { .. }
+                | ResponseError::StabilityUncertain { .. }
+                | ResponseError::Singular
+        )
+    )
+}
+
+/// The varied rates with no lower bound but 0 that fell below $10^{-3}$ of their start between
+/// the designs `from` and `to` (the criterion of [`crate::Optimum::on_bound`] for such a rate).
+fn collapsed<V: VehicleModel>(problem: &Problem<'_, V>, from: &[f64], to: &[f64]) -> Vec<String> {
+    problem
+        .names
+        .iter()
+        .zip(&problem.transforms)
+        .zip(from.iter().zip(to))
+        .filter(|((_, t), _)| t.lo == 0.0 && t.hi.is_none())
+        .filter(|((_, t), (&a, &b))| t.parameter(b).0 <= 1e-3 * t.parameter(a).0.abs().max(1.0))
+        .map(|((n, _), _)| n.clone())
         .collect()
 }

@@ -313,3 +313,58 @@ fn bad_constraints_are_typed_errors() {
         );
     }
 }
+
+/// Comfort over all four rates of the Table 5.2 pitch car with only the front travel limited is
+/// a degenerate problem: the rear's free spring and damper run towards 0 (comfort keeps
+/// improving), and the iteration stalls among designs whose accuracy cannot be certified,
+/// 4 % above the limit. That is reported as a stall naming the rear rates, not as a limit that
+/// "cannot be met": the same limit is met, and the optimum converges, once the rear rates have
+/// lower bounds. A start that meets the limit is reported (unconverged) when the iteration
+/// ends outside it, rather than no design at all.
+#[test]
+fn a_stalled_degenerate_problem_is_not_called_infeasible() {
+    let car = thesis::table_5_2_road_holding().unwrap();
+    let ex = road(Iso8608Class::B, 10.0, Correlation::Delayed);
+    let mut o = Options::new(Index::Comfort);
+    o.vary = Some(all_rates());
+    let front =
+        |limit: f64| vec![Constraint::new(&car, "suspension_deflection.front", limit).unwrap()];
+    o.constraints = front(0.006);
+    match optimise(&car, &ex, &o) {
+        Err(OptimError::Stalled {
+            name,
+            value,
+            collapsed,
+            ..
+        }) => {
+            assert_eq!(name, "suspension_deflection.front");
+            assert!(value > 0.006, "{value}");
+            assert!(
+                collapsed.iter().any(|n| n.starts_with("rear.")),
+                "{collapsed:?}"
+            );
+        }
+        other => panic!("expected a stall, got {other:?}"),
+    }
+    let floor = |min: f64| ridehold_optim::Bounds {
+        min: Some(min),
+        max: None,
+    };
+    o.bounds = vec![
+        ("rear.spring_stiffness".into(), floor(1000.0)),
+        ("rear.damping".into(), floor(200.0)),
+    ];
+    let bounded = optimise(&car, &ex, &o).unwrap();
+    assert!(bounded.converged, "{bounded:?}");
+    assert!(bounded.design.wheels[0].suspension_deflection_rms <= 0.006 * (1.0 + 1e-6));
+    o.bounds.clear();
+    o.constraints = front(0.008);
+    let fallback = optimise(&car, &ex, &o).unwrap();
+    assert!(!fallback.converged);
+    assert!(
+        fallback.termination.contains("best design met within them"),
+        "{}",
+        fallback.termination
+    );
+    assert!(fallback.design.wheels[0].suspension_deflection_rms <= 0.008 * (1.0 + 1e-6));
+}

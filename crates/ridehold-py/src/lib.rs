@@ -72,7 +72,7 @@ fn optim_error(vehicle: &Vehicle, e: OptimError) -> PyErr {
             let hint = scenario::numerical_hint(vehicle, r);
             NumericalError::new_err(format!("{}{hint}", report::optim_message(e)))
         }
-        OptimError::Infeasible { .. } | OptimError::Solver(_) => {
+        OptimError::Infeasible { .. } | OptimError::Stalled { .. } | OptimError::Solver(_) => {
             Error::new_err(report::optim_message(e))
         }
         _ => PyValueError::new_err(report::optim_message(e)),
