@@ -13,7 +13,7 @@ use crate::constraints::{Constraint, ConstraintReport, Penalty};
 use crate::minimise::GRADIENT_TOLERANCE;
 use crate::problem::{respond, transforms, Engine, Objective, Setup, Transform};
 use crate::qcm::qcm_optimum;
-use crate::solve::{reports, solve};
+use crate::solve::{refusable, reports, solve};
 use crate::summary::DesignSummary;
 use crate::OptimError;
 
@@ -94,7 +94,9 @@ pub struct Optimum<V> {
     pub iterations: u64,
     /// Evaluations of $J$ and its gradient (one Lyapunov solve and one adjoint each).
     pub evaluations: u64,
-    /// Norm of the gradient of $J^*/J_0$ with respect to the transformed parameters at the end.
+    /// Norm of the gradient of $J^*/J_0$ with respect to the transformed parameters at the end;
+    /// NaN when a constrained optimisation ended at a design whose response is certified but
+    /// whose gradient is not (then never converged).
     pub gradient_norm: f64,
     /// Whether the first-order (KKT) conditions hold to tolerance: L-BFGS converged on the
     /// (augmented) objective, and with constraints every one is met to $10^{-6}$ of its limit
@@ -283,14 +285,22 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     // optimum when it has one, else one more
     let (g, engine_response) = match solved.at_best {
         Some(((_, _, g), r)) => (g, r),
-        None => {
-            let (_, g) = report.eval(&x)?;
-            let r = report.response.borrow_mut().take();
-            (
-                g,
-                r.ok_or(OptimError::Solver("the report has no response".into()))?,
-            )
-        }
+        None => match report.eval(&x) {
+            Ok((_, g)) => {
+                let r = report.response.borrow_mut().take();
+                (
+                    g,
+                    r.ok_or(OptimError::Solver("the report has no response".into()))?,
+                )
+            }
+            // the design's response is certified (the constraints were evaluated there), its
+            // gradient is not: stationarity cannot be shown, and the design is reported
+            // unconverged with an unknown (NaN) gradient norm
+            Err(e) if solved.penalty.is_some() && refusable(&e) => {
+                (vec![f64::NAN; x.len()], report.response_at(&x)?)
+            }
+            Err(e) => return Err(e),
+        },
     };
     let (best, _) = report.vehicle_at(&x)?;
     let best_response = if !weighted && setup.is_second_order() {

@@ -76,7 +76,12 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     let mut best_feasible: Option<(f64, Vec<f64>)> = None;
     let mut consider = |x: &[f64], g: &[f64]| -> Result<(), OptimError> {
         if g.iter().all(|&gi| gi <= FEASIBILITY) {
-            let f = make(None).value(x)?;
+            let f = match make(None).value(x) {
+                Ok(f) => f,
+                // a design whose objective cannot be certified is no candidate
+                Err(e) if refusable(&e) => return Ok(()),
+                Err(e) => return Err(e),
+            };
             if best_feasible.as_ref().is_none_or(|(b, _)| f < *b) {
                 best_feasible = Some((f, x.to_vec()));
             }
@@ -247,7 +252,7 @@ pub(crate) fn reports(
 
 /// Whether `e` refuses a design as numerically unsound (as [`Problem`]'s line search treats a
 /// trial point), rather than reporting a bad input.
-fn refusable(e: &OptimError) -> bool {
+pub(crate) fn refusable(e: &OptimError) -> bool {
     matches!(
         e,
         OptimError::Response(

@@ -320,7 +320,8 @@ fn bad_constraints_are_typed_errors() {
 /// 4 % above the limit. That is reported as a stall naming the rear rates, not as a limit that
 /// "cannot be met": the same limit is met, and the optimum converges, once the rear rates have
 /// lower bounds. A start that meets the limit is reported (unconverged) when the iteration
-/// ends outside it, rather than no design at all.
+/// ends outside it, rather than no design at all; so is a final design whose gradient alone
+/// cannot be certified.
 #[test]
 fn a_stalled_degenerate_problem_is_not_called_infeasible() {
     let car = thesis::table_5_2_road_holding().unwrap();
@@ -367,4 +368,11 @@ fn a_stalled_degenerate_problem_is_not_called_infeasible() {
         fallback.termination
     );
     assert!(fallback.design.wheels[0].suspension_deflection_rms <= 0.008 * (1.0 + 1e-6));
+    // at 40 m/s the iteration ends where the response is certified but not the gradient: the
+    // design is reported (degenerate, unconverged, the gradient norm unknown), not refused
+    let fast = road(Iso8608Class::B, 40.0, Correlation::Delayed);
+    let edge = optimise(&car, &fast, &o).unwrap();
+    assert!(!edge.converged && edge.gradient_norm.is_nan(), "{edge:?}");
+    assert!(edge.degenerate.is_some(), "{edge:?}");
+    assert!(edge.design.wheels[0].suspension_deflection_rms <= 0.008 * (1.0 + 1e-6));
 }
