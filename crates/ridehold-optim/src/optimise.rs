@@ -312,10 +312,12 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     let j = options.index.of(&best_response);
     let gradient_norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
     let termination = solved.termination;
-    let inner_converged = matches!(
-        termination,
-        TerminationStatus::Terminated(TerminationReason::SolverConverged)
-    ) || gradient_norm < GRADIENT_TOLERANCE;
+    // an uncertified gradient (NaN) shows no stationarity, whatever argmin claimed
+    let inner_converged = gradient_norm.is_finite()
+        && (matches!(
+            termination,
+            TerminationStatus::Terminated(TerminationReason::SolverConverged)
+        ) || gradient_norm < GRADIENT_TOLERANCE);
     let converged = inner_converged && solved.kkt;
     let parameters: Vec<(String, f64)> = names
         .iter()
