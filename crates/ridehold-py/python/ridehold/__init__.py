@@ -8,7 +8,8 @@ and the same numbers.
 Errors: :class:`ValueError` for bad input (a vehicle file, a parameter name, a bound), with
 the command line's one-line message; :class:`NumericalError` (a subclass of :class:`Error`)
 for a result that cannot be certified, an unstable system or an output without a stationary
-variance; :class:`Error` for an infeasible constraint or a failed optimiser.
+variance; :class:`Error` for an infeasible constraint, a constrained optimisation that stalled
+(rates run towards 0 in a degenerate problem) or a failed optimiser.
 """
 
 from ._ridehold import MODELS, Error, Evaluator, NumericalError, Vehicle, road_profile

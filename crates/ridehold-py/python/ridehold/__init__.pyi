@@ -10,7 +10,8 @@ MODELS: List[str]
 __version__: str
 
 class Error(Exception):
-    """An infeasible constraint or a failed optimiser."""
+    """An infeasible constraint, a constrained optimisation that stalled (rates run towards 0
+    in a degenerate problem), or a failed optimiser."""
 
 class NumericalError(Error):
     """A result that cannot be certified, an unstable system, a value beyond double
