@@ -11,9 +11,9 @@ use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
 use crate::minimise::GRADIENT_TOLERANCE;
-use crate::problem::{respond, transforms, Engine, Objective, Setup, Transform};
+use crate::problem::{refused, respond, transforms, Engine, Objective, Setup, Transform};
 use crate::qcm::qcm_optimum;
-use crate::solve::{refusable, reports, solve};
+use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
 use crate::OptimError;
 
@@ -296,7 +296,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             // the design's response is certified (the constraints were evaluated there), its
             // gradient is not: stationarity cannot be shown, and the design is reported
             // unconverged with an unknown (NaN) gradient norm
-            Err(e) if solved.penalty.is_some() && refusable(&e) => {
+            Err(e) if solved.penalty.is_some() && refused(&e) => {
                 (vec![f64::NAN; x.len()], report.response_at(&x)?)
             }
             Err(e) => return Err(e),

@@ -509,6 +509,23 @@ enum Trial {
 /// one plus the last value evaluated (an augmented objective can grow large).
 const REFUSED_TRIAL: f64 = 1e6;
 
+/// Whether `e` refuses a design as numerically unsound (uncertifiable, overflowing, not
+/// stable to certainty, singular, or a step so long that a rate's transform underflows to
+/// exactly 0) rather than reporting a bad input: the line search steps back from such a trial
+/// point ([`Problem::trial`]), and the constrained driver ends its iteration there.
+pub(crate) fn refused(e: &OptimError) -> bool {
+    matches!(
+        e,
+        OptimError::Response(
+            ResponseError::Inaccurate { .. }
+                | ResponseError::NotFinite { .. }
+                | ResponseError::StabilityUncertain { .. }
+                | ResponseError::Singular
+                | ResponseError::Vehicle(VehicleError::NotPositive { .. }),
+        )
+    )
+}
+
 impl<V: VehicleModel> Problem<'_, V> {
     /// [`Self::value`] for the line search: a trial point far outside the physical range (a
     /// step to a damper of $10^{14}$ N s/m under a loose bound) may be refused by the
@@ -520,18 +537,13 @@ impl<V: VehicleModel> Problem<'_, V> {
         self.last_refused.set(false);
         match result {
             Ok(f) => Ok(Trial::Evaluated(f)),
-            Err(OptimError::Response(
-                ResponseError::Inaccurate { .. }
-                | ResponseError::NotFinite { .. }
-                | ResponseError::StabilityUncertain { .. }
-                | ResponseError::Singular
-                // a step so long that a rate's transform underflows to exactly 0
-                | ResponseError::Vehicle(VehicleError::NotPositive { .. }),
-            )) => {
+            Err(e) if refused(&e) => {
                 // far above the last value evaluated, however large the augmented objective
                 // has grown: the line search must step back
                 self.last_refused.set(true);
-                Ok(Trial::Refused(REFUSED_TRIAL * (1.0 + self.last_value.get())))
+                Ok(Trial::Refused(
+                    REFUSED_TRIAL * (1.0 + self.last_value.get()),
+                ))
             }
             // the typed error travels through argmin (its Error is anyhow's) and is recovered
             // by `minimise`

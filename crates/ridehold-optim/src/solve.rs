@@ -2,7 +2,6 @@
 //! [`crate::optimise`] and [`crate::pareto_front`].
 
 use argmin::core::{TerminationReason, TerminationStatus};
-use ridehold_response::ResponseError;
 use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
@@ -10,7 +9,8 @@ use crate::constraints::{
     Constraint, ConstraintReport, Penalty, ACTIVE, FEASIBILITY, MAX_PENALTY, OUTER_ITERATIONS,
 };
 use crate::minimise::minimise;
-use crate::problem::{Cached, Problem};
+use crate::optimise::on_bound;
+use crate::problem::{parameter_values, refused, Cached, Problem};
 use crate::OptimError;
 
 /// What [`solve`] found.
@@ -79,7 +79,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
             let f = match make(None).value(x) {
                 Ok(f) => f,
                 // a design whose objective cannot be certified is no candidate
-                Err(e) if refusable(&e) => return Ok(()),
+                Err(e) if refused(&e) => return Ok(()),
                 Err(e) => return Err(e),
             };
             if best_feasible.as_ref().is_none_or(|(b, _)| f < *b) {
@@ -94,7 +94,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
             Some(g)
         }
         // a start whose accuracy cannot be certified is no candidate
-        Err(e) if refusable(&e) => None,
+        Err(e) if refused(&e) => None,
         Err(e) => return Err(e),
     };
     let start = x0.clone();
@@ -107,7 +107,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         let m = match minimise(|| make(Some(penalty.clone())), x.clone(), max_iterations) {
             Ok(m) => m,
             // an inner solve that met a design it cannot certify outside its line search
-            Err(e) if refusable(&e) => {
+            Err(e) if refused(&e) => {
                 stalled = Some(e);
                 break;
             }
@@ -119,7 +119,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         let g = match constraints_at(&x) {
             Ok(g) => g,
             // the inner optimum itself cannot be certified: the iteration cannot go on from it
-            Err(e) if refusable(&e) => {
+            Err(e) if refused(&e) => {
                 stalled = Some(e);
                 break;
             }
@@ -155,7 +155,6 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
     if stalled.is_some() || violation > FEASIBILITY {
         if let Some((_, best)) = best_feasible {
             // not a KKT point: its multipliers are unknown, and reported as 0
-            let multipliers = vec![0.0; constraints.len()];
             return Ok(Solved {
                 x: best,
                 iterations,
@@ -165,24 +164,17 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
                         .into(),
                 )),
                 penalty: Some(penalty),
-                multipliers,
+                multipliers: vec![0.0; constraints.len()],
                 kkt: false,
                 at_best: None,
             });
         }
-    }
-    let (g, termination, at_inner, at_best) = match (last, g0) {
-        (Some(last), _) => last,
-        // stalled at the first inner optimum: the start's constraints are the last known
-        (None, Some(g0)) if stalled.is_some() => {
-            (g0, TerminationStatus::NotTerminated, penalty.clone(), None)
-        }
-        _ => {
+        // the last constraints known: the last outer iterate's, else (stalled at the first
+        // inner optimum) the start's
+        let Some(g) = last.as_ref().map(|(g, ..)| g).or(g0.as_ref()) else {
             return Err(stalled.unwrap_or(OptimError::Solver("no outer iteration ran".into())));
-        }
-    };
-    if stalled.is_some() || violation > FEASIBILITY {
-        // the constraint furthest from its limit cannot be met
+        };
+        // the constraint furthest from its limit
         let (worst, _) = g
             .iter()
             .enumerate()
@@ -195,8 +187,7 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
             });
         let c = &constraints[worst];
         let (name, limit, value) = (c.name.clone(), c.limit, (1.0 + g[worst]) * c.limit);
-        // the last design whose constraints are known (the one before an uncertifiable inner
-        // optimum), and the rates that ran towards 0 by the end
+        // the rates that ran towards 0 by the end
         let collapsed = collapsed(&make(None), &start, &x);
         return Err(match (collapsed.is_empty(), stalled) {
             // an uncertifiable design with no rate gone: the refusal itself
@@ -210,6 +201,9 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
             },
         });
     }
+    let Some((g, termination, at_inner, at_best)) = last else {
+        return Err(OptimError::Solver("no outer iteration ran".into()));
+    };
     let complementarity = penalty
         .multipliers
         .iter()
@@ -250,30 +244,21 @@ pub(crate) fn reports(
         .collect()
 }
 
-/// Whether `e` refuses a design as numerically unsound (as [`Problem`]'s line search treats a
-/// trial point), rather than reporting a bad input.
-pub(crate) fn refusable(e: &OptimError) -> bool {
-    matches!(
-        e,
-        OptimError::Response(
-            ResponseError::Inaccurate { .. }
-                | ResponseError::NotFinite { .. }
-                | ResponseError::StabilityUncertain { .. }
-                | ResponseError::Singular
-        )
-    )
-}
-
-/// The varied rates with no lower bound but 0 that fell below $10^{-3}$ of their start between
-/// the designs `from` and `to` (the criterion of [`crate::Optimum::on_bound`] for such a rate).
+/// The varied rates with no lower bound but 0 that ran towards it between the designs `from`
+/// and `to`: those of [`on_bound`] (below $10^{-3}$ of their start) whose transform has no
+/// other bound.
 fn collapsed<V: VehicleModel>(problem: &Problem<'_, V>, from: &[f64], to: &[f64]) -> Vec<String> {
-    problem
-        .names
+    let (ts, names) = (&problem.transforms, &problem.names);
+    let reached: Vec<(String, f64)> = names
         .iter()
-        .zip(&problem.transforms)
-        .zip(from.iter().zip(to))
-        .filter(|((_, t), _)| t.lo == 0.0 && t.hi.is_none())
-        .filter(|((_, t), (&a, &b))| t.parameter(b).0 <= 1e-3 * t.parameter(a).0.abs().max(1.0))
-        .map(|((n, _), _)| n.clone())
+        .cloned()
+        .zip(parameter_values(ts, to))
+        .collect();
+    let on = on_bound(&reached, ts, &parameter_values(ts, from));
+    names
+        .iter()
+        .zip(ts)
+        .filter(|(n, t)| t.lo == 0.0 && t.hi.is_none() && on.contains(n))
+        .map(|(n, _)| n.clone())
         .collect()
 }
