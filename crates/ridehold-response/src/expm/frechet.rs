@@ -157,16 +157,8 @@ impl ExpmWork {
         // the products with M itself by its structure when it has that of a second-order state
         // (found by the prepare)
         let half = self.half;
-        let left = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
-            Some(h) => state_left_any(a, b, c, h),
-            None => matmul_any(a, b, c, n),
-        };
-        let right = |a: &[f64], b: &[f64], c: &mut [f64]| match half {
-            Some(h) => state_right_any(a, b, c, h),
-            None => matmul_any(a, b, c, n),
-        };
-        left(m, g, y);
-        right(g, m, z);
+        product_with_m(Side::Left, half, m, g, y, n);
+        product_with_m(Side::Right, half, g, m, z, n);
         sum2(rp, y, z);
         matmul_any(m2, rp, y, n);
         matmul_any(rp, m2, z, n);
@@ -184,7 +176,7 @@ impl ExpmWork {
         add_lin3(y, z, [b(7), b(5), b(3)], [l6, x, rp]);
         // L_U = G W + M L_W (into u)
         let lu_ = &mut self.u;
-        left(m, y, z);
+        product_with_m(Side::Left, half, m, y, z, n);
         matmul_any(g, &self.w, lu_, n);
         for (l, &v) in lu_.iter_mut().zip(z.iter()) {
             *l += v;
@@ -227,6 +219,28 @@ pub(super) fn state_half(m: &[f64], n: usize) -> Option<usize> {
             (0..h).all(|j| m[i * n + j] == 0.0) && (0..h).all(|j| j == i || m[i * n + h + j] == 0.0)
         });
     structured.then_some(h)
+}
+
+/// Which factor of a product is the structured $M$ (see [`product_with_m`]).
+#[derive(Clone, Copy)]
+enum Side {
+    /// $MX$.
+    Left,
+    /// $XM$.
+    Right,
+}
+
+/// `c` $= ab$ where the structured $M$ is `a` (`Side::Left`) or `b` (`Side::Right`), by its
+/// structure when it has that of a second-order state (`half`), else dense. A function, not a
+/// closure: a closure is compiled apart from the dispatched body that calls it, for the
+/// baseline instruction set, while an `#[inline(always)]` function is compiled into it.
+#[inline(always)]
+fn product_with_m(side: Side, half: Option<usize>, a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    match (side, half) {
+        (Side::Left, Some(h)) => state_left_any(a, b, c, h),
+        (Side::Right, Some(h)) => state_right_any(a, b, c, h),
+        (_, None) => matmul_any(a, b, c, n),
+    }
 }
 
 /// `out` $= x + y$ elementwise.
