@@ -409,7 +409,7 @@ impl ExpmWork {
             self.buf.fill(0.0);
             for (row, &yr) in matrix.chunks_exact(n).zip(&self.y) {
                 for (b, &x) in self.buf.iter_mut().zip(row) {
-                    *b += x * yr;
+                    *b = f64::mul_add(x, yr, *b);
                 }
             }
             std::mem::swap(&mut self.y, &mut self.buf);

@@ -73,7 +73,7 @@ fn lu_factor_fixed<const S: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(
             l[k] = factor;
             if factor != 0.0 {
                 for (r, &pv) in row.iter_mut().zip(&prow) {
-                    *r -= factor * pv;
+                    *r = f64::mul_add(-factor, pv, *r);
                 }
             }
             row[k] = 0.0;
@@ -129,7 +129,7 @@ fn lu_factor_sized(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Res
             row[k] = factor;
             if factor != 0.0 {
                 for (r, p) in row[k + 1..].iter_mut().zip(prow_tail) {
-                    *r -= factor * p;
+                    *r = f64::mul_add(-factor, *p, *r);
                 }
             }
         }
@@ -182,7 +182,7 @@ pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
         for (&aik, bk) in ai.iter().zip(b.chunks_exact(n)) {
             if aik != 0.0 {
                 for (c, b) in ci.iter_mut().zip(bk) {
-                    *c += aik * b;
+                    *c = f64::mul_add(aik, *b, *c);
                 }
             }
         }
@@ -199,7 +199,7 @@ fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
         for k in 0..S {
             let aik = a[i * S + k];
             for j in 0..S {
-                row[j] += aik * b[k * S + j];
+                row[j] = f64::mul_add(aik, b[k * S + j], row[j]);
             }
         }
         ci.copy_from_slice(&row);
@@ -360,7 +360,7 @@ fn lu_solve_columns_sized(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
         let bk = head[k];
         if bk != 0.0 {
             for (x, &l) in tail.iter_mut().zip(&lut[k * n + k + 1..(k + 1) * n]) {
-                *x -= l * bk;
+                *x = f64::mul_add(-l, bk, *x);
             }
         }
     }
@@ -371,7 +371,7 @@ fn lu_solve_columns_sized(lut: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
         tail[0] = bk;
         if bk != 0.0 {
             for (x, &u) in head.iter_mut().zip(&lut[k * n..k * n + k]) {
-                *x -= u * bk;
+                *x = f64::mul_add(-u, bk, *x);
             }
         }
     }
@@ -384,7 +384,7 @@ macro_rules! forward_steps {
         let bk = $x[$k];
         if bk != 0.0 {
             for i in ($k + 1)..$s {
-                $x[i] -= $lut[$k * $s + i] * bk;
+                $x[i] = f64::mul_add(-$lut[$k * $s + i], bk, $x[i]);
             }
         }
     )*};
@@ -398,7 +398,7 @@ macro_rules! backward_steps {
         $x[$k] = bk;
         if bk != 0.0 {
             for i in 0..$k {
-                $x[i] -= $lut[$k * $s + i] * bk;
+                $x[i] = f64::mul_add(-$lut[$k * $s + i], bk, $x[i]);
             }
         }
     )*};
@@ -470,7 +470,7 @@ fn lu_solve_rows_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
             let l = lu[r * n + k];
             if l != 0.0 {
                 for (x, y) in br.iter_mut().zip(&done[k * n..(k + 1) * n]) {
-                    *x -= l * y;
+                    *x = f64::mul_add(-l, *y, *x);
                 }
             }
         }
@@ -482,7 +482,7 @@ fn lu_solve_rows_sized(lu: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
             let u = lu[k * n + j];
             if u != 0.0 {
                 for (x, y) in bk.iter_mut().zip(&tail[(j - k - 1) * n..(j - k) * n]) {
-                    *x -= u * y;
+                    *x = f64::mul_add(-u, *y, *x);
                 }
             }
         }

@@ -6,7 +6,12 @@
 //! the compiler in both copies; Rust never contracts `a * b + c` into a fused multiply-add, nor
 //! reorders a sum, so both copies perform the same roundings in the same order and agree to the
 //! bit (tested on every kernel, `linalg.rs`). Only the width of the vector instructions differs.
-//! No `unsafe` is written here: pulp holds it, behind its runtime check.
+//! The kernels fuse their multiply-adds explicitly (`f64::mul_add`, correctly rounded on every
+//! processor: one instruction in the AVX2 copy, the runtime's `fma` in the baseline one), which
+//! keeps that agreement; code outside a dispatched body does not, since there each `mul_add`
+//! would be a call. A closure is compiled apart, for the baseline: a dispatched body calls
+//! `#[inline(always)]` functions only. No `unsafe` is written here: pulp holds it, behind its
+//! runtime check.
 
 /// Runs `$body`, with the named arguments, compiled for the best instruction set of the
 /// processor (see the module's docs). Everything that `$body` calls must be

@@ -117,7 +117,7 @@ impl ExpmWork {
                     let li = lp[i] * self.dinv[i];
                     if li != 0.0 {
                         for ((gv, &r), &d) in row.iter_mut().zip(rp_).zip(&self.d) {
-                            *gv += li * r * d;
+                            *gv = f64::mul_add(li * r, d, *gv);
                         }
                     }
                 }
@@ -255,7 +255,7 @@ fn sum2(out: &mut [f64], x: &[f64], y: &[f64]) {
 #[inline(always)]
 fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
     for (((o, &a), &b), &d) in out.iter_mut().zip(x[0]).zip(x[1]).zip(x[2]) {
-        *o = c[0] * a + c[1] * b + c[2] * d;
+        *o = f64::mul_add(c[2], d, f64::mul_add(c[1], b, c[0] * a));
     }
 }
 
@@ -263,7 +263,7 @@ fn lin3(out: &mut [f64], c: [f64; 3], x: [&[f64]; 3]) {
 #[inline(always)]
 fn add_lin3(out: &mut [f64], w: &[f64], c: [f64; 3], x: [&[f64]; 3]) {
     for ((((o, &v), &a), &b), &d) in out.iter_mut().zip(w).zip(x[0]).zip(x[1]).zip(x[2]) {
-        *o += v + c[0] * a + c[1] * b + c[2] * d;
+        *o += f64::mul_add(c[2], d, f64::mul_add(c[1], b, f64::mul_add(c[0], a, v)));
     }
 }
 
@@ -319,7 +319,7 @@ fn low_rank_gamma(
             out.fill(0.0);
             for (row, &v) in rt.chunks_exact(n).zip(prev) {
                 for (o, &r) in out.iter_mut().zip(row) {
-                    *o += v * r;
+                    *o = f64::mul_add(v, r, *o);
                 }
             }
         }
@@ -327,7 +327,7 @@ fn low_rank_gamma(
             let ak = &a[(steps - 1 - m) * n..(steps - m) * n];
             for (row, &av) in g.chunks_exact_mut(n).zip(ak) {
                 for (gv, &cv) in row.iter_mut().zip(c.iter()) {
-                    *gv += av * cv;
+                    *gv = f64::mul_add(av, cv, *gv);
                 }
             }
             if m + 1 < steps {
@@ -335,7 +335,7 @@ fn low_rank_gamma(
                 y.fill(0.0);
                 for (row, &cr) in ratio.chunks_exact(n).zip(c.iter()) {
                     for (o, &r) in y.iter_mut().zip(row) {
-                        *o += r * cr;
+                        *o = f64::mul_add(r, cr, *o);
                     }
                 }
                 c.copy_from_slice(y);

@@ -42,7 +42,7 @@ fn state_left(m: &[f64], x: &[f64], c: &mut [f64], w: usize) {
             ci.fill(0.0);
             for (&mik, xk) in m[i * w..(i + 1) * w].iter().zip(x.chunks_exact(w)) {
                 for (o, &v) in ci.iter_mut().zip(xk) {
-                    *o += mik * v;
+                    *o = f64::mul_add(mik, v, *o);
                 }
             }
         }
@@ -66,7 +66,7 @@ fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
             for k in 0..W {
                 let mik = m[i * W + k];
                 for j in 0..W {
-                    row[j] += mik * x[k * W + j];
+                    row[j] = f64::mul_add(mik, x[k * W + j], row[j]);
                 }
             }
         }
@@ -101,11 +101,11 @@ fn state_right(x: &[f64], m: &[f64], c: &mut [f64], w: usize) {
         ci.fill(0.0);
         for (&xik, mk) in xi[h..].iter().zip(m[h * w..].chunks_exact(w)) {
             for (o, &v) in ci.iter_mut().zip(mk) {
-                *o += xik * v;
+                *o = f64::mul_add(xik, v, *o);
             }
         }
         for j in 0..h {
-            ci[h + j] += xi[j] * m[j * w + h + j];
+            ci[h + j] = f64::mul_add(xi[j], m[j * w + h + j], ci[h + j]);
         }
     }
 }
@@ -121,11 +121,11 @@ fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
         for k in h..W {
             let xik = xi[k];
             for j in 0..W {
-                row[j] += xik * m[k * W + j];
+                row[j] = f64::mul_add(xik, m[k * W + j], row[j]);
             }
         }
         for j in 0..h {
-            row[h + j] += xi[j] * m[j * W + h + j];
+            row[h + j] = f64::mul_add(xi[j], m[j * W + h + j], row[h + j]);
         }
         ci.copy_from_slice(&row);
     }
