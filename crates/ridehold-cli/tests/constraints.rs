@@ -304,3 +304,43 @@ fn sweep_csv_flags_degenerate_optima() {
     assert_eq!(column("comfort"), ["true", "true", "true"]);
     assert_eq!(column("road-holding"), ["false", "false", "false"]);
 }
+
+/// A degenerate constrained problem (comfort over all four rates with only the front travel
+/// limited: the rear rates run towards 0) is one line naming the stall and the rates, not
+/// "cannot be met"; when it ends outside the limit after meeting it, the text report says why
+/// the reported design did not converge. The same cases as the library's
+/// `a_stalled_degenerate_problem_is_not_called_infeasible`.
+#[test]
+fn a_stall_and_an_unconverged_optimum_are_said_so() {
+    let pitch = example("table-5-2-pitch");
+    let [v, list] = vary_all();
+    let limited = |limit: &str| {
+        run(&[
+            "optimise",
+            &pitch,
+            "--objective",
+            "comfort",
+            v,
+            list,
+            "--speed",
+            "10",
+            "--constraint",
+            &format!("suspension_deflection.front<={limit}"),
+        ])
+    };
+    fails_with(
+        limited("0.006"),
+        &["--constraint", "stalled", "rear.", "lower bound"],
+    );
+    let out = limited("0.008");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("not converged: Constraints: the iteration ended outside the limits"),
+        "{text}"
+    );
+}
