@@ -405,14 +405,21 @@ impl ExpmWork {
             Some(p) => (1, p),
             None => (1usize << self.s.clamp(0, 4), &self.num[..]),
         };
-        for _ in 0..apps {
-            self.buf.fill(0.0);
-            for (row, &yr) in matrix.chunks_exact(n).zip(&self.y) {
-                for (b, &x) in self.buf.iter_mut().zip(row) {
-                    *b = f64::mul_add(x, yr, *b);
+        match n {
+            8 => transpose_applications::<8>(matrix, &mut self.y, apps),
+            6 => transpose_applications::<6>(matrix, &mut self.y, apps),
+            14 => transpose_applications::<14>(matrix, &mut self.y, apps),
+            _ => {
+                for _ in 0..apps {
+                    self.buf.fill(0.0);
+                    for (row, &yr) in matrix.chunks_exact(n).zip(&self.y) {
+                        for (b, &x) in self.buf.iter_mut().zip(row) {
+                            *b = f64::mul_add(x, yr, *b);
+                        }
+                    }
+                    std::mem::swap(&mut self.y, &mut self.buf);
                 }
             }
-            std::mem::swap(&mut self.y, &mut self.buf);
         }
         if !self.y.iter().all(|x| x.is_finite()) {
             return Err(ResponseError::NotFinite {
@@ -446,6 +453,28 @@ impl ExpmWork {
             }
         }
     }
+}
+
+/// `y` $\leftarrow (M^T)^{\text{apps}}y$ for the row-major $S\times S$ `matrix` $M$ at a size known
+/// at compile time, in registers: each application the sum of $M$'s rows scaled by $y$'s
+/// entries, the same operations in the same order as [`ExpmWork::apply_transpose`]'s loop for
+/// any size.
+#[inline(always)]
+fn transpose_applications<const S: usize>(matrix: &[f64], y: &mut [f64], apps: usize) {
+    let m = &matrix[..S * S];
+    let mut x = [0.0; S];
+    x.copy_from_slice(&y[..S]);
+    for _ in 0..apps {
+        let mut b = [0.0; S];
+        for r in 0..S {
+            let yr = x[r];
+            for j in 0..S {
+                b[j] = f64::mul_add(m[r * S + j], yr, b[j]);
+            }
+        }
+        x = b;
+    }
+    y[..S].copy_from_slice(&x);
 }
 
 /// $\lceil\log_2 x\rceil$ for a finite $x > 1$, from the bits: the exponent of $x$, plus one

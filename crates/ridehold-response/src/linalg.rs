@@ -190,20 +190,56 @@ pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
 }
 
 /// [`matmul_into`] for a size known at compile time: the row loop unrolls into full-width
-/// vector operations (the state sizes of the bundled models and their block matrices).
+/// vector operations (the state sizes of the bundled models and their block matrices), two
+/// rows of $C$ at a time so that each row of $B$ is loaded once for both and the two rows' sums
+/// run side by side (independent $8\times8$ products 36 to 19 ns in a micro-benchmark on this
+/// host, `docs/performance.md`);
+/// every entry is the same sum in the same order as one row at a time, to the bit.
 #[inline(always)]
 fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
-    let (a, b) = (&a[..S * S], &b[..S * S]);
-    for (i, ci) in c[..S * S].chunks_exact_mut(S).enumerate() {
+    let (a, b, c) = (&a[..S * S], &b[..S * S], &mut c[..S * S]);
+    let mut pairs = c.chunks_exact_mut(2 * S);
+    for (p, cp) in (&mut pairs).enumerate() {
+        let (a0, a1) = (&a[2 * p * S..][..S], &a[(2 * p + 1) * S..][..S]);
+        let (r0, r1) = two_rows::<S>(a0, a1, b, 0);
+        cp[..S].copy_from_slice(&r0);
+        cp[S..].copy_from_slice(&r1);
+    }
+    let last = pairs.into_remainder();
+    if !last.is_empty() {
+        // the last row of an odd size
+        let ai = &a[(S - 1) * S..];
         let mut row = [0.0; S];
         for k in 0..S {
-            let aik = a[i * S + k];
+            let aik = ai[k];
             for j in 0..S {
                 row[j] = f64::mul_add(aik, b[k * S + j], row[j]);
             }
         }
-        ci.copy_from_slice(&row);
+        last.copy_from_slice(&row);
     }
+}
+
+/// The rows $\sum_{k\ge k_0}a_{0k}b_k$ and $\sum_{k\ge k_0}a_{1k}b_k$ of two rows `a0`, `a1`
+/// times the rows $b_k$ of the $S\times S$ `b`, each summed from zero in the order of $k$ with
+/// fused multiply-adds (the sums of one row at a time, to the bit).
+#[inline(always)]
+pub(crate) fn two_rows<const S: usize>(
+    a0: &[f64],
+    a1: &[f64],
+    b: &[f64],
+    k0: usize,
+) -> ([f64; S], [f64; S]) {
+    let (mut r0, mut r1) = ([0.0; S], [0.0; S]);
+    for k in k0..S {
+        let (x0, x1) = (a0[k], a1[k]);
+        let bk = &b[k * S..(k + 1) * S];
+        for j in 0..S {
+            r0[j] = f64::mul_add(x0, bk[j], r0[j]);
+            r1[j] = f64::mul_add(x1, bk[j], r1[j]);
+        }
+    }
+    (r0, r1)
 }
 
 /// Whether the symmetric row-major $n\times n$ matrix `a` is positive definite: every pivot
@@ -445,11 +481,59 @@ pub(crate) fn lu_solve_rows_any(lu: &[f64], piv: &[usize], n: usize, b: &mut [f6
     // the sizes of the bundled models' exponentials (the half cars' 8 states, the full car's
     // blocks of 8 and 6 and its 14): constant lengths the compiler unrolls
     match n {
-        8 => lu_solve_rows_sized(lu, piv, 8, b),
-        6 => lu_solve_rows_sized(lu, piv, 6, b),
-        14 => lu_solve_rows_sized(lu, piv, 14, b),
-        4 => lu_solve_rows_sized(lu, piv, 4, b),
+        8 => lu_solve_rows_fixed::<8>(lu, piv, b),
+        6 => lu_solve_rows_fixed::<6>(lu, piv, b),
+        14 => lu_solve_rows_fixed::<14>(lu, piv, b),
+        4 => lu_solve_rows_fixed::<4>(lu, piv, b),
         _ => lu_solve_rows_sized(lu, piv, n, b),
+    }
+}
+
+/// [`lu_solve_rows_sized`] for a size known at compile time, each row of the result summed in
+/// registers and stored once (the same operations in the same order, to the bit).
+#[inline(always)]
+fn lu_solve_rows_fixed<const S: usize>(lu: &[f64], piv: &[usize], b: &mut [f64]) {
+    let (lu, piv, b) = (&lu[..S * S], &piv[..S], &mut b[..S * S]);
+    for (k, &p) in piv.iter().enumerate() {
+        if p != k {
+            for c in 0..S {
+                b.swap(k * S + c, p * S + c);
+            }
+        }
+    }
+    for r in 1..S {
+        let (done, rest) = b.split_at_mut(r * S);
+        let mut x = [0.0; S];
+        x.copy_from_slice(&rest[..S]);
+        for k in 0..r {
+            let l = lu[r * S + k];
+            if l != 0.0 {
+                let y = &done[k * S..(k + 1) * S];
+                for j in 0..S {
+                    x[j] = f64::mul_add(-l, y[j], x[j]);
+                }
+            }
+        }
+        rest[..S].copy_from_slice(&x);
+    }
+    for k in (0..S).rev() {
+        let (head, tail) = b.split_at_mut((k + 1) * S);
+        let mut x = [0.0; S];
+        x.copy_from_slice(&head[k * S..]);
+        for j in (k + 1)..S {
+            let u = lu[k * S + j];
+            if u != 0.0 {
+                let y = &tail[(j - k - 1) * S..(j - k) * S];
+                for c in 0..S {
+                    x[c] = f64::mul_add(-u, y[c], x[c]);
+                }
+            }
+        }
+        let d = lu[k * S + k];
+        for v in x.iter_mut() {
+            *v /= d;
+        }
+        head[k * S..].copy_from_slice(&x);
     }
 }
 

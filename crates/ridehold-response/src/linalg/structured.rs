@@ -4,6 +4,7 @@
 //! skipped terms are exact zeros). The exponential's Padé factor and its adjoint use them.
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
+use super::two_rows;
 use crate::simd::vectorized;
 
 /// [`state_left_any`] dispatched on its own: the exponential's Padé factor (`expm.rs`), and the
@@ -49,28 +50,37 @@ fn state_left(m: &[f64], x: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
-/// [`state_left`] for a size known at compile time, each row summed in registers (the same
-/// sums in the same order).
+/// [`state_left`] for a size known at compile time, the bottom rows two at a time
+/// ([`two_rows`]: the same sums in the same order).
 #[inline(always)]
 fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
     let h = W / 2;
     let (m, x, c) = (&m[..W * W], &x[..W * W], &mut c[..W * W]);
-    for (i, ci) in c.chunks_exact_mut(W).enumerate() {
+    let (top, bottom) = c.split_at_mut(h * W);
+    for (i, ci) in top.chunks_exact_mut(W).enumerate() {
+        let t = m[i * W + h + i];
+        for (o, &v) in ci.iter_mut().zip(&x[(h + i) * W..(h + i + 1) * W]) {
+            *o = t * v;
+        }
+    }
+    let mut pairs = bottom.chunks_exact_mut(2 * W);
+    for (p, cp) in (&mut pairs).enumerate() {
+        let i = h + 2 * p;
+        let (r0, r1) = two_rows::<W>(&m[i * W..][..W], &m[(i + 1) * W..][..W], x, 0);
+        cp[..W].copy_from_slice(&r0);
+        cp[W..].copy_from_slice(&r1);
+    }
+    let last = pairs.into_remainder();
+    if !last.is_empty() {
+        let mi = &m[(W - 1) * W..];
         let mut row = [0.0; W];
-        if i < h {
-            let t = m[i * W + h + i];
+        for k in 0..W {
+            let mik = mi[k];
             for j in 0..W {
-                row[j] = t * x[(h + i) * W + j];
-            }
-        } else {
-            for k in 0..W {
-                let mik = m[i * W + k];
-                for j in 0..W {
-                    row[j] = f64::mul_add(mik, x[k * W + j], row[j]);
-                }
+                row[j] = f64::mul_add(mik, x[k * W + j], row[j]);
             }
         }
-        ci.copy_from_slice(&row);
+        last.copy_from_slice(&row);
     }
 }
 
@@ -110,13 +120,24 @@ fn state_right(x: &[f64], m: &[f64], c: &mut [f64], w: usize) {
     }
 }
 
-/// [`state_right`] for a size known at compile time, each row summed in registers (the same
-/// sums in the same order).
+/// [`state_right`] for a size known at compile time, two rows at a time ([`two_rows`] over the
+/// bottom rows of $M$, then the diagonal of $T$: the same sums in the same order).
 #[inline(always)]
 fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
     let h = W / 2;
     let (m, x, c) = (&m[..W * W], &x[..W * W], &mut c[..W * W]);
-    for (ci, xi) in c.chunks_exact_mut(W).zip(x.chunks_exact(W)) {
+    let mut pairs = c.chunks_exact_mut(2 * W);
+    for (p, cp) in (&mut pairs).enumerate() {
+        let (x0, x1) = (&x[2 * p * W..][..W], &x[(2 * p + 1) * W..][..W]);
+        let (mut r0, mut r1) = two_rows::<W>(x0, x1, m, h);
+        diagonal(x0, m, &mut r0);
+        diagonal(x1, m, &mut r1);
+        cp[..W].copy_from_slice(&r0);
+        cp[W..].copy_from_slice(&r1);
+    }
+    let last = pairs.into_remainder();
+    if !last.is_empty() {
+        let xi = &x[(W - 1) * W..];
         let mut row = [0.0; W];
         for k in h..W {
             let xik = xi[k];
@@ -124,9 +145,17 @@ fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
                 row[j] = f64::mul_add(xik, m[k * W + j], row[j]);
             }
         }
-        for j in 0..h {
-            row[h + j] = f64::mul_add(xi[j], m[j * W + h + j], row[h + j]);
-        }
-        ci.copy_from_slice(&row);
+        diagonal(xi, m, &mut row);
+        last.copy_from_slice(&row);
+    }
+}
+
+/// `row` $\mathrel{+}=$ the terms of $T$'s diagonal in row `xi` of $XM$ (a function, not a
+/// closure: a closure is compiled apart from the dispatched body, for the baseline).
+#[inline(always)]
+fn diagonal<const W: usize>(xi: &[f64], m: &[f64], row: &mut [f64; W]) {
+    let h = W / 2;
+    for j in 0..h {
+        row[h + j] = f64::mul_add(xi[j], m[j * W + h + j], row[h + j]);
     }
 }
