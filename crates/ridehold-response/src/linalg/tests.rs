@@ -268,3 +268,23 @@ fn specialised_row_solves_equal_the_general_one() {
         assert!(same_bits(&x, &y), "n = {n}");
     }
 }
+
+/// The products at every specialised size (two rows at a time, an odd size's last row alone)
+/// against the plain triple loop, each entry summed from zero in the order of $k$ with fused
+/// multiply-adds: the same bits.
+#[test]
+fn products_equal_the_plain_triple_loop() {
+    for n in [4, 5, 6, 7, 8, 14, 16, 28] {
+        let a = mixed(n * n, 200 + n as u64);
+        let b = mixed(n * n, 300 + n as u64);
+        let mut fast = vec![0.0; n * n];
+        matmul_into(&a, &b, &mut fast, n);
+        let plain: Vec<f64> = (0..n * n)
+            .map(|e| {
+                let (i, j) = (e / n, e % n);
+                (0..n).fold(0.0, |acc, k| f64::mul_add(a[i * n + k], b[k * n + j], acc))
+            })
+            .collect();
+        assert!(same_bits(&fast, &plain), "n = {n}");
+    }
+}
