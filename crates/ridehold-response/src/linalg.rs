@@ -211,16 +211,23 @@ fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
     let last = pairs.into_remainder();
     if !last.is_empty() {
         // the last row of an odd size
-        let ai = &a[(S - 1) * S..];
-        let mut row = [0.0; S];
-        for k in 0..S {
-            let aik = ai[k];
-            for j in 0..S {
-                row[j] = f64::mul_add(aik, b[k * S + j], row[j]);
-            }
-        }
-        last.copy_from_slice(&row);
+        last.copy_from_slice(&one_row::<S>(&a[(S - 1) * S..], b, 0));
     }
+}
+
+/// The row $\sum_{k\ge k_0}a_kb_k$ of a row `a` times the rows $b_k$ of the $S\times S$ `b`,
+/// summed from zero in the order of $k$ with fused multiply-adds: the last row of an odd count
+/// left by [`two_rows`], the same sums.
+#[inline(always)]
+pub(crate) fn one_row<const S: usize>(a: &[f64], b: &[f64], k0: usize) -> [f64; S] {
+    let mut row = [0.0; S];
+    for k in k0..S {
+        let ak = a[k];
+        for j in 0..S {
+            row[j] = f64::mul_add(ak, b[k * S + j], row[j]);
+        }
+    }
+    row
 }
 
 /// The rows $\sum_{k\ge k_0}a_{0k}b_k$ and $\sum_{k\ge k_0}a_{1k}b_k$ of two rows `a0`, `a1`

@@ -4,7 +4,7 @@
 //! skipped terms are exact zeros). The exponential's Padé factor and its adjoint use them.
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
-use super::two_rows;
+use super::{one_row, two_rows};
 use crate::simd::vectorized;
 
 /// [`state_left_any`] dispatched on its own: the exponential's Padé factor (`expm.rs`), and the
@@ -72,15 +72,7 @@ fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
     }
     let last = pairs.into_remainder();
     if !last.is_empty() {
-        let mi = &m[(W - 1) * W..];
-        let mut row = [0.0; W];
-        for k in 0..W {
-            let mik = mi[k];
-            for j in 0..W {
-                row[j] = f64::mul_add(mik, x[k * W + j], row[j]);
-            }
-        }
-        last.copy_from_slice(&row);
+        last.copy_from_slice(&one_row::<W>(&m[(W - 1) * W..], x, 0));
     }
 }
 
@@ -126,27 +118,14 @@ fn state_right(x: &[f64], m: &[f64], c: &mut [f64], w: usize) {
 fn state_right_fixed<const W: usize>(x: &[f64], m: &[f64], c: &mut [f64]) {
     let h = W / 2;
     let (m, x, c) = (&m[..W * W], &x[..W * W], &mut c[..W * W]);
-    let mut pairs = c.chunks_exact_mut(2 * W);
-    for (p, cp) in (&mut pairs).enumerate() {
+    // W = 2h rows: whole pairs, no row left over
+    for (p, cp) in c.chunks_exact_mut(2 * W).enumerate() {
         let (x0, x1) = (&x[2 * p * W..][..W], &x[(2 * p + 1) * W..][..W]);
         let (mut r0, mut r1) = two_rows::<W>(x0, x1, m, h);
         diagonal(x0, m, &mut r0);
         diagonal(x1, m, &mut r1);
         cp[..W].copy_from_slice(&r0);
         cp[W..].copy_from_slice(&r1);
-    }
-    let last = pairs.into_remainder();
-    if !last.is_empty() {
-        let xi = &x[(W - 1) * W..];
-        let mut row = [0.0; W];
-        for k in h..W {
-            let xik = xi[k];
-            for j in 0..W {
-                row[j] = f64::mul_add(xik, m[k * W + j], row[j]);
-            }
-        }
-        diagonal(xi, m, &mut row);
-        last.copy_from_slice(&row);
     }
 }
 
