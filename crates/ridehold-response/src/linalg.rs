@@ -200,7 +200,15 @@ pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
 /// every entry is the same sum in the same order as one row at a time, to the bit.
 #[inline(always)]
 fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
-    let (a, b, c) = (&a[..S * S], &b[..S * S], &mut c[..S * S]);
+    rows_times::<S>(&a[..S * S], &b[..S * S], &mut c[..S * S]);
+}
+
+/// `c` $= AB$ for the rows of $A$ in `a` (as many as `c` has) and the $S\times S$ `b`: two
+/// rows at a time ([`two_rows`]), the last of an odd count alone, every entry the same sum.
+#[inline(always)]
+pub(crate) fn rows_times<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
+    // where an odd count's last row starts
+    let start = c.len().saturating_sub(S);
     let mut pairs = c.chunks_exact_mut(2 * S);
     for (p, cp) in (&mut pairs).enumerate() {
         let (a0, a1) = (&a[2 * p * S..][..S], &a[(2 * p + 1) * S..][..S]);
@@ -210,18 +218,17 @@ fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
     }
     let last = pairs.into_remainder();
     if !last.is_empty() {
-        // the last row of an odd size
-        last.copy_from_slice(&one_row::<S>(&a[(S - 1) * S..], b, 0));
+        last.copy_from_slice(&one_row::<S>(&a[start..start + S], b));
     }
 }
 
-/// The row $\sum_{k\ge k_0}a_kb_k$ of a row `a` times the rows $b_k$ of the $S\times S$ `b`,
-/// summed from zero in the order of $k$ with fused multiply-adds: the last row of an odd count
-/// left by [`two_rows`], the same sums.
+/// The row $\sum_ka_kb_k$ of a row `a` times the rows $b_k$ of the $S\times S$ `b`, summed
+/// from zero in the order of $k$ with fused multiply-adds: the last row of an odd count left by
+/// [`two_rows`], the same sums.
 #[inline(always)]
-pub(crate) fn one_row<const S: usize>(a: &[f64], b: &[f64], k0: usize) -> [f64; S] {
+fn one_row<const S: usize>(a: &[f64], b: &[f64]) -> [f64; S] {
     let mut row = [0.0; S];
-    for k in k0..S {
+    for k in 0..S {
         let ak = a[k];
         for j in 0..S {
             row[j] = f64::mul_add(ak, b[k * S + j], row[j]);

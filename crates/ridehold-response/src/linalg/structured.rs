@@ -4,7 +4,7 @@
 //! skipped terms are exact zeros). The exponential's Padé factor and its adjoint use them.
 #![allow(clippy::needless_range_loop)] // index loops over small fixed-size matrices read as the formulas
 
-use super::{one_row, two_rows};
+use super::{rows_times, two_rows};
 use crate::simd::vectorized;
 
 /// [`state_left_any`] dispatched on its own: the exponential's Padé factor (`expm.rs`), and the
@@ -51,7 +51,7 @@ fn state_left(m: &[f64], x: &[f64], c: &mut [f64], w: usize) {
 }
 
 /// [`state_left`] for a size known at compile time, the bottom rows two at a time
-/// ([`two_rows`]: the same sums in the same order).
+/// ([`rows_times`]: the same sums in the same order).
 #[inline(always)]
 fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
     let h = W / 2;
@@ -63,17 +63,7 @@ fn state_left_fixed<const W: usize>(m: &[f64], x: &[f64], c: &mut [f64]) {
             *o = t * v;
         }
     }
-    let mut pairs = bottom.chunks_exact_mut(2 * W);
-    for (p, cp) in (&mut pairs).enumerate() {
-        let i = h + 2 * p;
-        let (r0, r1) = two_rows::<W>(&m[i * W..][..W], &m[(i + 1) * W..][..W], x, 0);
-        cp[..W].copy_from_slice(&r0);
-        cp[W..].copy_from_slice(&r1);
-    }
-    let last = pairs.into_remainder();
-    if !last.is_empty() {
-        last.copy_from_slice(&one_row::<W>(&m[(W - 1) * W..], x, 0));
-    }
+    rows_times::<W>(&m[h * W..], x, bottom);
 }
 
 /// [`state_right_any`] dispatched on its own (the tests compare its two copies).
