@@ -1,5 +1,6 @@
 //! Runs the Table 5.2 road-holding sweep of issue 9's end-to-end measurement (1 to 70 m/s in
-//! steps of 0.1), for profilers (`perf record target/release/examples/pitch_sweep`).
+//! steps of 0.1), for profilers (`perf record target/release/examples/pitch_sweep`);
+//! `pitch_sweep N` runs it N times and reports the fastest (for A/B timings).
 
 use ridehold_optim::studies::speed_sweep;
 use ridehold_optim::Options;
@@ -16,15 +17,21 @@ fn main() {
     )
     .expect("road");
     let speeds: Vec<f64> = (10..=700).map(|i| f64::from(i) / 10.0).collect();
-    let t = std::time::Instant::now();
-    let points =
-        speed_sweep(&car, &road, &Options::new(Index::RoadHolding), &speeds).expect("sweep");
+    let repeats: usize = std::env::args()
+        .nth(1)
+        .map_or(1, |a| a.parse().expect("a number of repeats"));
+    let (mut dt, mut points) = (f64::INFINITY, Vec::new());
+    for _ in 0..repeats.max(1) {
+        let t = std::time::Instant::now();
+        points =
+            speed_sweep(&car, &road, &Options::new(Index::RoadHolding), &speeds).expect("sweep");
+        dt = dt.min(t.elapsed().as_secs_f64());
+    }
     let evaluations: u64 = points.iter().map(|p| p.optimum.evaluations).sum();
-    let dt = t.elapsed().as_secs_f64();
     println!(
-        "{} speeds, {evaluations} evaluations, {:.3} s, {:.1} us per evaluation",
+        "{} speeds, {evaluations} evaluations, {:.2} ms, {:.3} us per evaluation",
         points.len(),
-        dt,
+        dt * 1e3,
         dt * 1e6 / evaluations as f64
     );
 }

@@ -169,14 +169,20 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     options: &Options,
     mut slot: Option<&mut Option<Engines<V>>>,
 ) -> Result<Optimum<V>, OptimError> {
-    let names = match &options.vary {
-        Some(v) => v.clone(),
-        None => default_parameters(vehicle, options.index),
+    // the varied names, borrowed from the options when given (a sweep gives them at every
+    // speed)
+    let default_names;
+    let names: &[String] = match &options.vary {
+        Some(v) => v,
+        None => {
+            default_names = default_parameters(vehicle, options.index);
+            &default_names
+        }
     };
     if names.is_empty() {
         return Err(OptimError::NothingToVary);
     }
-    for n in &names {
+    for n in names {
         if !vehicle.design_parameters().contains(&n.as_str()) {
             return Err(OptimError::NotADesignParameter {
                 name: n.clone(),
@@ -190,8 +196,8 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             return Err(OptimError::BoundOnFixedParameter { name: n.clone() });
         }
     }
-    let transforms = transforms(&names, &options.bounds)?;
-    let qcm_values = qcm_optimum(vehicle, options.index, &names)?;
+    let transforms = transforms(names, &options.bounds)?;
+    let qcm_values = qcm_optimum(vehicle, options.index, names)?;
     let start = match &options.start {
         Some(s) => s.clone(),
         None => qcm_values.clone(),
@@ -228,23 +234,11 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             own,
         }) if optimiser.parameters().iter().eq(names.iter()) => {
             optimiser.set_excitation(vehicle, excitation, weighted)?;
-            let setup = Setup::with_engine(
-                vehicle,
-                excitation,
-                names.clone(),
-                transforms.clone(),
-                optimiser,
-            );
+            let setup = Setup::with_engine(vehicle, excitation, names, &transforms, optimiser);
             (setup, qcm, own)
         }
         _ => {
-            let setup = Setup::new(
-                vehicle,
-                excitation,
-                names.clone(),
-                transforms.clone(),
-                weighted,
-            )?;
+            let setup = Setup::new(vehicle, excitation, names, &transforms, weighted)?;
             (setup, None, None)
         }
     };

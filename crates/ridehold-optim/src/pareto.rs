@@ -90,8 +90,8 @@ pub fn pareto_front<V: VehicleModel>(
     let setup = Setup::new(
         vehicle,
         excitation,
-        names.clone(),
-        transforms.clone(),
+        &names,
+        &transforms,
         comfort == Index::ComfortIso2631,
     )?;
     // each point starts from the last one's design and multipliers: the front is a continuation

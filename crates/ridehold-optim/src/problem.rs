@@ -150,8 +150,8 @@ pub(crate) fn respond<V: VehicleModel>(
 pub(crate) struct Setup<'a, V: VehicleModel> {
     pub(crate) vehicle: &'a V,
     pub(crate) excitation: &'a RoadExcitation,
-    pub(crate) names: Vec<String>,
-    pub(crate) transforms: Vec<Transform>,
+    pub(crate) names: &'a [String],
+    pub(crate) transforms: &'a [Transform],
     evaluator: RefCell<Box<Engine<V>>>,
 }
 
@@ -164,8 +164,8 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     pub(crate) fn new(
         vehicle: &'a V,
         excitation: &'a RoadExcitation,
-        names: Vec<String>,
-        transforms: Vec<Transform>,
+        names: &'a [String],
+        transforms: &'a [Transform],
         weighted: bool,
     ) -> Result<Self, OptimError> {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -180,8 +180,8 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     pub(crate) fn with_engine(
         vehicle: &'a V,
         excitation: &'a RoadExcitation,
-        names: Vec<String>,
-        transforms: Vec<Transform>,
+        names: &'a [String],
+        transforms: &'a [Transform],
         engine: Box<Engine<V>>,
     ) -> Self {
         Setup {
@@ -261,7 +261,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     /// # Errors
     /// The response's.
     pub(crate) fn value_at(&self, x: &[f64], index: Index) -> Result<f64, OptimError> {
-        let values = parameter_values(&self.transforms, x);
+        let values = parameter_values(self.transforms, x);
         let r = self.evaluator.borrow_mut().response(&values)?;
         Measure::Index(index)
             .of(&r)
@@ -285,8 +285,8 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             vehicle: self.vehicle,
             excitation: self.excitation,
             objective,
-            names: self.names.clone(),
-            transforms: self.transforms.clone(),
+            names: self.names,
+            transforms: self.transforms,
             scale,
             penalty,
             cache: RefCell::new(None),
@@ -307,8 +307,10 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     pub(crate) vehicle: &'a V,
     pub(crate) excitation: &'a RoadExcitation,
     pub(crate) objective: Objective,
-    pub(crate) names: Vec<String>,
-    pub(crate) transforms: Vec<Transform>,
+    /// The varied parameters and their transforms, the [`Setup`]'s (borrowed: a speed sweep
+    /// builds two problems at every speed).
+    pub(crate) names: &'a [String],
+    pub(crate) transforms: &'a [Transform],
     pub(crate) scale: f64,
     /// The augmented Lagrangian's constraint terms, if constrained.
     pub(crate) penalty: Option<Penalty>,
@@ -356,7 +358,7 @@ pub(crate) fn vehicle_at<V: VehicleModel>(
 
 impl<V: VehicleModel> Problem<'_, V> {
     pub(crate) fn vehicle_at(&self, x: &[f64]) -> Result<(V, Vec<f64>), OptimError> {
-        vehicle_at(self.vehicle, &self.names, &self.transforms, x)
+        vehicle_at(self.vehicle, self.names, self.transforms, x)
     }
 
     /// Every measure at `x`, for the constraints of the augmented Lagrangian: by the engine on
@@ -367,7 +369,7 @@ impl<V: VehicleModel> Problem<'_, V> {
     /// The vehicle's and the response's.
     pub(crate) fn response_at(&self, x: &[f64]) -> Result<RideResponse, OptimError> {
         if let Engine::SecondOrder(e) = &mut **self.evaluator.borrow_mut() {
-            let values = parameter_values(&self.transforms, x);
+            let values = parameter_values(self.transforms, x);
             return Ok(e.response(&values)?);
         }
         let (v, _) = self.vehicle_at(x)?;

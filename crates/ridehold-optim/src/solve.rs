@@ -248,7 +248,7 @@ pub(crate) fn reports(
 /// and `to`: those of [`on_bound`] (below $10^{-3}$ of their start) whose transform has no
 /// other bound.
 fn collapsed<V: VehicleModel>(problem: &Problem<'_, V>, from: &[f64], to: &[f64]) -> Vec<String> {
-    let (ts, names) = (&problem.transforms, &problem.names);
+    let (ts, names) = (problem.transforms, problem.names);
     let reached: Vec<(String, f64)> = names
         .iter()
         .cloned()

@@ -58,8 +58,13 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
         let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?
             .with_shape(excitation.shape());
         let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine))?;
-        opts.start = Some(optimum.parameters.iter().map(|(_, v)| *v).collect());
-        opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
+        // the next speed starts from this optimum, varying the same parameters (named once)
+        let start = opts.start.get_or_insert_with(Vec::new);
+        start.clear();
+        start.extend(optimum.parameters.iter().map(|(_, v)| *v));
+        if opts.vary.is_none() {
+            opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
+        }
         out.push(SweepPoint { speed, optimum });
         progress();
     }

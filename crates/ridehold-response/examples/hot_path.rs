@@ -1,5 +1,6 @@
 //! Runs the default evaluation and the prepared evaluator of the Table 5.2 pitch car in a loop, for profilers
-//! (`perf record --call-graph dwarf target/release/examples/hot_path`).
+//! (`perf record --call-graph dwarf target/release/examples/hot_path`; `hot_path gradient` runs the
+//! gradient alone).
 
 use ridehold_response::{evaluate, Correlation, Evaluator, Index, Measure, RoadExcitation};
 use ridehold_road::{Iso8608Class, Road};
@@ -15,7 +16,8 @@ fn main() {
     .expect("valid road");
     let n = 300_000;
     // `hot_path prepared` profiles the prepared evaluator alone.
-    let only_prepared = std::env::args().any(|a| a == "prepared" || a == "value");
+    let only_prepared =
+        std::env::args().any(|a| a == "prepared" || a == "value" || a == "gradient");
     let t = std::time::Instant::now();
     let mut s = 0.0;
     for _ in 0..if only_prepared { 0 } else { n } {
@@ -55,6 +57,22 @@ fn main() {
     }
     let holding = [(Measure::Index(Index::RoadHolding), 1.0)];
     let mut gradient = vec![0.0; names.len()];
+    // `hot_path gradient` profiles the gradient alone, again and again at one evaluated point.
+    if std::env::args().any(|a| a == "gradient") {
+        prepared.evaluate(&values).expect("stable");
+        let t = std::time::Instant::now();
+        let mut s = 0.0;
+        for _ in 0..n {
+            s += prepared
+                .gradient_into(std::hint::black_box(&holding), &mut gradient)
+                .expect("differentiable");
+        }
+        println!(
+            "prepared gradient alone: {:.3} us per gradient ({s:.1})",
+            t.elapsed().as_secs_f64() * 1e6 / n as f64
+        );
+        return;
+    }
     let t = std::time::Instant::now();
     let mut s = 0.0;
     for i in 0..n {
