@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
 use crate::minimise::GRADIENT_TOLERANCE;
-use crate::problem::{refused, respond, transforms, Engine, Objective, Setup, Transform};
+use crate::problem::{refused, respond, transforms, Engine, Kept, Objective, Setup, Transform};
 use crate::qcm::qcm_optimum;
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
@@ -153,6 +153,8 @@ pub(crate) struct Engines<V: VehicleModel> {
     optimiser: Box<Engine<V>>,
     qcm: Option<Box<Engine<V>>>,
     own: Option<Box<Engine<V>>>,
+    /// The evaluations' buffers.
+    kept: Kept,
 }
 
 /// [`optimise`] with the engines in `slot` when it holds them prepared for `vehicle` over the
@@ -232,9 +234,11 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             mut optimiser,
             qcm,
             own,
+            kept,
         }) if optimiser.parameters().iter().eq(names.iter()) => {
             optimiser.set_excitation(vehicle, excitation, weighted)?;
-            let setup = Setup::with_engine(vehicle, excitation, names, &transforms, optimiser);
+            let setup =
+                Setup::with_engine(vehicle, excitation, names, &transforms, optimiser, kept);
             (setup, qcm, own)
         }
         _ => {
@@ -256,7 +260,13 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             setup.respond_at(values, options.index)
         }
     };
-    let j_qcm = options.index.of(&fixed(&mut qcm_engine, &qcm_clamped)?);
+    let j_qcm = if sweeping {
+        setup.respond_fixed_index(&mut qcm_engine, &qcm_clamped, options.index)?
+    } else {
+        options
+            .index
+            .of(&setup.respond_at(&qcm_clamped, options.index)?)
+    };
 
     let counter = Cell::new(0);
     let objective = Objective::Index(options.index);
@@ -335,11 +345,17 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         None
     };
     drop(report);
+    let constraints = reports(&options.constraints, &solved.multipliers, &best_response);
+    let design = DesignSummary::new(&best, &best_response);
     if let Some(slot) = slot {
+        // the optimum's response, done with: the next speed's evaluations assemble into it
+        setup.keep(best_response);
+        let (optimiser, kept) = setup.into_engine();
         *slot = Some(Engines {
-            optimiser: setup.into_engine(),
+            optimiser,
             qcm: qcm_engine,
             own: own_engine,
+            kept,
         });
     }
     Ok(Optimum {
@@ -354,8 +370,8 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         termination: format!("{termination}"),
         on_bound,
         degenerate,
-        constraints: reports(&options.constraints, &solved.multipliers, &best_response),
-        design: DesignSummary::new(&best, &best_response),
+        constraints,
+        design,
         initial,
         qcm: QcmBaseline {
             parameters: names.iter().cloned().zip(qcm_values).collect(),

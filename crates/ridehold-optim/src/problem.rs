@@ -153,6 +153,25 @@ pub(crate) struct Setup<'a, V: VehicleModel> {
     pub(crate) names: &'a [String],
     pub(crate) transforms: &'a [Transform],
     evaluator: RefCell<Box<Engine<V>>>,
+    /// The buffers of the problems' evaluations, shared by the problems (which run one at a
+    /// time) and moved from speed to speed with the engine.
+    buffers: RefCell<Buffers>,
+    /// The parameter values and the response of the values without gradient.
+    fixed: RefCell<(Vec<f64>, Option<RideResponse>)>,
+    /// A response for the next problem's evaluations to assemble in place ([`Self::keep`]).
+    spare: RefCell<Option<RideResponse>>,
+}
+
+/// The buffers an optimisation's evaluations write in place: the problems' ([`Buffers`]),
+/// and a response with its parameter values for the values without gradient
+/// ([`Setup::value_at`], [`Setup::respond_fixed_index`]). A speed sweep moves them from speed to
+/// speed with its engines, so that no speed allocates them again.
+#[derive(Debug, Default)]
+pub(crate) struct Kept {
+    buffers: Buffers,
+    values: Vec<f64>,
+    response: Option<RideResponse>,
+    spare: Option<RideResponse>,
 }
 
 impl<'a, V: VehicleModel> Setup<'a, V> {
@@ -171,18 +190,25 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let evaluator = Box::new(Engine::new(vehicle, excitation, &refs, weighted)?);
         Ok(Self::with_engine(
-            vehicle, excitation, names, transforms, evaluator,
+            vehicle,
+            excitation,
+            names,
+            transforms,
+            evaluator,
+            Kept::default(),
         ))
     }
 
     /// As [`Self::new`] with an engine already prepared for `vehicle` on `excitation` over
-    /// `names` (a speed sweep moves one engine from speed to speed).
+    /// `names` and the buffers `kept` of an earlier optimisation (a speed sweep moves both from
+    /// speed to speed).
     pub(crate) fn with_engine(
         vehicle: &'a V,
         excitation: &'a RoadExcitation,
         names: &'a [String],
         transforms: &'a [Transform],
         engine: Box<Engine<V>>,
+        kept: Kept,
     ) -> Self {
         Setup {
             vehicle,
@@ -190,6 +216,9 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             names,
             transforms,
             evaluator: RefCell::new(engine),
+            buffers: RefCell::new(kept.buffers),
+            fixed: RefCell::new((kept.values, kept.response)),
+            spare: RefCell::new(kept.spare),
         }
     }
 
@@ -198,9 +227,21 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
         matches!(**self.evaluator.borrow(), Engine::SecondOrder(_))
     }
 
-    /// The engine, for the next optimisation.
-    pub(crate) fn into_engine(self) -> Box<Engine<V>> {
-        self.evaluator.into_inner()
+    /// The engine and the buffers, for the next optimisation.
+    pub(crate) fn into_engine(self) -> (Box<Engine<V>>, Kept) {
+        let (values, response) = self.fixed.into_inner();
+        let kept = Kept {
+            buffers: self.buffers.into_inner(),
+            values,
+            response,
+            spare: self.spare.into_inner(),
+        };
+        (self.evaluator.into_inner(), kept)
+    }
+
+    /// Keeps `response` (done with) for the next problem's evaluations to assemble in place.
+    pub(crate) fn keep(&self, response: RideResponse) {
+        *self.spare.borrow_mut() = Some(response);
     }
 
     /// The response at the fixed parameter `values` of a report (the QCM design, the
@@ -218,17 +259,51 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
         values: &[f64],
         index: Index,
     ) -> Result<RideResponse, OptimError> {
-        if index == Index::ComfortIso2631 || !self.is_second_order() {
-            return self.respond_at(values, index);
+        match self.fixed_engine(slot, index)? {
+            Some(engine) => Ok(engine.response(values)?),
+            None => self.respond_at(values, index),
         }
-        let engine = match slot {
+    }
+
+    /// `index` of [`Self::respond_fixed`]'s response, assembled in place (the same bits).
+    ///
+    /// # Errors
+    /// As [`Self::respond_at`].
+    pub(crate) fn respond_fixed_index(
+        &self,
+        slot: &mut Option<Box<Engine<V>>>,
+        values: &[f64],
+        index: Index,
+    ) -> Result<f64, OptimError> {
+        match self.fixed_engine(slot, index)? {
+            Some(engine) => {
+                let kept = &mut self.fixed.borrow_mut().1;
+                index_of(engine, values, index, kept)
+            }
+            None => Ok(index.of(&self.respond_at(values, index)?)),
+        }
+    }
+
+    /// The engine in `slot` for a fixed design of [`Self::respond_fixed`], moved to this
+    /// setup's road or copied from this setup's; `None` off the second-order path.
+    ///
+    /// # Errors
+    /// [`Engine::set_excitation`]'s.
+    fn fixed_engine<'s>(
+        &self,
+        slot: &'s mut Option<Box<Engine<V>>>,
+        index: Index,
+    ) -> Result<Option<&'s mut Box<Engine<V>>>, OptimError> {
+        if index == Index::ComfortIso2631 || !self.is_second_order() {
+            return Ok(None);
+        }
+        Ok(Some(match slot {
             Some(engine) => {
                 engine.set_excitation(self.vehicle, self.excitation, false)?;
                 engine
             }
             None => slot.insert(self.evaluator.borrow().clone()),
-        };
-        Ok(engine.response(values)?)
+        }))
     }
 
     /// The response at the parameter `values` (in the order of the names), for the reports:
@@ -261,15 +336,15 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
     /// # Errors
     /// The response's.
     pub(crate) fn value_at(&self, x: &[f64], index: Index) -> Result<f64, OptimError> {
-        let values = parameter_values(self.transforms, x);
-        let r = self.evaluator.borrow_mut().response(&values)?;
-        Measure::Index(index)
-            .of(&r)
-            .ok_or(OptimError::Response(ResponseError::OutOfRange {
-                item: "wheel",
-                index: 0,
-                count: r.wheels.len(),
-            }))
+        let (values, kept) = &mut *self.fixed.borrow_mut();
+        values.clear();
+        values.extend(
+            self.transforms
+                .iter()
+                .zip(x)
+                .map(|(t, &xi)| t.parameter(xi).0),
+        );
+        index_of(&mut self.evaluator.borrow_mut(), values, index, kept)
     }
 
     /// The problem of `objective` scaled by `scale`, with the constraint terms `penalty`,
@@ -290,10 +365,12 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             scale,
             penalty,
             cache: RefCell::new(None),
-            response: RefCell::new(None),
+            // a response of an earlier problem, overwritten in place by the first evaluation
+            // (`cache` says whether `response` is that of a point)
+            response: RefCell::new(self.spare.borrow_mut().take()),
             last_refused: Cell::new(false),
             last_value: Cell::new(1.0),
-            buffers: RefCell::new(Buffers::default()),
+            buffers: &self.buffers,
             evaluations,
             evaluator: &self.evaluator,
         }
@@ -322,8 +399,8 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     /// $|f|$ of the last successful evaluation (1 before the first): the scale of a refused
     /// trial's value.
     pub(crate) last_value: Cell<f64>,
-    /// The buffers of an evaluation.
-    pub(crate) buffers: RefCell<Buffers>,
+    /// The buffers of an evaluation, the [`Setup`]'s.
+    pub(crate) buffers: &'a RefCell<Buffers>,
     pub(crate) evaluations: &'a Cell<u64>,
     /// The prepared engine, shared by every problem of the optimisation: every value and
     /// gradient.
@@ -337,6 +414,33 @@ pub(crate) fn parameter_values(transforms: &[Transform], x: &[f64]) -> Vec<f64> 
         .zip(x)
         .map(|(t, &xi)| t.parameter(xi).0)
         .collect()
+}
+
+/// `index` of `engine`'s response at `values`, assembled into `kept` in place once it holds a
+/// response (the same bits as a new one).
+///
+/// # Errors
+/// The response's; [`ResponseError::OutOfRange`] for a model without wheels.
+fn index_of<V: VehicleModel>(
+    engine: &mut Engine<V>,
+    values: &[f64],
+    index: Index,
+    kept: &mut Option<RideResponse>,
+) -> Result<f64, OptimError> {
+    let r = match kept {
+        Some(r) => {
+            engine.response_into(values, r)?;
+            r
+        }
+        None => kept.insert(engine.response(values)?),
+    };
+    Measure::Index(index)
+        .of(r)
+        .ok_or(OptimError::Response(ResponseError::OutOfRange {
+            item: "wheel",
+            index: 0,
+            count: r.wheels.len(),
+        }))
 }
 
 /// The vehicle at transformed parameters `x`, and $d\theta/dx$.
