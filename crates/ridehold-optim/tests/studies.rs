@@ -56,7 +56,7 @@ fn grids_match_pointwise_evaluation() {
 
 /// The speed sweep moves one prepared engine from speed to speed; its optima are, to the bit,
 /// those of `optimise` at each speed with the same warm start (an engine prepared afresh on each
-/// road), on the pitch car (road holding) and the full car (comfort).
+/// road), on the pitch car (road holding and ISO 2631-1 comfort) and the full car (comfort).
 #[test]
 fn a_sweep_is_optimise_at_each_speed() {
     use ridehold_optim::studies::speed_sweep;
@@ -85,6 +85,12 @@ fn a_sweep_is_optimise_at_each_speed() {
         Index::RoadHolding,
     );
     check(&FullCar::example(), Index::Comfort);
+    // the composed engine (ISO 2631-1 weighting filters), whose report responses come from the
+    // general path and are then reused by the next speed's evaluations in place
+    check(
+        &thesis::table_5_2_road_holding().unwrap(),
+        Index::ComfortIso2631,
+    );
 }
 
 /// A sweep that does not report the vehicle's own design (`Options::report_initial`, what
