@@ -29,6 +29,7 @@
 
 mod constraints;
 mod error;
+mod lbfgs;
 mod minimise;
 mod optimise;
 mod pareto;

@@ -1,9 +1,8 @@
-//! argmin's L-BFGS on a [`Problem`]: the tolerances, the restarts after a failed line search,
-//! and the typed errors out of argmin.
+//! argmin's L-BFGS on a [`Problem`] (run by [`Lbfgs`], which gives argmin's iterates to the bit
+//! without its per-iteration line-search executor: `lbfgs.rs`): the tolerances, the restarts
+//! after a failed line search, and the typed errors out of argmin.
 
 use argmin::core::{Error as ArgminError, Executor, State, TerminationReason, TerminationStatus};
-use argmin::solver::linesearch::MoreThuenteLineSearch;
-use argmin::solver::quasinewton::LBFGS;
 use argmin_math::{
     ArgminAdd, ArgminDot, ArgminL1Norm, ArgminL2Norm, ArgminMinMax, ArgminMul, ArgminSignum,
     ArgminSub, ArgminZeroLike,
@@ -11,6 +10,7 @@ use argmin_math::{
 use ridehold_response::RideResponse;
 use ridehold_vehicle::VehicleModel;
 
+use crate::lbfgs::Lbfgs;
 use crate::point::{Coordinates, Point, CAPACITY};
 use crate::problem::{Boxed, Cached, Problem};
 use crate::OptimError;
@@ -20,7 +20,7 @@ use crate::OptimError;
 /// depends on the kernels' summation order) and below any change that moves the optimum in its
 /// seventh significant digit. A tolerance at the noise level makes the line search hunt in the
 /// noise: 37 evaluations instead of 15 for the Table 5.2 optimum.
-const COST_TOLERANCE: f64 = 1e-13;
+pub(crate) const COST_TOLERANCE: f64 = 1e-13;
 
 /// Stop when the gradient of $J/J_0$ in the transformed parameters is below this. A step that
 /// lowers $J/J_0$ by its rounding noise $\varepsilon_f \approx 10^{-15}$ needs a gradient of at
@@ -70,7 +70,7 @@ fn unrefused(termination: TerminationStatus, last_refused: bool) -> TerminationS
 /// How often an L-BFGS run that stopped in its line search restarts (see [`minimise`]).
 const RESTARTS: usize = 3;
 
-/// argmin's L-BFGS (memory 8, More-Thuente line search) on the problem that `make` builds, from
+/// argmin's L-BFGS (memory 8, More-Thuente line search, by [`Lbfgs`]) on the problem that `make` builds, from
 /// `x0`: the best point, the number of iterations and why it stopped.
 ///
 /// A run whose line search fails ("search direction must be a descent direction": a curvature
@@ -120,11 +120,7 @@ where
     let mut iterations = 0;
     let mut last_cost = f64::INFINITY;
     for restart in 0..=RESTARTS {
-        let solver = LBFGS::new(MoreThuenteLineSearch::new(), 8)
-            .with_tolerance_grad(GRADIENT_TOLERANCE)
-            .map_err(|e| OptimError::Solver(e.to_string()))?
-            .with_tolerance_cost(COST_TOLERANCE)
-            .map_err(|e| OptimError::Solver(e.to_string()))?;
+        let solver = Lbfgs::new(GRADIENT_TOLERANCE, COST_TOLERANCE);
         let budget = max_iterations.saturating_sub(iterations);
         let start = P::from_slice(&x);
         let mut result = Executor::new(Boxed::<V, P>::new(make()), solver)

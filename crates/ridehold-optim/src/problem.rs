@@ -406,9 +406,9 @@ impl<V: VehicleModel> Problem<'_, V> {
 }
 
 /// argmin's problem: a [`Problem`] behind a pointer, with `P` (a [`Point`](crate::point::Point) or a `Vec<f64>`)
-/// argmin's parameter and gradient type. argmin moves its problem by value at every iteration
-/// (into the line search's executor and back), and a [`Problem`] with its buffers is hundreds of
-/// bytes.
+/// argmin's parameter and gradient type. argmin's executor and its result move the problem by
+/// value, and a [`Problem`] with its buffers is hundreds of bytes (argmin's own `LBFGS` moved it
+/// into a line-search executor and back at every iteration; [`crate::lbfgs::Lbfgs`] does not).
 pub(crate) struct Boxed<'a, V: VehicleModel, P>(
     pub(crate) Box<Problem<'a, V>>,
     pub(crate) PhantomData<P>,
