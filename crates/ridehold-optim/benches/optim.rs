@@ -80,7 +80,9 @@ fn bench(c: &mut Criterion) {
         "rear.damping",
     ];
     let mut g = c.benchmark_group("optimiser");
-    // argmin's own cost per evaluation, the floor under the sweep's cost per evaluation
+    // argmin's own LBFGS and its cost per evaluation on Vec<f64> (the library runs the same
+    // iterates by `Lbfgs` on stack vectors, without argmin's per-iteration line-search
+    // executor: `src/lbfgs.rs`), for comparison across sessions
     eprintln!(
         "argmin L-BFGS alone: {} cost evaluations per run",
         argmin_alone()
