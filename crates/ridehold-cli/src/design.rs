@@ -1,7 +1,7 @@
 //! `ridehold optimise | sweep | grid`: argument parsing and printing around `ridehold-optim`.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use ridehold_optim::studies::{grid_with_progress, speed_sweep_with_progress};
+use ridehold_optim::studies::{grid_with_progress, speed_sweep_each, speed_sweep_with_progress};
 use ridehold_optim::{optimise, pareto_front, Bounds, DesignSummary, OptimError, Options};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
@@ -206,37 +206,36 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
     opts.report_initial = a.json;
     let bar = progress_bar(speeds.len() as u64, "speeds");
     let tick = || bar.inc(1);
-    let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)
-        .map_err(optim_message_for(&s.vehicle))?;
-    bar.finish_and_clear();
     if a.json {
+        let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)
+            .map_err(optim_message_for(&s.vehicle))?;
+        bar.finish_and_clear();
         return to_json(&sweep_json(&points));
     }
-    let names: Vec<&str> = points[0]
-        .optimum
-        .parameters
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    let wheel_columns = |d: &DesignSummary| -> Vec<String> {
-        d.wheels
-            .iter()
-            .flat_map(|w| {
-                [
-                    format!("suspension_deflection.{}", w.wheel),
-                    format!("tyre_load_ratio.{}", w.wheel),
-                ]
-            })
-            .collect()
-    };
-    let mut out = format!(
-        "speed,j,{},qcm_j,qcm_penalty,converged,degenerate,j1,j2,{}\n",
-        names.join(","),
-        wheel_columns(&points[0].optimum.design).join(",")
-    );
-    for p in &points {
+    // the CSV row by row as the sweep goes: its points are not kept
+    let mut out = String::new();
+    speed_sweep_each(&s.vehicle, &ex, &opts, &speeds, |p| {
         use std::fmt::Write;
         let o = &p.optimum;
+        if out.is_empty() {
+            let names: Vec<&str> = o.parameters.iter().map(|(n, _)| n.as_str()).collect();
+            let wheels: Vec<String> = o
+                .design
+                .wheels
+                .iter()
+                .flat_map(|w| {
+                    [
+                        format!("suspension_deflection.{}", w.wheel),
+                        format!("tyre_load_ratio.{}", w.wheel),
+                    ]
+                })
+                .collect();
+            out = format!(
+                "speed,j,{},qcm_j,qcm_penalty,converged,degenerate,j1,j2,{}\n",
+                names.join(","),
+                wheels.join(",")
+            );
+        }
         // writing to a String cannot fail
         let _ = write!(out, "{},{}", p.speed, o.j);
         for (_, v) in &o.parameters {
@@ -252,7 +251,11 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
         );
         write_summary_csv(&mut out, &o.design);
         out.push('\n');
-    }
+        tick();
+        Ok::<(), OptimError>(())
+    })
+    .map_err(optim_message_for(&s.vehicle))?;
+    bar.finish_and_clear();
     out.pop();
     Ok(out)
 }

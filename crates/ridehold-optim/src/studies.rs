@@ -51,11 +51,35 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SweepPoint<V>>, OptimError> {
     let mut out: Vec<SweepPoint<V>> = Vec::with_capacity(speeds.len());
+    speed_sweep_each(vehicle, excitation, options, speeds, |point| {
+        out.push(point);
+        progress();
+        Ok::<(), OptimError>(())
+    })?;
+    Ok(out)
+}
+
+/// [`speed_sweep`] handing each point to `each` as soon as it is found, in the order of
+/// `speeds`, instead of collecting them: the memory of a sweep does not grow with its number
+/// of speeds, and a caller can write each point out as it comes (the CLI's CSV does). The same
+/// points, to the bit, as [`speed_sweep`].
+///
+/// # Errors
+/// The first error of an optimisation (as [`crate::optimise`]'s, converted into `E`) or of
+/// `each`, which ends the sweep.
+pub fn speed_sweep_each<V: VehicleModel, E: From<OptimError>>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    speeds: &[f64],
+    mut each: impl FnMut(SweepPoint<V>) -> Result<(), E>,
+) -> Result<(), E> {
     let mut opts = options.clone();
     // one engine, prepared at the first speed and moved to each next one
     let mut engine = None;
     for &speed in speeds {
-        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())?
+        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())
+            .map_err(OptimError::from)?
             .with_shape(excitation.shape());
         let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine))?;
         // the next speed starts from this optimum, varying the same parameters (named once)
@@ -65,10 +89,9 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
         if opts.vary.is_none() {
             opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
         }
-        out.push(SweepPoint { speed, optimum });
-        progress();
+        each(SweepPoint { speed, optimum })?;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// $J$ over the grid `xs` x `ys` of two named parameters, in parallel (rayon); row-major in `ys`

@@ -93,6 +93,62 @@ fn a_sweep_is_optimise_at_each_speed() {
     );
 }
 
+/// `speed_sweep_each` hands the points over in the order of the speeds, each as `speed_sweep`
+/// finds it (to the bit); the first error of the callback ends the sweep there (no later speed
+/// is optimised), and an optimisation's error comes out converted into the caller's type.
+#[test]
+fn a_streamed_sweep_is_the_sweep_and_stops_at_the_first_error() {
+    use ridehold_optim::studies::{speed_sweep, speed_sweep_each};
+    use ridehold_optim::Options;
+    #[derive(Debug)]
+    enum Stop {
+        Optim(OptimError),
+        Enough,
+    }
+    impl From<OptimError> for Stop {
+        fn from(e: OptimError) -> Self {
+            Stop::Optim(e)
+        }
+    }
+    let car = thesis::table_5_2_road_holding().unwrap();
+    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let options = Options::new(Index::RoadHolding);
+    let speeds = [5.0, 10.0, 15.0, 20.0];
+    let swept = speed_sweep(&car, &ex, &options, &speeds).unwrap();
+    let mut seen = Vec::new();
+    let stopped = speed_sweep_each(&car, &ex, &options, &speeds, |p| {
+        seen.push(format!("{} {:?}", p.speed, p.optimum));
+        if seen.len() == 2 {
+            Err(Stop::Enough)
+        } else {
+            Ok(())
+        }
+    });
+    assert!(matches!(stopped, Err(Stop::Enough)), "{stopped:?}");
+    let expected: Vec<String> = swept[..2]
+        .iter()
+        .map(|p| format!("{} {:?}", p.speed, p.optimum))
+        .collect();
+    assert_eq!(seen, expected);
+    let unknown = Options {
+        vary: Some(vec!["front.nothing".into()]),
+        ..options
+    };
+    let mut calls = 0;
+    let failed = speed_sweep_each(&car, &ex, &unknown, &speeds, |_| {
+        calls += 1;
+        Ok::<(), Stop>(())
+    });
+    assert!(
+        matches!(
+            failed,
+            Err(Stop::Optim(OptimError::NotADesignParameter { .. }))
+        ),
+        "{failed:?}"
+    );
+    assert_eq!(calls, 0);
+}
+
 /// A sweep that does not report the vehicle's own design (`Options::report_initial`, what
 /// `ridehold sweep` does for its CSV, which has no column for it) finds the same optima, to
 /// the bit, with the same QCM baseline, and reports no own design; by default every point
