@@ -5,9 +5,9 @@
 //! executor for its line search at every iteration: a new state, a shared interrupt flag and a
 //! map of call counts on the heap, a copy of the line search, the counts merged back; and it
 //! allocates its two-loop coefficients ($\alpha_i$, $\rho_i$) and a key-value map of $\gamma$
-//! that nobody observes. That bookkeeping is about 0.4 µs an iteration, against some 4 µs for a
-//! pitch car's value and gradient (`docs/performance.md`). [`Lbfgs`] does the same arithmetic in
-//! the same order on the same types:
+//! that nobody observes. That bookkeeping was about 0.3 µs an iteration, against some 4 µs for
+//! a pitch car's value and gradient: 4 % of a speed sweep (`docs/performance.md`). [`Lbfgs`]
+//! does the same arithmetic in the same order on the same types:
 //! - the direction by the two-loop recursion with memory [`MEMORY`] and $\gamma_k =
 //!   s_k^Ty_k/y_k^Ty_k$;
 //! - argmin's [`MoreThuenteLineSearch`] with its default settings, driven by the loop of
@@ -17,8 +17,9 @@
 //! - argmin's stopping rules (gradient norm, cost change) and its line-search failure, a
 //!   `SolverExit` whose message starts "Line search terminated with".
 //!
-//! So it gives argmin's iterates to the bit: the tests below hold it to argmin's `LBFGS` on test
-//! functions, and on the thesis's pitch car through [`crate::minimise`].
+//! So it gives argmin's iterates to the bit: the tests (`lbfgs/tests.rs`) hold it to argmin's
+//! `LBFGS` on test functions and on the problems that [`crate::minimise`] solves for the thesis's
+//! pitch car.
 
 use argmin::core::{
     ArgminError, CostFunction, Error, Gradient, IterState, Problem, Solver, State,

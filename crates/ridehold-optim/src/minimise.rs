@@ -70,8 +70,8 @@ fn unrefused(termination: TerminationStatus, last_refused: bool) -> TerminationS
 /// How often an L-BFGS run that stopped in its line search restarts (see [`minimise`]).
 const RESTARTS: usize = 3;
 
-/// argmin's L-BFGS (memory 8, More-Thuente line search, by [`Lbfgs`]) on the problem that `make` builds, from
-/// `x0`: the best point, the number of iterations and why it stopped.
+/// argmin's L-BFGS (memory 8, More-Thuente line search, by [`Lbfgs`]) on the problem that `make`
+/// builds, from `x0`: the best point, the number of iterations and why it stopped.
 ///
 /// A run whose line search fails ("search direction must be a descent direction": a curvature
 /// pair spoiled by rounding, at the ill-conditioned penalty of a constrained problem) restarts
