@@ -13,7 +13,9 @@
 //! - argmin's [`MoreThuenteLineSearch`] with its default settings, driven by the loop of
 //!   argmin's executor (its `init`, then `next_iter`, `update` and `increment_iter` until it
 //!   terminates), on the same [`Problem`];
-//! - the curvature pair stored, the oldest dropped from iteration [`MEMORY`] on;
+//! - the curvature pair stored, the oldest dropped from iteration [`MEMORY`] on, with the
+//!   gradient at the accepted point that the line search evaluated (argmin's `LBFGS` asks the
+//!   problem for it once more, which costs an evaluation on a problem that does not cache);
 //! - argmin's stopping rules (gradient norm, cost change) and its line-search failure, a
 //!   `SolverExit` whose message starts "Line search terminated with".
 //!
@@ -246,7 +248,12 @@ where
             self.s.pop_front();
             self.y.pop_front();
         }
-        let grad = problem.gradient(&xk1)?;
+        // the gradient at the accepted point, which the line search evaluated there (argmin's
+        // `LBFGS` asks the problem for it again: the same vector, one more gradient call)
+        let grad = match searched.take_gradient() {
+            Some(g) => g,
+            None => problem.gradient(&xk1)?,
+        };
         self.s.push_back(xk1.sub(&param));
         self.y.push_back(grad.sub(&prev_grad));
         Ok((state.param(xk1).cost(next_cost).gradient(grad), None))

@@ -198,7 +198,9 @@ proptest! {
         let make = quartic(n, seed, c, f64::INFINITY);
         let (a, b, ca, cb) = both::<Vec<f64>>(&make, &x0[..n]);
         prop_assert_eq!(&a, &b);
-        prop_assert_eq!(ca, cb);
+        // argmin asks again for the gradient at each accepted point, which `Lbfgs` takes
+        // from its line search
+        prop_assert_eq!(ca, cb + a.0);
         let (p, q, _, _) = both::<Point>(&make, &x0[..n]);
         prop_assert_eq!(&p, &q);
         prop_assert_eq!(&p, &a);
@@ -213,7 +215,7 @@ fn a_long_run_drops_its_oldest_pairs_as_argmin_does() {
     let (a, b, ca, cb) = both::<Point>(&make, &[2.0; 8]);
     assert!(a.0 > MEMORY as u64 + 2, "only {} iterations", a.0);
     assert_eq!(a, b);
-    assert_eq!(ca, cb);
+    assert_eq!(ca, cb + a.0, "one gradient call fewer an iteration");
 }
 
 /// A line search that meets an evaluation error stops the run as argmin's does: the same
