@@ -23,6 +23,8 @@
 //! `LBFGS` on test functions and on the problems that [`crate::minimise`] solves for the thesis's
 //! pitch car.
 
+use std::collections::VecDeque;
+
 use argmin::core::{
     ArgminError, CostFunction, Error, Gradient, IterState, Problem, Solver, State,
     TerminationReason, TerminationStatus, KV,
@@ -36,62 +38,15 @@ pub(crate) const MEMORY: usize = 8;
 /// argmin's state of an L-BFGS run on parameter and gradient type `P`.
 pub(crate) type LbfgsState<P> = IterState<P, P, (), (), (), f64>;
 
-/// The last [`MEMORY`] vectors, oldest first, in place.
-#[derive(Clone)]
-struct History<P> {
-    items: [Option<P>; MEMORY],
-    start: usize,
-    len: usize,
-}
-
-impl<P> History<P> {
-    fn new() -> Self {
-        History {
-            items: std::array::from_fn(|_| None),
-            start: 0,
-            len: 0,
-        }
-    }
-
-    /// The `i`-th oldest.
-    fn get(&self, i: usize) -> &P {
-        match &self.items[(self.start + i) % MEMORY] {
-            Some(p) => p,
-            None => unreachable!("entries below len are set"),
-        }
-    }
-
-    fn back(&self) -> Option<&P> {
-        (self.len > 0).then(|| self.get(self.len - 1))
-    }
-
-    fn pop_front(&mut self) {
-        if self.len > 0 {
-            self.items[self.start] = None;
-            self.start = (self.start + 1) % MEMORY;
-            self.len -= 1;
-        }
-    }
-
-    /// Appends `p`, dropping the oldest when full (argmin's deque grows instead; it is never
-    /// full here, since [`Lbfgs`] pops first from iteration [`MEMORY`] on).
-    fn push_back(&mut self, p: P) {
-        if self.len == MEMORY {
-            self.pop_front();
-        }
-        self.items[(self.start + self.len) % MEMORY] = Some(p);
-        self.len += 1;
-    }
-}
-
 /// L-BFGS with memory [`MEMORY`] and argmin's More-Thuente line search (see the module).
 #[derive(Clone)]
 pub(crate) struct Lbfgs<P> {
     linesearch: MoreThuenteLineSearch<P, P, f64>,
     tol_grad: f64,
     tol_cost: f64,
-    s: History<P>,
-    y: History<P>,
+    /// The last [`MEMORY`] steps $s_k$ and gradient changes $y_k$, oldest first.
+    s: VecDeque<P>,
+    y: VecDeque<P>,
 }
 
 impl<P> Lbfgs<P> {
@@ -102,8 +57,8 @@ impl<P> Lbfgs<P> {
             linesearch: MoreThuenteLineSearch::new(),
             tol_grad,
             tol_cost,
-            s: History::new(),
-            y: History::new(),
+            s: VecDeque::with_capacity(MEMORY),
+            y: VecDeque::with_capacity(MEMORY),
         }
     }
 }
@@ -202,11 +157,11 @@ where
             _ => 1.0,
         };
         // the two-loop recursion, newest pair first, then oldest first
-        let m = self.s.len;
+        let m = self.s.len();
         let mut q = prev_grad.clone();
         let (mut alpha, mut rho) = ([0.0; MEMORY], [0.0; MEMORY]);
         for i in (0..m).rev() {
-            let (sk, yk) = (self.s.get(i), self.y.get(i));
+            let (sk, yk) = (&self.s[i], &self.y[i]);
             let rho_t = 1.0 / yk.dot(sk);
             let alpha_t = sk.dot(&q) * rho_t;
             q = q.sub(&yk.mul(&alpha_t));
@@ -215,7 +170,7 @@ where
         }
         let mut r = q.mul(&gamma);
         for i in 0..m {
-            let (sk, yk) = (self.s.get(i), self.y.get(i));
+            let (sk, yk) = (&self.s[i], &self.y[i]);
             let beta = yk.dot(&r) * rho[i];
             r = r.add(&sk.mul(&(alpha[i] - beta)));
         }
