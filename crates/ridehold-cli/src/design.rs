@@ -56,11 +56,17 @@ fn options(d: &DesignArgs, vehicle: &Vehicle) -> Result<Options, String> {
                     bounds.last_mut().expect("just pushed")
                 }
             };
-            if is_min {
-                entry.1.min = Some(v);
+            let bound = if is_min {
+                &mut entry.1.min
             } else {
-                entry.1.max = Some(v);
+                &mut entry.1.max
+            };
+            if bound.is_some() {
+                return Err(format!(
+                    "{flag}: {n:?} is given more than once; give each bound once"
+                ));
             }
+            *bound = Some(v);
         }
     }
     o.bounds = bounds;
@@ -157,10 +163,14 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     {
         out += &format!("  {n:<24} {v:>10.2} {q:>12.2} {r:>13.4}\n");
     }
+    // the penalty is negative where the QCM values beat a constrained optimum (they need
+    // not meet its limits): one sign, never "+-"
+    let penalty = 100.0 * o.qcm.penalty;
     out += &format!(
-        "  J with the QCM values: {} {unit} (+{} %)",
+        "  J with the QCM values: {} {unit} ({}{} %)",
         fixed(o.qcm.j, 6),
-        fixed(100.0 * o.qcm.penalty, 4)
+        if penalty >= 0.0 { "+" } else { "" },
+        fixed(penalty, 4)
     );
     out += "\n";
     out += &summary_text("optimum", &o.design);

@@ -107,7 +107,11 @@ pub fn emit(out: &mut dyn Write, text: &str) -> io::Result<()> {
 /// left to report it).
 pub fn report(msg: &str) {
     let mut err = io::stderr().lock();
-    let _ = writeln!(err, "error: {}", one_line(msg));
+    let _ = writeln!(
+        err,
+        "error: {}",
+        one_line(&ridehold_cli::report::short_numbers(msg))
+    );
     let _ = err.flush();
 }
 
@@ -128,16 +132,7 @@ pub fn finish(result: Result<(), Failure>) -> ExitCode {
     }
 }
 
-/// A number as Rust writes it when that is short (`25`, `0.5`), in scientific notation when
-/// Rust's shortest form is long (`1e-300` instead of 300 zeros).
-pub fn short(v: f64) -> String {
-    let plain = format!("{v}");
-    if plain.len() > 16 {
-        format!("{v:e}")
-    } else {
-        plain
-    }
-}
+pub use ridehold_cli::report::short;
 
 /// A number for a table: fixed with `decimals` decimals where that reads well, scientific with
 /// six significant digits when the magnitude is beyond $10^9$ or below $10^{-3}$ (and not 0).

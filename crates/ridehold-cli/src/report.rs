@@ -2,12 +2,57 @@
 //! package returns the same objects): one function per report, so that every front end prints
 //! the same keys and the same numbers.
 
-use ridehold_optim::{Constraint, DesignSummary, OptimError, Optimum};
+use ridehold_optim::{Constraint, DesignSummary, NameList, OptimError, Optimum};
 use ridehold_response::{Correlation, Index, Iso2631, ResponseError, RideResponse};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
 use crate::scenario::Scenario;
+
+/// A number as Rust writes it when that is short (`25`, `0.5`), in scientific notation when
+/// Rust's shortest form is long (`1e-300` instead of 300 zeros).
+pub fn short(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() > 16 {
+        format!("{v:e}")
+    } else {
+        plain
+    }
+}
+
+/// `text` with every number that [`short`] would write shorter so written: a message built
+/// from a library error's `{value}` (`0.000...1` with 300 zeros) reads `1e-300`. A number is
+/// a run of digits and points not preceded by a letter, a digit, `_` or `.`.
+pub fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut previous: Option<char> = None;
+    let mut rest = text.char_indices().peekable();
+    while let Some((i, c)) = rest.next() {
+        let starts = c.is_ascii_digit()
+            && !previous.is_some_and(|p| p.is_alphanumeric() || p == '_' || p == '.');
+        if !starts {
+            out.push(c);
+            previous = Some(c);
+            continue;
+        }
+        let mut end = i + 1;
+        while let Some(&(j, d)) = rest.peek() {
+            if d.is_ascii_digit() || d == '.' {
+                end = j + 1;
+                rest.next();
+            } else {
+                break;
+            }
+        }
+        let token = &text[i..end];
+        match token.parse::<f64>() {
+            Ok(v) if token.len() > 16 => out.push_str(&short(v)),
+            _ => out.push_str(token),
+        }
+        previous = token.chars().last();
+    }
+    out
+}
 
 /// The name of a correlation as a vehicle file writes it.
 pub fn correlation_name(c: Correlation) -> &'static str {
@@ -166,6 +211,14 @@ pub fn optim_message(e: OptimError) -> String {
             format!("--min/--max: {name:?} is not varied")
         }
         OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
+        OptimError::Repeated { list, name } => {
+            let (flag, each) = match list {
+                NameList::Varied => ("--vary", "parameter"),
+                NameList::Bounds => ("--min/--max", "bound"),
+                _ => ("--constraint", "constraint"),
+            };
+            format!("{flag}: {name:?} is given more than once; name each {each} once")
+        }
         OptimError::BadRange { what, reason } if what == "grid" => format!("--x/--y: {reason}"),
         OptimError::BadRange { what, reason } if what == "points" => {
             format!("--points: {reason}")
@@ -315,4 +368,25 @@ pub fn simulation_json(
         "duration": duration,
         "seed": seed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_in_messages_are_written_short() {
+        let tiny = format!("speed: must be positive, got -{}", 1e-300);
+        assert!(tiny.len() > 300);
+        assert_eq!(short_numbers(&tiny), "speed: must be positive, got -1e-300");
+        let huge = format!("got {} and {}", 1e300, 0.1 + 0.2);
+        assert_eq!(short_numbers(&huge), "got 1e300 and 3.0000000000000004e-1");
+        // names, paths, short numbers and text around them are untouched
+        let plain = "table-5-2-pitch.toml: front.damping = 1440.5 N s/m, row 12; w in (1, 5).";
+        assert_eq!(short_numbers(plain), plain);
+        assert_eq!(
+            short_numbers("x1234567890123456789 é 25"),
+            "x1234567890123456789 é 25"
+        );
+    }
 }

@@ -317,13 +317,18 @@ fn road_message(prefix: &str, e: RoadError) -> String {
 
 type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation, RoadShape);
 
-fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSection, String> {
-    // inputs can be correlated only where two wheels run in one track
+/// Whether two wheels of `vehicle` run in one track: only then are its inputs correlated (and
+/// `[road] correlation` allowed).
+pub fn shares_a_track(vehicle: &Vehicle) -> bool {
     let contacts = vehicle.contacts();
-    let shared_track = contacts
+    contacts
         .iter()
         .enumerate()
-        .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track));
+        .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track))
+}
+
+fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSection, String> {
+    let shared_track = shares_a_track(vehicle);
     let allowed: &[&str] = if shared_track {
         &[
             "class",

@@ -134,6 +134,7 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
     };
     let sim = simulate(&s.vehicle, &ex, &opts).map_err(|e| match e {
         e @ (ridehold_response::ResponseError::BadDuration { .. }
+        | ridehold_response::ResponseError::DurationTooShort { .. }
         | ridehold_response::ResponseError::BadTransient { .. }
         | ridehold_response::ResponseError::SimulationTooLong { .. }) => {
             format!("--duration: {e}")

@@ -33,6 +33,16 @@ pub enum OptimError {
     /// Nothing to vary.
     #[error("no parameter to vary")]
     NothingToVary,
+    /// A name given twice in one list: a parameter to vary, a bound or a constraint. Varying a
+    /// parameter twice would apply each change twice; two bounds or limits on one name leave
+    /// which one holds to the order of the list.
+    #[error("{name:?} is given more than once among the {list}")]
+    Repeated {
+        /// The list it is repeated in.
+        list: NameList,
+        /// The name given twice.
+        name: String,
+    },
     /// A range (sweep, grid) that is empty or malformed.
     #[error("bad range for {what}: {reason}")]
     BadRange {
@@ -83,4 +93,47 @@ pub enum OptimError {
     /// A vehicle error.
     #[error(transparent)]
     Vehicle(#[from] VehicleError),
+}
+
+/// The lists of names an optimisation takes, for [`OptimError::Repeated`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NameList {
+    /// The parameters to vary ([`crate::Options::vary`]).
+    Varied,
+    /// The bounds ([`crate::Options::bounds`]).
+    Bounds,
+    /// The constraints ([`crate::Options::constraints`]).
+    Constraints,
+}
+
+impl std::fmt::Display for NameList {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            NameList::Varied => "parameters to vary",
+            NameList::Bounds => "bounds",
+            NameList::Constraints => "constraints",
+        })
+    }
+}
+
+/// The first name of `names` that occurs twice, with [`OptimError::Repeated`] for `list`.
+///
+/// # Errors
+/// [`OptimError::Repeated`].
+pub(crate) fn refuse_repeats<'a>(
+    list: NameList,
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<(), OptimError> {
+    let mut seen: Vec<&str> = Vec::new();
+    for name in names {
+        if seen.contains(&name) {
+            return Err(OptimError::Repeated {
+                list,
+                name: name.to_string(),
+            });
+        }
+        seen.push(name);
+    }
+    Ok(())
 }

@@ -185,6 +185,8 @@ where
             .cost(cur_cost);
         let mut searched = match line_search(&mut ls, problem, start) {
             Ok(s) => s,
+            // the caller's interrupt ends the optimisation, not the line search
+            Err(e) if interrupted(&e) => return Err(e),
             Err(e) => {
                 return Ok((
                     state.terminate_with(TerminationReason::SolverExit(format!(
@@ -226,6 +228,16 @@ where
         }
         TerminationStatus::NotTerminated
     }
+}
+
+/// Whether an error out of an evaluation is the caller's interrupt.
+fn interrupted(e: &argmin::core::Error) -> bool {
+    matches!(
+        e.downcast_ref::<crate::OptimError>(),
+        Some(crate::OptimError::Response(
+            ridehold_response::ResponseError::Interrupted
+        ))
+    )
 }
 
 #[cfg(test)]

@@ -41,7 +41,7 @@ pub mod studies;
 mod summary;
 
 pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
-pub use error::OptimError;
+pub use error::{NameList, OptimError};
 pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};
 pub use pareto::{pareto_front, ParetoPoint};
 pub use summary::{DesignSummary, WheelSummary};

@@ -5,11 +5,12 @@
 use std::cell::Cell;
 
 use argmin::core::{TerminationReason, TerminationStatus};
-use ridehold_response::{Index, RoadExcitation};
+use ridehold_response::{Index, Interrupt, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty};
+use crate::error::{refuse_repeats, NameList};
 use crate::minimise::GRADIENT_TOLERANCE;
 use crate::problem::{refused, respond, transforms, Engine, Kept, Objective, Setup, Transform};
 use crate::qcm::qcm_optimum;
@@ -48,6 +49,9 @@ pub struct Options {
     /// `true` by default. A speed sweep whose output does not show it saves one evaluation of
     /// a fixed design per speed (about 4 % of `ridehold sweep`'s time).
     pub report_initial: bool,
+    /// Checked before every evaluation: `true` stops the optimisation with
+    /// `ResponseError::Interrupted` (Python's Ctrl-C).
+    pub interrupt: Option<Interrupt>,
 }
 
 impl Options {
@@ -61,6 +65,7 @@ impl Options {
             start: None,
             constraints: Vec::new(),
             report_initial: true,
+            interrupt: None,
         }
     }
 }
@@ -136,7 +141,9 @@ pub fn default_parameters<V: VehicleModel>(v: &V, index: Index) -> Vec<String> {
 ///
 /// # Errors
 /// [`OptimError::NotADesignParameter`], [`OptimError::BadBounds`],
-/// [`OptimError::BoundOnFixedParameter`], [`OptimError::NothingToVary`], or the response's errors.
+/// [`OptimError::BoundOnFixedParameter`], [`OptimError::NothingToVary`],
+/// [`OptimError::Repeated`] for a name given twice (to vary, bound or constrain), or the
+/// response's errors.
 pub fn optimise<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
@@ -184,6 +191,15 @@ pub(crate) fn optimise_with<V: VehicleModel>(
     if names.is_empty() {
         return Err(OptimError::NothingToVary);
     }
+    refuse_repeats(NameList::Varied, names.iter().map(String::as_str))?;
+    refuse_repeats(
+        NameList::Bounds,
+        options.bounds.iter().map(|(n, _)| n.as_str()),
+    )?;
+    refuse_repeats(
+        NameList::Constraints,
+        options.constraints.iter().map(|c| c.name.as_str()),
+    )?;
     for n in names {
         if !vehicle.design_parameters().contains(&n.as_str()) {
             return Err(OptimError::NotADesignParameter {
@@ -246,6 +262,8 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             (setup, None, None)
         }
     };
+    let mut setup = setup;
+    setup.interrupt = options.interrupt;
     // the QCM rates, each at least its lower bound and positive
     let qcm_clamped: Vec<f64> = qcm_values
         .iter()

@@ -87,13 +87,14 @@ pub fn pareto_front<V: VehicleModel>(
         .collect();
     let mut out = Vec::with_capacity(points);
     let pareto_counter = Cell::new(0);
-    let setup = Setup::new(
+    let mut setup = Setup::new(
         vehicle,
         excitation,
         &names,
         &transforms,
         comfort == Index::ComfortIso2631,
     )?;
+    setup.interrupt = options.interrupt;
     // each point starts from the last one's design and multipliers: the front is a continuation
     // in w, and multipliers restarted at 0 let the comfort weight pull a constrained design far
     // off its active limits first (a spring towards 0, where accuracy cannot be certified)

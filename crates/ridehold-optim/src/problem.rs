@@ -9,7 +9,8 @@ use std::marker::PhantomData;
 use argmin::core::{CostFunction, Error as ArgminError, Gradient};
 pub(crate) use ridehold_response::Engine;
 use ridehold_response::{
-    evaluate, evaluate_weighted, Index, Measure, ResponseError, RideResponse, RoadExcitation,
+    evaluate, evaluate_weighted, Index, Interrupt, Measure, ResponseError, RideResponse,
+    RoadExcitation,
 };
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
@@ -174,6 +175,8 @@ pub(crate) struct Problem<'a, V: VehicleModel> {
     /// The prepared engine, shared by every problem of the optimisation: every value and
     /// gradient.
     pub(crate) evaluator: &'a RefCell<Box<Engine<V>>>,
+    /// The caller's interrupt, checked before every evaluation.
+    pub(crate) interrupt: Option<Interrupt>,
 }
 
 /// The parameter values $\theta$ at the transformed parameters `x`.
@@ -250,6 +253,9 @@ impl<V: VehicleModel> Problem<'_, V> {
     /// The vehicle's and the response's, and [`ResponseError::OutOfRange`] for a measure of a
     /// wheel the model does not have.
     pub(crate) fn value(&self, x: &[f64]) -> Result<f64, OptimError> {
+        if self.interrupt.is_some_and(Interrupt::requested) {
+            return Err(ResponseError::Interrupted.into());
+        }
         if let Some((cx, c, _)) = self.cache.borrow().as_ref() {
             if cx.as_slice() == x {
                 return Ok(*c);

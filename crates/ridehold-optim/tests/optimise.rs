@@ -210,6 +210,70 @@ fn bad_options_are_errors() {
     ));
 }
 
+/// A caller's interrupt stops an optimisation at its next evaluation, wherever that is: at the
+/// start, or inside a line search (which otherwise ends a run on an evaluation's error and
+/// restarts). It asks once, as Python's Ctrl-C does: its signal is handled when checked.
+#[test]
+fn an_interrupt_stops_an_optimisation() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static CALLS: AtomicUsize = AtomicUsize::new(0);
+    static AFTER: AtomicUsize = AtomicUsize::new(0);
+    fn once_after_some_calls() -> bool {
+        CALLS.fetch_add(1, Ordering::SeqCst) == AFTER.load(Ordering::SeqCst)
+    }
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let car = table_4_1(0.0);
+    let mut o = Options::new(Index::RoadHolding);
+    let unstopped = optimise(&car, &ex, &o).unwrap();
+    assert!(unstopped.evaluations > 6, "{}", unstopped.evaluations);
+    o.interrupt = Some(ridehold_response::Interrupt(once_after_some_calls));
+    for after in [0, 1, 3, 6] {
+        CALLS.store(0, Ordering::SeqCst);
+        AFTER.store(after, Ordering::SeqCst);
+        let stopped = optimise(&car, &ex, &o);
+        assert!(
+            matches!(
+                stopped,
+                Err(OptimError::Response(
+                    ridehold_response::ResponseError::Interrupted
+                ))
+            ),
+            "interrupt after {after} evaluations: {stopped:?}"
+        );
+    }
+}
+
+/// A name given twice in any list is refused: varied twice, each step would move it twice and
+/// the optimum reported would not be the design that was evaluated.
+#[test]
+fn a_name_given_twice_is_refused() {
+    use ridehold_optim::{Constraint, NameList};
+    let ex = road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let car = table_4_1(0.0);
+    let repeated = |o: &Options| match optimise(&car, &ex, o) {
+        Err(OptimError::Repeated { list, name }) => Some((list, name)),
+        _ => None,
+    };
+    let mut o = Options::new(Index::Comfort);
+    o.vary = Some(vec![
+        "damping".into(),
+        "spring_stiffness".into(),
+        "damping".into(),
+    ]);
+    assert_eq!(repeated(&o), Some((NameList::Varied, "damping".into())));
+    let bound = Bounds {
+        min: Some(100.0),
+        max: None,
+    };
+    let mut o = Options::new(Index::Comfort);
+    o.bounds = vec![("damping".into(), bound), ("damping".into(), bound)];
+    assert_eq!(repeated(&o), Some((NameList::Bounds, "damping".into())));
+    let limit = Constraint::new(&car, "j2", 900.0).unwrap();
+    let mut o = Options::new(Index::Comfort);
+    o.constraints = vec![limit.clone(), limit];
+    assert_eq!(repeated(&o), Some((NameList::Constraints, "j2".into())));
+}
+
 /// Fig. 3.6: the weighted-sum front of the QCM is monotone, starts at the road-holding optimum,
 /// and no sampled (k, c) dominates any of its points.
 #[test]

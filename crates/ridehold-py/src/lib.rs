@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 use ridehold_cli::report;
@@ -18,8 +18,10 @@ use ridehold_optim::{Bounds, OptimError, Options};
 use ridehold_response::{Correlation, Engine, ResponseError, RoadExcitation};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
+mod args;
 mod evaluator;
 mod road;
+mod signals;
 
 use evaluator::PyEvaluator;
 use road::road_profile;
@@ -39,6 +41,38 @@ create_exception!(
      a value beyond double precision, an output without a stationary variance."
 );
 
+/// A `ValueError` with `message`, its long numbers written short ([`report::short_numbers`]).
+pub(crate) fn value_error(message: impl AsRef<str>) -> PyErr {
+    PyValueError::new_err(report::short_numbers(message.as_ref()))
+}
+
+/// A `TypeError` with `message`, its long numbers written short.
+pub(crate) fn type_error(message: impl AsRef<str>) -> PyErr {
+    PyTypeError::new_err(report::short_numbers(message.as_ref()))
+}
+
+/// A [`NumericalError`] with `message`, its long numbers written short.
+pub(crate) fn numerical_error(message: impl AsRef<str>) -> PyErr {
+    NumericalError::new_err(report::short_numbers(message.as_ref()))
+}
+
+/// An [`Error`] with `message`, its long numbers written short.
+pub(crate) fn ridehold_error(message: impl AsRef<str>) -> PyErr {
+    Error::new_err(report::short_numbers(message.as_ref()))
+}
+
+/// A road shape's error, naming the keyword (`waviness`, `cutoff`).
+pub(crate) fn shape_error(e: ridehold_road::RoadError) -> PyErr {
+    match e {
+        ridehold_road::RoadError::OutOfRange {
+            field,
+            range,
+            value,
+        } => value_error(format!("{field}: must be {range}, got {value}")),
+        e => value_error(format!("road: {e}")),
+    }
+}
+
 /// Whether a response error is a numerical refusal (rather than bad input).
 pub(crate) fn is_numerical(e: &ResponseError) -> bool {
     matches!(
@@ -57,32 +91,53 @@ pub(crate) fn is_numerical(e: &ResponseError) -> bool {
 
 /// A response error as the exception the command line's message would be.
 pub(crate) fn response_error(source: &Path, vehicle: &Vehicle, e: &ResponseError) -> PyErr {
+    if matches!(e, ResponseError::Interrupted) {
+        return signals::interrupted();
+    }
     let message = scenario::response_message(source, vehicle, e);
     if is_numerical(e) {
-        NumericalError::new_err(message)
+        numerical_error(message)
     } else {
-        PyValueError::new_err(message)
+        value_error(message)
     }
+}
+
+/// The command line's message for an optimiser error, with its flag as the keyword argument
+/// that Python takes (`--vary` is `vary`, `--min/--max` is `bounds`, `--constraint` is
+/// `constraints`).
+fn python_message(e: OptimError) -> String {
+    let message = report::optim_message(e);
+    for (flag, keyword) in [
+        ("--vary:", "vary:"),
+        ("--min/--max:", "bounds:"),
+        ("--constraint:", "constraints:"),
+    ] {
+        if let Some(rest) = message.strip_prefix(flag) {
+            return format!("{keyword}{rest}");
+        }
+    }
+    message
 }
 
 /// An optimiser error, with the command line's one-line message.
 fn optim_error(vehicle: &Vehicle, e: OptimError) -> PyErr {
     match &e {
+        OptimError::Response(ResponseError::Interrupted) => signals::interrupted(),
         OptimError::Response(r) if is_numerical(r) => {
             let hint = scenario::numerical_hint(vehicle, r);
-            NumericalError::new_err(format!("{}{hint}", report::optim_message(e)))
+            numerical_error(format!("{}{hint}", python_message(e)))
         }
         OptimError::Infeasible { .. } | OptimError::Stalled { .. } | OptimError::Solver(_) => {
-            Error::new_err(report::optim_message(e))
+            ridehold_error(python_message(e))
         }
-        _ => PyValueError::new_err(report::optim_message(e)),
+        _ => value_error(python_message(e)),
     }
 }
 
 /// JSON text to Python objects (dicts, lists, floats, strings), with the standard library.
 fn to_python(py: Python<'_>, value: &serde_json::Value) -> PyResult<PyObject> {
     let text = serde_json::to_string(value)
-        .map_err(|e| Error::new_err(format!("cannot format the result: {e}")))?;
+        .map_err(|e| ridehold_error(format!("cannot format the result: {e}")))?;
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
@@ -93,14 +148,14 @@ fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     for (k, v) in d.iter() {
         let key: String = k
             .extract()
-            .map_err(|_| PyValueError::new_err(format!("{path}: keys must be strings")))?;
+            .map_err(|_| value_error(format!("{path}: keys must be strings")))?;
         let name = if path.is_empty() {
             key.clone()
         } else {
             format!("{path}.{key}")
         };
         let value = if v.is_instance_of::<PyBool>() {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_error(format!(
                 "{name}: expected a number or a string, found a bool"
             )));
         } else if v.is_instance_of::<PyInt>() || v.is_instance_of::<PyFloat>() {
@@ -114,7 +169,7 @@ fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
             match v.extract::<f64>() {
                 Ok(x) => toml::Value::Float(x),
                 Err(_) => {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(value_error(format!(
                         "{name}: expected a number, a string or a dict"
                     )))
                 }
@@ -125,35 +180,52 @@ fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     Ok(t)
 }
 
-/// `{name: (min, max)}` from Python, either bound `None`.
-type BoundsArg = HashMap<String, (Option<f64>, Option<f64>)>;
+/// The most threads an evaluator takes: far beyond any machine's cores, short of a thread
+/// count that exhausts the process.
+const MAX_THREADS: usize = 1024;
+
+/// `{name: (min, max)}` from Python, either bound `None`, sorted by name.
+///
+/// # Errors
+/// `TypeError` for a value that is not a pair, those of [`args::real`].
+fn bounds_arg(bounds: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Bounds)>> {
+    let mut out = Vec::new();
+    for (k, v) in bounds.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k
+            .extract()
+            .map_err(|_| type_error("bounds: keys must be parameter names"))?;
+        let field = format!("bounds[{name:?}]");
+        let (min, max): (Bound<'_, PyAny>, Bound<'_, PyAny>) = v
+            .extract()
+            .map_err(|_| type_error(format!("{field}: expected a pair (min, max), either None")))?;
+        let min = args::optional_real(&format!("{field} min"), Some(&min))?;
+        let max = args::optional_real(&format!("{field} max"), Some(&max))?;
+        out.push((name, Bounds { min, max }));
+    }
+    out.sort_by(|x, y| x.0.cmp(&y.0));
+    Ok(out)
+}
 
 /// The options of an optimisation, as the command line builds them from its flags.
 fn options(
     vehicle: &Vehicle,
     objective: &str,
     vary: Option<Vec<String>>,
-    bounds: Option<BoundsArg>,
+    bounds: Option<&Bound<'_, PyDict>>,
     constraints: Option<Vec<String>>,
 ) -> PyResult<Options> {
     let mut o = Options::new(
-        report::index(objective)
-            .map_err(|e| PyValueError::new_err(e.replace("--objective", "objective")))?,
+        report::index(objective).map_err(|e| value_error(e.replace("--objective", "objective")))?,
     );
     o.vary = vary;
-    let mut b: Vec<(String, Bounds)> = bounds
-        .unwrap_or_default()
-        .into_iter()
-        .map(|(n, (min, max))| (n, Bounds { min, max }))
-        .collect();
-    b.sort_by(|x, y| x.0.cmp(&y.0));
-    o.bounds = b;
+    o.interrupt = Some(signals::interrupt());
+    o.bounds = bounds_arg(bounds)?;
     o.constraints = constraints
         .unwrap_or_default()
         .iter()
         .map(|t| report::constraint(vehicle, t))
         .collect::<Result<_, _>>()
-        .map_err(PyValueError::new_err)?;
+        .map_err(value_error)?;
     Ok(o)
 }
 
@@ -168,7 +240,7 @@ struct PyVehicle {
 
 impl PyVehicle {
     fn excitation(&self) -> PyResult<RoadExcitation> {
-        self.scenario.excitation().map_err(PyValueError::new_err)
+        self.scenario.excitation().map_err(value_error)
     }
 }
 
@@ -177,8 +249,7 @@ impl PyVehicle {
     /// Reads a vehicle file (TOML, the command line's format).
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        let scenario =
-            scenario::load(&path, &Overrides::default()).map_err(PyValueError::new_err)?;
+        let scenario = scenario::load(&path, &Overrides::default()).map_err(value_error)?;
         Ok(PyVehicle {
             scenario,
             source: path,
@@ -190,9 +261,9 @@ impl PyVehicle {
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let text = toml::to_string(&to_toml(d, "")?)
-            .map_err(|e| PyValueError::new_err(format!("cannot read the dict: {e}")))?;
+            .map_err(|e| value_error(format!("cannot read the dict: {e}")))?;
         let scenario = scenario::parse(&text, &Overrides::default())
-            .map_err(|e| PyValueError::new_err(format!("<dict>: {e}")))?;
+            .map_err(|e| value_error(format!("<dict>: {e}")))?;
         Ok(PyVehicle {
             scenario,
             source: PathBuf::from("<dict>"),
@@ -219,7 +290,7 @@ impl PyVehicle {
             .map(|n| {
                 v.parameter(n)
                     .map(|x| (n.to_string(), x))
-                    .map_err(|e| PyValueError::new_err(e.to_string()))
+                    .map_err(|e| value_error(e.to_string()))
             })
             .collect()
     }
@@ -230,16 +301,23 @@ impl PyVehicle {
     }
 
     /// A copy with the named parameters set, validated like a vehicle file.
-    fn with_parameters(&self, values: HashMap<String, f64>) -> PyResult<Self> {
-        let mut names: Vec<&String> = values.keys().collect();
-        names.sort();
+    fn with_parameters(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut pairs = Vec::with_capacity(values.len());
+        for (k, v) in values.iter() {
+            let name: String = k
+                .extract()
+                .map_err(|_| type_error("values: keys must be parameter names"))?;
+            let value = args::real(&name, &v)?;
+            pairs.push((name, value));
+        }
+        pairs.sort_by(|a, b| a.0.cmp(&b.0));
         let mut out = self.clone();
-        for n in names {
+        for (n, value) in pairs {
             out.scenario.vehicle = out
                 .scenario
                 .vehicle
-                .with_parameter(n, values[n])
-                .map_err(|e| PyValueError::new_err(format!("{}: {e}", self.source.display())))?;
+                .with_parameter(&n, value)
+                .map_err(|e| value_error(format!("{}: {e}", self.source.display())))?;
         }
         Ok(out)
     }
@@ -251,13 +329,28 @@ impl PyVehicle {
     #[allow(clippy::too_many_arguments)]
     fn with_road(
         &self,
-        speed: Option<f64>,
+        speed: Option<&Bound<'_, PyAny>>,
         road: Option<String>,
-        gd_n0: Option<f64>,
+        gd_n0: Option<&Bound<'_, PyAny>>,
         correlation: Option<String>,
-        waviness: Option<f64>,
-        cutoff: Option<f64>,
+        waviness: Option<&Bound<'_, PyAny>>,
+        cutoff: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let speed = args::optional_real("speed", speed)?;
+        let gd_n0 = args::optional_real("gd_n0", gd_n0)?;
+        let waviness = args::optional_real("waviness", waviness)?;
+        let cutoff = args::optional_real("cutoff", cutoff)?;
+        if road.is_some() && gd_n0.is_some() {
+            return Err(value_error(
+                "road: give either road (an ISO 8608 class) or gd_n0, not both",
+            ));
+        }
+        if correlation.is_some() && !scenario::shares_a_track(&self.scenario.vehicle) {
+            return Err(value_error(format!(
+                "correlation: the {} model has no two wheels in one track, so no correlated inputs",
+                self.model()
+            )));
+        }
         let mut out = self.clone();
         let s = &mut out.scenario;
         if waviness.is_some() || cutoff.is_some() {
@@ -265,35 +358,34 @@ impl PyVehicle {
                 waviness.unwrap_or(s.shape.waviness()),
                 cutoff.unwrap_or(s.shape.cutoff()),
             )
-            .map_err(|e| PyValueError::new_err(format!("road: {e}")))?;
+            .map_err(shape_error)?;
         }
         if let Some(c) = road {
-            let class: ridehold_road::Iso8608Class =
-                c.parse().map_err(|e: ridehold_road::RoadError| {
-                    PyValueError::new_err(format!("road: {e}"))
-                })?;
+            let class: ridehold_road::Iso8608Class = c
+                .parse()
+                .map_err(|e: ridehold_road::RoadError| value_error(format!("road: {e}")))?;
             s.road = ridehold_road::Road::from_class(class);
             s.class = Some(class);
         } else if let Some(g) = gd_n0 {
             s.road = ridehold_road::Road::from_gd_n0(g)
-                .map_err(|e| PyValueError::new_err(format!("gd_n0: {e}")))?;
+                .map_err(|e| value_error(format!("gd_n0: {e}")))?;
             s.class = None;
         }
         if let Some(v) = speed {
             s.road
                 .velocity_intensity(v)
-                .map_err(|e| PyValueError::new_err(format!("speed: {e}")))?;
+                .map_err(|e| value_error(format!("speed: {e}")))?;
             s.speed = v;
         }
         if let Some(c) = correlation {
             s.correlation = match c.as_str() {
                 "delayed" => Correlation::Delayed,
                 "in-phase" => Correlation::InPhase,
-                "uncorrelated" => Correlation::Uncorrelated,
                 other => {
-                    return Err(PyValueError::new_err(format!(
-                        "correlation: unknown correlation {other:?}: expected \"delayed\", \"in-phase\" or \"uncorrelated\""
-                    )))
+                    return Err(value_error(format!(
+                    "correlation: unknown correlation {:?}: expected \"delayed\" or \"in-phase\"",
+                    args::cut(other)
+                )))
                 }
             };
         }
@@ -323,17 +415,34 @@ impl PyVehicle {
     fn evaluator(
         &self,
         parameters: Vec<String>,
-        threads: Option<usize>,
+        threads: Option<&Bound<'_, PyAny>>,
         weighted: bool,
     ) -> PyResult<PyEvaluator> {
+        let threads = match threads {
+            Some(t) if !t.is_none() => {
+                Some(args::count("threads", t, 1, MAX_THREADS as u64)? as usize)
+            }
+            _ => None,
+        };
         let ex = self.excitation()?;
+        if parameters.is_empty() {
+            return Err(value_error(
+                "parameters: name at least one design parameter (see design_parameters())",
+            ));
+        }
         let names: Vec<&str> = parameters.iter().map(String::as_str).collect();
         let v = &self.scenario.vehicle;
-        let evaluator = Engine::new(v, &ex, &names, weighted)
-            .map_err(|e| response_error(&self.source, v, &e))?;
-        if threads == Some(0) {
-            return Err(PyValueError::new_err("threads: must be at least 1"));
-        }
+        let evaluator = Engine::new(v, &ex, &names, weighted).map_err(|e| match e {
+            ResponseError::RepeatedParameter { name } => value_error(format!(
+                "parameters: {name:?} is given more than once; name each parameter once"
+            )),
+            ResponseError::NotADesignParameter { name, model, known } => {
+                value_error(format!(
+                    "parameters: {name:?} is not a design parameter of the {model} model (known: {known})"
+                ))
+            }
+            e => response_error(&self.source, v, &e),
+        })?;
         Ok(PyEvaluator {
             evaluator,
             weighted,
@@ -354,7 +463,7 @@ impl PyVehicle {
         py: Python<'_>,
         objective: &str,
         vary: Option<Vec<String>>,
-        bounds: Option<BoundsArg>,
+        bounds: Option<&Bound<'_, PyDict>>,
         constraints: Option<Vec<String>>,
     ) -> PyResult<PyObject> {
         let v = &self.scenario.vehicle;
@@ -372,19 +481,20 @@ impl PyVehicle {
         &self,
         py: Python<'_>,
         objective: &str,
-        speeds: Vec<f64>,
+        speeds: &Bound<'_, PyAny>,
         vary: Option<Vec<String>>,
-        bounds: Option<BoundsArg>,
+        bounds: Option<&Bound<'_, PyDict>>,
         constraints: Option<Vec<String>>,
     ) -> PyResult<PyObject> {
-        if speeds.is_empty() || speeds.len() > ridehold_optim::studies::MAX_RANGE_POINTS {
-            return Err(PyValueError::new_err(format!(
+        let speeds = args::reals("speeds", speeds, ridehold_optim::studies::MAX_RANGE_POINTS)?;
+        if speeds.is_empty() {
+            return Err(value_error(format!(
                 "speeds: give 1 to {} speeds",
                 ridehold_optim::studies::MAX_RANGE_POINTS
             )));
         }
         if let Some(bad) = speeds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_error(format!(
                 "speeds: speeds must be positive and finite, got {bad}"
             )));
         }
@@ -400,19 +510,23 @@ impl PyVehicle {
     /// The comfort / road-holding front of `points` weights: the dict of
     /// `ridehold pareto --json`; `comfort` is `"comfort"` (J1) or `"comfort-iso2631"` (the
     /// ISO 2631-1 weighted total).
-    #[pyo3(signature = (points=11, vary=None, bounds=None, constraints=None, comfort="comfort"))]
+    #[pyo3(signature = (points=None, vary=None, bounds=None, constraints=None, comfort="comfort"))]
     fn pareto(
         &self,
         py: Python<'_>,
-        points: usize,
+        points: Option<&Bound<'_, PyAny>>,
         vary: Option<Vec<String>>,
-        bounds: Option<BoundsArg>,
+        bounds: Option<&Bound<'_, PyDict>>,
         constraints: Option<Vec<String>>,
         comfort: &str,
     ) -> PyResult<PyObject> {
+        let points = match points {
+            Some(p) if !p.is_none() => args::count("points", p, 2, 10_000)? as usize,
+            _ => 11,
+        };
         let v = &self.scenario.vehicle;
         if !matches!(comfort, "comfort" | "comfort-iso2631") {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_error(format!(
                 "comfort: expected \"comfort\" or \"comfort-iso2631\", got {comfort:?}"
             )));
         }
@@ -433,11 +547,14 @@ impl PyVehicle {
         &self,
         py: Python<'_>,
         objective: &str,
-        x: (String, Vec<f64>),
-        y: (String, Vec<f64>),
+        x: (String, Bound<'_, PyAny>),
+        y: (String, Bound<'_, PyAny>),
     ) -> PyResult<PyObject> {
+        let most = ridehold_optim::studies::MAX_RANGE_POINTS;
+        let x = (x.0, args::reals("x", &x.1, most)?);
+        let y = (y.0, args::reals("y", &y.1, most)?);
         let index = report::index(objective)
-            .map_err(|e| PyValueError::new_err(e.replace("--objective", "objective")))?;
+            .map_err(|e| value_error(e.replace("--objective", "objective")))?;
         let v = &self.scenario.vehicle;
         let ex = self.excitation()?;
         let j = py
@@ -453,18 +570,38 @@ impl PyVehicle {
 
     /// A time-domain simulation on a synthesised road against the covariance: the dict of
     /// `ridehold simulate --json`.
-    #[pyo3(signature = (duration=1200.0, seed=1))]
-    fn simulate(&self, py: Python<'_>, duration: f64, seed: u64) -> PyResult<PyObject> {
+    #[pyo3(signature = (duration=None, seed=None))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        duration: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyObject> {
+        let duration = args::optional_real("duration", duration)?.unwrap_or(1200.0);
+        let seed = match seed {
+            Some(s) if !s.is_none() => args::count("seed", s, 0, u64::MAX)?,
+            _ => 1,
+        };
         let v = &self.scenario.vehicle;
         let ex = self.excitation()?;
         let opts = ridehold_response::SimulationOptions {
             duration,
             seed,
+            interrupt: Some(signals::interrupt()),
             ..ridehold_response::SimulationOptions::default()
         };
         let sim = py
             .allow_threads(|| ridehold_response::simulate(v, &ex, &opts))
-            .map_err(|e| response_error(&self.source, v, &e))?;
+            .map_err(|e| match e {
+                e @ (ResponseError::BadDuration { .. }
+                | ResponseError::DurationTooShort { .. }
+                | ResponseError::SimulationTooLong { .. }) => {
+                    let message = e.to_string();
+                    let reason = message.strip_prefix("duration ").unwrap_or(&message);
+                    value_error(format!("duration: {reason}"))
+                }
+                e => response_error(&self.source, v, &e),
+            })?;
         to_python(
             py,
             &report::simulation_json(&self.scenario, &sim, duration, seed),
@@ -476,7 +613,7 @@ impl PyVehicle {
             "Vehicle({} from {}, {} m/s)",
             self.model(),
             self.source.display(),
-            self.scenario.speed
+            report::short(self.scenario.speed)
         )
     }
 }

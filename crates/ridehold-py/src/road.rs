@@ -1,7 +1,9 @@
 //! `ridehold.road_profile`: a synthesised road, as `ridehold road`.
 
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use ridehold_cli::report::short;
+
+use crate::{args, value_error};
 
 /// A synthesised ISO 8608 road profile, as `ridehold road`: the heights [m] of `length` [m]
 /// of road at spacing `dx` [m] (a numpy array, `x_j = j dx`), for an ISO 8608 class or
@@ -9,37 +11,53 @@ use pyo3::prelude::*;
 /// up to the grid's Nyquist frequency), from `seed`, on a spectrum of `waviness` and `cutoff`
 /// [cycle/m] (default 2 and 0: the classes' white road velocity).
 #[pyfunction]
-#[pyo3(signature = (length, dx, road=None, gd_n0=None, band=None, seed=1, waviness=2.0, cutoff=0.0))]
+#[pyo3(signature = (length, dx, road=None, gd_n0=None, band=None, seed=None, waviness=None, cutoff=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn road_profile<'py>(
     py: Python<'py>,
-    length: f64,
-    dx: f64,
+    length: &Bound<'py, PyAny>,
+    dx: &Bound<'py, PyAny>,
     road: Option<String>,
-    gd_n0: Option<f64>,
-    band: Option<(f64, f64)>,
-    seed: u64,
-    waviness: f64,
-    cutoff: f64,
+    gd_n0: Option<&Bound<'py, PyAny>>,
+    band: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    seed: Option<&Bound<'py, PyAny>>,
+    waviness: Option<&Bound<'py, PyAny>>,
+    cutoff: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let shape = ridehold_road::RoadShape::new(waviness, cutoff)
-        .map_err(|e| PyValueError::new_err(format!("road: {e}")))?;
+    let length = args::real("length", length)?;
+    let dx = args::real("dx", dx)?;
+    let gd_n0 = args::optional_real("gd_n0", gd_n0)?;
+    let band = match band {
+        Some((lo, hi)) => Some((args::real("band[0]", &lo)?, args::real("band[1]", &hi)?)),
+        None => None,
+    };
+    let seed = match seed {
+        Some(s) if !s.is_none() => args::count("seed", s, 0, u64::MAX)?,
+        _ => 1,
+    };
+    let waviness = args::optional_real("waviness", waviness)?.unwrap_or(2.0);
+    let cutoff = args::optional_real("cutoff", cutoff)?.unwrap_or(0.0);
+    let shape = ridehold_road::RoadShape::new(waviness, cutoff).map_err(crate::shape_error)?;
     let surface = match (road, gd_n0) {
         (Some(c), None) => ridehold_road::Road::from_class(
             c.parse::<ridehold_road::Iso8608Class>()
-                .map_err(|e| PyValueError::new_err(format!("road: {e}")))?,
+                .map_err(|e| value_error(format!("road: {e}")))?,
         ),
-        (None, Some(g)) => ridehold_road::Road::from_gd_n0(g)
-            .map_err(|e| PyValueError::new_err(format!("gd_n0: {e}")))?,
-        _ => {
-            return Err(PyValueError::new_err(
-                "give road (an ISO 8608 class) or gd_n0",
+        (None, Some(g)) => {
+            ridehold_road::Road::from_gd_n0(g).map_err(|e| value_error(format!("gd_n0: {e}")))?
+        }
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "road: give either road (an ISO 8608 class) or gd_n0, not both",
             ))
         }
+        (None, None) => return Err(value_error("road: give road (an ISO 8608 class) or gd_n0")),
     };
     if !(dx.is_finite() && dx > 0.0 && length.is_finite() && dx < length) {
-        return Err(PyValueError::new_err(format!(
-            "dx: must be positive and below the length, got dx = {dx}, length = {length}"
+        return Err(value_error(format!(
+            "dx: must be positive and below the length, got dx = {}, length = {}",
+            short(dx),
+            short(length)
         )));
     }
     let band = band.unwrap_or((
@@ -48,7 +66,7 @@ pub(crate) fn road_profile<'py>(
     ));
     let profile = py
         .allow_threads(|| ridehold_road::synthesize_shaped(&surface, shape, length, dx, band, seed))
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        .map_err(|e| value_error(e.to_string()))?;
     let count = ((length / dx + 1e-9).floor() as usize + 1).min(profile.heights.len());
     Ok(numpy::PyArray1::from_slice(py, &profile.heights[..count]))
 }

@@ -10,29 +10,35 @@ use crate::ResponseError;
 /// $(\partial C, \partial K)$ of one design parameter.
 pub(crate) type Slope = (DMatrix<f64>, DMatrix<f64>);
 
-/// `parameters` as the model's own names.
+/// `parameters` as the model's own names, each named once.
 ///
 /// # Errors
-/// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's.
+/// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's;
+/// [`ResponseError::RepeatedParameter`] for a name given twice.
 pub(crate) fn design_names<V: VehicleModel>(
     vehicle: &V,
     parameters: &[&str],
 ) -> Result<Vec<&'static str>, ResponseError> {
-    parameters
-        .iter()
-        .map(|p| {
-            vehicle
-                .design_parameters()
-                .iter()
-                .find(|d| *d == p)
-                .copied()
-                .ok_or_else(|| ResponseError::NotADesignParameter {
-                    name: (*p).to_string(),
-                    model: vehicle.model_name(),
-                    known: vehicle.design_parameters().join(", "),
-                })
-        })
-        .collect()
+    let mut names: Vec<&'static str> = Vec::with_capacity(parameters.len());
+    for p in parameters {
+        let name = vehicle
+            .design_parameters()
+            .iter()
+            .find(|d| *d == p)
+            .copied()
+            .ok_or_else(|| ResponseError::NotADesignParameter {
+                name: (*p).to_string(),
+                model: vehicle.model_name(),
+                known: vehicle.design_parameters().join(", "),
+            })?;
+        if names.contains(&name) {
+            return Err(ResponseError::RepeatedParameter {
+                name: name.to_string(),
+            });
+        }
+        names.push(name);
+    }
+    Ok(names)
 }
 
 /// The slopes of $F = M^{-1}K$, $H = M^{-1}C$ and $S = K^{-1}F_r$ in one design parameter

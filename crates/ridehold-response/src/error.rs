@@ -191,6 +191,21 @@ pub enum ResponseError {
         /// The duration given \[s\].
         value: f64,
     },
+    /// A simulation's record too short to estimate an RMS value: fewer than
+    /// [`crate::MIN_PERIODS`] periods of the slowest mode. The relative standard
+    /// error of a mean square measured over $T$ on a process of bandwidth $B$ is about
+    /// $1/\sqrt{BT}$; a record of a few periods measures the start of one realisation.
+    #[error("{duration} s is shorter than {periods} periods of the slowest mode ({frequency:.3} Hz): give at least {minimum:.1} s")]
+    DurationTooShort {
+        /// The duration given \[s\].
+        duration: f64,
+        /// The slowest natural frequency \[Hz\].
+        frequency: f64,
+        /// The periods required.
+        periods: f64,
+        /// The shortest duration accepted \[s\].
+        minimum: f64,
+    },
     /// A simulation's start-up transient that is negative or not finite.
     #[error("transient must be >= 0, got {value}")]
     BadTransient {
@@ -243,6 +258,16 @@ pub enum ResponseError {
         /// The model's design parameters, comma separated.
         known: String,
     },
+    /// A design parameter named more than once: a prepared engine moves each named parameter
+    /// once per occurrence, so a repeated name would apply its change twice.
+    #[error("{name:?} is named more than once among the design parameters")]
+    RepeatedParameter {
+        /// The name given twice.
+        name: String,
+    },
+    /// Stopped by the caller's [`crate::Interrupt`].
+    #[error("interrupted")]
+    Interrupted,
     /// A vehicle error.
     #[error(transparent)]
     Vehicle(#[from] VehicleError),

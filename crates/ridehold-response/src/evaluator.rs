@@ -174,7 +174,8 @@ impl<V: VehicleModel> Evaluator<V> {
     ///
     /// # Errors
     /// [`ResponseError::NotADesignParameter`] for a name that is not one of the model's
-    /// [`VehicleModel::design_parameters`]; [`ResponseError::MassNotPositiveDefinite`],
+    /// [`VehicleModel::design_parameters`]; [`ResponseError::RepeatedParameter`] for a name
+    /// given twice; [`ResponseError::MassNotPositiveDefinite`],
     /// [`ResponseError::Shape`], [`ResponseError::OutputLength`], [`ResponseError::BadDelay`];
     /// [`ResponseError::WhiteRoadOnly`] for a road beyond the white velocity (see
     /// [`crate::Composed`] and [`crate::spectral_response`]).
@@ -186,19 +187,7 @@ impl<V: VehicleModel> Evaluator<V> {
         if !excitation.shape().is_white() {
             return Err(ResponseError::WhiteRoadOnly);
         }
-        let mut names = Vec::with_capacity(parameters.len());
-        for p in parameters {
-            match vehicle.design_parameters().iter().find(|d| *d == p) {
-                Some(d) => names.push(*d),
-                None => {
-                    return Err(ResponseError::NotADesignParameter {
-                        name: (*p).to_string(),
-                        model: vehicle.model_name(),
-                        known: vehicle.design_parameters().join(", "),
-                    })
-                }
-            }
-        }
+        let names = crate::design::design_names(vehicle, parameters)?;
         let base_values = names
             .iter()
             .map(|n| vehicle.parameter(n))

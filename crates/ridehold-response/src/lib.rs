@@ -36,6 +36,7 @@ mod evaluator;
 pub mod expm;
 mod gradient;
 mod input;
+mod interrupt;
 mod iso2631;
 mod linalg;
 pub mod lyapunov;
@@ -55,6 +56,7 @@ pub use error::ResponseError;
 pub use evaluator::{Evaluator, Indices};
 pub use gradient::{index_gradient, measure_gradient, Index, IndexGradient, Measure};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
+pub use interrupt::Interrupt;
 pub use iso2631::{comfort_reaction, evaluate_weighted, iso2631, Iso2631, Weighting};
 pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,
@@ -63,7 +65,7 @@ pub use response::{
 /// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
-pub use simulate::{simulate, Simulation, SimulationOptions};
+pub use simulate::{simulate, Simulation, SimulationOptions, MIN_PERIODS};
 pub use spectra::{frequency_response, output_psd};
 pub use spectral::{
     spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,

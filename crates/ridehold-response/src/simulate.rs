@@ -16,7 +16,7 @@ use ridehold_vehicle::VehicleModel;
 use crate::expm::expm;
 use crate::lyapunov::RealSchur;
 use crate::response::RideResponse;
-use crate::{Iso2631, ResponseError, RoadExcitation, StateSpace, Weighting};
+use crate::{Interrupt, Iso2631, ResponseError, RoadExcitation, StateSpace, Weighting};
 
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +32,14 @@ pub struct SimulationOptions {
     pub band: Option<(f64, f64)>,
     /// Keep every `k`-th sample of every output (0: keep none).
     pub history_every: usize,
+    /// Checked every [`INTERRUPT_STEPS`] steps: `true` stops with
+    /// [`ResponseError::Interrupted`].
+    pub interrupt: Option<Interrupt>,
 }
+
+/// How many time steps run between two checks of [`SimulationOptions::interrupt`]: a few
+/// milliseconds of the full car.
+pub const INTERRUPT_STEPS: usize = 1 << 14;
 
 impl Default for SimulationOptions {
     fn default() -> Self {
@@ -42,9 +49,15 @@ impl Default for SimulationOptions {
             seed: 1,
             band: None,
             history_every: 0,
+            interrupt: None,
         }
     }
 }
+
+/// The fewest periods of the slowest mode a simulated record spans: below that an RMS value
+/// measured on it is the start of one realisation, not an estimate (a record shorter than one
+/// time step was run as one step and printed 66 % off the covariance).
+pub const MIN_PERIODS: f64 = 10.0;
 
 /// A simulation and the covariance values it checks.
 #[derive(Debug, Clone)]
@@ -73,7 +86,8 @@ pub struct Simulation {
 /// Simulates `vehicle` on a synthesised realisation of `excitation`'s road.
 ///
 /// # Errors
-/// [`ResponseError::BadDuration`], [`ResponseError::BadTransient`],
+/// [`ResponseError::BadDuration`], [`ResponseError::DurationTooShort`] for a record shorter
+/// than [`MIN_PERIODS`] periods of the slowest mode, [`ResponseError::BadTransient`],
 /// [`ResponseError::BadBand`], [`ResponseError::BandMissesDynamics`],
 /// [`ResponseError::SimulationTooLong`] for a non-positive duration, a negative transient, a band
 /// that does not contain the dynamics; the errors of the covariance analysis and the road.
@@ -107,6 +121,15 @@ pub fn simulate<V: VehicleModel>(
     let f_low =
         eig.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min) / (2.0 * std::f64::consts::PI);
     let f_high = eig.iter().map(|z| z.norm()).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
+    let minimum = MIN_PERIODS / f_low;
+    if options.duration < minimum {
+        return Err(ResponseError::DurationTooShort {
+            duration: options.duration,
+            frequency: f_low,
+            periods: MIN_PERIODS,
+            minimum,
+        });
+    }
     let band = match options.band {
         Some((lo, hi)) => {
             if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
@@ -251,6 +274,9 @@ pub fn simulate<V: VehicleModel>(
     let mut u = vec![0.0; m];
     let mut histories = Vec::new();
     for k in 0..total {
+        if k % INTERRUPT_STEPS == 0 && crate::interrupt::requested(options.interrupt) {
+            return Err(ResponseError::Interrupted);
+        }
         if k >= transient {
             let kept = k - transient;
             let take = options.history_every > 0 && kept.is_multiple_of(options.history_every);

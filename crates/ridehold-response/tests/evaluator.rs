@@ -185,6 +185,11 @@ fn bad_parameters_and_values_are_typed_errors() {
         Evaluator::new(&car, &ex, &["front.dampng"]),
         Err(ResponseError::NotADesignParameter { .. })
     ));
+    // a name given twice would move its parameter twice per step: refused by every engine
+    assert!(matches!(
+        Evaluator::new(&car, &ex, &["front.damping", "rear.damping", "front.damping"]),
+        Err(ResponseError::RepeatedParameter { ref name }) if name == "front.damping"
+    ));
     let mut eval = Evaluator::new(&car, &ex, &["front.damping", "rear.damping"]).unwrap();
     assert!(matches!(
         eval.evaluate(&[1000.0]),

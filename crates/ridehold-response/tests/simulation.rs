@@ -27,6 +27,7 @@ fn check_on<V: VehicleModel>(
         seed,
         band: None,
         history_every: 0,
+        interrupt: None,
     };
     let s = simulate(car, &ex, &opts).unwrap();
     use ridehold_testkit::rel;
@@ -160,6 +161,28 @@ fn bad_simulations_are_errors() {
         simulate(&car, &ex, &o),
         Err(ridehold_response::ResponseError::BadDuration { value }) if value.to_bits() == (-1.0f64).to_bits()
     ));
+    // a record of a few periods of the body mode is no RMS estimate
+    o.duration = 2.0;
+    match simulate(&car, &ex, &o) {
+        Err(ridehold_response::ResponseError::DurationTooShort {
+            frequency, minimum, ..
+        }) => {
+            assert!(frequency > 0.5 && frequency < 3.0, "{frequency} Hz");
+            assert!((minimum * frequency - ridehold_response::MIN_PERIODS).abs() < 1e-9);
+        }
+        other => panic!("{other:?}"),
+    }
+    // a caller's interrupt stops the run
+    fn always() -> bool {
+        true
+    }
+    o.duration = 1200.0;
+    o.interrupt = Some(ridehold_response::Interrupt(always));
+    assert!(matches!(
+        simulate(&car, &ex, &o),
+        Err(ridehold_response::ResponseError::Interrupted)
+    ));
+    o.interrupt = None;
     o.duration = 10.0;
     o.band = Some((0.5, 1.0)); // 12.5 to 25 Hz: misses the body mode and the tyre-load tail
     match simulate(&car, &ex, &o) {

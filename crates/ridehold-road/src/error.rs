@@ -12,6 +12,16 @@ pub enum RoadError {
         /// The value given.
         value: f64,
     },
+    /// A quantity outside its range (ISO 8608's waviness in (1, 5), a cut-off >= 0).
+    #[error("{field} must be {range}, got {value}")]
+    OutOfRange {
+        /// Name of the offending quantity, as a user would write it.
+        field: &'static str,
+        /// The range it must lie in, as a phrase: "in (1, 5)", "finite and >= 0".
+        range: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A road class name that is not one of ISO 8608's A to H.
     #[error("unknown ISO 8608 road class {name:?}: expected one of A, B, C, D, E, F, G, H")]
     UnknownClass {

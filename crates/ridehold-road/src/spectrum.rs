@@ -148,17 +148,19 @@ impl RoadShape {
     /// $\ge 0$).
     ///
     /// # Errors
-    /// [`RoadError::NotPositive`] naming the field that is out of range.
+    /// [`RoadError::OutOfRange`] naming the field that is out of range.
     pub fn new(waviness: f64, cutoff: f64) -> Result<Self, RoadError> {
         if !(waviness.is_finite() && waviness > 1.0 && waviness < 5.0) {
-            return Err(RoadError::NotPositive {
-                field: "waviness (in (1, 5))",
+            return Err(RoadError::OutOfRange {
+                field: "waviness",
+                range: "in (1, 5) (ISO 8608's w; 2 is a white road velocity)",
                 value: waviness,
             });
         }
         if !(cutoff.is_finite() && cutoff >= 0.0) {
-            return Err(RoadError::NotPositive {
-                field: "cutoff (>= 0)",
+            return Err(RoadError::OutOfRange {
+                field: "cutoff",
+                range: "finite and >= 0 [cycle/m]",
                 value: cutoff,
             });
         }

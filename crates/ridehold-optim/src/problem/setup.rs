@@ -4,7 +4,7 @@
 
 use std::cell::{Cell, RefCell};
 
-use ridehold_response::{Index, Measure, ResponseError, RideResponse, RoadExcitation};
+use ridehold_response::{Index, Interrupt, Measure, ResponseError, RideResponse, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 
 use super::{parameter_values_into, respond, Buffers, Engine, Objective, Problem, Transform};
@@ -28,6 +28,8 @@ pub(crate) struct Setup<'a, V: VehicleModel> {
     fixed: RefCell<(Vec<f64>, Option<RideResponse>)>,
     /// A response for the next problem's evaluations to assemble in place ([`Self::keep`]).
     spare: RefCell<Option<RideResponse>>,
+    /// The caller's interrupt, checked before every evaluation of its problems.
+    pub(crate) interrupt: Option<Interrupt>,
 }
 
 /// The buffers an optimisation's evaluations write in place: the problems' ([`Buffers`]),
@@ -87,6 +89,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             buffers: RefCell::new(kept.buffers),
             fixed: RefCell::new((kept.values, kept.response)),
             spare: RefCell::new(kept.spare),
+            interrupt: None,
         }
     }
 
@@ -235,6 +238,7 @@ impl<'a, V: VehicleModel> Setup<'a, V> {
             buffers: &self.buffers,
             evaluations,
             evaluator: &self.evaluator,
+            interrupt: self.interrupt,
         }
     }
 }

@@ -9,7 +9,13 @@ Errors: :class:`ValueError` for bad input (a vehicle file, a parameter name, a b
 the command line's one-line message; :class:`NumericalError` (a subclass of :class:`Error`)
 for a result that cannot be certified, an unstable system or an output without a stationary
 variance; :class:`Error` for an infeasible constraint, a constrained optimisation that stalled
-(rates run towards 0 in a degenerate problem) or a failed optimiser.
+(rates run towards 0 in a degenerate problem) or a failed optimiser. A number of another type
+(a bool, a string) raises :class:`TypeError` naming the keyword; a number out of range
+(``10**400``, a negative seed or thread count) a :class:`ValueError` naming it.
+
+Ctrl-C interrupts a long :meth:`Evaluator.evaluate`, :meth:`Vehicle.optimise`,
+:meth:`Vehicle.sweep`, :meth:`Vehicle.pareto` or :meth:`Vehicle.simulate` within a fraction of
+a second (:class:`KeyboardInterrupt`): each checks Python's signals between blocks of work.
 """
 
 from ._ridehold import MODELS, Error, Evaluator, NumericalError, Vehicle, road_profile

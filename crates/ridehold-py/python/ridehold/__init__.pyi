@@ -93,7 +93,9 @@ class Vehicle:
     ) -> Dict[str, Any]:
         """J over a grid of two parameters, as ``ridehold grid --json``."""
     def simulate(self, duration: float = 1200.0, seed: int = 1) -> Dict[str, Any]:
-        """A time-domain simulation against the covariance, as ``ridehold simulate --json``."""
+        """A time-domain simulation against the covariance, as ``ridehold simulate --json``:
+        ``duration`` [s] at least ten periods of the slowest mode, ``seed`` from 0 to
+        2**64 - 1."""
 
 class Evaluator:
     """J1 and J2 over chosen design parameters, for many designs at once."""
@@ -101,10 +103,13 @@ class Evaluator:
     @property
     def parameters(self) -> List[str]:
         """The columns of :meth:`evaluate`'s input."""
-    def evaluate(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """J1 [m/s^2] and J2 [N] of every row: an (N, 2) array, (N, 3) with the ISO 2631-1
+    def evaluate(
+        self, values: Union[npt.ArrayLike, npt.NDArray[np.float64]]
+    ) -> npt.NDArray[np.float64]:
+        """J1 [m/s^2] and J2 [N] of every row of an (N, len(parameters)) array (anything
+        ``numpy.asarray`` turns into float64 rows): an (N, 2) array, (N, 3) with the ISO 2631-1
         weighted total [m/s^2] for a weighted evaluator; releases the GIL and runs the rows in
-        parallel."""
+        parallel, in blocks between which Ctrl-C (KeyboardInterrupt) is honoured."""
 
 def road_profile(
     length: float,

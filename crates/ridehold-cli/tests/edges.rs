@@ -1,0 +1,151 @@
+//! Reliability at the edges of the stage-two features (issue 35): a name given twice, messages
+//! that name the real cause, durations and ranges that cannot be honoured. Every refusal is one
+//! line naming the field and the reason.
+
+mod common;
+
+use common::*;
+
+/// `--vary damping,damping` moved damping twice per step and printed an optimum whose J1 was
+/// not that of the design printed (948.71 N s/m, J1 1.454149 against the design's 1.488439).
+/// Every design command refuses the repeat, as `grid` refuses one parameter on both axes.
+#[test]
+fn a_parameter_varied_twice_is_refused_by_every_design_command() {
+    let qcm = example("qcm-section-3-5");
+    let pitch = example("table-5-2-pitch");
+    for args in [
+        vec![
+            "optimise",
+            &qcm,
+            "--objective",
+            "comfort",
+            "--vary",
+            "damping,damping",
+        ],
+        vec![
+            "sweep",
+            &qcm,
+            "--objective",
+            "comfort",
+            "--speeds",
+            "20:22:1",
+            "--vary",
+            "damping,spring_stiffness,damping",
+        ],
+        vec![
+            "pareto",
+            &pitch,
+            "--points",
+            "3",
+            "--vary",
+            "front.damping,front.damping",
+        ],
+    ] {
+        let name = if args[0] == "pareto" {
+            "\"front.damping\""
+        } else {
+            "\"damping\""
+        };
+        fails_with(run(&args), &["--vary", name, "more than once"]);
+    }
+}
+
+#[test]
+fn a_bound_or_a_constraint_given_twice_is_refused() {
+    let qcm = example("qcm-section-3-5");
+    fails_with(
+        run(&[
+            "optimise",
+            &qcm,
+            "--objective",
+            "comfort",
+            "--min",
+            "damping=100",
+            "--min",
+            "damping=200",
+        ]),
+        &["--min", "\"damping\"", "more than once"],
+    );
+    fails_with(
+        run(&[
+            "optimise",
+            &qcm,
+            "--objective",
+            "comfort",
+            "--constraint",
+            "j2<=900",
+            "--constraint",
+            "j2<=800",
+        ]),
+        &["--constraint", "\"j2\"", "more than once"],
+    );
+    // a lower and an upper bound on one name are one bound each, not a repeat
+    let v = json(&run(&[
+        "optimise",
+        &qcm,
+        "--objective",
+        "comfort",
+        "--min",
+        "damping=100",
+        "--max",
+        "damping=5000",
+        "--json",
+    ]));
+    assert_eq!(v["converged"], true, "{v}");
+}
+
+/// A record shorter than one time step was simulated as one step and printed "-66 %" with
+/// exit 0. A record shorter than ten periods of the slowest mode measures the start of one
+/// realisation, not an RMS value: refused, naming the shortest duration accepted.
+#[test]
+fn a_simulation_too_short_to_estimate_an_rms_is_refused() {
+    let pitch = example("table-5-2-pitch");
+    for d in ["1e-4", "2"] {
+        fails_with(
+            run(&["simulate", &pitch, "--duration", d]),
+            &["--duration", "periods of the slowest mode", "give at least"],
+        );
+    }
+    // the shortest duration named is accepted
+    let err = String::from_utf8(run(&["simulate", &pitch, "--duration", "2"]).stderr).unwrap();
+    let minimum: f64 = err
+        .split("give at least ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    let shortest = format!("{}", minimum + 0.1);
+    let v = json(&run(&[
+        "simulate",
+        &pitch,
+        "--duration",
+        &shortest,
+        "--json",
+    ]));
+    assert!(v["j1"]["relative_error"].is_number(), "{v}");
+}
+
+/// A binding travel limit makes the unconstrained QCM values better than the constrained
+/// optimum (they break the limit): their penalty is negative and printed with one sign.
+#[test]
+fn a_negative_qcm_penalty_is_printed_with_one_sign() {
+    let out = run(&[
+        "optimise",
+        &example("qcm-section-3-5"),
+        "--objective",
+        "comfort",
+        "--constraint",
+        "suspension_deflection<=0.012",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("J with the QCM values"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("(-") && !line.contains("+-"), "{line}");
+}
