@@ -82,7 +82,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("optimiser");
     // argmin's own LBFGS and its cost per evaluation on Vec<f64> (the library runs the same
     // iterates by `Lbfgs` on stack vectors, without argmin's per-iteration line-search
-    // executor: `src/lbfgs.rs`), for comparison across sessions
+    // executor: `src/lbfgs.rs`), for comparison between builds
     eprintln!(
         "argmin L-BFGS alone: {} cost evaluations per run",
         argmin_alone()

@@ -171,7 +171,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    // the same on the full car: 14 plant states, W_k and two W_d (session 9: the fast
+    // the same on the full car: 14 plant states, W_k and two W_d (the fast
     // gradient), against its prepared unweighted value
     let mut g = c.benchmark_group("full car, delayed input: ISO 2631-1 weighted");
     let mut unweighted = Evaluator::new(&full, &delayed, &full_names).unwrap();

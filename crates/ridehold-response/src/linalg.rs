@@ -196,7 +196,7 @@ pub(crate) fn matmul_any(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
 /// [`matmul_into`] for a size known at compile time: the row loop unrolls into full-width
 /// vector operations (the state sizes of the bundled models and their block matrices), two
 /// rows of $C$ at a time so that each row of $B$ is loaded once for both and the two rows' sums
-/// run side by side (`docs/performance.md`, session 15);
+/// run side by side;
 /// every entry is the same sum in the same order as one row at a time, to the bit.
 #[inline(always)]
 fn matmul_fixed<const S: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
