@@ -65,7 +65,7 @@ pub use response::{
 /// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
-pub use simulate::{simulate, Simulation, SimulationOptions, MIN_PERIODS};
+pub use simulate::{simulate, Simulation, SimulationOptions, INTERRUPT_STEPS, MIN_PERIODS};
 pub use spectra::{frequency_response, output_psd};
 pub use spectral::{
     spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,
