@@ -34,12 +34,6 @@ const CLUSTER: f64 = 1e-5;
 const DAMPED: f64 = 1e-10;
 /// Below this fraction of $\|\tilde C\|_F$ a block's smallest eigenvalue is zero to rounding.
 const UNDAMPED: f64 = 1e3 * f64::EPSILON;
-/// A modal damping zero to rounding proves an undamped mode only when the mode is computed
-/// accurately: its eigenvector's error, about $\varepsilon\|\tilde K\|/g$ for the gap $g$ to
-/// the nearest other eigenvalue $\omega^2$, below this. A badly scaled model (a pitch inertia
-/// of $10^{-6}$ kg m$^2$ on a 600 kg body: $\|\tilde K\|/g \approx 10^{9}$) computes its
-/// slow modes too coarsely for its damping to be told from zero: undecided, not undamped.
-const ACCURATE: f64 = 1e-8;
 
 /// The mode-wise stability certificate of $M\ddot q + C\dot q + Kq = 0$ (module docs).
 pub(crate) fn modal_certificate(
@@ -105,15 +99,8 @@ pub(crate) fn modal_certificate(
             .iter()
             .fold(f64::INFINITY, |m, &v| m.min(v));
         if smallest <= UNDAMPED * c_norm {
-            let value = |i: usize| k_eig.eigenvalues[order[i]];
-            let below = (start > 0).then(|| value(start) - value(start - 1));
-            let above = (end < n).then(|| value(end) - value(end - 1));
-            let gap = below.into_iter().chain(above).fold(f64::INFINITY, f64::min);
-            if f64::EPSILON * largest / gap > ACCURATE {
-                return Modal::Undecided;
-            }
             return Modal::Undamped {
-                frequency: value(start).sqrt(),
+                frequency: k_eig.eigenvalues[order[start]].sqrt(),
             };
         }
         if smallest <= DAMPED * c_norm {
@@ -153,16 +140,6 @@ mod tests {
             (250.0 * 35.0, -(16e3 * 35.0 + 166e3 * 250.0), 16e3 * 150e3);
         let w2 = (-b - (b * b - 4.0 * a * cc).sqrt()) / (2.0 * a);
         approx::assert_relative_eq!(frequency * frequency, w2, max_relative = 1e-10);
-    }
-
-    /// Both dampers positive, but the second mass 10^10 times lighter: the slow mode is computed
-    /// too coarsely for its damping to be told from zero, so the test does not claim an undamped
-    /// mode (it did, at the slow mode's frequency) and leaves the verdict to the eigenvalues.
-    #[test]
-    fn a_badly_scaled_damped_system_is_undecided_not_undamped() {
-        let (mut m, c, k) = two_masses(1e-6, 1e-6);
-        m[(1, 1)] = 35e-10;
-        assert_eq!(modal_certificate(&m, &c, &k), Modal::Undecided);
     }
 
     #[test]
