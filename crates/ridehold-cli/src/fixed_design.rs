@@ -60,11 +60,11 @@ fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
             .excitation_at(v)
             .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
         let r = evaluate(&scenario.vehicle, &ex)
-            .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?;
+            .map_err(|e| scenario::scenario_message(&args.file, &scenario, &e))?;
         let iso = if args.json {
             Some(
                 iso2631_or_refusal(&scenario.vehicle, &ex)
-                    .map_err(|e| scenario::response_message(&args.file, &scenario.vehicle, &e))?,
+                    .map_err(|e| scenario::scenario_message(&args.file, &scenario, &e))?,
             )
         } else {
             None
@@ -139,7 +139,7 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     let ex = scenario.excitation().map_err(anyhow::Error::msg)?;
     // the typed error, or with the likely parameter appended for a numerical refusal
     let refusal = |e: ridehold_response::ResponseError| {
-        let hint = scenario::numerical_hint(&scenario.vehicle, &e);
+        let hint = scenario::refusal_hint(&scenario, &e);
         if hint.is_empty() {
             anyhow::Error::new(e)
         } else {

@@ -90,17 +90,46 @@ pub fn response_message(
     format!("{}: {e}{}", file.display(), numerical_hint(vehicle, e))
 }
 
-/// The hint of [`response_message`] ("" for errors that are not numerical refusals).
-pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -> String {
+/// [`response_message`] with the road's hint too ([`refusal_hint`]).
+pub fn scenario_message(file: &Path, s: &Scenario, e: &ridehold_response::ResponseError) -> String {
+    format!("{}: {e}{}", file.display(), refusal_hint(s, e))
+}
+
+/// The hint of a numerical refusal on scenario `s`: the parameters furthest from the bundled
+/// car ([`numerical_hint`]), and a `[road] cutoff` far outside ISO 8608's band, whose corner
+/// $\omega_c = 2\pi n_c V$ then sets a time scale far from the car's (the likely cause
+/// too; "" for errors that are not numerical refusals). No apostrophe in the text: the CLI
+/// shortens what stands between two quotes.
+pub fn refusal_hint(s: &Scenario, e: &ridehold_response::ResponseError) -> String {
+    let mut hint = numerical_hint(&s.vehicle, e);
+    let cutoff = s.shape.cutoff();
+    let (low, high) = ridehold_road::ISO_BAND;
+    let numerical = is_refusal(e);
+    if numerical && cutoff > 0.0 && !(low / 10.0..=high).contains(&cutoff) {
+        let corner = 2.0 * std::f64::consts::PI * cutoff * s.speed;
+        hint += &format!(
+            "; road.cutoff = {cutoff:e} cycle/m is far outside the ISO 8608 band ({low}-{high} cycle/m): its corner 2 pi n_c V = {corner:.3e} rad/s sets a time scale far from those of the car"
+        );
+    }
+    hint
+}
+
+/// Whether `e` is a numerical refusal (the errors [`numerical_hint`] explains).
+fn is_refusal(e: &ridehold_response::ResponseError) -> bool {
     use ridehold_response::ResponseError as E;
-    if !matches!(
+    matches!(
         e,
         E::NotFinite { .. }
             | E::Inaccurate { .. }
             | E::StabilityUncertain { .. }
             | E::SchurDidNotConverge { .. }
             | E::Singular
-    ) {
+    )
+}
+
+/// The hint of [`response_message`] ("" for errors that are not numerical refusals).
+pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -> String {
+    if !is_refusal(e) {
         return String::new();
     }
     let reference: Option<Vehicle> = match vehicle {

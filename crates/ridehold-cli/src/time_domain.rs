@@ -11,7 +11,7 @@ use ridehold_vehicle::VehicleModel;
 use crate::output::{fixed, Failure};
 use crate::{overrides, RoadProfileArgs, SimulateArgs};
 use ridehold_cli::report::{relative_error, simulation_json};
-use ridehold_cli::scenario::{load, response_message, to_json};
+use ridehold_cli::scenario::{load, scenario_message, to_json};
 
 fn road_error(e: RoadError) -> Failure {
     Failure::from(road_message(e))
@@ -146,7 +146,7 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         ridehold_response::ResponseError::Road(RoadError::TooLong { .. }) => {
             format!("--duration: {e}")
         }
-        other => response_message(&a.file, &s.vehicle, &other),
+        other => scenario_message(&a.file, &s, &other),
     })?;
     if let Some(path) = &a.histories {
         let cannot =

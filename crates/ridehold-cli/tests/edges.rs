@@ -149,3 +149,21 @@ fn a_negative_qcm_penalty_is_printed_with_one_sign() {
         .unwrap_or_else(|| panic!("{text}"));
     assert!(line.contains("(-") && !line.contains("+-"), "{line}");
 }
+
+/// A cut-off far outside ISO 8608's band sets a time scale far from the car's; a refusal it
+/// causes names `road.cutoff` with the corner frequency, not only the model's stiffness.
+#[test]
+fn a_refusal_caused_by_an_extreme_cutoff_names_road_cutoff() {
+    let pitch = std::fs::read_to_string(example("table-5-2-pitch")).unwrap();
+    let text = pitch.replacen("[road]", "[road]\ncutoff = 1e6", 1);
+    let f = temp_file("extreme-cutoff.toml", &text);
+    fails_with(
+        run(&["eval", f.to_str().unwrap()]),
+        &["cannot be certified", "road.cutoff = 1e6 cycle/m", "rad/s"],
+    );
+    // a cut-off inside the band is not blamed
+    let text = pitch.replacen("[road]", "[road]\ncutoff = 0.01", 1);
+    let f = temp_file("band-cutoff.toml", &text);
+    let v = json(&run(&["eval", f.to_str().unwrap(), "--json"]));
+    assert!(v["j1"].as_f64().unwrap() > 0.0, "{v}");
+}
