@@ -60,14 +60,18 @@ pub enum OptimError {
         reason: String,
     },
     /// The constraints cannot all be met: the one furthest from its limit at the end.
-    #[error("{name} <= {limit} cannot be met: the best design found still has {name} = {value:.6e} (within the bounds given)")]
+    #[error("{name} <= {limit} cannot be met: {}", if *.least { format!("the least {name} reachable within the bounds given is {value:.6e}") } else { format!("the best design found still has {name} = {value:.6e} (within the bounds given)") })]
     Infeasible {
         /// The constraint's name.
         name: String,
         /// Its limit.
         limit: f64,
-        /// The smallest violation found: its value there.
+        /// Its value: the least reachable when `least`, else at the best design found.
         value: f64,
+        /// Whether `value` is the least the constraint's quantity reaches over the varied
+        /// parameters and their bounds (a $J_1$ or $J_2$ limit: minimised alone), not the
+        /// value at the augmented Lagrangian's best design.
+        least: bool,
     },
     /// The constraints were not met because the iteration stalled where the objective pulled
     /// rates towards 0 (a degenerate problem, such as comfort with one axle's travel free):

@@ -5,11 +5,11 @@
 use std::cell::Cell;
 
 use argmin::core::{TerminationReason, TerminationStatus};
-use ridehold_response::{Index, Interrupt, RoadExcitation};
+use ridehold_response::{Index, Interrupt, Measure, RoadExcitation};
 use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
-use crate::constraints::{Constraint, ConstraintReport, Penalty};
+use crate::constraints::{Constraint, ConstraintReport, Penalty, Quantity};
 use crate::error::{refuse_repeats, NameList};
 use crate::minimise::GRADIENT_TOLERANCE;
 use crate::problem::{refused, respond, transforms, Engine, Kept, Objective, Setup, Transform};
@@ -149,7 +149,68 @@ pub fn optimise<V: VehicleModel>(
     excitation: &RoadExcitation,
     options: &Options,
 ) -> Result<Optimum<V>, OptimError> {
-    optimise_with(vehicle, excitation, options, None)
+    match optimise_with(vehicle, excitation, options, None) {
+        Err(OptimError::Infeasible {
+            name, limit, value, ..
+        }) => least_reachable(vehicle, excitation, options, name, limit, value),
+        other => other,
+    }
+}
+
+/// The refusal of a limit on an index ($J_1$, $J_2$) that the constrained iteration could not
+/// meet, with the least value of that index over the varied parameters and their bounds
+/// (minimised alone): the augmented Lagrangian's best design is not the least reachable (it
+/// weighs the objective too: $J_2$ = 709.6 N where 564.55 N is reached). When the least
+/// reachable meets the limit, the limit is not impossible: the constrained optimisation runs
+/// again from that design, and its answer stands.
+fn least_reachable<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    name: String,
+    limit: f64,
+    value: f64,
+) -> Result<Optimum<V>, OptimError> {
+    let refusal = |value: f64, least: bool| {
+        Err(OptimError::Infeasible {
+            name: name.clone(),
+            limit,
+            value,
+            least,
+        })
+    };
+    let index = options
+        .constraints
+        .iter()
+        .find(|c| c.name == name)
+        .and_then(|c| match c.quantity {
+            Quantity::Rms(Measure::Index(index)) => Some(index),
+            _ => None,
+        });
+    let Some(index) = index else {
+        return refusal(value, false);
+    };
+    let mut alone = options.clone();
+    alone.index = index;
+    alone.constraints.clear();
+    alone.report_initial = false;
+    let names: Option<Vec<String>> = Some(
+        options
+            .vary
+            .clone()
+            .unwrap_or_else(|| default_parameters(vehicle, options.index)),
+    );
+    alone.vary = names.clone();
+    let Ok(least) = optimise_with(vehicle, excitation, &alone, None) else {
+        return refusal(value, false);
+    };
+    if least.j > limit {
+        return refusal(least.j.min(value), true);
+    }
+    let mut again = options.clone();
+    again.vary = names;
+    again.start = Some(least.parameters.iter().map(|(_, v)| *v).collect());
+    optimise_with(vehicle, excitation, &again, None)
 }
 
 /// The engines one optimisation leaves for the next on the same vehicle over the same

@@ -192,7 +192,12 @@ pub(crate) fn solve<'a, V: VehicleModel + 'a>(
         return Err(match (collapsed.is_empty(), stalled) {
             // an uncertifiable design with no rate gone: the refusal itself
             (true, Some(refusal)) => refusal,
-            (true, None) => OptimError::Infeasible { name, limit, value },
+            (true, None) => OptimError::Infeasible {
+                name,
+                limit,
+                value,
+                least: false,
+            },
             _ => OptimError::Stalled {
                 name,
                 limit,

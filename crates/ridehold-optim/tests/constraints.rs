@@ -130,12 +130,51 @@ fn an_infeasible_problem_names_the_constraint() {
     // the tyre load falls with nothing the damper can do below its minimum over c
     o.constraints = vec![Constraint::new(&car, "tyre_load.wheel", 1.0).unwrap()];
     match optimise(&car, &ex, &o) {
-        Err(OptimError::Infeasible { name, limit, value }) => {
+        Err(OptimError::Infeasible {
+            name,
+            limit,
+            value,
+            least,
+        }) => {
             assert_eq!(name, "tyre_load.wheel");
             assert!((limit - 1.0).abs() < 1e-15 && value > 100.0, "{value}");
+            assert!(!least, "a wheel's tyre load is not minimised alone");
         }
         other => panic!("expected Infeasible, got {other:?}"),
     }
+}
+
+/// A limit on J2 below its least value: the refusal names that least value, the road-holding
+/// optimum over the same parameters (which `optimise` finds by itself), not the value at the
+/// augmented Lagrangian's last design, which weighs comfort too.
+#[test]
+fn an_impossible_index_limit_names_the_least_value_reachable() {
+    let car = thesis::table_5_2_road_holding().unwrap();
+    let ex = road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let vary: Vec<String> = vec!["front.damping".into(), "rear.damping".into()];
+    let mut road_holding = Options::new(Index::RoadHolding);
+    road_holding.vary = Some(vary.clone());
+    let least_j2 = optimise(&car, &ex, &road_holding).unwrap().j;
+    let mut o = Options::new(Index::Comfort);
+    o.vary = Some(vary);
+    o.constraints = vec![Constraint::new(&car, "j2", 1.0).unwrap()];
+    match optimise(&car, &ex, &o) {
+        Err(e @ OptimError::Infeasible { least: true, .. }) => {
+            let OptimError::Infeasible { value, .. } = e else {
+                unreachable!()
+            };
+            // both optima to the optimiser's tolerance on J/J0 (1e-13) and the gradient's
+            assert!(
+                (value / least_j2 - 1.0).abs() < 1e-9,
+                "{value} vs {least_j2}"
+            );
+        }
+        other => panic!("expected Infeasible with the least value, got {other:?}"),
+    }
+    // a limit just above the least value is met
+    o.constraints = vec![Constraint::new(&car, "j2", least_j2 * 1.001).unwrap()];
+    let met = optimise(&car, &ex, &o).unwrap();
+    assert!(met.constraints[0].value <= least_j2 * 1.001 * (1.0 + 1e-6));
 }
 
 /// Free springs for comfort collapse to 0. A travel limit does not stop them: on a white road
