@@ -306,7 +306,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
         })
         .collect();
     let weighted = options.index == Index::ComfortIso2631;
-    let (setup, mut qcm_engine, mut own_engine) = match slot.as_mut().and_then(|s| s.take()) {
+    let (mut setup, mut qcm_engine, mut own_engine) = match slot.as_mut().and_then(|s| s.take()) {
         Some(Engines {
             mut optimiser,
             qcm,
@@ -323,7 +323,6 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             (setup, None, None)
         }
     };
-    let mut setup = setup;
     setup.interrupt = options.interrupt;
     // the QCM rates, each at least its lower bound and positive
     let qcm_clamped: Vec<f64> = qcm_values
