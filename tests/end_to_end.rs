@@ -18,12 +18,22 @@ fn rms_scales_with_the_square_root_of_roughness_times_speed() {
     let car = qcm();
     let r1 = evaluate(
         &car,
-        &ridehold_testkit::class_road(Iso8608Class::B, 10.0, Correlation::Uncorrelated),
+        &ridehold_response::RoadExcitation::from_class(
+            Iso8608Class::B,
+            10.0,
+            Correlation::Uncorrelated,
+        )
+        .unwrap(),
     )
     .unwrap();
     let r2 = evaluate(
         &car,
-        &ridehold_testkit::class_road(Iso8608Class::D, 40.0, Correlation::Uncorrelated),
+        &ridehold_response::RoadExcitation::from_class(
+            Iso8608Class::D,
+            40.0,
+            Correlation::Uncorrelated,
+        )
+        .unwrap(),
     )
     .unwrap();
     assert_relative_eq!(r2.j1, 8.0 * r1.j1, max_relative = 1e-12);
@@ -35,7 +45,12 @@ fn rms_scales_with_the_square_root_of_roughness_times_speed() {
 #[test]
 fn roll_car_heave_is_half_a_quarter_car_variance() {
     let car = thesis::table_4_1(20e3, 1500.0, 0.0).unwrap();
-    let ex = ridehold_testkit::class_road(Iso8608Class::C, 20.0, Correlation::Uncorrelated);
+    let ex = ridehold_response::RoadExcitation::from_class(
+        Iso8608Class::C,
+        20.0,
+        Correlation::Uncorrelated,
+    )
+    .unwrap();
     let r = evaluate(&car, &ex).unwrap();
     let quarter = QuarterCarParameters {
         sprung_mass: 300.0,
@@ -73,7 +88,9 @@ fn pitch_car_decouples_into_two_quarter_cars_at_dynamic_index_one() {
         rear: axle,
     })
     .unwrap();
-    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let ex =
+        ridehold_response::RoadExcitation::from_class(Iso8608Class::B, 25.0, Correlation::Delayed)
+            .unwrap();
     let r = evaluate_with(&car, &ex, Solver::BartelsStewart).unwrap();
     let q = ex.intensity();
     for (wheel, ms) in [(0, 600.0 * 1.3 / 2.5), (1, 600.0 * 1.2 / 2.5)] {

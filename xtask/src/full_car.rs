@@ -11,6 +11,7 @@ use ridehold_vehicle::{
 };
 
 use crate::heat_map::{heat_map, linspace, MapStyle};
+use crate::plot::FigureFiles;
 use crate::plot::{chart, Line};
 use crate::vehicles::class_b;
 use crate::Artifact;

@@ -10,6 +10,7 @@ use ridehold_response::{evaluate, iso2631, Correlation, Index, RoadShape, Weight
 use ridehold_vehicle::{thesis, FullCar, Vehicle, VehicleModel};
 
 use crate::heat_map::{heat_map, linspace, MapStyle};
+use crate::plot::FigureFiles;
 use crate::plot::{chart, Line};
 use crate::vehicles::class_b;
 use crate::Artifact;

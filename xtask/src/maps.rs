@@ -17,6 +17,7 @@ use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, PitchHalfCar, VehicleModel};
 
 use crate::heat_map::{heat_map, linspace, MapStyle};
+use crate::plot::FigureFiles;
 use crate::vehicles::{class_b, references, table_5_1_comfort, with_rates, Shared};
 use crate::Artifact;
 use ridehold_vehicle::thesis::table_5_2_printed as T;

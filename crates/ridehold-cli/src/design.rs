@@ -1,22 +1,21 @@
 //! `ridehold optimise | sweep | grid`: argument parsing and printing around `ridehold-optim`.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use ridehold_optim::studies::{grid_with_progress, speed_sweep_each, speed_sweep_with_progress};
+use ridehold_optim::studies::grid_with_progress;
 use ridehold_optim::{optimise, pareto_front, Bounds, DesignSummary, OptimError, Options};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
 use crate::output::{fixed, short};
-use crate::ranges::{counted_range, stepped_range};
-use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs, SweepArgs};
-use ridehold_cli::report::{
-    constraint, grid_json, index, index_name, is_numerical, optim_message, optimum_json,
-    pareto_json, sweep_json,
+use crate::ranges::counted_range;
+use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs};
+use ridehold_scenario::report::{
+    constraint, grid_json, index, index_name, optim_message, optimum_json, pareto_json,
 };
-use ridehold_cli::scenario::{load, numerical_hint, to_json, Overrides};
+use ridehold_scenario::vehicle_file::{load, numerical_hint, to_json};
 
 /// A progress bar on stderr; indicatif draws nothing when stderr is not a terminal, and the
 /// first draw waits a moment, so quick runs show nothing.
-fn progress_bar(len: u64, what: &str) -> ProgressBar {
+pub(crate) fn progress_bar(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     if let Ok(style) =
         ProgressStyle::with_template(&format!("{{bar:40}} {{pos}}/{{len}} {what} ({{elapsed}})"))
@@ -37,7 +36,7 @@ fn name_value(flag: &str, text: &str) -> Result<(String, f64), String> {
     Ok((n.trim().to_string(), v))
 }
 
-fn options(d: &DesignArgs, vehicle: &Vehicle) -> Result<Options, String> {
+pub(crate) fn options(d: &DesignArgs, vehicle: &Vehicle) -> Result<Options, String> {
     let mut o = Options::new(index(&d.objective)?);
     o.vary = d.vary.clone();
     o.constraints = d
@@ -73,13 +72,13 @@ fn options(d: &DesignArgs, vehicle: &Vehicle) -> Result<Options, String> {
     Ok(o)
 }
 
-/// [`optim_message`] with the numerical hint for `vehicle` (see `scenario::numerical_hint`).
-fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
+/// [`optim_message`] with the numerical hint for `vehicle` (see `vehicle_file::numerical_hint`).
+pub(crate) fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
     move |e| {
         let hint = match &e {
             OptimError::Response(r) => {
                 let h = numerical_hint(vehicle, r);
-                if h.is_empty() && is_numerical(r) {
+                if h.is_empty() && r.is_refusal() {
                     "; the parameters of the file are ordinary, so look at the values tried: \
                      --min/--max bounds and the varied parameters (--vary)"
                         .to_string()
@@ -95,7 +94,7 @@ fn optim_message_for(vehicle: &Vehicle) -> impl Fn(OptimError) -> String + '_ {
 
 /// `j1,j2` then per wheel the RMS travel [m] and the tyre-load ratio, appended to `out` (a
 /// sweep writes thousands of rows).
-fn write_summary_csv(out: &mut String, d: &DesignSummary) {
+pub(crate) fn write_summary_csv(out: &mut String, d: &DesignSummary) {
     use std::fmt::Write;
     // writing to a String cannot fail
     let _ = write!(out, "{},{}", d.j1, d.j2);
@@ -140,7 +139,7 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     if a.json {
         return to_json(&optimum_json(&o));
     }
-    let unit = ridehold_cli::report::index_unit(o.index);
+    let unit = ridehold_scenario::report::index_unit(o.index);
     let mut out = format!(
         "{} optimum of {} at {} m/s: J = {} {unit} ({} iterations, {} evaluations, {})\n",
         index_name(o.index),
@@ -172,6 +171,15 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
         if penalty >= 0.0 { "+" } else { "" },
         fixed(penalty, 4)
     );
+    if !o.qcm.violated.is_empty() {
+        let broken: Vec<String> = o
+            .qcm
+            .violated
+            .iter()
+            .map(|(n, v)| format!("{n} = {}", fixed(*v, 6)))
+            .collect();
+        out += &format!("; the QCM values break the limits: {}", broken.join(", "));
+    }
     out += "\n";
     out += &summary_text("optimum", &o.design);
     if let Some(initial) = &o.initial {
@@ -196,77 +204,6 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     if !o.converged {
         out += &format!("\n  not converged: {}", o.termination);
     }
-    Ok(out)
-}
-
-pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
-    let ov = Overrides {
-        speed: None,
-        class: a.road.clone(),
-        gd_n0: a.gd_n0,
-    };
-    let s = load(&a.file, &ov)?;
-    let speeds = stepped_range("--speeds", &a.speeds)?;
-    if speeds[0] <= 0.0 {
-        return Err("--speeds: speeds must be positive".into());
-    }
-    let ex = s.excitation()?;
-    let mut opts = options(&a.design, &s.vehicle)?;
-    // the CSV has no columns for the file's own design: not evaluated at every speed
-    opts.report_initial = a.json;
-    let bar = progress_bar(speeds.len() as u64, "speeds");
-    let tick = || bar.inc(1);
-    if a.json {
-        let points = speed_sweep_with_progress(&s.vehicle, &ex, &opts, &speeds, &tick)
-            .map_err(optim_message_for(&s.vehicle))?;
-        bar.finish_and_clear();
-        return to_json(&sweep_json(&points));
-    }
-    // the CSV row by row as the sweep goes: its points are not kept
-    let mut out = String::new();
-    speed_sweep_each(&s.vehicle, &ex, &opts, &speeds, |p| {
-        use std::fmt::Write;
-        let o = &p.optimum;
-        if out.is_empty() {
-            let names: Vec<&str> = o.parameters.iter().map(|(n, _)| n.as_str()).collect();
-            let wheels: Vec<String> = o
-                .design
-                .wheels
-                .iter()
-                .flat_map(|w| {
-                    [
-                        format!("suspension_deflection.{}", w.wheel),
-                        format!("tyre_load_ratio.{}", w.wheel),
-                    ]
-                })
-                .collect();
-            out = format!(
-                "speed,j,{},qcm_j,qcm_penalty,converged,degenerate,j1,j2,{}\n",
-                names.join(","),
-                wheels.join(",")
-            );
-        }
-        // writing to a String cannot fail
-        let _ = write!(out, "{},{}", p.speed, o.j);
-        for (_, v) in &o.parameters {
-            let _ = write!(out, ",{v}");
-        }
-        let _ = write!(
-            out,
-            ",{},{},{},{},",
-            o.qcm.j,
-            o.qcm.penalty,
-            o.converged,
-            o.degenerate.is_some()
-        );
-        write_summary_csv(&mut out, &o.design);
-        out.push('\n');
-        tick();
-        Ok::<(), OptimError>(())
-    })
-    .map_err(optim_message_for(&s.vehicle))?;
-    bar.finish_and_clear();
-    out.pop();
     Ok(out)
 }
 
@@ -307,7 +244,10 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
             .map_err(|e| format!("cannot format the JSON output: {e}"));
     }
     // the header names what it holds: the two parameters and the index
-    let mut out = format!("{xn},{yn},{}\n", ridehold_cli::report::index_column(idx));
+    let mut out = format!(
+        "{xn},{yn},{}\n",
+        ridehold_scenario::report::index_column(idx)
+    );
     for (iy, yv) in ys.iter().enumerate() {
         for (ix, xv) in xs.iter().enumerate() {
             out += &format!("{xv},{yv},{}\n", j[iy * xs.len() + ix]);
@@ -320,7 +260,7 @@ pub fn grid_cmd(a: GridArgs) -> Result<String, String> {
 pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
-    let comfort = ridehold_cli::report::index(&a.comfort)
+    let comfort = ridehold_scenario::report::index(&a.comfort)
         .map_err(|e| e.replace("--objective", "--comfort"))?;
     if comfort == ridehold_response::Index::RoadHolding {
         return Err(

@@ -2,14 +2,14 @@
 //! vehicle's parameters.
 
 use anyhow::Context;
-use ridehold_response::{evaluate, RideResponse};
+use ridehold_response::{CrossCheck, Iso2631, ResponseError, RideResponse};
 use ridehold_vehicle::VehicleModel;
 use serde_json::json;
 
 use crate::output::{self, fixed};
 use crate::{overrides, ranges, EvalArgs, ParamsArgs};
-use ridehold_cli::report::{correlation_name, delay, eval_json, iso2631_or_refusal};
-use ridehold_cli::scenario::{self, load, Overrides, Scenario};
+use ridehold_scenario::report::{correlation_name, delay, eval_json, weighted_response};
+use ridehold_scenario::vehicle_file::{self, load, Overrides, Scenario};
 
 /// `ridehold params FILE`.
 pub(crate) fn params(args: ParamsArgs) -> Result<String, String> {
@@ -33,7 +33,7 @@ pub(crate) fn params(args: ParamsArgs) -> Result<String, String> {
             .iter()
             .map(|(n, value, unit, design)| json!({"name": n, "value": value, "unit": unit, "design": design}))
             .collect();
-        return scenario::to_json(&json!({"model": v.model_name(), "parameters": list}));
+        return vehicle_file::to_json(&json!({"model": v.model_name(), "parameters": list}));
     }
     let mut out = format!(
         "{} parameters (* = design parameter: --vary, --x/--y, --min/--max)\n",
@@ -50,113 +50,235 @@ pub(crate) fn params(args: ParamsArgs) -> Result<String, String> {
     Ok(out)
 }
 
-/// `ridehold eval FILE --speeds START:STOP:STEP`: the fixed design over speeds.
-fn eval_speeds(args: &EvalArgs, text: &str) -> Result<String, String> {
-    let scenario = load(&args.file, &overrides(&args.road))?;
-    let speeds = ranges::stepped_range("--speeds", text)?;
-    let mut rows = Vec::with_capacity(speeds.len());
-    for &v in &speeds {
-        let ex = scenario
-            .excitation_at(v)
-            .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
-        let r = evaluate(&scenario.vehicle, &ex)
-            .map_err(|e| scenario::scenario_message(&args.file, &scenario, &e))?;
-        let iso = if args.json {
-            Some(
-                iso2631_or_refusal(&scenario.vehicle, &ex)
-                    .map_err(|e| scenario::scenario_message(&args.file, &scenario, &e))?,
-            )
-        } else {
-            None
+/// `ridehold modes FILE`.
+pub(crate) fn modes(args: ParamsArgs) -> Result<String, String> {
+    let s = load(&args.file, &Overrides::default())?;
+    let report = ridehold_scenario::modes_report::ModesReport::new(&s.vehicle)
+        .map_err(|e| vehicle_file::response_message(&args.file, &s.vehicle, &e))?;
+    if args.json {
+        vehicle_file::to_json(&report.json())
+    } else {
+        Ok(report.text())
+    }
+}
+
+/// One row of `eval` over classes or speeds: the scenario at that class and speed, its
+/// response and its ISO 2631-1 values or their refusal.
+type Row = (Scenario, RideResponse, Result<Iso2631, ResponseError>);
+
+/// `ridehold eval FILE --speeds START:STOP:STEP` or `--road B,C,...`: the fixed design at every
+/// class of the list and every speed of the range.
+fn eval_rows(args: &EvalArgs) -> Result<String, String> {
+    let classes: Vec<Option<String>> = match &args.road.road {
+        Some(list) if list.contains(',') => list
+            .split(',')
+            .map(|c| Some(c.trim().to_string()))
+            .collect(),
+        other => vec![other.clone()],
+    };
+    let listed = classes.len() > 1;
+    let mut rows: Vec<Row> = Vec::new();
+    for class in classes {
+        let mut o = overrides(&args.road);
+        o.class = class;
+        let scenario = load(&args.file, &o)?;
+        let speeds = match &args.speeds {
+            Some(text) => ranges::stepped_range("--speeds", text)?,
+            None => vec![scenario.speed],
         };
-        rows.push((v, r, iso));
+        for v in speeds {
+            let ex = scenario
+                .excitation_at(v)
+                .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
+            let (r, iso) = weighted_response(&scenario.vehicle, &ex)
+                .map_err(|e| vehicle_file::scenario_message(&args.file, &scenario, &e))?;
+            let mut one = scenario.clone();
+            one.speed = v;
+            rows.push((one, r, iso));
+        }
     }
     if args.json {
         let list: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(v, r, iso)| {
-                let mut one = scenario.clone();
-                one.speed = *v;
-                eval_json(&one, r, iso.as_ref().expect("computed for --json"))
-            })
+            .map(|(s, r, iso)| eval_json(s, r, iso))
             .collect();
-        return scenario::to_json(&serde_json::Value::Array(list));
+        return vehicle_file::to_json(&serde_json::Value::Array(list));
     }
-    let wheels: Vec<String> = rows[0].1.wheels.iter().map(|w| w.wheel.clone()).collect();
-    let mut out = String::new();
-    if args.csv {
-        out += "speed,j1,j2";
-        for w in &wheels {
-            out += &format!(",tyre_load.{w},suspension_deflection.{w}");
-        }
-        out.push('\n');
-        for (v, r, _) in &rows {
-            out += &format!("{v},{},{}", r.j1, r.j2);
-            for w in &r.wheels {
-                out += &format!(",{},{}", w.tyre_load_rms, w.suspension_deflection_rms);
-            }
-            out.push('\n');
-        }
+    let mut out = if args.csv {
+        rows_csv(&rows, listed)
     } else {
-        out += &format!(
-            "{} over speeds: J1 [m/s^2], J2 [N], per wheel tyre load RMS [N] / travel RMS [mm]\n",
-            scenario.vehicle.model_name()
-        );
-        out += &format!("  {:>8} {:>12} {:>12}", "V [m/s]", "J1", "J2");
-        for w in &wheels {
-            out += &format!(" {:>22}", w);
-        }
-        out.push('\n');
-        for (v, r, _) in &rows {
-            out += &format!(
-                "  {:>8} {:>12} {:>12}",
-                output::short(*v),
-                fixed(r.j1, 6),
-                fixed(r.j2, 3)
-            );
-            for w in &r.wheels {
-                out += &format!(
-                    " {:>22}",
-                    format!(
-                        "{} / {}",
-                        fixed(w.tyre_load_rms, 3),
-                        fixed(1e3 * w.suspension_deflection_rms, 3)
-                    )
-                );
-            }
-            out.push('\n');
-        }
-    }
+        rows_table(&rows, listed)
+    };
     out.pop();
     Ok(out)
 }
 
+/// The road class of a row, for the class column.
+fn class_of(s: &Scenario) -> String {
+    s.class.map(|c| c.to_string()).unwrap_or_default()
+}
+
+/// `eval --csv` over classes or speeds: an ISO 2631-1 total that cannot be certified is an
+/// empty field.
+fn rows_csv(rows: &[Row], listed: bool) -> String {
+    let mut out = if listed { "class," } else { "" }.to_string();
+    out += "speed,j1,j2,iso2631_total";
+    for w in &rows[0].1.wheels {
+        out += &format!(",tyre_load.{0},suspension_deflection.{0}", w.wheel);
+    }
+    out.push('\n');
+    for (s, r, iso) in rows {
+        if listed {
+            out += &format!("{},", class_of(s));
+        }
+        let total = iso
+            .as_ref()
+            .map(|i| i.total.to_string())
+            .unwrap_or_default();
+        out += &format!("{},{},{},{total}", s.speed, r.j1, r.j2);
+        for w in &r.wheels {
+            out += &format!(",{},{}", w.tyre_load_rms, w.suspension_deflection_rms);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The text table of `eval` over classes or speeds.
+fn rows_table(rows: &[Row], listed: bool) -> String {
+    let over = if listed {
+        "classes and speeds"
+    } else {
+        "speeds"
+    };
+    let mut out = format!(
+        "{} over {over}: J1 [m/s^2], ISO 2631-1 total [m/s^2], J2 [N], per wheel tyre load RMS [N] / travel RMS [mm]\n ",
+        rows[0].0.vehicle.model_name()
+    );
+    if listed {
+        out += &format!(" {:>5}", "class");
+    }
+    out += &format!(
+        " {:>8} {:>12} {:>12} {:>12}",
+        "V [m/s]", "J1", "ISO 2631-1", "J2"
+    );
+    for w in &rows[0].1.wheels {
+        out += &format!(" {:>22}", w.wheel);
+    }
+    out.push('\n');
+    for (s, r, iso) in rows {
+        let total = match iso {
+            Ok(i) => fixed(i.total, 6),
+            Err(_) => "refused".to_string(),
+        };
+        out.push(' ');
+        if listed {
+            out += &format!(" {:>5}", class_of(s));
+        }
+        out += &format!(
+            " {:>8} {:>12} {:>12} {:>12}",
+            output::short(s.speed),
+            fixed(r.j1, 6),
+            total,
+            fixed(r.j2, 3)
+        );
+        for w in &r.wheels {
+            let pair = format!(
+                "{} / {}",
+                fixed(w.tyre_load_rms, 3),
+                fixed(1e3 * w.suspension_deflection_rms, 3)
+            );
+            out += &format!(" {pair:>22}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
 pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
-    if let Some(text) = args.speeds.clone() {
-        return eval_speeds(&args, &text).map_err(anyhow::Error::msg);
+    let listed = args.road.road.as_ref().is_some_and(|r| r.contains(','));
+    if args.speeds.is_some() || listed {
+        if args.verify {
+            anyhow::bail!(
+                "--verify: checks one speed and one class, not --speeds or a list of classes"
+            );
+        }
+        return eval_rows(&args).map_err(anyhow::Error::msg);
+    }
+    if args.csv {
+        anyhow::bail!("--csv: needs --speeds or a list of classes (--road B,C)");
     }
     let scenario = load(&args.file, &overrides(&args.road)).map_err(anyhow::Error::msg)?;
     let ex = scenario.excitation().map_err(anyhow::Error::msg)?;
     // the typed error, or with the likely parameter appended for a numerical refusal
     let refusal = |e: ridehold_response::ResponseError| {
-        let hint = scenario::refusal_hint(&scenario, &e);
+        let hint = vehicle_file::refusal_hint(&scenario, &e);
         if hint.is_empty() {
             anyhow::Error::new(e)
         } else {
             anyhow::anyhow!("{e}{hint}")
         }
     };
-    let r = evaluate(&scenario.vehicle, &ex)
+    let (r, iso) = weighted_response(&scenario.vehicle, &ex)
         .map_err(refusal)
         .with_context(|| args.file.display().to_string())?;
-    let iso = iso2631_or_refusal(&scenario.vehicle, &ex)
-        .map_err(refusal)
-        .with_context(|| args.file.display().to_string())?;
-    Ok(if args.json {
-        scenario::to_json(&eval_json(&scenario, &r, &iso)).map_err(anyhow::Error::msg)?
+    let checked = if args.verify {
+        Some(verify(&scenario, &ex, &r, &iso).with_context(|| args.file.display().to_string())?)
     } else {
-        eval_table(&scenario, &r, &iso)
+        None
+    };
+    Ok(if args.json {
+        let mut v = eval_json(&scenario, &r, &iso);
+        if let Some(c) = &checked {
+            v["verify"] = ridehold_scenario::report::cross_check_json(c);
+        }
+        vehicle_file::to_json(&v).map_err(anyhow::Error::msg)?
+    } else {
+        let mut text = eval_table(&scenario, &r, &iso);
+        if let Some(c) = &checked {
+            text += &format!("\n{}", verify_line(c));
+        }
+        text
     })
+}
+
+/// `eval --verify`: the response checked against the second route, refused beyond its
+/// tolerance.
+fn verify(
+    s: &Scenario,
+    ex: &ridehold_response::RoadExcitation,
+    r: &RideResponse,
+    iso: &Result<Iso2631, ResponseError>,
+) -> anyhow::Result<CrossCheck> {
+    let mut weighted = r.clone();
+    weighted.iso2631 = iso.as_ref().ok().cloned();
+    let c = ridehold_response::cross_check(&s.vehicle, ex, &weighted)?;
+    match c.worst() {
+        Some(w) if !c.passed() => anyhow::bail!(
+            "--verify: {} is {} by the engine and {} by {}: they differ by {:.1e} relative, beyond {:.0e}",
+            w.quantity,
+            w.value,
+            w.second,
+            c.route,
+            w.relative_difference(),
+            c.tolerance
+        ),
+        _ => Ok(c),
+    }
+}
+
+/// The line `eval --verify` adds to the table.
+fn verify_line(c: &CrossCheck) -> String {
+    let worst = c
+        .worst()
+        .map(|w| format!("{:.1e} ({})", w.relative_difference(), w.quantity))
+        .unwrap_or_default();
+    format!(
+        "  verified: {} values against {}; largest relative difference {worst}, tolerance {:.0e}",
+        c.checks.len(),
+        c.route,
+        c.tolerance
+    )
 }
 
 fn eval_table(
@@ -164,17 +286,7 @@ fn eval_table(
     r: &RideResponse,
     iso: &Result<ridehold_response::Iso2631, ridehold_response::ResponseError>,
 ) -> String {
-    let mut road = match s.class {
-        Some(c) => format!("ISO 8608 class {c} (Gd(n0) = {:.3e} m^3)", s.road.gd_n0()),
-        None => format!("Gd(n0) = {:.3e} m^3", s.road.gd_n0()),
-    };
-    if !s.shape.is_white() {
-        road += &format!(
-            ", waviness {}, cut-off {} cycle/m",
-            crate::output::short(s.shape.waviness()),
-            crate::output::short(s.shape.cutoff())
-        );
-    }
+    let road = s.road_description();
     let mut out = format!(
         "{} on {road} at {} m/s, {} inputs{}\n",
         s.vehicle.model_name(),
@@ -227,13 +339,17 @@ fn eval_table(
         Err(e) => out += &format!("  ISO 2631-1 weighted     not certified: {e}\n"),
     }
     out += &format!("  J2 road-holding index   {:>12} N\n", fixed(r.j2, 3));
-    out += "  wheel      tyre load RMS [N]   suspension deflection RMS [mm]\n";
-    for w in &r.wheels {
+    out +=
+        "  wheel      tyre load RMS [N]   travel RMS [mm]   static load [N]   ratio   lift-off\n";
+    for (w, load) in r.wheels.iter().zip(s.vehicle.static_wheel_loads()) {
         out += &format!(
-            "  {:<11} {:>16} {:>32}\n",
+            "  {:<11} {:>16} {:>17} {:>17} {:>7} {:>10}\n",
             w.wheel,
             fixed(w.tyre_load_rms, 3),
-            fixed(1e3 * w.suspension_deflection_rms, 3)
+            fixed(1e3 * w.suspension_deflection_rms, 3),
+            fixed(load, 1),
+            fixed(w.tyre_load_rms / load, 4),
+            format!("{:.2e}", w.lift_off_probability(load))
         );
     }
     out.pop();

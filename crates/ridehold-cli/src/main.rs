@@ -8,6 +8,8 @@ mod design;
 mod fixed_design;
 mod output;
 mod ranges;
+mod spectrum;
+mod sweep;
 mod time_domain;
 
 use std::io;
@@ -17,7 +19,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 
 use output::Failure;
-use ridehold_cli::scenario::Overrides;
+use ridehold_scenario::vehicle_file::Overrides;
 
 #[derive(Parser)]
 #[command(
@@ -37,7 +39,10 @@ enum Command {
     /// Optimal springs and dampers for comfort or road holding, with the QCM baseline.
     #[command(alias = "optimize")]
     Optimise(OptimiseArgs),
-    /// The optimum at each speed of a range, warm-started from its neighbour.
+    /// The optimum at each speed of a range, warm-started from its neighbour. Every speed gets
+    /// its row with a status (converged, unconverged, infeasible, failed) and the reason; the
+    /// speeds without an optimum are named on stderr, and the exit status is 0 when at least
+    /// one speed has an optimum.
     Sweep(SweepArgs),
     /// An index over a grid of two parameters.
     Grid(GridArgs),
@@ -49,6 +54,63 @@ enum Command {
     Simulate(SimulateArgs),
     /// Every parameter of a vehicle file with its value and unit; design parameters marked.
     Params(ParamsArgs),
+    /// The vibration modes (frequency, damping ratio, shape) and the static checks (sag, tyre
+    /// loads, ride frequencies, roll stiffness) of a vehicle file.
+    Modes(ParamsArgs),
+    /// One-sided PSDs [unit^2/Hz] of every output (head accelerations, unweighted and ISO
+    /// 2631-1 weighted, each wheel's tyre load and travel), with the cumulative RMS and the
+    /// transmissibility from the road.
+    Spectrum(SpectrumArgs),
+    /// One self-contained HTML report of a vehicle file (parameters, modes, the response with
+    /// every wheel, a speed table, spectra, optima, a Pareto front and a sweep), to print or send.
+    Report(ReportArgs),
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// The HTML file to write (whole or not at all).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
+}
+
+#[derive(Args)]
+struct SpectrumArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    #[command(flatten)]
+    road: RoadArgs,
+    /// The lowest frequency [Hz].
+    #[arg(
+        long = "f-min",
+        value_name = "HZ",
+        default_value_t = 0.1,
+        allow_negative_numbers = true
+    )]
+    f_min: f64,
+    /// The highest frequency [Hz].
+    #[arg(
+        long = "f-max",
+        value_name = "HZ",
+        default_value_t = 100.0,
+        allow_negative_numbers = true
+    )]
+    f_max: f64,
+    /// The number of frequencies, evenly spaced on a log scale (2 to 1e6).
+    #[arg(long, default_value_t = 400)]
+    points: usize,
+    /// JSON output: the frequencies and, per output, its PSD, cumulative RMS and transmissibility.
+    #[arg(long, conflicts_with = "csv")]
+    json: bool,
+    /// CSV output, one row per frequency.
+    #[arg(long)]
+    csv: bool,
+    /// Also draw the head accelerations' PSDs into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -176,7 +238,7 @@ struct ParetoArgs {
 
 #[derive(Args)]
 struct DesignArgs {
-    /// comfort (J1) or road-holding (J2).
+    /// comfort (J1), comfort-iso2631 (the ISO 2631-1 weighted total) or road-holding (J2).
     #[arg(long, value_name = "OBJECTIVE", allow_hyphen_values = true)]
     objective: String,
     /// Parameters to vary, comma separated (default: springs and dampers for road holding, the
@@ -241,7 +303,7 @@ struct SweepArgs {
 struct GridArgs {
     /// The vehicle file (TOML).
     file: PathBuf,
-    /// comfort (J1) or road-holding (J2).
+    /// comfort (J1), comfort-iso2631 (the ISO 2631-1 weighted total) or road-holding (J2).
     #[arg(long, value_name = "OBJECTIVE", allow_hyphen_values = true)]
     objective: String,
     /// First parameter and its values, NAME=START:STOP:COUNT (at most 100000 values, and
@@ -266,7 +328,8 @@ struct RoadArgs {
     /// Vehicle speed V [m/s]; overrides [road] speed.
     #[arg(long, value_name = "M_PER_S", allow_negative_numbers = true)]
     speed: Option<f64>,
-    /// ISO 8608 road class A-H; overrides the file's road.
+    /// ISO 8608 road class A-H; overrides the file's road (eval: a list B,C,... evaluates
+    /// each).
     #[arg(long, value_name = "CLASS", conflicts_with = "gd_n0")]
     road: Option<String>,
     /// Displacement PSD level Gd(n0) at n0 = 0.1 cycle/m [m^3]; overrides the file's road.
@@ -288,12 +351,16 @@ struct EvalArgs {
         conflicts_with = "speed"
     )]
     speeds: Option<String>,
-    /// CSV output (with --speeds).
-    #[arg(long, requires = "speeds", conflicts_with = "json")]
+    /// CSV output (with --speeds or a list of classes).
+    #[arg(long, conflicts_with = "json")]
     csv: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Check every value against a second route (the spectral integral of every output) and
+    /// fail when they disagree beyond the routes' stated accuracy (one speed and class).
+    #[arg(long, conflicts_with = "speeds")]
+    verify: bool,
 }
 
 /// mimalloc for the binary (the default feature `mimalloc`): argmin allocates at every
@@ -310,25 +377,82 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return clap_exit(&e),
     };
+    let warnings = implausible(&cli.command);
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
     let result = match cli.command {
         Command::Road(args) => time_domain::road_cmd(args, &mut out),
         command => text_command(command).and_then(|text| Ok(output::emit(&mut out, &text)?)),
     };
+    if result.is_ok() {
+        for w in &warnings {
+            output::warn(w);
+        }
+    }
     output::finish(result)
 }
 
 /// The commands whose output is a bounded text, formed before it is written.
+/// The vehicle file a command reads, if any.
+fn file_of(command: &Command) -> Option<&std::path::Path> {
+    Some(match command {
+        Command::Eval(a) => &a.file,
+        Command::Optimise(a) => &a.file,
+        Command::Sweep(a) => &a.file,
+        Command::Grid(a) => &a.file,
+        Command::Pareto(a) => &a.file,
+        Command::Simulate(a) => &a.file,
+        Command::Params(a) | Command::Modes(a) => &a.file,
+        Command::Spectrum(a) => &a.file,
+        Command::Report(a) => &a.file,
+        Command::Road(_) => return None,
+    })
+}
+
+/// One line for each implausible value of the command's vehicle file
+/// (`ridehold_vehicle::statics::implausible`), printed as warnings when the command succeeds (a
+/// failure stays one line); a file that does not load is the command's to report.
+fn implausible(command: &Command) -> Vec<String> {
+    let Some(path) = file_of(command) else {
+        return Vec::new();
+    };
+    // only a regular file is read twice: a pipe (/dev/stdin) is the command's alone
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return Vec::new();
+    }
+    let Ok(s) = ridehold_scenario::load(path, &ridehold_scenario::Overrides::default()) else {
+        return Vec::new();
+    };
+    match ridehold_vehicle::statics::statics(&s.vehicle) {
+        Ok(statics) => ridehold_vehicle::statics::implausible(&statics)
+            .into_iter()
+            .map(|w| format!("{}: {w}", path.display()))
+            .collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// `ridehold report FILE -o REPORT.html`: writes the report, prints where.
+fn report_cmd(args: ReportArgs) -> Result<String, String> {
+    let s = ridehold_scenario::load(&args.file, &overrides(&args.road))?;
+    let html = ridehold_scenario::html_report::html_report(&s, &args.file.display().to_string())
+        .map_err(|e| format!("{}: {e}", args.file.display()))?;
+    output::write_whole("--output", &args.output, &html)?;
+    Ok(format!("report written to {}", args.output.display()))
+}
+
 fn text_command(command: Command) -> Result<String, Failure> {
     Ok(match command {
         Command::Eval(args) => fixed_design::eval(args)?,
         Command::Optimise(args) => design::optimise_cmd(args)?,
-        Command::Sweep(args) => design::sweep_cmd(args)?,
+        Command::Sweep(args) => sweep::sweep_cmd(args)?,
         Command::Grid(args) => design::grid_cmd(args)?,
         Command::Pareto(args) => design::pareto_cmd(args)?,
         Command::Simulate(args) => time_domain::simulate_cmd(args)?,
         Command::Params(args) => fixed_design::params(args)?,
+        Command::Modes(args) => fixed_design::modes(args)?,
+        Command::Spectrum(args) => spectrum::spectrum_cmd(args)?,
+        Command::Report(args) => report_cmd(args)?,
         Command::Road(_) => unreachable!("streamed by main"),
     })
 }

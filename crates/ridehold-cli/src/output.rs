@@ -110,8 +110,15 @@ pub fn report(msg: &str) {
     let _ = writeln!(
         err,
         "error: {}",
-        one_line(&ridehold_cli::report::short_numbers(msg))
+        one_line(&ridehold_scenario::report::short_numbers(msg))
     );
+    let _ = err.flush();
+}
+
+/// Prints `warning: MSG` as one line on stderr (a failure to write it is ignored).
+pub fn warn(msg: &str) {
+    let mut err = io::stderr().lock();
+    let _ = writeln!(err, "warning: {}", one_line(msg));
     let _ = err.flush();
 }
 
@@ -132,7 +139,9 @@ pub fn finish(result: Result<(), Failure>) -> ExitCode {
     }
 }
 
-pub use ridehold_cli::report::short;
+pub use ridehold_scenario::report::short;
+
+pub use ridehold_scenario::write_whole;
 
 /// A number for a table: fixed with `decimals` decimals where that reads well, scientific with
 /// six significant digits when the magnitude is beyond $10^9$ or below $10^{-3}$ (and not 0).

@@ -10,8 +10,8 @@ use ridehold_vehicle::VehicleModel;
 
 use crate::output::{fixed, Failure};
 use crate::{overrides, RoadProfileArgs, SimulateArgs};
-use ridehold_cli::report::{relative_error, simulation_json};
-use ridehold_cli::scenario::{load, scenario_message, to_json};
+use ridehold_scenario::report::{relative_error, simulation_json};
+use ridehold_scenario::vehicle_file::{load, scenario_message, to_json};
 
 fn road_error(e: RoadError) -> Failure {
     Failure::from(road_message(e))

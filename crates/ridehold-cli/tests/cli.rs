@@ -91,7 +91,9 @@ fn bundled_files_are_the_thesis_vehicles() {
     use ridehold_response::{evaluate, Correlation, RoadExcitation};
     use ridehold_road::Iso8608Class;
     use ridehold_vehicle::{thesis, Vehicle};
-    let road = |class: Iso8608Class, c: Correlation| ridehold_testkit::class_road(class, 25.0, c);
+    let road = |class: Iso8608Class, c: Correlation| {
+        ridehold_response::RoadExcitation::from_class(class, 25.0, c).unwrap()
+    };
     let (b, c) = (Iso8608Class::B, Iso8608Class::C);
     let cases: [(&str, Vehicle, RoadExcitation); 6] = [
         (
@@ -279,4 +281,113 @@ fn bad_arguments() {
     let out = run(&["eval", ps, "--road", "C", "--gd-n0", "1e-4"]);
     assert!(!out.status.success());
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
+
+/// `modes`: every bundled file, text and JSON; the JSON's modes rise in frequency, their shares
+/// of the kinetic energy sum to 1, and the full car lists its roll stiffness and axle tramp.
+#[test]
+fn modes_lists_every_mode_and_the_static_checks() {
+    for f in examples() {
+        let f = f.to_str().unwrap();
+        let v = json(&run(&["modes", f, "--json"]));
+        let modes = v["modes"].as_array().unwrap();
+        assert!(!modes.is_empty(), "{f}");
+        let frequencies: Vec<f64> = modes
+            .iter()
+            .map(|m| m["frequency"].as_f64().unwrap())
+            .collect();
+        assert!(frequencies.windows(2).all(|w| w[0] <= w[1]), "{f}");
+        for m in modes {
+            let shares: f64 = m["shape"]
+                .as_object()
+                .unwrap()
+                .values()
+                .map(|e| e["energy"].as_f64().unwrap())
+                .sum();
+            assert!((shares - 1.0).abs() < 1e-9, "{f}: {m}");
+            let zeta = m["damping_ratio"].as_f64().unwrap();
+            assert!(zeta > 0.0 && zeta < 1.0, "{f}: {m}");
+        }
+        let text = String::from_utf8(run(&["modes", f]).stdout).unwrap();
+        assert!(text.contains("static checks"), "{text}");
+    }
+    let full = json(&run(&["modes", &example("full-car"), "--json"]));
+    let roll = &full["static"]["roll"];
+    assert!(roll["stiffness"].as_f64().unwrap() > 0.0, "{full}");
+    let share = roll["front_share"].as_f64().unwrap();
+    assert!(share > 0.0 && share < 1.0, "{full}");
+    let names: Vec<&str> = full["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"front axle tramp"), "{names:?}");
+    // a model without a roll coordinate: no roll stiffness, rather than a NaN
+    let quarter = json(&run(&["modes", &example("qcm"), "--json"]));
+    assert!(quarter["static"]["roll"].is_null(), "{quarter}");
+}
+
+/// `spectrum`: every output's PSD on the grid asked, whose band RMS is the covariance's RMS less
+/// what lies outside 0.1-100 Hz; a figure written whole or not at all; bad grids refused by flag.
+#[test]
+fn spectrum_gives_every_output_psd_and_refuses_bad_grids() {
+    let pitch = example("table-5-2-pitch");
+    let v = json(&run(&["spectrum", &pitch, "--points", "2001", "--json"]));
+    let eval = json(&run(&["eval", &pitch, "--json"]));
+    assert_eq!(v["frequency"].as_array().unwrap().len(), 2001);
+    let outputs = v["outputs"].as_object().unwrap();
+    for (name, rms) in [
+        ("vertical_acceleration", &eval["vertical_acceleration_rms"]),
+        (
+            "vertical_acceleration_weighted",
+            &eval["iso2631"]["vertical"],
+        ),
+        ("tyre_load.front", &eval["wheels"][0]["tyre_load_rms"]),
+        (
+            "suspension_deflection.rear",
+            &eval["wheels"][1]["suspension_deflection_rms"],
+        ),
+    ] {
+        let band = outputs[name]["cumulative_rms"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .as_f64()
+            .unwrap();
+        let rms = rms.as_f64().unwrap();
+        // the band holds nearly all of the variance, never more than all of it (trapezoids on
+        // 2001 log points over-estimate by about 1e-6)
+        assert!(
+            band < rms * (1.0 + 1e-5) && band > 0.98 * rms,
+            "{name}: {band} vs {rms}"
+        );
+    }
+    assert!(outputs["tyre_load.front"]["transmissibility"].is_array());
+    assert!(outputs["vertical_acceleration_weighted"]["transmissibility"].is_null());
+    let csv =
+        String::from_utf8(run(&["spectrum", &pitch, "--points", "5", "--csv"]).stdout).unwrap();
+    assert_eq!(csv.lines().count(), 6, "{csv}");
+    let plot = std::env::temp_dir().join("ridehold-spectrum-test.svg");
+    let _ = std::fs::remove_file(&plot);
+    let out = run(&["spectrum", &pitch, "--plot", plot.to_str().unwrap()]);
+    assert!(out.status.success());
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    let missing = std::env::temp_dir().join("ridehold-no-such-dir/x.svg");
+    fails(
+        run(&["spectrum", &pitch, "--plot", missing.to_str().unwrap()]),
+        "--plot",
+    );
+    assert!(!missing.with_extension("svg.partial").exists());
+    fails(
+        run(&["spectrum", &pitch, "--f-min", "2", "--f-max", "1"]),
+        "--f-max",
+    );
+    fails(run(&["spectrum", &pitch, "--f-min", "0"]), "--f-min");
+    fails(
+        run(&["spectrum", &pitch, "--points", "1000001"]),
+        "--points",
+    );
 }

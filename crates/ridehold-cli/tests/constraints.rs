@@ -195,11 +195,20 @@ fn eval_over_speeds_equals_single_evaluations() {
         assert_eq!(all[i]["j1"], one["j1"]);
         assert_eq!(all[i]["j2"], one["j2"]);
         assert_eq!(all[i]["road"]["speed"], one["road"]["speed"]);
+        assert_eq!(all[i]["iso2631"]["total"], one["iso2631"]["total"]);
     }
     let csv = run(&["eval", &pitch, "--speeds", "10:30:10", "--csv"]);
     let text = String::from_utf8(csv.stdout).unwrap();
     assert_eq!(text.lines().count(), 4);
-    assert!(text.starts_with("speed,j1,j2,tyre_load.front"));
+    assert!(text.starts_with("speed,j1,j2,iso2631_total,tyre_load.front"));
+    // the CSV's ISO column is the JSON's value, to the digit
+    for (line, one) in text.lines().skip(1).zip(all) {
+        let total: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+        assert_eq!(
+            total.to_bits(),
+            one["iso2631"]["total"].as_f64().unwrap().to_bits()
+        );
+    }
     fails(run(&["eval", &pitch, "--speeds", "0:10:1"]), "--speeds");
 }
 
@@ -343,4 +352,160 @@ fn a_stall_and_an_unconverged_optimum_are_said_so() {
         text.contains("not converged: Constraints: the iteration ended outside the limits"),
         "{text}"
     );
+}
+
+/// `eval --road B,C,D` equals one `eval --road X` per class, and every wheel carries its static
+/// load, its tyre-load ratio and its lift-off probability (rising with the road's roughness).
+#[test]
+fn eval_over_classes_equals_single_evaluations_with_the_wheel_loads() {
+    let pitch = example("table-5-2-pitch");
+    let all = json(&run(&["eval", &pitch, "--road", "B,C,D", "--json"]));
+    let all = all.as_array().unwrap();
+    assert_eq!(all.len(), 3);
+    let mut lift = 0.0;
+    for (i, class) in ["B", "C", "D"].iter().enumerate() {
+        let one = json(&run(&["eval", &pitch, "--road", class, "--json"]));
+        assert_eq!(all[i]["road"]["class"], *class);
+        assert_eq!(all[i]["j1"], one["j1"]);
+        assert_eq!(all[i]["wheels"], one["wheels"]);
+        let front = &one["wheels"][0];
+        let ratio =
+            front["tyre_load_rms"].as_f64().unwrap() / front["static_load"].as_f64().unwrap();
+        assert!((front["tyre_load_ratio"].as_f64().unwrap() / ratio - 1.0).abs() < 1e-15);
+        let p = front["lift_off_probability"].as_f64().unwrap();
+        assert!(p > lift && p < 0.5, "{class}: {p}");
+        lift = p;
+    }
+    // the Table 5.2 car's front static load: its share of the body by the lever rule plus its wheel
+    let s = json(&run(&["modes", &pitch, "--json"]));
+    assert_eq!(
+        all[0]["wheels"][0]["static_load"],
+        s["static"]["corners"][0]["tyre_load"]
+    );
+    let csv = run(&[
+        "eval", &pitch, "--road", "B,C", "--speeds", "10:20:10", "--csv",
+    ]);
+    let text = String::from_utf8(csv.stdout).unwrap();
+    assert_eq!(text.lines().count(), 5, "{text}");
+    assert!(
+        text.starts_with("class,speed,j1,j2,iso2631_total"),
+        "{text}"
+    );
+    fails(run(&["eval", &pitch, "--csv"]), "--csv");
+    fails(run(&["eval", &pitch, "--road", "B,Q"]), "--road");
+}
+
+/// A QCM baseline that beats a constrained optimum (a negative penalty) does so by breaking a
+/// limit: the report names it with its value, and the JSON lists it under "qcm.violated".
+#[test]
+fn a_qcm_baseline_that_breaks_a_limit_is_flagged() {
+    let qcm = example("qcm");
+    let args = [
+        "optimise",
+        &qcm,
+        "--objective",
+        "comfort",
+        "--constraint",
+        "suspension_deflection<=0.01",
+    ];
+    let text = String::from_utf8(run(&args).stdout).unwrap();
+    assert!(
+        text.contains("the QCM values break the limits: suspension_deflection = 0.016066"),
+        "{text}"
+    );
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = json(&run(&with_json));
+    let travel = v["qcm"]["violated"]["suspension_deflection"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        travel > 0.01 && v["qcm"]["penalty"].as_f64().unwrap() < 0.0,
+        "{v}"
+    );
+    // without limits nothing is flagged
+    let free = json(&run(&[
+        "optimise",
+        &qcm,
+        "--objective",
+        "comfort",
+        "--json",
+    ]));
+    assert!(free["qcm"]["violated"].as_object().unwrap().is_empty());
+}
+
+/// A sweep keeps what it found: the speeds where the limits cannot be met get their row with a
+/// status and a reason (empty fields otherwise), stderr names them, and the exit status is 0;
+/// only a sweep without any optimum fails. The speeds that succeed equal `optimise` there.
+#[test]
+fn a_sweep_keeps_the_speeds_it_solved() {
+    let pitch = example("table-5-2-pitch");
+    let limits = [
+        "--constraint",
+        "j1<=0.3",
+        "--constraint",
+        "suspension_deflection.front<=0.005",
+        "--constraint",
+        "suspension_deflection.rear<=0.005",
+    ];
+    let mut args = vec![
+        "sweep",
+        &pitch,
+        "--objective",
+        "road-holding",
+        "--speeds",
+        "10:30:10",
+    ];
+    args.extend(limits);
+    let out = run(&args);
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.starts_with("warning: --speeds: no optimum at 2 of 3 speeds (20, 30 m/s)"),
+        "{err}"
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[header.len() - 2..], ["status", "reason"]);
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+    }
+    assert_eq!(rows[0][header.len() - 2], "converged");
+    for row in &rows[1..] {
+        assert_eq!(row[header.len() - 2], "failed");
+        assert!(
+            row[1].is_empty() && row[header.len() - 1].contains("j1 <= 0.3"),
+            "{row:?}"
+        );
+    }
+    let mut one = vec![
+        "optimise",
+        &pitch,
+        "--objective",
+        "road-holding",
+        "--speed",
+        "10",
+        "--json",
+    ];
+    one.extend(limits);
+    let j: f64 = rows[0][1].parse().unwrap();
+    let alone = json(&run(&one))["j"].as_f64().unwrap();
+    assert!((j / alone - 1.0).abs() < 1e-6, "{j} vs {alone}");
+    // no speed solved: one line, the first reason
+    let mut none = vec![
+        "sweep",
+        &pitch,
+        "--objective",
+        "road-holding",
+        "--speeds",
+        "20:30:10",
+    ];
+    none.extend(limits);
+    fails(run(&none), "no optimum at any speed; at 20 m/s");
 }

@@ -167,3 +167,96 @@ fn a_refusal_caused_by_an_extreme_cutoff_names_road_cutoff() {
     let v = json(&run(&["eval", f.to_str().unwrap(), "--json"]));
     assert!(v["j1"].as_f64().unwrap() > 0.0, "{v}");
 }
+
+/// A spring given in kN/m (16 N/m) or a damper in kN s/m (1.2 N s/m) is evaluated, with a
+/// one-line warning on stderr naming the likely unit typo; the bundled files warn of nothing.
+#[test]
+fn an_implausible_spring_or_damper_is_a_warning_not_an_error() {
+    let text = std::fs::read_to_string(example("qcm")).unwrap();
+    for (name, from, to, needle) in [
+        (
+            "soft-spring.toml",
+            "spring_stiffness = 16000.0",
+            "spring_stiffness = 16.0",
+            "spring stiffness in N/m",
+        ),
+        (
+            "weak-damper.toml",
+            "damping = 1200.0",
+            "damping = 1.2",
+            "damping in N s/m",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let f = temp_file(name, &text.replacen(from, to, 1));
+        let out = run(&["eval", f.to_str().unwrap()]);
+        assert!(out.status.success());
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with("warning: ") && err.contains(needle),
+            "{err}"
+        );
+        assert!(String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("J1 comfort index"));
+    }
+    for f in examples() {
+        let out = run(&["params", f.to_str().unwrap()]);
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+/// A full car with unequal half tracks has no stationary warp on a white-velocity road: the
+/// refusal says so and names road.cutoff, with which the same file evaluates.
+#[test]
+fn the_unequal_track_refusal_names_the_cut_off() {
+    let text = std::fs::read_to_string(example("full-car")).unwrap();
+    let at = text.rfind("half_track = 0.765").unwrap();
+    let unequal = format!("{}half_track = 0.74{}", &text[..at], &text[at + 18..]);
+    let f = temp_file("unequal-tracks.toml", &unequal);
+    for command in ["eval", "optimise"] {
+        let mut args = vec![command, f.to_str().unwrap()];
+        if command == "optimise" {
+            args.extend(["--objective", "comfort"]);
+        }
+        fails_with(run(&args), &["no stationary variance", "set road.cutoff"]);
+    }
+    let cut = temp_file(
+        "unequal-cut.toml",
+        &unequal.replacen("[road]", "[road]\ncutoff = 0.011", 1),
+    );
+    assert!(run(&["eval", cut.to_str().unwrap()]).status.success());
+}
+
+/// A vehicle file piped through /dev/stdin is read once, by the command (the check for
+/// implausible values reads only regular files).
+#[test]
+fn a_piped_vehicle_file_is_read_once() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let text = std::fs::read(example("qcm")).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ridehold"))
+        .args(["eval", "/dev/stdin", "--json"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(&text).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let piped: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        piped["j1"],
+        json(&run(&["eval", &example("qcm"), "--json"]))["j1"]
+    );
+}

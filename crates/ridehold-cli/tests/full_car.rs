@@ -15,11 +15,12 @@ fn eval_reports_four_wheels_and_three_head_components() {
     let v = json(&run(&["eval", &car(), "--json"]));
     let r = ridehold_response::evaluate(
         &ridehold_vehicle::FullCar::example(),
-        &ridehold_testkit::class_road(
+        &ridehold_response::RoadExcitation::from_class(
             ridehold_road::Iso8608Class::B,
             25.0,
             ridehold_response::Correlation::Delayed,
-        ),
+        )
+        .unwrap(),
     )
     .unwrap();
     let get = |k: &str| v[k].as_f64().unwrap();

@@ -42,13 +42,16 @@ fn every_readme_command_runs_as_written() {
     for cmd in cmds {
         // the README's relative paths are from the repository root; every redirection goes
         // to a scratch folder (none may write into the repository)
-        let shell = cmd
-            .replacen("ridehold ", &format!("{bin} "), 1)
-            .replace("> ", &format!("> {}/", dir.display()));
-        // the names it redirects into, to be found in the scratch folder afterwards
-        let targets: Vec<&str> = cmd
-            .split("> ")
-            .skip(1)
+        // so do the files that a flag writes (`--plot FILE`, `-o FILE`)
+        let writers = ["> ", "--plot ", "-o "];
+        let mut shell = cmd.replacen("ridehold ", &format!("{bin} "), 1);
+        for w in writers {
+            shell = shell.replace(w, &format!("{w}{}/", dir.display()));
+        }
+        // the names it writes, to be found in the scratch folder afterwards
+        let targets: Vec<&str> = writers
+            .iter()
+            .flat_map(|w| cmd.split(w).skip(1))
             .filter_map(|rest| rest.split_whitespace().next())
             .collect();
         let out = Command::new("sh")

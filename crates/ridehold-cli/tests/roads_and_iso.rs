@@ -241,3 +241,31 @@ fn unequal_half_tracks_need_a_cut_off() {
     ]));
     assert_eq!(o["converged"], true);
 }
+
+/// `eval` computes its ISO 2631-1 values by the optimiser's route (the composed engine on a
+/// road of waviness 2); `--verify` checks every value against the spectral integral, and
+/// passes on every bundled file and on shaped roads, where the quadrature itself is checked.
+#[test]
+fn eval_verify_checks_every_value_against_the_spectral_integral() {
+    let mut files: Vec<String> = examples()
+        .iter()
+        .map(|p| p.to_str().unwrap().to_string())
+        .collect();
+    files.push(shaped("verify-cutoff.toml", "cutoff = 0.011"));
+    files.push(shaped("verify-w25.toml", "waviness = 2.5"));
+    for f in &files {
+        let v = json(&run(&["eval", f, "--verify", "--json"]));
+        let check = &v["verify"];
+        assert_eq!(check["passed"], true, "{f}: {check}");
+        let worst = check["largest_relative_difference"].as_f64().unwrap();
+        assert!(worst < 1e-9, "{f}: {check}");
+        // every quantity by both routes, the ISO total among them
+        let total = &check["checks"]["iso2631.total"];
+        assert_eq!(total["value"], v["iso2631"]["total"], "{f}");
+        let text = String::from_utf8(run(&["eval", f, "--verify"]).stdout).unwrap();
+        assert!(
+            text.lines().last().unwrap().contains("verified: "),
+            "{text}"
+        );
+    }
+}

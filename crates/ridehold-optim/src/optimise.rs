@@ -81,6 +81,9 @@ pub struct QcmBaseline {
     pub ratios: Vec<(String, f64)>,
     /// $J(\text{QCM values})/J^* - 1$: what using the QCM costs on this model.
     pub penalty: f64,
+    /// The constraints the QCM values break (`name <= limit` with its value there): a baseline
+    /// that beats a constrained optimum (a negative penalty) does so by breaking these.
+    pub violated: Vec<(String, f64)>,
 }
 
 /// An optimum.
@@ -346,6 +349,19 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             .of(&setup.respond_at(&qcm_clamped, options.index)?)
     };
 
+    // the baseline against the limits: one more evaluation, only when there are limits
+    let violated = if options.constraints.is_empty() {
+        Vec::new()
+    } else {
+        let r = setup.respond_at(&qcm_clamped, options.index)?;
+        options
+            .constraints
+            .iter()
+            .filter(|c| c.value(&r) > c.limit * (1.0 + 1e-9))
+            .map(|c| (c.name.clone(), c.value(&r)))
+            .collect()
+    };
+
     let counter = Cell::new(0);
     let objective = Objective::Index(options.index);
     let problem =
@@ -456,6 +472,7 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             j: j_qcm,
             ratios,
             penalty: j_qcm / j - 1.0,
+            violated,
         },
     })
 }

@@ -61,8 +61,8 @@ pub fn speed_sweep_with_progress<V: VehicleModel>(
 
 /// [`speed_sweep`] handing each point to `each` as soon as it is found, in the order of
 /// `speeds`, instead of collecting them: the memory of a sweep does not grow with its number
-/// of speeds, and a caller can write each point out as it comes (the CLI's CSV does). The same
-/// points, to the bit, as [`speed_sweep`].
+/// of speeds, and a caller can write each point out as it comes. The same points, to the bit,
+/// as [`speed_sweep`].
 ///
 /// # Errors
 /// The first error of an optimisation (as [`crate::optimise`]'s, converted into `E`) or of
@@ -74,6 +74,88 @@ pub fn speed_sweep_each<V: VehicleModel, E: From<OptimError>>(
     speeds: &[f64],
     mut each: impl FnMut(SweepPoint<V>) -> Result<(), E>,
 ) -> Result<(), E> {
+    sweep_loop(vehicle, excitation, options, speeds, |speed, result| {
+        each(SweepPoint {
+            speed,
+            optimum: result?,
+        })
+    })
+}
+
+/// One speed of a sweep that keeps going ([`speed_sweep_kept`]): its optimum, or why there is
+/// none.
+#[derive(Debug)]
+pub struct SweepOutcome<V> {
+    /// Speed \[m/s\].
+    pub speed: f64,
+    /// The optimum at that speed, or the optimisation's error.
+    pub result: Result<Optimum<V>, OptimError>,
+}
+
+impl<V> SweepOutcome<V> {
+    /// `converged`, `unconverged` (an optimum reported without stationarity shown),
+    /// `infeasible` (limits that no design meets) or `failed` (any other error).
+    pub fn status(&self) -> &'static str {
+        match &self.result {
+            Ok(o) if o.converged => "converged",
+            Ok(_) => "unconverged",
+            Err(OptimError::Infeasible { .. }) => "infeasible",
+            Err(_) => "failed",
+        }
+    }
+}
+
+/// [`speed_sweep_each`] that keeps going past a speed whose optimisation fails: `each` gets
+/// every speed, in order, with its optimum or its error. After a failure the next speed starts
+/// from the last optimum found, on an engine prepared afresh; the points that succeed are
+/// those [`speed_sweep`] would give when no speed fails.
+///
+/// # Errors
+/// An input error (a name, a bound, a constraint), an interrupt
+/// ([`ridehold_response::Interrupt`]) or a road the speeds do not make (as [`OptimError`],
+/// converted into `E`), and `each`'s, which end the sweep.
+pub fn speed_sweep_kept<V: VehicleModel, E: From<OptimError>>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    speeds: &[f64],
+    mut each: impl FnMut(SweepOutcome<V>) -> Result<(), E>,
+) -> Result<(), E> {
+    sweep_loop(
+        vehicle,
+        excitation,
+        options,
+        speeds,
+        |speed, result| match result {
+            Err(e) if !of_the_speed(&e) => Err(e.into()),
+            result => each(SweepOutcome { speed, result }),
+        },
+    )
+}
+
+/// Whether an optimisation's error belongs to its speed (limits not met there, a stall, a
+/// solver failure, a response refused or missing there), so that a sweep goes on; an input
+/// error (a name, a bound, a constraint) or an interrupt ends it.
+fn of_the_speed(e: &OptimError) -> bool {
+    use ridehold_response::ErrorKind;
+    match e {
+        OptimError::Infeasible { .. } | OptimError::Stalled { .. } | OptimError::Solver(_) => true,
+        OptimError::Response(r) => {
+            matches!(r.kind(), ErrorKind::Refusal | ErrorKind::NoSuchQuantity)
+        }
+        _ => false,
+    }
+}
+
+/// The sweep: each speed's optimisation, warm-started from the last optimum found on one
+/// engine moved from speed to speed, handed to `each`, which decides whether an error ends it.
+fn sweep_loop<V: VehicleModel, E: From<OptimError>>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &Options,
+    speeds: &[f64],
+    mut each: impl FnMut(f64, Result<Optimum<V>, OptimError>) -> Result<(), E>,
+) -> Result<(), E> {
     let mut opts = options.clone();
     // one engine, prepared at the first speed and moved to each next one
     let mut engine = None;
@@ -81,15 +163,22 @@ pub fn speed_sweep_each<V: VehicleModel, E: From<OptimError>>(
         let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())
             .map_err(OptimError::from)?
             .with_shape(excitation.shape());
-        let optimum = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine))?;
-        // the next speed starts from this optimum, varying the same parameters (named once)
-        let start = opts.start.get_or_insert_with(Vec::new);
-        start.clear();
-        start.extend(optimum.parameters.iter().map(|(_, v)| *v));
-        if opts.vary.is_none() {
-            opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
+        let result = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine));
+        match &result {
+            Ok(optimum) => {
+                // the next speed starts from this optimum, varying the same parameters
+                let start = opts.start.get_or_insert_with(Vec::new);
+                start.clear();
+                start.extend(optimum.parameters.iter().map(|(_, v)| *v));
+                if opts.vary.is_none() {
+                    opts.vary = Some(optimum.parameters.iter().map(|(n, _)| n.clone()).collect());
+                }
+            }
+            // whatever state a failed optimisation left the engine in, the next speed
+            // prepares its own
+            Err(_) => engine = None,
         }
-        each(SweepPoint { speed, optimum })?;
+        each(speed, result)?;
     }
     Ok(())
 }

@@ -6,7 +6,14 @@ use ridehold_response::{evaluate, Correlation, Index};
 use ridehold_road::Iso8608Class;
 use ridehold_vehicle::*;
 
-use ridehold_testkit::class_road as road;
+/// An ISO 8608 class road (a test's own values, valid by construction).
+fn road(
+    class: ridehold_road::Iso8608Class,
+    speed: f64,
+    correlation: ridehold_response::Correlation,
+) -> ridehold_response::RoadExcitation {
+    ridehold_response::RoadExcitation::from_class(class, speed, correlation).unwrap()
+}
 
 /// The four springs and dampers of a pitch car.
 fn all_rates() -> Vec<String> {

@@ -7,9 +7,16 @@ use ridehold_road::Iso8608Class;
 use ridehold_vehicle::closed_form::{quarter_car as qc, roll_half_car as rc};
 use ridehold_vehicle::*;
 
-use ridehold_testkit::class_road as road;
-
 use ridehold_testkit::rel;
+
+/// An ISO 8608 class road (a test's own values, valid by construction).
+fn road(
+    class: ridehold_road::Iso8608Class,
+    speed: f64,
+    correlation: ridehold_response::Correlation,
+) -> ridehold_response::RoadExcitation {
+    ridehold_response::RoadExcitation::from_class(class, speed, correlation).unwrap()
+}
 
 #[test]
 fn qcm_reaches_closed_form_optima() {

@@ -11,7 +11,9 @@ use ridehold_vehicle::*;
 #[test]
 fn grids_match_pointwise_evaluation() {
     let car = thesis::table_5_2_road_holding().unwrap();
-    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let ex =
+        ridehold_response::RoadExcitation::from_class(Iso8608Class::B, 25.0, Correlation::Delayed)
+            .unwrap();
     let xs = [4e3, 9e3, 30e3];
     let ys = [500.0, 1500.0];
     for (index, (xname, yname)) in [
@@ -62,13 +64,23 @@ fn a_sweep_is_optimise_at_each_speed() {
     use ridehold_optim::studies::speed_sweep;
     use ridehold_optim::{optimise, Options};
     fn check<V: VehicleModel>(car: &V, index: Index) {
-        let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+        let ex = ridehold_response::RoadExcitation::from_class(
+            Iso8608Class::B,
+            25.0,
+            Correlation::Delayed,
+        )
+        .unwrap();
         let options = Options::new(index);
         let speeds = [5.0, 17.5, 30.0];
         let swept = speed_sweep(car, &ex, &options, &speeds).unwrap();
         let mut opts = options.clone();
         for (point, &speed) in swept.iter().zip(&speeds) {
-            let road = ridehold_testkit::class_road(Iso8608Class::B, speed, Correlation::Delayed);
+            let road = ridehold_response::RoadExcitation::from_class(
+                Iso8608Class::B,
+                speed,
+                Correlation::Delayed,
+            )
+            .unwrap();
             let alone = optimise(car, &road, &opts).unwrap();
             assert_eq!(
                 format!("{:?}", point.optimum),
@@ -111,7 +123,9 @@ fn a_streamed_sweep_is_the_sweep_and_stops_at_the_first_error() {
         }
     }
     let car = thesis::table_5_2_road_holding().unwrap();
-    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let ex =
+        ridehold_response::RoadExcitation::from_class(Iso8608Class::B, 25.0, Correlation::Delayed)
+            .unwrap();
     let options = Options::new(Index::RoadHolding);
     let speeds = [5.0, 10.0, 15.0, 20.0];
     let swept = speed_sweep(&car, &ex, &options, &speeds).unwrap();
@@ -158,7 +172,9 @@ fn a_sweep_without_the_own_design_finds_the_same_optima() {
     use ridehold_optim::studies::speed_sweep;
     use ridehold_optim::{Optimum, Options};
     let car = thesis::table_5_2_road_holding().unwrap();
-    let ex = ridehold_testkit::class_road(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let ex =
+        ridehold_response::RoadExcitation::from_class(Iso8608Class::B, 25.0, Correlation::Delayed)
+            .unwrap();
     let speeds = [5.0, 17.5, 30.0];
     let options = Options::new(Index::RoadHolding);
     let with = speed_sweep(&car, &ex, &options, &speeds).unwrap();
@@ -175,7 +191,12 @@ fn a_sweep_without_the_own_design_finds_the_same_optima() {
     for ((a, b), &speed) in with.iter().zip(&without).zip(&speeds) {
         assert!(b.optimum.initial.is_none());
         let own = a.optimum.initial.as_ref().expect("reported by default");
-        let road = ridehold_testkit::class_road(Iso8608Class::B, speed, Correlation::Delayed);
+        let road = ridehold_response::RoadExcitation::from_class(
+            Iso8608Class::B,
+            speed,
+            Correlation::Delayed,
+        )
+        .unwrap();
         let direct = ridehold_response::evaluate(&car, &road).unwrap();
         assert!(
             (own.j2 - direct.j2).abs() <= 1e-12 * direct.j2,

@@ -8,10 +8,10 @@ use std::path::Path;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use ridehold_cli::report;
-use ridehold_cli::scenario;
 use ridehold_optim::OptimError;
-use ridehold_response::ResponseError;
+use ridehold_response::{ErrorKind, ResponseError};
+use ridehold_scenario::report;
+use ridehold_scenario::vehicle_file;
 use ridehold_vehicle::Vehicle;
 
 use crate::signals;
@@ -63,20 +63,11 @@ pub(crate) fn shape_error(e: ridehold_road::RoadError) -> PyErr {
     }
 }
 
-/// Whether a response error is a numerical refusal (rather than bad input).
+/// Whether a response error is Python's `NumericalError`: a numerical refusal, or a quantity
+/// that does not exist for a valid input (an unstable system, an output without a stationary
+/// variance); anything else is bad input.
 pub(crate) fn is_numerical(e: &ResponseError) -> bool {
-    matches!(
-        e,
-        ResponseError::Unstable { .. }
-            | ResponseError::StabilityUncertain { .. }
-            | ResponseError::NotFinite { .. }
-            | ResponseError::Inaccurate { .. }
-            | ResponseError::Singular
-            | ResponseError::ZeroMeasure
-            | ResponseError::SchurDidNotConverge { .. }
-            | ResponseError::NonStationaryOutput { .. }
-            | ResponseError::SingularAtFrequency { .. }
-    )
+    matches!(e.kind(), ErrorKind::Refusal | ErrorKind::NoSuchQuantity)
 }
 
 /// A response error as the exception the command line's message would be.
@@ -84,7 +75,7 @@ pub(crate) fn response_error(source: &Path, vehicle: &Vehicle, e: &ResponseError
     if matches!(e, ResponseError::Interrupted) {
         return signals::interrupted();
     }
-    let message = scenario::response_message(source, vehicle, e);
+    let message = vehicle_file::response_message(source, vehicle, e);
     if is_numerical(e) {
         numerical_error(message)
     } else {
@@ -92,21 +83,10 @@ pub(crate) fn response_error(source: &Path, vehicle: &Vehicle, e: &ResponseError
     }
 }
 
-/// The command line's message for an optimiser error, with its flag as the keyword argument
-/// that Python takes (`--vary` is `vary`, `--min/--max` is `bounds`, `--constraint` is
-/// `constraints`).
+/// The command line's message for an optimiser error, naming Python's keyword arguments
+/// (`vary`, `bounds`, `constraints`) where the command line names its flags.
 pub(crate) fn python_message(e: OptimError) -> String {
-    let message = report::optim_message(e);
-    for (flag, keyword) in [
-        ("--vary:", "vary:"),
-        ("--min/--max:", "bounds:"),
-        ("--constraint:", "constraints:"),
-    ] {
-        if let Some(rest) = message.strip_prefix(flag) {
-            return format!("{keyword}{rest}");
-        }
-    }
-    message
+    report::optim_message_in(e, &report::KEYWORDS)
 }
 
 /// An optimiser error, with the command line's one-line message.
@@ -114,7 +94,7 @@ pub(crate) fn optim_error(vehicle: &Vehicle, e: OptimError) -> PyErr {
     match &e {
         OptimError::Response(ResponseError::Interrupted) => signals::interrupted(),
         OptimError::Response(r) if is_numerical(r) => {
-            let hint = scenario::numerical_hint(vehicle, r);
+            let hint = vehicle_file::numerical_hint(vehicle, r);
             numerical_error(format!("{}{hint}", python_message(e)))
         }
         OptimError::Infeasible { .. } | OptimError::Stalled { .. } | OptimError::Solver(_) => {

@@ -8,7 +8,8 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use rayon::prelude::*;
-use ridehold_response::{Engine, ResponseError};
+use ridehold_optim::{constraint_names, Constraint};
+use ridehold_response::{Engine, ResponseError, RideResponse};
 use ridehold_vehicle::Vehicle;
 
 use crate::args::cut;
@@ -27,6 +28,9 @@ pub(crate) struct PyEvaluator {
     pub(crate) evaluator: Engine<Vehicle>,
     /// Whether a third column holds the ISO 2631-1 weighted total.
     pub(crate) weighted: bool,
+    /// The outputs asked for beyond J1 and J2, one column each after them, measured as a
+    /// constraint would measure them.
+    pub(crate) outputs: Vec<(String, Constraint)>,
     pub(crate) vehicle: Vehicle,
     pub(crate) parameters: Vec<String>,
     pub(crate) threads: Option<usize>,
@@ -39,6 +43,18 @@ impl PyEvaluator {
     #[getter]
     fn parameters(&self) -> Vec<String> {
         self.parameters.clone()
+    }
+
+    /// The columns of `evaluate`'s output: `j1`, `j2`, `iso2631` when weighted, then the
+    /// outputs asked for.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        let mut c = vec!["j1".to_string(), "j2".to_string()];
+        if self.weighted {
+            c.push("iso2631".to_string());
+        }
+        c.extend(self.outputs.iter().map(|(n, _)| n.clone()));
+        c
     }
 
     /// J1 [m/s^2] and J2 [N] of every row of `values` (N x len(parameters), SI): an (N, 2)
@@ -62,19 +78,26 @@ impl PyEvaluator {
         let data: Vec<f64> = view.iter().copied().collect();
         let prototype = &self.evaluator;
         let weighted = self.weighted;
-        let width = if weighted { 3 } else { 2 };
-        let run = |block: &[f64]| -> Vec<Result<[f64; 3], ResponseError>> {
+        let outputs = &self.outputs;
+        let width = if weighted { 3 } else { 2 } + outputs.len();
+        let row_of = |r: &RideResponse| {
+            let mut v = vec![r.j1, r.j2];
+            if weighted {
+                v.push(r.iso2631.as_ref().map_or(f64::NAN, |w| w.total));
+            }
+            v.extend(outputs.iter().map(|(_, c)| c.value(r)));
+            v
+        };
+        let run = |block: &[f64]| -> Vec<Result<Vec<f64>, ResponseError>> {
             block
                 .par_chunks(cols)
                 .map_init(
                     || prototype.clone(),
                     |ev, row| {
-                        if weighted {
-                            ev.response(row).map(|r| {
-                                [r.j1, r.j2, r.iso2631.as_ref().map_or(f64::NAN, |w| w.total)]
-                            })
+                        if weighted || !outputs.is_empty() {
+                            ev.response(row).map(|r| row_of(&r))
                         } else {
-                            ev.evaluate(row).map(|r| [r.j1, r.j2, 0.0])
+                            ev.evaluate(row).map(|r| vec![r.j1, r.j2])
                         }
                     },
                 )
@@ -107,7 +130,7 @@ impl PyEvaluator {
             });
             for (k, r) in results.into_iter().enumerate() {
                 match r {
-                    Ok(v) => out.extend(&v[..width]),
+                    Ok(v) => out.extend(v),
                     Err(e) => {
                         let err = response_error(&self.source, &self.vehicle, &e);
                         let message = format!("row {}: {}", first + k, err.value(py));
@@ -131,8 +154,39 @@ impl PyEvaluator {
     }
 }
 
+/// The outputs named for an evaluator's extra columns: any constrainable output (`j1`, `j2`,
+/// `suspension_deflection.WHEEL` [m], `tyre_load.WHEEL` [N], `tyre_load_ratio.WHEEL`), each
+/// measured as a constraint on it would be.
+///
+/// # Errors
+/// `ValueError` naming `outputs` for an unknown name or one given twice.
+pub(crate) fn outputs(
+    vehicle: &Vehicle,
+    names: Vec<String>,
+) -> PyResult<Vec<(String, Constraint)>> {
+    let mut out: Vec<(String, Constraint)> = Vec::with_capacity(names.len());
+    for name in names {
+        if out.iter().any(|(n, _)| *n == name) {
+            return Err(value_error(format!(
+                "outputs: {name:?} is given more than once; name each output once"
+            )));
+        }
+        // the limit is not used: the constraint only measures the output
+        let c = Constraint::new(vehicle, &name, 1.0).map_err(|_| {
+            value_error(format!(
+                "outputs: unknown output {:?}; the outputs are {}",
+                cut(&name),
+                constraint_names(vehicle).join(", ")
+            ))
+        })?;
+        out.push((name, c));
+    }
+    Ok(out)
+}
+
 /// `values` as a readonly 2-D float64 array, converted by `numpy.asarray` (a list of rows, an
-/// int array, a float32 array all become one).
+/// int array, a float32 array all become one); a 1-D array is a column of designs for a
+/// one-parameter evaluator, or one design.
 ///
 /// # Errors
 /// `ValueError` naming `values` and the shape expected for what does not convert or is not 2-D.
@@ -147,7 +201,23 @@ fn rows_of<'py>(
     let array = numpy
         .call_method1("asarray", (values, float64))
         .map_err(|e| value_error(format!("{expected}: {}", cut(&e.value(py).to_string()))))?;
-    let ndim: usize = array.getattr("ndim")?.extract()?;
+    let mut array = array;
+    let mut ndim: usize = array.getattr("ndim")?.extract()?;
+    if ndim == 1 {
+        // a 1-D array: one value per design of a one-parameter evaluator, or one design
+        let length: usize = array.getattr("size")?.extract()?;
+        let shape = if columns == 1 {
+            (length, 1)
+        } else if length == columns {
+            (1, columns)
+        } else {
+            return Err(value_error(format!(
+                "{expected} (or 1-D: one design of {columns} values), got {length} values"
+            )));
+        };
+        array = array.call_method1("reshape", shape)?;
+        ndim = 2;
+    }
     if ndim != 2 {
         let shape = array.getattr("shape")?.repr()?.to_string();
         return Err(value_error(format!("{expected}, got shape {shape}")));

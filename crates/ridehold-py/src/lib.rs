@@ -2,79 +2,35 @@
 //!
 //! Nothing is computed here: every number comes from `ridehold-response` and `ridehold-optim`,
 //! every vehicle file is read by the command line's parser and every result is the command
-//! line's JSON report (`ridehold_cli::report`), so Python and `ridehold ... --json` print the
+//! line's JSON report (`ridehold_scenario::report`), so Python and `ridehold ... --json` print the
 //! same keys and the same numbers.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
-use ridehold_cli::report;
-use ridehold_cli::scenario::{self, Overrides, Scenario};
+use pyo3::types::PyDict;
 use ridehold_optim::{Bounds, Options};
 use ridehold_response::{Correlation, Engine, ResponseError, RoadExcitation};
+use ridehold_scenario::report;
+use ridehold_scenario::vehicle_file::{self, Overrides, Scenario};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
 mod args;
+mod convert;
 mod errors;
 mod evaluator;
 mod road;
 mod signals;
 
-use errors::optim_error;
+use convert::{to_python, to_toml};
 pub(crate) use errors::{
     is_numerical, numerical_error, response_error, ridehold_error, shape_error, type_error,
     value_error, Error, NumericalError,
 };
+use errors::{optim_error, python_message};
 use evaluator::PyEvaluator;
 use road::road_profile;
-
-/// JSON text to Python objects (dicts, lists, floats, strings), with the standard library.
-fn to_python(py: Python<'_>, value: &serde_json::Value) -> PyResult<PyObject> {
-    let text = serde_json::to_string(value)
-        .map_err(|e| ridehold_error(format!("cannot format the result: {e}")))?;
-    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
-}
-
-/// A Python dict as a TOML table: numbers, strings and nested dicts (the `[front]`, `[road]`
-/// sections).
-fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
-    let mut t = toml::Table::new();
-    for (k, v) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| value_error(format!("{path}: keys must be strings")))?;
-        let name = if path.is_empty() {
-            key.clone()
-        } else {
-            format!("{path}.{key}")
-        };
-        let value = if v.is_instance_of::<PyBool>() {
-            return Err(value_error(format!(
-                "{name}: expected a number or a string, found a bool"
-            )));
-        } else if v.is_instance_of::<PyInt>() || v.is_instance_of::<PyFloat>() {
-            toml::Value::Float(v.extract::<f64>()?)
-        } else if v.is_instance_of::<PyString>() {
-            toml::Value::String(v.extract::<String>()?)
-        } else if let Ok(inner) = v.downcast::<PyDict>() {
-            toml::Value::Table(to_toml(inner, &name)?)
-        } else {
-            // numpy scalars and other numbers
-            match v.extract::<f64>() {
-                Ok(x) => toml::Value::Float(x),
-                Err(_) => {
-                    return Err(value_error(format!(
-                        "{name}: expected a number, a string or a dict"
-                    )))
-                }
-            }
-        };
-        t.insert(key, value);
-    }
-    Ok(t)
-}
 
 /// The most threads an evaluator takes: far beyond any machine's cores, short of a thread
 /// count that exhausts the process.
@@ -110,9 +66,7 @@ fn options(
     bounds: Option<&Bound<'_, PyDict>>,
     constraints: Option<Vec<String>>,
 ) -> PyResult<Options> {
-    let mut o = Options::new(
-        report::index(objective).map_err(|e| value_error(e.replace("--objective", "objective")))?,
-    );
+    let mut o = Options::new(report::index_named(objective, "objective").map_err(value_error)?);
     o.vary = vary;
     o.interrupt = Some(signals::interrupt());
     o.bounds = bounds_arg(bounds)?;
@@ -144,8 +98,9 @@ impl PyVehicle {
 impl PyVehicle {
     /// Reads a vehicle file (TOML, the command line's format).
     #[staticmethod]
-    fn from_toml(path: PathBuf) -> PyResult<Self> {
-        let scenario = scenario::load(&path, &Overrides::default()).map_err(value_error)?;
+    fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let scenario = vehicle_file::load(&path, &Overrides::default()).map_err(value_error)?;
+        warn_implausible(py, &path, &scenario.vehicle)?;
         Ok(PyVehicle {
             scenario,
             source: path,
@@ -158,12 +113,11 @@ impl PyVehicle {
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let text = toml::to_string(&to_toml(d, "")?)
             .map_err(|e| value_error(format!("cannot read the dict: {e}")))?;
-        let scenario = scenario::parse(&text, &Overrides::default())
+        let scenario = vehicle_file::parse(&text, &Overrides::default())
             .map_err(|e| value_error(format!("<dict>: {e}")))?;
-        Ok(PyVehicle {
-            scenario,
-            source: PathBuf::from("<dict>"),
-        })
+        let source = PathBuf::from("<dict>");
+        warn_implausible(d.py(), &source, &scenario.vehicle)?;
+        Ok(PyVehicle { scenario, source })
     }
 
     /// The model's name (`quarter-car`, `half-car-roll`, `half-car-pitch`, `full-car`).
@@ -215,6 +169,7 @@ impl PyVehicle {
                 .with_parameter(&n, value)
                 .map_err(|e| value_error(format!("{}: {e}", self.source.display())))?;
         }
+        warn_implausible(values.py(), &out.source, &out.scenario.vehicle)?;
         Ok(out)
     }
 
@@ -241,7 +196,7 @@ impl PyVehicle {
                 "road: give either road (an ISO 8608 class) or gd_n0, not both",
             ));
         }
-        if correlation.is_some() && !scenario::shares_a_track(&self.scenario.vehicle) {
+        if correlation.is_some() && !vehicle_file::shares_a_track(&self.scenario.vehicle) {
             return Err(value_error(format!(
                 "correlation: the {} model has no two wheels in one track, so no correlated inputs",
                 self.model()
@@ -294,25 +249,81 @@ impl PyVehicle {
         let ex = self.excitation()?;
         let v = &self.scenario.vehicle;
         let (r, iso) = py
-            .allow_threads(|| {
-                Ok::<_, ResponseError>((
-                    ridehold_response::evaluate(v, &ex)?,
-                    report::iso2631_or_refusal(v, &ex)?,
-                ))
-            })
+            .allow_threads(|| report::weighted_response(v, &ex))
             .map_err(|e| response_error(&self.source, v, &e))?;
         to_python(py, &report::eval_json(&self.scenario, &r, &iso))
+    }
+
+    /// The vibration modes (frequency [Hz], damping ratio, damped frequency, shape) and the
+    /// static checks (sag, tyre loads, ride frequencies, roll stiffness): the dict of
+    /// `ridehold modes --json`.
+    fn modes(&self, py: Python<'_>) -> PyResult<PyObject> {
+        let v = &self.scenario.vehicle;
+        let report = ridehold_scenario::modes_report::ModesReport::new(v)
+            .map_err(|e| response_error(&self.source, v, &e))?;
+        to_python(py, &report.json())
+    }
+
+    /// One-sided PSDs of every output between `f_min` and `f_max` [Hz] at `points`
+    /// log-spaced frequencies: the dict of `ridehold spectrum --json`.
+    #[pyo3(signature = (f_min=None, f_max=None, points=None))]
+    fn spectrum(
+        &self,
+        py: Python<'_>,
+        f_min: Option<&Bound<'_, PyAny>>,
+        f_max: Option<&Bound<'_, PyAny>>,
+        points: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyObject> {
+        let f_min = args::optional_real("f_min", f_min)?.unwrap_or(0.1);
+        let f_max = args::optional_real("f_max", f_max)?.unwrap_or(100.0);
+        let points = match points {
+            Some(p) if !p.is_none() => args::count("points", p, 2, 1_000_000)? as usize,
+            _ => 400,
+        };
+        if !(f_min > 0.0 && f_min.is_finite()) {
+            return Err(value_error(format!(
+                "f_min: must be positive and finite, got {f_min}"
+            )));
+        }
+        if !(f_max > f_min && f_max.is_finite()) {
+            return Err(value_error(format!(
+                "f_max: must be finite and above f_min ({f_min}), got {f_max}"
+            )));
+        }
+        let v = &self.scenario.vehicle;
+        let ex = self.excitation()?;
+        let frequencies = ridehold_response::log_frequencies(f_min, f_max, points)
+            .map_err(|e| value_error(format!("f_min/f_max: {e}")))?;
+        let spectra = py
+            .allow_threads(|| ridehold_response::output_spectra(v, &ex, &frequencies))
+            .map_err(|e| response_error(&self.source, v, &e))?;
+        to_python(
+            py,
+            &ridehold_scenario::spectrum_report::spectrum_json(&frequencies, &spectra),
+        )
+    }
+
+    /// Writes the self-contained HTML report of `ridehold report` to `path` (whole or not at
+    /// all) and returns the path.
+    fn report(&self, py: Python<'_>, path: PathBuf) -> PyResult<PathBuf> {
+        let source = self.source.display().to_string();
+        let html = py
+            .allow_threads(|| ridehold_scenario::html_report::html_report(&self.scenario, &source))
+            .map_err(|e| numerical_error(format!("{source}: {e}")))?;
+        ridehold_scenario::write_whole("path", &path, &html).map_err(value_error)?;
+        Ok(path)
     }
 
     /// A vectorised evaluator of J1 and J2 (and, when `weighted`, the ISO 2631-1 weighted
     /// total) over the named design parameters, on the vehicle's road whatever its shape (the
     /// engine the road needs: `ridehold_response::Engine`).
-    #[pyo3(signature = (parameters, threads=None, weighted=false))]
+    #[pyo3(signature = (parameters, threads=None, weighted=false, outputs=None))]
     fn evaluator(
         &self,
         parameters: Vec<String>,
         threads: Option<&Bound<'_, PyAny>>,
         weighted: bool,
+        outputs: Option<Vec<String>>,
     ) -> PyResult<PyEvaluator> {
         let threads = match threads {
             Some(t) if !t.is_none() => {
@@ -339,9 +350,11 @@ impl PyVehicle {
             }
             e => response_error(&self.source, v, &e),
         })?;
+        let outputs = evaluator::outputs(v, outputs.unwrap_or_default())?;
         Ok(PyEvaluator {
             evaluator,
             weighted,
+            outputs,
             vehicle: v.clone(),
             parameters,
             threads,
@@ -397,10 +410,35 @@ impl PyVehicle {
         let v = &self.scenario.vehicle;
         let o = options(v, objective, vary, bounds, constraints)?;
         let ex = self.excitation()?;
-        let points = py
-            .allow_threads(|| ridehold_optim::studies::speed_sweep(v, &ex, &o, &speeds))
-            .map_err(|e| optim_error(v, e))?;
-        to_python(py, &report::sweep_json(&points))
+        // every speed kept, as `ridehold sweep --json`: a speed without an optimum is its
+        // status and reason; a sweep without any optimum raises the first reason
+        let mut points = Vec::with_capacity(speeds.len());
+        let mut first_failure = None;
+        py.allow_threads(|| {
+            ridehold_optim::studies::speed_sweep_kept(v, &ex, &o, &speeds, |outcome| {
+                let status = outcome.status();
+                let result = outcome.result.map_err(python_message);
+                if let (Err(why), None) = (&result, &first_failure) {
+                    first_failure = Some(why.clone());
+                }
+                points.push(report::sweep_point_json(
+                    outcome.speed,
+                    status,
+                    result.as_ref().map_err(|w| w.as_str()),
+                ));
+                Ok::<(), ridehold_optim::OptimError>(())
+            })
+        })
+        .map_err(|e| optim_error(v, e))?;
+        if let (Some(why), true) = (
+            first_failure,
+            points.iter().all(|p| p.get("reason").is_some()),
+        ) {
+            return Err(ridehold_error(format!(
+                "speeds: no optimum at any speed: {why}"
+            )));
+        }
+        to_python(py, &serde_json::Value::Array(points))
     }
 
     /// The comfort / road-holding front of `points` weights: the dict of
@@ -449,8 +487,7 @@ impl PyVehicle {
         let most = ridehold_optim::studies::MAX_RANGE_POINTS;
         let x = (x.0, args::reals("x", &x.1, most)?);
         let y = (y.0, args::reals("y", &y.1, most)?);
-        let index = report::index(objective)
-            .map_err(|e| value_error(e.replace("--objective", "objective")))?;
+        let index = report::index_named(objective, "objective").map_err(value_error)?;
         let v = &self.scenario.vehicle;
         let ex = self.excitation()?;
         let j = py
@@ -523,5 +560,19 @@ fn _ridehold(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<Error>())?;
     m.add("NumericalError", m.py().get_type::<NumericalError>())?;
     m.add("MODELS", ridehold_vehicle::MODELS.to_vec())?;
+    Ok(())
+}
+
+/// A `UserWarning` for each implausible value of `vehicle` (a spring sag over 0.5 m, a corner
+/// damping ratio outside 0.05-2: the likely unit typo), as the command line warns on stderr.
+fn warn_implausible(py: Python<'_>, source: &std::path::Path, vehicle: &Vehicle) -> PyResult<()> {
+    if let Ok(statics) = ridehold_vehicle::statics::statics(vehicle) {
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        for w in ridehold_vehicle::statics::implausible(&statics) {
+            let message = std::ffi::CString::new(format!("{}: {w}", source.display()))
+                .map_err(|e| ridehold_error(format!("cannot warn: {e}")))?;
+            PyErr::warn(py, &category, &message, 1)?;
+        }
+    }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `ridehold.road_profile`: a synthesised road, as `ridehold road`.
 
 use pyo3::prelude::*;
-use ridehold_cli::report::short;
+use ridehold_scenario::report::short;
 
 use crate::{args, value_error};
 

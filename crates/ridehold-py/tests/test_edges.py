@@ -96,7 +96,8 @@ def test_evaluate_takes_any_array_like_and_names_the_shape_it_needs():
     assert np.array_equal(ev.evaluate(rows), expected)
     assert np.array_equal(ev.evaluate(np.array(rows, dtype=np.int32)), expected)
     assert np.array_equal(ev.evaluate(np.asfortranarray(np.array(rows, dtype=np.float64))), expected)
-    for bad in ([1400.0, 2100.0], np.zeros((2, 2, 2)), [["a", "b"]], "rows"):
+    # a 1-D design is one row (test_an_evaluator_takes_1d_arrays_and_lists)
+    for bad in (np.zeros((2, 2, 2)), [["a", "b"]], "rows"):
         with pytest.raises(ValueError, match=r"^values: expected a 2-D float64 array of shape \(N, 2\)"):
             ev.evaluate(bad)
 
@@ -192,3 +193,32 @@ def test_ctrl_c_interrupts_long_work(call):
     assert "done" not in out, f"{call} ran to its end ({waited:.1f} s after the signal)"
     assert "KeyboardInterrupt" in err, err
     assert child.returncode != 0
+
+
+def test_an_implausible_spring_is_a_warning_not_an_error():
+    import warnings
+    d = {"model": "quarter-car", "sprung_mass": 250.0, "unsprung_mass": 35.0,
+         "tyre_stiffness": 150000.0, "spring_stiffness": 16.0, "damping": 1200.0,
+         "road": {"class": "C", "speed": 25.0}}
+    with pytest.warns(UserWarning, match="spring stiffness in N/m"):
+        car = ridehold.Vehicle.from_dict(d)
+    assert car.evaluate()["j1"] > 0.0
+    with pytest.warns(UserWarning, match="damping in N s/m"):
+        car.with_parameters({"spring_stiffness": 16000.0, "damping": 1.2})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        car.with_parameters({"spring_stiffness": 16000.0})
+
+
+def test_an_evaluator_takes_1d_arrays_and_lists():
+    car = ridehold.Vehicle.from_toml(os.path.join(VEHICLES, "table-5-2-pitch.toml"))
+    one = car.evaluator(["front.damping"])
+    column = one.evaluate(np.array([1200.0, 1500.0, 1800.0]))
+    assert column.shape == (3, 2)
+    np.testing.assert_array_equal(column, one.evaluate([[1200.0], [1500.0], [1800.0]]))
+    two = car.evaluator(["front.damping", "rear.damping"])
+    row = two.evaluate([1500.0, 2000.0])
+    assert row.shape == (1, 2)
+    np.testing.assert_array_equal(row, two.evaluate(np.array([[1500.0, 2000.0]])))
+    with pytest.raises(ValueError, match="^values: .*got 3 values"):
+        two.evaluate([1.0, 2.0, 3.0])

@@ -63,6 +63,48 @@ def test_evaluate_equals_the_cli(path):
     same(ridehold.Vehicle.from_toml(path).evaluate(), cli("eval", path, "--json"))
 
 
+@pytest.mark.parametrize("path", FILES, ids=os.path.basename)
+def test_modes_equal_the_cli(path):
+    modes = ridehold.Vehicle.from_toml(path).modes()
+    same(modes, cli("modes", path, "--json"))
+    assert modes["modes"][0]["frequency"] > 0.0 and modes["static"]["corners"]
+
+
+def test_spectrum_equals_the_cli_and_names_its_keywords():
+    car = ridehold.Vehicle.from_toml(FULL)
+    same(car.spectrum(points=50), cli("spectrum", FULL, "--points", "50", "--json"))
+    with pytest.raises(ValueError, match="^f_max: "):
+        car.spectrum(f_min=2.0, f_max=1.0)
+    with pytest.raises(ValueError, match="^points"):
+        car.spectrum(points=1)
+
+
+def test_a_sweep_keeps_the_speeds_it_solved():
+    car = ridehold.Vehicle.from_toml(PITCH)
+    limits = ["j1<=0.3", "suspension_deflection.front<=0.005", "suspension_deflection.rear<=0.005"]
+    points = car.sweep("road-holding", [10.0, 20.0], constraints=limits)
+    assert [p["status"] for p in points] == ["converged", "failed"]
+    assert "j1 <= 0.3" in points[1]["reason"]
+    flags = [a for c in limits for a in ("--constraint", c)]
+    swept = cli("sweep", PITCH, "--objective", "road-holding", "--speeds", "10:20:10", "--json", *flags)
+    same(points[0], swept[0])
+    assert swept[1]["status"] == "failed" and swept[1]["reason"].startswith("--constraint: ")
+    assert points[1]["reason"].startswith("constraints: ")
+    with pytest.raises(ridehold.Error, match="no optimum at any speed"):
+        car.sweep("road-holding", [20.0, 30.0], constraints=limits)
+
+
+def test_report_writes_the_cli_report(tmp_path):
+    page = tmp_path / "report.html"
+    ridehold.Vehicle.from_toml(PITCH).report(str(page))
+    cli_page = tmp_path / "cli.html"
+    out = subprocess.run([binary(), "report", PITCH, "-o", str(cli_page)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert page.read_text() == cli_page.read_text()
+    with pytest.raises(ValueError, match="^path: cannot write"):
+        ridehold.Vehicle.from_toml(PITCH).report(str(tmp_path / "missing" / "r.html"))
+
+
 def test_optimise_sweep_pareto_grid_simulate_equal_the_cli():
     car = ridehold.Vehicle.from_toml(PITCH)
     same(car.optimise("road-holding"), cli("optimise", PITCH, "--objective", "road-holding", "--json"))
@@ -127,6 +169,30 @@ def test_vectorised_evaluator_equals_grid():
         assert j.shape == (len(rows), 2)
         np.testing.assert_allclose(j[:, 0], g1["j"], rtol=1e-12, atol=0)
         np.testing.assert_allclose(j[:, 1], g2["j"], rtol=1e-12, atol=0)
+
+
+def test_an_evaluator_gives_any_constrainable_output_as_a_column():
+    car = ridehold.Vehicle.from_toml(FULL)
+    names = ["suspension_deflection.front_left", "tyre_load_ratio.rear_right", "tyre_load.rear_left"]
+    ev = car.evaluator(["front.damping", "rear.damping"], outputs=names, weighted=True)
+    assert ev.columns == ["j1", "j2", "iso2631", *names]
+    rows = [[1500.0, 1100.0], [2000.0, 1400.0], [1730.0, 1280.0]]
+    table = ev.evaluate(rows)
+    assert table.shape == (3, 6)
+    # each row is what eval prints for that design, to the covariance's rounding
+    for row, values in zip(rows, table):
+        one = car.with_parameters({"front.damping": row[0], "rear.damping": row[1]}).evaluate()
+        wheels = {w["wheel"]: w for w in one["wheels"]}
+        expected = [one["j1"], one["j2"], one["iso2631"]["total"],
+                    wheels["front_left"]["suspension_deflection_rms"],
+                    wheels["rear_right"]["tyre_load_ratio"], wheels["rear_left"]["tyre_load_rms"]]
+        np.testing.assert_allclose(values, expected, rtol=1e-10, atol=0)
+    # a travel limit filters designs
+    assert (table[:, 3] <= 0.006).sum() >= 1
+    with pytest.raises(ValueError, match="^outputs: unknown output"):
+        car.evaluator(["front.damping"], outputs=["travel.front_left"])
+    with pytest.raises(ValueError, match="more than once"):
+        car.evaluator(["front.damping"], outputs=["j1", "j1"])
 
 
 def test_errors_carry_the_cli_messages():

@@ -3,6 +3,29 @@ use ridehold_road::RoadError;
 use ridehold_vehicle::VehicleError;
 use thiserror::Error;
 
+/// What kind of error a [`ResponseError`] is ([`ResponseError::kind`]): what a front end tells
+/// its user, and whether another route could still answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// The input is invalid: a value out of its range, a name the model does not have, a
+    /// duration too short for the dynamics. The user's to change.
+    Input,
+    /// The input is valid but the quantity asked does not exist: an unstable system, an output
+    /// without a stationary variance, a zero measure's gradient.
+    NoSuchQuantity,
+    /// The quantity exists but its accuracy cannot be certified in double precision (a
+    /// numerical refusal): not finite, inaccurate, stability undecidable, a singular solve, an
+    /// eigenvalue computation that does not converge. Another route may still answer.
+    Refusal,
+    /// The library was called out of its contract (a road an engine does not take, a gradient
+    /// before an evaluation, matrices of inconsistent shapes, a model breaking its rules): a
+    /// caller's bug, not the user's.
+    Usage,
+    /// Stopped by the caller's [`crate::Interrupt`].
+    Interrupted,
+}
+
 /// Everything that can go wrong computing a stationary response.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -274,4 +297,53 @@ pub enum ResponseError {
     /// A road error.
     #[error(transparent)]
     Road(#[from] RoadError),
+}
+
+impl ResponseError {
+    /// The error's kind.
+    pub fn kind(&self) -> ErrorKind {
+        use ResponseError as E;
+        match self {
+            E::StabilityUncertain { .. }
+            | E::NotFinite { .. }
+            | E::Inaccurate { .. }
+            | E::Singular
+            | E::SchurDidNotConverge { .. } => ErrorKind::Refusal,
+            E::Unstable { .. }
+            | E::ZeroMeasure
+            | E::SingularAtFrequency { .. }
+            | E::NonStationaryOutput { .. }
+            | E::NonStationaryOnWaviness { .. } => ErrorKind::NoSuchQuantity,
+            E::NeedsSpectralRoute { .. }
+            | E::WhiteRoadOnly
+            | E::NotWeighted
+            | E::Shape { .. }
+            | E::Count { .. }
+            | E::OutputLength { .. }
+            | E::OutOfRange { .. }
+            | E::NotEvaluated
+            | E::ModelRule { .. }
+            | E::UnsupportedOutput { .. } => ErrorKind::Usage,
+            E::Interrupted => ErrorKind::Interrupted,
+            E::UnknownOutput { .. }
+            | E::BadDelay { .. }
+            | E::BadDuration { .. }
+            | E::DurationTooShort { .. }
+            | E::BadTransient { .. }
+            | E::BadBand { .. }
+            | E::BandMissesDynamics { .. }
+            | E::SimulationTooLong { .. }
+            | E::NotADesignParameter { .. }
+            | E::RepeatedParameter { .. }
+            | E::MassNotPositiveDefinite
+            | E::StiffnessSingular
+            | E::Vehicle(_)
+            | E::Road(_) => ErrorKind::Input,
+        }
+    }
+
+    /// Whether the error is a numerical refusal ([`ErrorKind::Refusal`]).
+    pub fn is_refusal(&self) -> bool {
+        self.kind() == ErrorKind::Refusal
+    }
 }

@@ -47,6 +47,30 @@ impl RoadExcitation {
         })
     }
 
+    /// The ISO 8608 class road `class` (its geometric mean $G_d(n_0)$) driven at `speed`
+    /// \[m/s\].
+    ///
+    /// ```
+    /// use ridehold_response::{Correlation, RoadExcitation};
+    /// use ridehold_road::Iso8608Class;
+    ///
+    /// let road = RoadExcitation::from_class(Iso8608Class::B, 25.0, Correlation::Delayed)?;
+    /// // q = G_v / 2 = 2 pi^2 Gd(n0) n0^2 V: 64e-6 m^3 at n0 = 0.1 cycle/m and 25 m/s
+    /// let q = 2.0 * std::f64::consts::PI.powi(2) * 64e-6 * 0.01 * 25.0;
+    /// assert!((road.intensity() / q - 1.0).abs() < 1e-14);
+    /// # Ok::<(), ridehold_response::ResponseError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn from_class(
+        class: ridehold_road::Iso8608Class,
+        speed: f64,
+        correlation: Correlation,
+    ) -> Result<Self, ResponseError> {
+        Self::new(Road::from_class(class), speed, correlation)
+    }
+
     /// The same road with the spectrum's shape `shape` (waviness and cut-off, ISO 8608 beyond
     /// the white velocity); the class's $G_d(n_0)$ is kept.
     pub fn with_shape(&self, shape: RoadShape) -> Self {

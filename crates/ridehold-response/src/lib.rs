@@ -29,6 +29,7 @@
 //! ```
 
 mod composed;
+mod cross_check;
 mod design;
 mod engine;
 mod error;
@@ -40,6 +41,7 @@ mod interrupt;
 mod iso2631;
 mod linalg;
 pub mod lyapunov;
+mod modes;
 mod response;
 mod road_height;
 mod simd;
@@ -51,22 +53,26 @@ mod stability;
 mod state_space;
 
 pub use composed::{Composed, OutputFilter};
+pub use cross_check::{cross_check, Check, CrossCheck};
 pub use engine::Engine;
-pub use error::ResponseError;
+pub use error::{ErrorKind, ResponseError};
 pub use evaluator::{Evaluator, Indices};
 pub use gradient::{index_gradient, measure_gradient, Index, IndexGradient, Measure};
 pub use input::{noise_term, Correlation, RoadExcitation, Track};
 pub use interrupt::Interrupt;
 pub use iso2631::{comfort_reaction, evaluate_weighted, iso2631, Iso2631, Weighting};
+pub use modes::{modes, pitch_bounce_ratio, Mode, ShapeEntry};
 pub use response::{
     covariance, evaluate, evaluate_with, stationary_covariance, Covariance, RideResponse, Solver,
-    WheelResponse, SHAPED_TOLERANCE,
+    WheelResponse,
 };
 /// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
 pub use simulate::{simulate, Simulation, SimulationOptions, INTERRUPT_STEPS, MIN_PERIODS};
-pub use spectra::{frequency_response, output_psd};
+pub use spectra::{
+    frequency_response, log_frequencies, output_psd, output_spectra, OutputSpectrum,
+};
 pub use spectral::{
     spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,
     SPECTRAL_TOLERANCE,

@@ -121,6 +121,28 @@ pub struct WheelResponse {
     pub suspension_deflection_rms: f64,
 }
 
+impl WheelResponse {
+    /// The probability that the tyre leaves the road, $P(F_d < -F_s) = \Phi(-F_s/\sigma)
+    /// = \tfrac12\,\mathrm{erfc}\big(F_s/(\sqrt2\,\sigma)\big)$, for a Gaussian dynamic tyre
+    /// load of RMS $\sigma$ = [`Self::tyre_load_rms`] on the static load $F_s$ = `static_load`
+    /// \[N\] ([`ridehold_vehicle::VehicleModel::static_wheel_loads`]); 0 without a dynamic load.
+    ///
+    /// ```
+    /// use ridehold_response::WheelResponse;
+    ///
+    /// let w = WheelResponse { wheel: "front".into(), tyre_load_rms: 1000.0, suspension_deflection_rms: 0.01 };
+    /// // a ratio of 1/3: three sigma, 0.135 % of the time
+    /// assert!((w.lift_off_probability(3000.0) - 1.349_898_031_630_094_6e-3).abs() < 1e-15);
+    /// ```
+    pub fn lift_off_probability(&self, static_load: f64) -> f64 {
+        if self.tyre_load_rms > 0.0 {
+            0.5 * libm::erfc(static_load / (std::f64::consts::SQRT_2 * self.tyre_load_rms))
+        } else {
+            0.0
+        }
+    }
+}
+
 /// The stationary RMS response of a vehicle on a random road.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RideResponse {
@@ -413,10 +435,6 @@ pub fn evaluate<V: VehicleModel>(
     evaluate_with(vehicle, excitation, Solver::default())
 }
 
-/// The spectral route's relative tolerance on a road whose waviness is not 2 (issue 12: the
-/// quadrature's error control to $10^{-7}$ relative).
-pub const SHAPED_TOLERANCE: f64 = 1e-7;
-
 /// [`evaluate`] with a chosen solver (on a road beyond the white velocity the solver is the
 /// composed engine's or the spectral route's, whatever `solver` says).
 ///
@@ -434,7 +452,7 @@ pub fn evaluate_with<V: VehicleModel>(
         return if shape.is_rational() {
             crate::Composed::new(vehicle, excitation, &[], false)?.response(&[])
         } else {
-            crate::spectral_response(vehicle, excitation, SHAPED_TOLERANCE)
+            crate::spectral_response(vehicle, excitation, crate::SPECTRAL_TOLERANCE)
         };
     }
     if solver == Solver::SecondOrder {

@@ -102,3 +102,178 @@ pub(crate) fn height_window(w: f64, tau: f64) -> Complex<f64> {
     let half = (0.5 * x).sin();
     Complex::new(x.sin() / x, -2.0 * half * half / x) * -tau
 }
+
+/// The one-sided PSD of one output over a frequency grid, with what an engineer reads from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSpectrum {
+    /// The output: `vertical_acceleration`, `fore_aft_acceleration`, `lateral_acceleration`
+    /// (at the head), their ISO 2631-1 weighted forms (`..._weighted`, $W_k$ on the vertical,
+    /// $W_d$ on the others), `tyre_load.WHEEL`, `suspension_deflection.WHEEL`.
+    pub name: String,
+    /// The output's unit (`m/s^2`, `N`, `m`); the PSD is in unit$^2$/Hz.
+    pub unit: &'static str,
+    /// $G_y(f)$ at each frequency \[unit$^2$/Hz\].
+    pub psd: Vec<f64>,
+    /// $\sqrt{\int_{f_0}^{f}G_y\,df}$ from the grid's first frequency (trapezoids on the grid)
+    /// \[unit\].
+    pub cumulative_rms: Vec<f64>,
+    /// The transmissibility $|y/r|$ from the road height, $\omega\sqrt{\sum_t|H_t|^2}$ over the
+    /// tracks \[unit/m\] (for a travel, dimensionless).
+    pub transmissibility: Vec<f64>,
+}
+
+/// Every output's spectrum of `vehicle` on `excitation` at `frequencies` \[Hz\] (positive,
+/// rising): $G_y(f) = 2q\,\rho(\omega)\sum_t|H_t(i\omega)|^2$ with [`frequency_response`] and the
+/// road's shape factor $\rho$ ([`crate::RoadShape`]; 1 on a white road velocity). Its integral
+/// over all $f$ is the variance of the covariance route.
+///
+/// # Errors
+/// [`StateSpace::new`]'s; [`ResponseError::SingularAtFrequency`] at an undamped eigenfrequency;
+/// [`ResponseError::BadBand`] for a grid that is not positive and rising.
+pub fn output_spectra<V: ridehold_vehicle::VehicleModel>(
+    vehicle: &V,
+    excitation: &crate::RoadExcitation,
+    frequencies: &[f64],
+) -> Result<Vec<OutputSpectrum>, ResponseError> {
+    let rising = frequencies.windows(2).all(|w| w[0] < w[1]);
+    if frequencies.is_empty()
+        || !rising
+        || frequencies[0].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+    {
+        return Err(ResponseError::BadBand {
+            low: frequencies.first().copied().unwrap_or(f64::NAN),
+            high: frequencies.last().copied().unwrap_or(f64::NAN),
+        });
+    }
+    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+    let contacts = vehicle.contacts();
+    let tracks = excitation.tracks(&contacts);
+    let (shape, speed, q) = (
+        excitation.shape(),
+        excitation.speed(),
+        excitation.intensity(),
+    );
+    let mut spectra = Vec::new();
+    for (index, out) in state.outputs.iter().enumerate() {
+        let Some((name, unit, weighting)) = spectrum_name(out.role, &contacts) else {
+            continue;
+        };
+        let mut psd = Vec::with_capacity(frequencies.len());
+        let mut transmissibility = Vec::with_capacity(frequencies.len());
+        for &f in frequencies {
+            let omega = 2.0 * std::f64::consts::PI * f;
+            let mut h = frequency_response(&state, &tracks, index, f)?;
+            if shape.cutoff() > 0.0 {
+                // road heights that do not cancel within a track (the warp of unequal half
+                // tracks, stationary with a cut-off): their own r = v / (i omega)
+                for (value, track) in h.iter_mut().zip(&tracks) {
+                    let net: f64 = track.iter().map(|&(j, _)| out.road[j]).sum();
+                    *value += Complex::new(0.0, -net / omega);
+                }
+            }
+            let power: f64 = h.iter().map(|v| v.norm_sqr()).sum();
+            let rho = if shape.is_white() {
+                1.0
+            } else {
+                shape.velocity_ratio(omega, speed)
+            };
+            psd.push(2.0 * q * rho * power);
+            transmissibility.push(omega * power.sqrt());
+        }
+        if let Some(w) = weighting {
+            let weighted: Vec<f64> = frequencies
+                .iter()
+                .zip(&psd)
+                .map(|(&f, g)| w.magnitude(f).powi(2) * g)
+                .collect();
+            spectra.push(spectrum(
+                format!("{name}_weighted"),
+                unit,
+                frequencies,
+                weighted,
+                Vec::new(),
+            ));
+        }
+        spectra.push(spectrum(name, unit, frequencies, psd, transmissibility));
+    }
+    // the unweighted forms first, in the model's order of outputs
+    spectra.sort_by_key(|s| s.name.ends_with("_weighted"));
+    Ok(spectra)
+}
+
+/// The spectrum's name, unit and ISO 2631-1 weighting of an output role; `None` for a role
+/// this view does not show.
+fn spectrum_name(
+    role: ridehold_vehicle::Role,
+    contacts: &[ridehold_vehicle::Contact],
+) -> Option<(String, &'static str, Option<crate::Weighting>)> {
+    use ridehold_vehicle::Role;
+    let wheel = |i: usize| contacts.get(i).map(|c| c.wheel).unwrap_or("?");
+    Some(match role {
+        Role::ComfortVertical => (
+            "vertical_acceleration".into(),
+            "m/s^2",
+            Some(crate::Weighting::Wk),
+        ),
+        Role::ComfortForeAft => (
+            "fore_aft_acceleration".into(),
+            "m/s^2",
+            Some(crate::Weighting::Wd),
+        ),
+        Role::ComfortLateral => (
+            "lateral_acceleration".into(),
+            "m/s^2",
+            Some(crate::Weighting::Wd),
+        ),
+        Role::TyreLoad(i) => (format!("tyre_load.{}", wheel(i)), "N", None),
+        Role::SuspensionDeflection(i) => (format!("suspension_deflection.{}", wheel(i)), "m", None),
+        #[allow(unreachable_patterns)]
+        _ => return None,
+    })
+}
+
+/// An [`OutputSpectrum`] with its cumulative RMS by trapezoids.
+fn spectrum(
+    name: String,
+    unit: &'static str,
+    frequencies: &[f64],
+    psd: Vec<f64>,
+    transmissibility: Vec<f64>,
+) -> OutputSpectrum {
+    let mut cumulative = Vec::with_capacity(psd.len());
+    let mut sum = 0.0;
+    for k in 0..psd.len() {
+        if k > 0 {
+            sum += 0.5 * (psd[k] + psd[k - 1]) * (frequencies[k] - frequencies[k - 1]);
+        }
+        cumulative.push(sum.sqrt());
+    }
+    OutputSpectrum {
+        name,
+        unit,
+        psd,
+        cumulative_rms: cumulative,
+        transmissibility,
+    }
+}
+
+/// `points` frequencies from `low` to `high` \[Hz\], evenly spaced on a log scale.
+///
+/// # Errors
+/// [`ResponseError::BadBand`] unless $0 < $ `low` $<$ `high`, both finite, and
+/// `points` $\ge 2$.
+pub fn log_frequencies(low: f64, high: f64, points: usize) -> Result<Vec<f64>, ResponseError> {
+    if !(low > 0.0 && high > low && high.is_finite()) || points < 2 {
+        return Err(ResponseError::BadBand { low, high });
+    }
+    let ratio = (high / low).ln() / (points - 1) as f64;
+    Ok((0..points)
+        .map(|k| {
+            if k == points - 1 {
+                high
+            } else {
+                low * (ratio * k as f64).exp()
+            }
+        })
+        .collect())
+}

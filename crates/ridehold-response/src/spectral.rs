@@ -66,8 +66,11 @@ const WG: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
-/// The shape of a road's displacement PSD beyond ISO 8608's white velocity,
-/// The tolerance of [`spectral_response`]'s default: every variance to $10^{-10}$ relative.
+/// The spectral route's tolerance: every variance to $10^{-10}$ relative (the adaptive
+/// Gauss-Kronrod quadrature's error control). Measured against the same integral to
+/// $10^{-12}$, the delayed pitch car on a road of waviness 2.5 is within $2\cdot10^{-11}$; at a
+/// tolerance of $10^{-7}$ its error was $3.6\cdot10^{-7}$, so the error estimate is not trusted
+/// near its limit and the one tolerance is kept well below what the results are certified to.
 pub const SPECTRAL_TOLERANCE: f64 = 1e-10;
 
 /// The most panels the adaptive quadrature may use before it refuses the result.
@@ -205,9 +208,30 @@ impl Integrand<'_> {
             .collect()
     }
 
+    /// The power $k$ of the substitution $\omega = b\,t^k$ on a panel $[0, b]$: on a road of
+    /// waviness $w > 4$ without a cut-off the integrand of an output that follows the road's
+    /// acceleration at long wavelengths (every output of a stationary variance) behaves as
+    /// $\omega^{4-w}$ at $\omega \to 0$, an integrable singularity that bisection cannot
+    /// resolve near $w = 5$; with $k = 1/(5 - w)$ it becomes $t^0$ in $t$. 1 otherwise.
+    fn origin_power(&self) -> f64 {
+        match self.shape {
+            Some((shape, _)) if shape.cutoff() == 0.0 && shape.waviness() > 4.0 => {
+                1.0 / (5.0 - shape.waviness())
+            }
+            _ => 1.0,
+        }
+    }
+
     fn panel(&self, a: f64, b: f64, evaluations: &mut usize) -> Result<Panel, ResponseError> {
         let n = self.state.outputs.len();
-        let (centre, half) = (0.5 * (a + b), 0.5 * (b - a));
+        let k = if a == 0.0 { self.origin_power() } else { 1.0 };
+        // on [0, b] with k > 1 the rule runs over t in [0, 1], omega = b t^k, d omega =
+        // b k t^(k-1) dt
+        let (centre, half) = if k > 1.0 {
+            (0.5, 0.5)
+        } else {
+            (0.5 * (a + b), 0.5 * (b - a))
+        };
         let mut kronrod = vec![0.0; n];
         let mut gauss = vec![0.0; n];
         let mut absolute = vec![0.0; n];
@@ -215,13 +239,34 @@ impl Integrand<'_> {
         for (i, (&x, &wk)) in XGK.iter().zip(&WGK).enumerate() {
             let points: &[f64] = if x == 0.0 { &[0.0] } else { &[-x, x] };
             for &s in points {
-                self.eval(centre + half * s, &mut f)?;
+                let node = centre + half * s;
+                let (omega, mut jacobian) = if k > 1.0 {
+                    (b * node.powf(k), b * k * node.powf(k - 1.0))
+                } else {
+                    (node, 1.0)
+                };
+                // far below the dynamics the integrand is its leading power omega^(4-w) times
+                // 1 + O((omega / omega_body)^2), and evaluating it there would only return
+                // the rounding of c^T A^-1 b times the road's omega^(2-w): it is scaled from
+                // a floor of 1e-9 of the Gershgorin radius omega_c, which lies below the body
+                // modes by 1e-5 or more (an error of 1e-10 at most) and above the frequencies
+                // where rounding shows (about 1e-12 omega_c on the bundled cars)
+                let floor = 1e-9 * self.omega_c;
+                let omega = if k > 1.0 && omega < floor {
+                    let w = self.shape.map_or(2.0, |(s, _)| s.waviness());
+                    jacobian *= (omega / floor).powf(4.0 - w);
+                    floor
+                } else {
+                    omega
+                };
+                self.eval(omega, &mut f)?;
                 *evaluations += 1;
                 for o in 0..n {
-                    kronrod[o] += wk * f[o];
-                    absolute[o] += wk * f[o].abs();
+                    let v = jacobian * f[o];
+                    kronrod[o] += wk * v;
+                    absolute[o] += wk * v.abs();
                     if i % 2 == 1 {
-                        gauss[o] += WG[i / 2] * f[o];
+                        gauss[o] += WG[i / 2] * v;
                     }
                 }
             }
@@ -243,8 +288,18 @@ impl Integrand<'_> {
     }
 }
 
+/// Whether an output of this role is one of the head accelerations of $J_1$.
+fn is_comfort(role: ridehold_vehicle::Role) -> bool {
+    use ridehold_vehicle::Role;
+    matches!(
+        role,
+        Role::ComfortVertical | Role::ComfortForeAft | Role::ComfortLateral
+    )
+}
+
 /// Every output variance of `state` under white road velocities of unit intensity on
-/// `tracks`, by the spectral route, each to `tolerance` relative (module docs).
+/// `tracks`, by the spectral route, each to `tolerance` relative (module docs; a head
+/// acceleration to `tolerance` relative to the sum of the head accelerations' variances).
 ///
 /// # Errors
 /// [`ResponseError::Inaccurate`] when the quadrature does not reach `tolerance` within its
@@ -385,7 +440,21 @@ fn variances(
         let floors: Vec<f64> = (0..outputs)
             .map(|o| 1e-14 * (closed[o].abs() + panels.iter().map(|p| p.absolute[o]).sum::<f64>()))
             .collect();
-        let allowed = |o: usize| tolerance * totals[o].abs() + floors[o];
+        // the head accelerations are one group (J1's): a component that is rounding next to
+        // the others (pitch of a symmetric car on in-phase inputs) is held to the group's
+        // variance, as the covariance's certificate holds it
+        let comfort: f64 = (0..outputs)
+            .filter(|&o| is_comfort(state.outputs[o].role))
+            .map(|o| totals[o].abs())
+            .sum();
+        let allowed = |o: usize| {
+            let scale = if is_comfort(state.outputs[o].role) {
+                comfort
+            } else {
+                totals[o].abs()
+            };
+            tolerance * scale + floors[o]
+        };
         if (0..outputs).all(|o| errors[o] <= allowed(o)) {
             let scale = 1.0 / std::f64::consts::PI;
             return Ok(SpectralVariances {

@@ -15,7 +15,12 @@ use ridehold_vehicle::*;
 const SOLVERS: [Solver; 3] = [Solver::SecondOrder, Solver::BartelsStewart, Solver::Direct];
 
 fn excitation(gd: f64, v: f64) -> RoadExcitation {
-    ridehold_testkit::level_road(gd, v, Correlation::Uncorrelated)
+    RoadExcitation::new(
+        ridehold_road::Road::from_gd_n0(gd).unwrap(),
+        v,
+        Correlation::Uncorrelated,
+    )
+    .unwrap()
 }
 
 /// J of the numerics as a function of (ks, cs) for a quarter car.

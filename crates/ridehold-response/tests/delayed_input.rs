@@ -109,7 +109,12 @@ fn in_phase_is_the_zero_delay_limit_of_delayed() {
         "at 25 m/s the delay matters"
     );
     // Equal intensity comparison: scale the road so that q is the same at 1e5 m/s.
-    let far = ridehold_testkit::level_road(64e-6 * 25.0 / 1e5, 1e5, Correlation::Delayed);
+    let far = ridehold_response::RoadExcitation::new(
+        ridehold_road::Road::from_gd_n0(64e-6 * 25.0 / 1e5).unwrap(),
+        1e5,
+        Correlation::Delayed,
+    )
+    .unwrap();
     let r = evaluate_with(&car, &far, Solver::SecondOrder).unwrap();
     assert!((r.j1 - ip.j1).abs() < 1e-3 * ip.j1, "{} vs {}", r.j1, ip.j1);
     assert!((r.j2 - ip.j2).abs() < 1e-3 * ip.j2);

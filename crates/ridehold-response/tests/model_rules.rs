@@ -6,7 +6,6 @@
 use nalgebra::DMatrix;
 use ridehold_response::{Composed, Correlation, Evaluator, ResponseError, SpectralEngine};
 use ridehold_road::{Iso8608Class, RoadShape};
-use ridehold_testkit::class_road;
 use ridehold_vehicle::{
     thesis, Contact, Corner, MechanicalSystem, Output, QuarterCar, VehicleError, VehicleModel,
 };
@@ -81,7 +80,12 @@ impl VehicleModel for Wrapped {
 #[test]
 fn a_model_that_breaks_design_linearity_is_refused_by_name() {
     let car = thesis::section_3_5(16e3, 1200.0).unwrap();
-    let ex = class_road(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let ex = ridehold_response::RoadExcitation::from_class(
+        Iso8608Class::C,
+        25.0,
+        Correlation::Uncorrelated,
+    )
+    .unwrap();
     let shaped = ex.with_shape(RoadShape::new(2.5, 0.0).unwrap());
     // the honest model passes
     Evaluator::new(&car, &ex, &["spring_stiffness", "damping"]).unwrap();

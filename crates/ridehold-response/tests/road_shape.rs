@@ -146,3 +146,52 @@ fn other_waviness_matches_a_brute_force_integral() {
     assert!(RoadShape::new(0.5, 0.0).is_err());
     assert!(RoadShape::new(2.0, -1.0).is_err());
 }
+
+/// Near w = 5 without a cut-off every variance is finite but its integrand rho |H|^2 behaves as
+/// omega^(4 - w) at omega -> 0 (rho ~ omega^(2 - w), and every stationary output follows the
+/// road's acceleration at long wavelengths, |H|^2 ~ omega^2): against the mapped Simpson rule
+/// after the substitution omega = u^k, k = 1/(5 - w), which makes the integrand regular at
+/// u = 0: to 1e-6 at w = 4.5, and to 3e-6 at w = 4.9, where the brute-force integral is itself
+/// no better (on the front travel it moves by 7.6e-7 from 4e5 to 1.6e6 panels, towards the
+/// spectral value, which it then meets to 2.6e-7). Below 1e-5 rad/s |H|^2 is taken as its
+/// leading omega^2 from its value there: computed, it is rounding (about 1e-32) times the road's
+/// omega^(2-w), which would swamp the integral; the region holds a fraction (1e-5 / omega_body)^
+/// (5 - w) of the variance of an output that follows the road, and nothing of one that does not.
+/// The spectral route was refused there as "not finite" before it treated the end point so.
+#[test]
+fn waviness_near_five_has_finite_variances() {
+    let car = pitch_table_5_2();
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let state = StateSpace::new(&car.system(), &car.outputs()).unwrap();
+    let tracks = ex.tracks(&car.contacts());
+    for w in [4.5, 4.9] {
+        let shape = RoadShape::new(w, 0.0).unwrap();
+        let spectral = spectral_variances_on(&state, &tracks, shape, 25.0, 1e-10).unwrap();
+        let k = 1.0 / (5.0 - w);
+        for (index, o) in state.outputs.iter().enumerate() {
+            let g = |u: f64| {
+                if u == 0.0 {
+                    return 0.0;
+                }
+                let omega = u.powf(k);
+                let floor = 1e-5;
+                let f = omega.max(floor) / (2.0 * std::f64::consts::PI);
+                let h: f64 = frequency_response(&state, &tracks, index, f)
+                    .unwrap()
+                    .iter()
+                    .map(|h| h.norm_sqr())
+                    .sum::<f64>()
+                    * (omega / floor).min(1.0).powi(2);
+                shape.velocity_ratio(omega, 25.0) * h * k * u.powf(k - 1.0)
+            };
+            let brute = half_line_simpson(g, 1.0, 400_000) / std::f64::consts::PI;
+            let tolerance = if w < 4.8 { 1e-6 } else { 3e-6 };
+            assert!(
+                rel(spectral.variances[index], brute) < tolerance,
+                "w = {w} {}: spectral {:.10e} brute force {brute:.10e}",
+                o.name,
+                spectral.variances[index]
+            );
+        }
+    }
+}

@@ -1,8 +1,10 @@
 //! # ridehold-testkit: what ridehold's tests share
 //!
-//! Road builders, the relative error, composite Simpson quadrature (plain and on the
+//! The relative error, composite Simpson quadrature (plain and on the
 //! $\omega = \omega_s\tan\vartheta$ map of a half-line) and central differences, each defined once
-//! with its error stated. A dev-dependency of the library crates; not published.
+//! with its error stated. A dev-dependency of the library crates; not published. It depends on
+//! no ridehold crate, so the crates it tests do not depend on themselves through it (a road
+//! is built with `RoadExcitation::from_class`).
 //!
 //! ```
 //! use ridehold_testkit::{simpson, central_difference};
@@ -11,26 +13,6 @@
 //! let d = central_difference(|x| x.exp(), 1.0);
 //! assert!((d / 1f64.exp() - 1.0).abs() < 1e-9);
 //! ```
-
-use ridehold_response::{Correlation, RoadExcitation};
-use ridehold_road::{Iso8608Class, Road};
-
-/// An ISO 8608 class road at `speed` \[m/s\] with input correlation `correlation`.
-///
-/// # Panics
-/// For a speed the road rejects (a test's own mistake).
-pub fn class_road(class: Iso8608Class, speed: f64, correlation: Correlation) -> RoadExcitation {
-    RoadExcitation::new(Road::from_class(class), speed, correlation).expect("a valid test road")
-}
-
-/// A road of displacement PSD level $G_d(n_0)$ = `gd_n0` \[m$^3$\] at `speed` \[m/s\].
-///
-/// # Panics
-/// For values the road rejects (a test's own mistake).
-pub fn level_road(gd_n0: f64, speed: f64, correlation: Correlation) -> RoadExcitation {
-    let road = Road::from_gd_n0(gd_n0).expect("a valid test road level");
-    RoadExcitation::new(road, speed, correlation).expect("a valid test road")
-}
 
 /// $|a/b - 1|$.
 pub fn rel(a: f64, b: f64) -> f64 {

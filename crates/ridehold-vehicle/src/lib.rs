@@ -32,6 +32,7 @@ mod model;
 mod pitch_half_car;
 mod quarter_car;
 mod roll_half_car;
+pub mod statics;
 mod system;
 pub mod thesis;
 mod vehicle;

@@ -8,6 +8,7 @@ use ridehold_vehicle::closed_form::quarter_car as qc;
 use ridehold_vehicle::{thesis, QuarterCarParameters, VehicleModel};
 
 use crate::maps::Note;
+use crate::plot::FigureFiles;
 use crate::plot::{chart, log_grid, svg, Files, Line};
 use crate::Artifact;
 

@@ -5,6 +5,7 @@ use ridehold_response::{evaluate, Correlation, Index};
 use ridehold_vehicle::{thesis, PitchHalfCar};
 
 use crate::maps::Note;
+use crate::plot::FigureFiles;
 use crate::plot::{chart, svg, Figure, Files, Line};
 use crate::vehicles::{class_b, table_5_1_qcm_comfort_damping, table_5_1_road_holding, Shared};
 use crate::Artifact;

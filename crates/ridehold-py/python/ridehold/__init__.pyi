@@ -53,11 +53,24 @@ class Vehicle:
         [cycle/m]) or at another speed."""
     def evaluate(self) -> Dict[str, Any]:
         """J1, J2, the head's components and every wheel, as ``ridehold eval --json``."""
+    def spectrum(
+        self, f_min: float = 0.1, f_max: float = 100.0, points: int = 400
+    ) -> Dict[str, Any]:
+        """One-sided PSDs of every output, as ``ridehold spectrum --json``."""
+    def report(self, path: str) -> str:
+        """Writes the self-contained HTML report of ``ridehold report`` to ``path``."""
+    def modes(self) -> Dict[str, Any]:
+        """The vibration modes and the static checks, as ``ridehold modes --json``."""
     def evaluator(
-        self, parameters: Sequence[str], threads: Optional[int] = None, weighted: bool = False
+        self,
+        parameters: Sequence[str],
+        threads: Optional[int] = None,
+        weighted: bool = False,
+        outputs: Optional[Sequence[str]] = None,
     ) -> "Evaluator":
         """A vectorised evaluator of J1 and J2 (and the ISO 2631-1 total when ``weighted``)
-        over the named design parameters."""
+        over the named design parameters; ``outputs`` adds a column per constrainable output
+        (``suspension_deflection.WHEEL``, ``tyre_load.WHEEL``, ``tyre_load_ratio.WHEEL``)."""
     def optimise(
         self,
         objective: str,
@@ -103,6 +116,9 @@ class Evaluator:
     @property
     def parameters(self) -> List[str]:
         """The columns of :meth:`evaluate`'s input."""
+    @property
+    def columns(self) -> List[str]:
+        """The columns of :meth:`evaluate`'s output: j1, j2, iso2631 when weighted, the outputs."""
     def evaluate(
         self, values: Union[npt.ArrayLike, npt.NDArray[np.float64]]
     ) -> npt.NDArray[np.float64]:

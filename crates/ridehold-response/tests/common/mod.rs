@@ -23,4 +23,11 @@ pub fn pitch_symmetric(k: f64, c: f64) -> PitchHalfCar {
     thesis::table_5_1(k, c).unwrap()
 }
 
-pub use ridehold_testkit::class_road as class;
+/// An ISO 8608 class road (a test's own values, valid by construction).
+pub fn class(
+    class: ridehold_road::Iso8608Class,
+    speed: f64,
+    correlation: ridehold_response::Correlation,
+) -> ridehold_response::RoadExcitation {
+    ridehold_response::RoadExcitation::from_class(class, speed, correlation).unwrap()
+}

@@ -31,6 +31,26 @@ impl Scenario {
         self.excitation_at(self.speed)
     }
 
+    /// The road in words: its class or level, and its shape beyond the white velocity.
+    pub fn road_description(&self) -> String {
+        let short = crate::report::short;
+        let mut road = match self.class {
+            Some(c) => format!(
+                "ISO 8608 class {c} (Gd(n0) = {:.3e} m^3)",
+                self.road.gd_n0()
+            ),
+            None => format!("Gd(n0) = {:.3e} m^3", self.road.gd_n0()),
+        };
+        if !self.shape.is_white() {
+            road += &format!(
+                ", waviness {}, cut-off {} cycle/m",
+                short(self.shape.waviness()),
+                short(self.shape.cutoff())
+            );
+        }
+        road
+    }
+
     /// The road excitation at `speed` \[m/s\] (the file's road, correlation and shape).
     pub fn excitation_at(&self, speed: f64) -> Result<RoadExcitation, String> {
         RoadExcitation::new(self.road, speed, self.correlation)
@@ -50,7 +70,7 @@ pub struct Overrides {
     pub gd_n0: Option<f64>,
 }
 
-/// The largest vehicle file read [bytes]: a vehicle is a few hundred bytes.
+/// The largest vehicle file read \[bytes\]: a vehicle is a few hundred bytes.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// Reads and validates a vehicle file. Every error is one line naming the file and the field.
@@ -104,7 +124,7 @@ pub fn refusal_hint(s: &Scenario, e: &ridehold_response::ResponseError) -> Strin
     let mut hint = numerical_hint(&s.vehicle, e);
     let cutoff = s.shape.cutoff();
     let (low, high) = ridehold_road::ISO_BAND;
-    let numerical = is_refusal(e);
+    let numerical = e.is_refusal();
     if numerical && cutoff > 0.0 && !(low / 10.0..=high).contains(&cutoff) {
         let corner = 2.0 * std::f64::consts::PI * cutoff * s.speed;
         hint += &format!(
@@ -114,22 +134,16 @@ pub fn refusal_hint(s: &Scenario, e: &ridehold_response::ResponseError) -> Strin
     hint
 }
 
-/// Whether `e` is a numerical refusal (the errors [`numerical_hint`] explains).
-fn is_refusal(e: &ridehold_response::ResponseError) -> bool {
-    use ridehold_response::ResponseError as E;
-    matches!(
-        e,
-        E::NotFinite { .. }
-            | E::Inaccurate { .. }
-            | E::StabilityUncertain { .. }
-            | E::SchurDidNotConverge { .. }
-            | E::Singular
-    )
-}
-
 /// The hint of [`response_message`] ("" for errors that are not numerical refusals).
 pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -> String {
-    if !is_refusal(e) {
+    if let ridehold_response::ResponseError::NonStationaryOutput { .. } = e {
+        // the warp of unequal half tracks is stationary on a road with a long-wave cut-off
+        return format!(
+            "; a road with a cut-off makes it stationary: set road.cutoff in [road] (ISO 8608 starts at {} cycle/m)",
+            ridehold_road::ISO_BAND.0
+        );
+    }
+    if !e.is_refusal() {
         return String::new();
     }
     let reference: Option<Vehicle> = match vehicle {

@@ -7,7 +7,7 @@ use ridehold_response::{Correlation, Index, Iso2631, ResponseError, RideResponse
 use ridehold_vehicle::{Vehicle, VehicleModel};
 use serde_json::{json, Map, Value};
 
-use crate::scenario::Scenario;
+use crate::vehicle_file::Scenario;
 
 /// A number as Rust writes it when that is short (`25`, `0.5`), in scientific notation when
 /// Rust's shortest form is long (`1e-300` instead of 300 zeros).
@@ -63,7 +63,7 @@ pub fn correlation_name(c: Correlation) -> &'static str {
     }
 }
 
-/// The longest input delay of the scenario's road [s] (the wheelbase delay $L/V$ of a pitch car
+/// The longest input delay of the scenario's road \[s\] (the wheelbase delay $L/V$ of a pitch car
 /// with delayed inputs), from the model's contacts; `None` when every input is simultaneous.
 pub fn delay(s: &Scenario) -> Option<f64> {
     let ex = s.excitation().ok()?;
@@ -93,7 +93,7 @@ pub fn eval_json(
         "fore_aft_acceleration_rms": r.fore_aft_acceleration_rms,
         "lateral_acceleration_rms": r.lateral_acceleration_rms,
         "iso2631": iso.as_ref().ok(),
-        "wheels": r.wheels,
+        "wheels": wheels_json(&s.vehicle, r),
         "road": {
             "class": s.class.map(|c| c.to_string()),
             "gd_n0": s.road.gd_n0(),
@@ -105,7 +105,7 @@ pub fn eval_json(
             "cutoff": s.shape.cutoff(),
         },
         "units": {
-            "j1": "m/s^2", "j2": "N", "iso2631": "m/s^2", "tyre_load_rms": "N", "suspension_deflection_rms": "m",
+            "j1": "m/s^2", "j2": "N", "iso2631": "m/s^2", "tyre_load_rms": "N", "suspension_deflection_rms": "m", "static_load": "N",
             "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s", "cutoff": "cycle/m",
         },
     });
@@ -115,26 +115,71 @@ pub fn eval_json(
     v
 }
 
-/// The ISO 2631-1 weighted values, or the numerical refusal that keeps them from being
-/// certified (a nearly undamped mode whose resonance the spectral certificate cannot resolve);
-/// any other error is the caller's.
+/// Every wheel of `eval --json`: its RMS tyre load and travel, its static load \[N\]
+/// ([`VehicleModel::static_wheel_loads`]), the tyre-load ratio (RMS dynamic over static) and the
+/// probability of lift-off for a Gaussian tyre load
+/// ([`ridehold_response::WheelResponse::lift_off_probability`]).
+pub fn wheels_json(vehicle: &Vehicle, r: &RideResponse) -> Value {
+    let loads = vehicle.static_wheel_loads();
+    r.wheels
+        .iter()
+        .zip(loads)
+        .map(|(w, load)| {
+            json!({
+                "wheel": w.wheel,
+                "tyre_load_rms": w.tyre_load_rms,
+                "suspension_deflection_rms": w.suspension_deflection_rms,
+                "static_load": load,
+                "tyre_load_ratio": w.tyre_load_rms / load,
+                "lift_off_probability": w.lift_off_probability(load),
+            })
+        })
+        .collect()
+}
+
+/// The response of `vehicle` on `excitation` with its ISO 2631-1 weighted values, or the
+/// numerical refusal that keeps those from being certified (a nearly undamped mode, an
+/// eigenvalue computation of the weighted state that does not converge) beside the unweighted
+/// response. On a road of waviness 2 this is the prepared engine's route, the one the optimiser
+/// takes ([`ridehold_response::evaluate_weighted`]); `ridehold eval --verify` checks it against
+/// the spectral integral.
 ///
 /// # Errors
-/// The errors of [`ridehold_response::iso2631`] that are not numerical refusals.
-pub fn iso2631_or_refusal<V: ridehold_vehicle::VehicleModel>(
+/// The errors of the unweighted response, and those of the weighted one that are not
+/// numerical refusals.
+pub fn weighted_response<V: ridehold_vehicle::VehicleModel>(
     vehicle: &V,
     excitation: &ridehold_response::RoadExcitation,
-) -> Result<Result<Iso2631, ResponseError>, ResponseError> {
-    match ridehold_response::iso2631(vehicle, excitation) {
-        Ok(v) => Ok(Ok(v)),
-        Err(
-            e @ (ResponseError::Inaccurate { .. }
-            | ResponseError::NotFinite { .. }
-            | ResponseError::StabilityUncertain { .. }
-            | ResponseError::Singular),
-        ) => Ok(Err(e)),
+) -> Result<(RideResponse, Result<Iso2631, ResponseError>), ResponseError> {
+    match ridehold_response::evaluate_weighted(vehicle, excitation) {
+        Ok(mut r) => match r.iso2631.take() {
+            Some(iso) => Ok((r, Ok(iso))),
+            None => Err(ResponseError::NotWeighted),
+        },
+        Err(e) if e.is_refusal() => Ok((ridehold_response::evaluate(vehicle, excitation)?, Err(e))),
         Err(e) => Err(e),
     }
+}
+
+/// `eval --verify --json`: the second route, the tolerance, and each quantity by both routes.
+pub fn cross_check_json(c: &ridehold_response::CrossCheck) -> Value {
+    let checks: Map<String, Value> = c
+        .checks
+        .iter()
+        .map(|k| {
+            (
+                k.quantity.clone(),
+                json!({"value": k.value, "second": k.second, "relative_difference": k.relative_difference()}),
+            )
+        })
+        .collect();
+    json!({
+        "route": c.route,
+        "tolerance": c.tolerance,
+        "passed": c.passed(),
+        "largest_relative_difference": c.worst().map(|w| w.relative_difference()),
+        "checks": checks,
+    })
 }
 
 /// The objective named on the command line (`comfort`, `road-holding`, `comfort-iso2631`).
@@ -142,12 +187,20 @@ pub fn iso2631_or_refusal<V: ridehold_vehicle::VehicleModel>(
 /// # Errors
 /// One line naming `--objective` for another name.
 pub fn index(name: &str) -> Result<Index, String> {
+    index_named(name, "--objective")
+}
+
+/// [`index`], the error naming the input `input` (`objective` in Python).
+///
+/// # Errors
+/// One line naming `input` for another name.
+pub fn index_named(name: &str, input: &str) -> Result<Index, String> {
     match name {
         "comfort" => Ok(Index::Comfort),
         "road-holding" => Ok(Index::RoadHolding),
         "comfort-iso2631" => Ok(Index::ComfortIso2631),
         other => Err(format!(
-            "--objective: unknown objective {other:?}: expected \"comfort\", \"road-holding\" or \"comfort-iso2631\""
+            "{input}: unknown objective {other:?}: expected \"comfort\", \"road-holding\" or \"comfort-iso2631\""
         )),
     }
 }
@@ -190,43 +243,80 @@ pub fn constraint(vehicle: &Vehicle, text: &str) -> Result<Constraint, String> {
     Constraint::new(vehicle, n.trim(), limit).map_err(optim_message)
 }
 
-/// A refusal of the numerics (as opposed to a bad input the model names itself).
-pub fn is_numerical(e: &ridehold_response::ResponseError) -> bool {
-    use ridehold_response::ResponseError as E;
-    matches!(
-        e,
-        E::NotFinite { .. } | E::Inaccurate { .. } | E::StabilityUncertain { .. } | E::Singular
-    )
+/// How a front end names the inputs of an optimisation in its messages: the command line's
+/// flags ([`FLAGS`]) or Python's keyword arguments ([`KEYWORDS`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Vocabulary {
+    /// The varied parameters (`--vary`).
+    pub vary: &'static str,
+    /// The bounds (`--min/--max`).
+    pub bounds: &'static str,
+    /// The constraints (`--constraint`).
+    pub constraints: &'static str,
+    /// A grid's axes (`--x/--y`).
+    pub axes: &'static str,
+    /// A front's number of points (`--points`).
+    pub points: &'static str,
+    /// Where the design parameters are listed.
+    pub listing: &'static str,
 }
+
+/// The command line's names.
+pub const FLAGS: Vocabulary = Vocabulary {
+    vary: "--vary",
+    bounds: "--min/--max",
+    constraints: "--constraint",
+    axes: "--x/--y",
+    points: "--points",
+    listing: "see `ridehold params FILE`",
+};
+
+/// Python's names.
+pub const KEYWORDS: Vocabulary = Vocabulary {
+    vary: "vary",
+    bounds: "bounds",
+    constraints: "constraints",
+    axes: "x/y",
+    points: "points",
+    listing: "see Vehicle.design_parameters()",
+};
 
 /// One line for an optimiser error, naming the flag it comes from.
 pub fn optim_message(e: OptimError) -> String {
+    optim_message_in(e, &FLAGS)
+}
+
+/// One line for an optimiser error, naming the input it comes from in `names`.
+pub fn optim_message_in(e: OptimError, names: &Vocabulary) -> String {
     match e {
         OptimError::NotADesignParameter { name, model, known } => {
             format!(
-                "--vary: {name:?} is not a design parameter of the {model} model (known: {known}; see `ridehold params FILE`)"
+                "{}: {name:?} is not a design parameter of the {model} model (known: {known}; {})",
+                names.vary, names.listing
             )
         }
         OptimError::BoundOnFixedParameter { name } => {
-            format!("--min/--max: {name:?} is not varied")
+            format!("{}: {name:?} is not varied", names.bounds)
         }
-        OptimError::BadBounds { name, reason } => format!("--min/--max: {name}: {reason}"),
+        OptimError::BadBounds { name, reason } => format!("{}: {name}: {reason}", names.bounds),
         OptimError::Repeated { list, name } => {
-            let (flag, each) = match list {
-                NameList::Varied => ("--vary", "parameter"),
-                NameList::Bounds => ("--min/--max", "bound"),
-                _ => ("--constraint", "constraint"),
+            let (input, each) = match list {
+                NameList::Varied => (names.vary, "parameter"),
+                NameList::Bounds => (names.bounds, "bound"),
+                _ => (names.constraints, "constraint"),
             };
-            format!("{flag}: {name:?} is given more than once; name each {each} once")
+            format!("{input}: {name:?} is given more than once; name each {each} once")
         }
-        OptimError::BadRange { what, reason } if what == "grid" => format!("--x/--y: {reason}"),
+        OptimError::BadRange { what, reason } if what == "grid" => {
+            format!("{}: {reason}", names.axes)
+        }
         OptimError::BadRange { what, reason } if what == "points" => {
-            format!("--points: {reason}")
+            format!("{}: {reason}", names.points)
         }
         e @ (OptimError::BadConstraint { .. }
         | OptimError::Infeasible { .. }
         | OptimError::Stalled { .. }) => {
-            format!("--constraint: {e}")
+            format!("{}: {e}", names.constraints)
         }
         OptimError::BadRange { what, reason } => format!("{what}: {reason}"),
         other => other.to_string(),
@@ -269,6 +359,7 @@ pub fn optimum_json(o: &Optimum<Vehicle>) -> Value {
             "j": o.qcm.j,
             "ratios": object(&o.qcm.ratios),
             "penalty": o.qcm.penalty,
+            "violated": object(&o.qcm.violated),
         },
     })
 }
@@ -289,18 +380,23 @@ pub fn triple(sim: f64, cov: f64) -> serde_json::Value {
     json!({"simulated": sim, "covariance": cov, "relative_error": relative_error(sim, cov)})
 }
 
-/// `sweep --json`: one optimum per speed, each with its `"speed"`.
-pub fn sweep_json(points: &[ridehold_optim::studies::SweepPoint<Vehicle>]) -> Value {
-    Value::Array(
-        points
-            .iter()
-            .map(|p| {
-                let mut o = optimum_json(&p.optimum);
-                o["speed"] = json!(p.speed);
-                o
-            })
-            .collect(),
-    )
+/// One speed of `sweep --json`: the optimum's object with `"speed"` and `"status"`
+/// (converged, unconverged), or, for a speed without one, `{"speed", "status", "reason"}`
+/// (infeasible, failed).
+pub fn sweep_point_json(
+    speed: f64,
+    status: &str,
+    result: Result<&Optimum<Vehicle>, &str>,
+) -> Value {
+    match result {
+        Ok(o) => {
+            let mut v = optimum_json(o);
+            v["speed"] = json!(speed);
+            v["status"] = json!(status);
+            v
+        }
+        Err(why) => json!({"speed": speed, "status": status, "reason": why}),
+    }
 }
 
 /// `pareto --json`: the points and the file's own design.

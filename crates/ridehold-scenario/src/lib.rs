@@ -1,0 +1,30 @@
+//! # ridehold-scenario: the vehicle file and the reports
+//!
+//! What every front end of ridehold shares: the vehicle-file format ([`vehicle_file`]: a TOML
+//! file of a model, its parameters and its road, with the one-line messages that name a bad
+//! field) and the JSON reports ([`report`]: the objects `ridehold ... --json` prints). The
+//! command line and the Python package both use it, so a vehicle file means the same thing and
+//! a result prints the same keys and numbers everywhere. No numerics live here: everything is
+//! computed by the library crates.
+
+pub mod html_report;
+pub mod modes_report;
+pub mod report;
+pub mod spectrum_report;
+pub mod vehicle_file;
+
+pub use vehicle_file::{load, parse, Overrides, Scenario};
+
+/// Writes `contents` to `path` whole or not at all: into a sibling `.partial` file first, then
+/// renamed over `path`; on any error the partial file is removed and the error names `what`
+/// (the flag) and the path.
+pub fn write_whole(what: &str, path: &std::path::Path, contents: &str) -> Result<(), String> {
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = std::path::PathBuf::from(partial);
+    let result = std::fs::write(&partial, contents).and_then(|()| std::fs::rename(&partial, path));
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&partial);
+        format!("{what}: cannot write {}: {e}", path.display())
+    })
+}
