@@ -160,8 +160,9 @@ fn qcm_comfort_penalty(kr: f64) -> Result<f64> {
 
 /// Numbers the README's figure notes quote, computed elsewhere in the run.
 pub struct Facts {
-    /// The largest |simulated/covariance - 1| of `fig-sim-rms.svg`.
-    pub simulation_deviation: f64,
+    /// The largest |simulated/covariance - 1| of `fig-sim-rms.svg`, and the largest
+    /// |simulated - covariance| / standard error.
+    pub simulation_deviation: (f64, f64),
 }
 
 fn chapter_4() -> Result<(String, String)> {
@@ -303,7 +304,7 @@ fn readme(maps: &str, shared: &crate::vehicles::Shared, facts: &Facts) -> Result
     let fig_4_4 = format!("J1 of the Table 4.1 car against k_r, with the damping of Eq. (4.28) and with the QCM damping of Eq. (3.30); the penalty at 7.5 kN/m is {penalty_7500:.2} % here (errata E12).");
     let fig_5_8 = format!("comfort-optimal dampers of the Table 5.1 car (springs pi^2 m_s,i, Eq. 5.24; head height 0.6 m) against speed, delayed input, relative to the QCM value; up to {:.0} % (at {comfort_at} m/s), {:.0} % at most from 12 m/s up (chapter-5.md, errata E16).", 100.0 * comfort_max, 100.0 * comfort_above_12);
     let fig_5_10 = format!("road-holding-optimal springs and dampers of the Table 5.1 car against speed, delayed input, relative to the QCM values; {road_max:.1} % at most over 10-70 m/s (errata E16).");
-    let fig_sim = format!("simulated minus covariance J1 and J2 of every model over speed, 300 s records, class C: within {:.1} %.", 100.0 * facts.simulation_deviation);
+    let fig_sim = format!("simulated minus covariance J1 and J2 of every model over speed, 300 s records on Gaussian class C roads: within {:.1} %, and within {:.2} standard errors (batch means).", 100.0 * facts.simulation_deviation.0, facts.simulation_deviation.1);
     let mut s = String::from(MD_HEADER);
     s += "# Reproduced results\n\n";
     s += "Regenerate with `cargo xtask reproduce`; `cargo xtask reproduce --check` (run by CI) fails when these files are stale. Every number comes from the library crates; thesis discrepancies are explained in [`../errata.md`](../errata.md).\n\n";

@@ -180,6 +180,10 @@ struct SimulateArgs {
     /// Seed of the road generator.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Independent drives: the values are their means and the standard errors their spread
+    /// (with 1, the standard errors come from batch means of the one record).
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
     /// Lowest spatial frequency [cycle/m] (default: chosen from the dynamics).
     #[arg(long = "n-min", allow_negative_numbers = true, requires = "n_max")]
     n_min: Option<f64>,

@@ -2,7 +2,9 @@
 
 use std::io::Write;
 
-use ridehold_response::{simulate, SimulationOptions};
+use ridehold_response::{
+    simulate, simulate_runs, ResponseError, Simulation, SimulationOptions, SimulationSummary,
+};
 use ridehold_road::{
     synthesize_shaped, Iso8608Class, Road, RoadError, RoadShape, ISO_BAND, MAX_SAMPLES,
 };
@@ -10,8 +12,10 @@ use ridehold_vehicle::VehicleModel;
 
 use crate::output::{fixed, Failure};
 use crate::{overrides, RoadProfileArgs, SimulateArgs};
-use ridehold_scenario::report::{relative_error, simulation_json};
-use ridehold_scenario::vehicle_file::{load, scenario_message, to_json};
+use ridehold_scenario::report::{
+    agreement, relative_error, simulation_json, standard_score, AGREEMENT_SIGMAS,
+};
+use ridehold_scenario::vehicle_file::{load, scenario_message, to_json, Scenario};
 
 fn road_error(e: RoadError) -> Failure {
     Failure::from(road_message(e))
@@ -120,11 +124,16 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
     Ok(())
 }
 
-/// `sim / cov - 1`: 0 when both are 0 (an output the road does not excite, such as pitch under
-/// in-phase inputs on a symmetric car), `None` when only the covariance is 0.
+/// `ridehold simulate`: one drive, or `--seeds N` independent drives, against the covariance.
 pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
+    if a.seeds == 0 {
+        return Err("--seeds: must be at least 1, got 0".to_string());
+    }
+    if a.seeds > 1 && a.histories.is_some() {
+        return Err("--histories: writes the histories of one drive; drop --seeds".to_string());
+    }
     let opts = SimulationOptions {
         duration: a.duration,
         seed: a.seed,
@@ -132,46 +141,68 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         history_every: if a.histories.is_some() { 10 } else { 0 },
         ..SimulationOptions::default()
     };
-    let sim = simulate(&s.vehicle, &ex, &opts).map_err(|e| match e {
-        e @ (ridehold_response::ResponseError::BadDuration { .. }
-        | ridehold_response::ResponseError::DurationTooShort { .. }
-        | ridehold_response::ResponseError::BadTransient { .. }
-        | ridehold_response::ResponseError::SimulationTooLong { .. }) => {
-            format!("--duration: {e}")
+    let message = |e| simulation_message(&a, &s, e);
+    let summary = if a.seeds > 1 {
+        simulate_runs(&s.vehicle, &ex, &opts, a.seeds).map_err(message)?
+    } else {
+        let sim = simulate(&s.vehicle, &ex, &opts).map_err(message)?;
+        if let Some(path) = &a.histories {
+            write_histories(path, &sim)?;
         }
-        e @ (ridehold_response::ResponseError::BadBand { .. }
-        | ridehold_response::ResponseError::BandMissesDynamics { .. }) => {
+        sim.summary()
+    };
+    if a.json {
+        return to_json(&simulation_json(&s, &summary, a.duration, a.seed));
+    }
+    Ok(simulation_table(&s, &summary, &a))
+}
+
+/// A simulation's error as one line naming the option it comes from.
+fn simulation_message(a: &SimulateArgs, s: &Scenario, e: ResponseError) -> String {
+    match e {
+        e @ (ResponseError::BadDuration { .. }
+        | ResponseError::DurationTooShort { .. }
+        | ResponseError::BadTransient { .. }
+        | ResponseError::SimulationTooLong { .. }) => format!("--duration: {e}"),
+        e @ (ResponseError::BadBand { .. } | ResponseError::BandMissesDynamics { .. }) => {
             format!("--n-min/--n-max: {e}")
         }
-        ridehold_response::ResponseError::Road(RoadError::TooLong { .. }) => {
-            format!("--duration: {e}")
+        e @ ResponseError::Road(RoadError::KernelTooLong { .. }) => {
+            format!("--n-min/--n-max: {e}")
         }
-        other => scenario_message(&a.file, &s, &other),
-    })?;
-    if let Some(path) = &a.histories {
-        let cannot =
-            |e: std::io::Error| format!("--histories: cannot write {}: {e}", path.display());
-        let file = std::fs::File::create(path).map_err(cannot)?;
-        let mut w = std::io::BufWriter::new(file);
-        let mut write_all = || -> std::io::Result<()> {
-            writeln!(w, "t,{}", sim.output_names.join(","))?;
-            for (t, ys) in &sim.histories {
-                write!(w, "{t}")?;
-                for y in ys {
-                    write!(w, ",{y:.9e}")?;
-                }
-                w.write_all(b"\n")?;
+        other => scenario_message(&a.file, s, &other),
+    }
+}
+
+/// The histories of one drive as CSV: `t` and every output, every 10th step.
+fn write_histories(path: &std::path::Path, sim: &Simulation) -> Result<(), String> {
+    let cannot = |e: std::io::Error| format!("--histories: cannot write {}: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(cannot)?;
+    let mut w = std::io::BufWriter::new(file);
+    let mut write_all = || -> std::io::Result<()> {
+        writeln!(w, "t,{}", sim.output_names.join(","))?;
+        for (t, ys) in &sim.histories {
+            write!(w, "{t}")?;
+            for y in ys {
+                write!(w, ",{y:.9e}")?;
             }
-            w.flush()
-        };
-        write_all().map_err(cannot)?;
-    }
-    let (m, c) = (&sim.simulated, &sim.covariance);
-    if a.json {
-        return to_json(&simulation_json(&s, &sim, a.duration, a.seed));
-    }
+            w.write_all(b"\n")?;
+        }
+        w.flush()
+    };
+    write_all().map_err(cannot)
+}
+
+/// The text table: each value simulated, its standard error, the covariance, the relative
+/// difference and the standard score, then whether all agree within three standard errors.
+fn simulation_table(s: &Scenario, sim: &SimulationSummary, a: &SimulateArgs) -> String {
+    let drives = if sim.runs > 1 {
+        format!("{} drives, seeds from {}", sim.runs, a.seed)
+    } else {
+        format!("seed {}", a.seed)
+    };
     let mut out = format!(
-        "{} simulated for {} s at {} m/s (band {:.4}-{:.2} cycle/m = {:.3}-{:.1} Hz, dt = {:.3e} s, seed {})\n",
+        "{} simulated for {} s at {} m/s (band {:.4}-{:.2} cycle/m = {:.3}-{:.1} Hz, dt = {:.3e} s, {drives})\n",
         s.vehicle.model_name(),
         crate::output::short(a.duration),
         crate::output::short(s.speed),
@@ -180,8 +211,8 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         sim.band.0 * s.speed,
         sim.band.1 * s.speed,
         sim.dt,
-        a.seed
     );
+    let (m, e, c) = (&sim.simulated, &sim.standard_error, &sim.covariance);
     // the label column fits the longest wheel name (`front_right`)
     let width = m
         .wheels
@@ -189,31 +220,52 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         .map(|w| w.wheel.len() + 14)
         .fold(18, usize::max);
     out += &format!(
-        "  {:<width$} {:>12} {:>14} {:>12}\n",
-        "", "simulated", "covariance", "difference"
+        "  {:<width$} {:>12} {:>12} {:>14} {:>12}   {:>6}\n",
+        "", "simulated", "+-", "covariance", "difference", "z"
     );
-    let mut row = |name: &str, x: f64, y: f64| {
+    let mut row = |name: &str, x: f64, se: f64, y: f64| {
         let difference = relative_error(x, y)
             .map(|r| format!("{:+.3}", 100.0 * r))
             .unwrap_or_else(|| "-".into());
+        let z = standard_score(x, se, y)
+            .map(|z| format!("{z:+.2}"))
+            .unwrap_or_else(|| "-".into());
         out += &format!(
-            "  {name:<width$} {:>12} {:>14} {difference:>12} %\n",
+            "  {name:<width$} {:>12} {:>12} {:>14} {difference:>12} % {z:>6}\n",
             fixed(x, 6),
+            fixed(se, 6),
             fixed(y, 6)
         );
     };
-    row("J1 [m/s^2]", m.j1, c.j1);
+    row("J1 [m/s^2]", m.j1, e.j1, c.j1);
     if let Some(w) = &sim.iso2631_covariance {
-        row("ISO 2631-1 [m/s^2]", sim.iso2631_simulated.total, w.total);
+        let total = sim.iso2631_simulated.total;
+        row(
+            "ISO 2631-1 [m/s^2]",
+            total,
+            sim.iso2631_standard_error.total,
+            w.total,
+        );
     }
-    row("J2 [N]", m.j2, c.j2);
-    for (ws, wc) in m.wheels.iter().zip(&c.wheels) {
+    row("J2 [N]", m.j2, e.j2, c.j2);
+    for ((wm, we), wc) in m.wheels.iter().zip(&e.wheels).zip(&c.wheels) {
         row(
             &format!("tyre load {} [N]", wc.wheel),
-            ws.tyre_load_rms,
+            wm.tyre_load_rms,
+            we.tyre_load_rms,
             wc.tyre_load_rms,
         );
     }
-    out.pop();
-    Ok(out)
+    let (within, largest) = agreement(sim);
+    let errors = if sim.runs > 1 {
+        "the spread of the drives"
+    } else {
+        "batch means"
+    };
+    out += &format!(
+        "  covariance within {AGREEMENT_SIGMAS} standard errors ({errors}) plus {} % for the band of every value: {} (largest |z| {largest:.2})",
+        100.0 * ridehold_response::BAND_ALLOWANCE,
+        if within { "yes" } else { "no" }
+    );
+    out
 }

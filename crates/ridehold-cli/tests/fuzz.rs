@@ -180,11 +180,15 @@ fn check(args: &[String], file_text: &str) -> Result<(), TestCaseError> {
             let mut nulls = Vec::new();
             null_keys(&v, "", &mut nulls);
             prop_assert!(
-                nulls
-                    .iter()
-                    .all(|k| [".delay", ".class", ".relative_error", ".degenerate"]
-                        .iter()
-                        .any(|end| k.ends_with(end))),
+                nulls.iter().all(|k| [
+                    ".delay",
+                    ".class",
+                    ".relative_error",
+                    ".standard_score",
+                    ".degenerate"
+                ]
+                .iter()
+                .any(|end| k.ends_with(end))),
                 "null at {nulls:?}: {}",
                 context()
             );

@@ -185,18 +185,20 @@ fn sizes_beyond_the_limits_are_refused_naming_the_number() {
         &["--length", "8388608"],
     );
     let pitch = example("table-5-2-pitch");
+    // the road is streamed, so memory does not bound a simulation: its time does (MAX_STEPS,
+    // 2^31 steps; 1e7 s of the pitch car at 0.6 ms is 1.6e10)
     fails_with(
-        run(&["simulate", &pitch, "--duration", "1e6"]),
-        &["--duration", "8388608", "at most"],
+        run(&["simulate", &pitch, "--duration", "1e7"]),
+        &["--duration", "2.147e9 steps", "at most"],
     );
-    // a very stiff tyre makes the time step tiny: the same limit, named
+    // a very stiff tyre makes the time step tiny: the same budget, named
     let stiff = vehicle_file(
         "stiff-tyre.toml",
         &pitch_with("tyre_stiffness = 105000.0", "tyre_stiffness = 1e13"),
     );
     fails_with(
         run(&["simulate", &stiff, "--duration", "1200"]),
-        &["--duration", "8388608"],
+        &["--duration", "2.147e9 steps"],
     );
 }
 
@@ -215,7 +217,7 @@ fn a_huge_duration_is_refused_not_wrapped() {
     for d in ["1e300", "1.8e19", "1e17"] {
         fails_with(
             run(&["simulate", &example("table-5-2-pitch"), "--duration", d]),
-            &["--duration", "beyond the limit"],
+            &["--duration", "beyond the budget"],
         );
     }
 }

@@ -122,3 +122,50 @@ fn bad_time_domain_arguments() {
         "--tracks",
     );
 }
+
+/// An hour of the quarter car (6.2 million steps; refused while the road was synthesised in
+/// one piece) runs with the standard error of every value, and `--seeds` repeats the drive on
+/// independent roads: the covariance agrees within three standard errors plus the band's 0.5 %.
+#[test]
+fn an_hour_of_driving_and_repeated_drives_carry_standard_errors() {
+    let qcm = example("qcm");
+    let out = run(&["simulate", &qcm, "--duration", "3600", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["steps"].as_u64().unwrap() > 6_000_000, "{}", v["steps"]);
+    assert_eq!(v["runs"], 1);
+    assert_eq!(v["standard_errors"], "batch means");
+    assert_eq!(v["agrees"], true, "{v}");
+    for key in ["j1", "j2"] {
+        let (m, e, c) = (
+            v[key]["simulated"].as_f64().unwrap(),
+            v[key]["standard_error"].as_f64().unwrap(),
+            v[key]["covariance"].as_f64().unwrap(),
+        );
+        // an hour of a quarter car: about 0.2 % of the value
+        assert!(e > 0.0 && e < 5e-3 * c, "{key}: standard error {e} of {c}");
+        let z = v[key]["standard_score"].as_f64().unwrap();
+        assert!(((m - c) / e - z).abs() < 1e-9 * z.abs().max(1.0));
+    }
+    let out = run(&["simulate", &qcm, "--duration", "120", "--seeds", "4"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("4 drives, seeds from 1"), "{text}");
+    assert!(
+        text.contains("standard errors (the spread of the drives)"),
+        "{text}"
+    );
+    fails(run(&["simulate", &qcm, "--seeds", "0"]), "--seeds");
+    fails(
+        run(&["simulate", &qcm, "--seeds", "2", "--histories", "h.csv"]),
+        "--histories",
+    );
+}

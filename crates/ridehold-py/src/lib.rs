@@ -502,17 +502,22 @@ impl PyVehicle {
     }
 
     /// A time-domain simulation on a synthesised road against the covariance: the dict of
-    /// `ridehold simulate --json`.
-    #[pyo3(signature = (duration=None, seed=None))]
+    /// `ridehold simulate --json` (`runs` is `--seeds`: independent drives).
+    #[pyo3(signature = (duration=None, seed=None, runs=None))]
     fn simulate(
         &self,
         py: Python<'_>,
         duration: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
+        runs: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyObject> {
         let duration = args::optional_real("duration", duration)?.unwrap_or(1200.0);
         let seed = match seed {
             Some(s) if !s.is_none() => args::count("seed", s, 0, u64::MAX)?,
+            _ => 1,
+        };
+        let runs = match runs {
+            Some(r) if !r.is_none() => args::count("runs", r, 1, 1 << 20)? as usize,
             _ => 1,
         };
         let v = &self.scenario.vehicle;
@@ -523,8 +528,14 @@ impl PyVehicle {
             interrupt: Some(signals::interrupt()),
             ..ridehold_response::SimulationOptions::default()
         };
-        let sim = py
-            .allow_threads(|| ridehold_response::simulate(v, &ex, &opts))
+        let summary = py
+            .allow_threads(|| {
+                if runs > 1 {
+                    ridehold_response::simulate_runs(v, &ex, &opts, runs)
+                } else {
+                    ridehold_response::simulate(v, &ex, &opts).map(|s| s.summary())
+                }
+            })
             .map_err(|e| match e {
                 e @ (ResponseError::BadDuration { .. }
                 | ResponseError::DurationTooShort { .. }
@@ -537,7 +548,7 @@ impl PyVehicle {
             })?;
         to_python(
             py,
-            &report::simulation_json(&self.scenario, &sim, duration, seed),
+            &report::simulation_json(&self.scenario, &summary, duration, seed),
         )
     }
 

@@ -132,6 +132,27 @@ def test_optimise_sweep_pareto_grid_simulate_equal_the_cli():
             "--y", "rear.damping=1800:2400:2", "--json"),
     )
     same(car.simulate(duration=60.0, seed=3), cli("simulate", PITCH, "--duration", "60", "--seed", "3", "--json"))
+    same(
+        car.simulate(duration=60.0, seed=3, runs=3),
+        cli("simulate", PITCH, "--duration", "60", "--seed", "3", "--seeds", "3", "--json"),
+    )
+
+
+def test_repeated_drives_give_the_mean_and_its_standard_error():
+    """Three drives: the mean of the three single drives' values, its standard error their
+    sample standard deviation over sqrt(3), and the covariance within the stated agreement."""
+    car = ridehold.Vehicle.from_toml(PITCH)
+    study = car.simulate(duration=120.0, seed=5, runs=3)
+    assert study["runs"] == 3 and study["standard_errors"] == "spread of the runs"
+    singles = [car.simulate(duration=120.0, seed=5 + 16 * r)["j1"]["simulated"] for r in range(3)]
+    mean = sum(singles) / 3
+    sd = (sum((x - mean) ** 2 for x in singles) / 2) ** 0.5
+    assert abs(study["j1"]["simulated"] / mean - 1) < 1e-12
+    assert abs(study["j1"]["standard_error"] / (sd / 3 ** 0.5) - 1) < 1e-9
+    z = study["j1"]["standard_score"]
+    assert z == pytest.approx((study["j1"]["simulated"] - study["j1"]["covariance"]) / study["j1"]["standard_error"])
+    with pytest.raises(ValueError, match="^runs: must be a whole number from 1"):
+        car.simulate(runs=0)
 
 
 def test_full_car_through_python():

@@ -257,19 +257,28 @@ pub enum ResponseError {
         /// The highest natural frequency \[Hz\].
         highest: f64,
     },
-    /// A simulation record longer than the road synthesis can hold.
-    #[error("duration {duration} s at the time step dt = {dt:.3e} s needs {needed:.3e} samples with the start-up and the wheelbase delay, beyond the limit of {limit}: at most {available:.4e} s at this time step (the step is set by the stiffest mode)")]
+    /// A simulation beyond the step budget [`crate::MAX_STEPS`] (the time it would take, not
+    /// memory: the road is streamed).
+    #[error("duration {duration} s at the time step dt = {dt:.3e} s is {needed:.3e} steps with the start-up, beyond the budget of {limit:.3e} steps: at most {available:.4e} s at this time step (the step is set by the stiffest mode)")]
     SimulationTooLong {
         /// The duration asked for \[s\].
         duration: f64,
         /// The time step \[s\].
         dt: f64,
-        /// The samples it needs.
+        /// The steps it needs.
         needed: f64,
-        /// The most samples a road may have.
-        limit: usize,
+        /// The most steps a simulation may take.
+        limit: f64,
         /// The longest duration that fits at this step \[s\].
         available: f64,
+    },
+    /// A study of fewer than two simulated drives.
+    #[error(
+        "runs must be at least 2 (a standard error needs two independent drives), got {value}"
+    )]
+    BadRuns {
+        /// The number given.
+        value: usize,
     },
     /// A parameter that is not one of the model's design parameters (springs, dampers, bars).
     #[error("{name:?} is not a design parameter of the {model} model; design parameters: {known}")]
@@ -333,6 +342,7 @@ impl ResponseError {
             | E::BadBand { .. }
             | E::BandMissesDynamics { .. }
             | E::SimulationTooLong { .. }
+            | E::BadRuns { .. }
             | E::NotADesignParameter { .. }
             | E::RepeatedParameter { .. }
             | E::MassNotPositiveDefinite

@@ -69,7 +69,10 @@ pub use response::{
 /// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
-pub use simulate::{simulate, Simulation, SimulationOptions, INTERRUPT_STEPS, MIN_PERIODS};
+pub use simulate::{
+    simulate, simulate_runs, Iso2631Error, Simulation, SimulationOptions, SimulationSummary,
+    BAND_ALLOWANCE, BATCHES, INTERRUPT_STEPS, MAX_STEPS, MIN_PERIODS,
+};
 pub use spectra::{
     frequency_response, log_frequencies, output_psd, output_spectra, OutputSpectrum,
 };

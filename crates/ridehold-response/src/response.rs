@@ -205,12 +205,15 @@ impl RideResponse {
         )
     }
 
-    /// `Ok` when every value is finite.
-    ///
-    /// # Errors
-    /// [`ResponseError::NotFinite`] naming the output variances otherwise.
-    pub(crate) fn check_finite(&self) -> Result<(), ResponseError> {
-        let finite = [
+    /// The RMS values as one list: $J_1$, $J_2$, the four head accelerations, then each
+    /// wheel's tyre load and deflection (the fields [`Self::with_values`] reads back).
+    pub(crate) fn values(&self) -> Vec<f64> {
+        self.rms_values().collect()
+    }
+
+    /// [`Self::values`] without allocating.
+    fn rms_values(&self) -> impl Iterator<Item = f64> + '_ {
+        [
             self.j1,
             self.j2,
             self.vertical_acceleration_rms,
@@ -218,13 +221,45 @@ impl RideResponse {
             self.fore_aft_acceleration_rms,
             self.lateral_acceleration_rms,
         ]
-        .iter()
+        .into_iter()
         .chain(
             self.wheels
                 .iter()
-                .flat_map(|w| [&w.tyre_load_rms, &w.suspension_deflection_rms]),
+                .flat_map(|w| [w.tyre_load_rms, w.suspension_deflection_rms]),
         )
-        .all(|v| v.is_finite());
+    }
+
+    /// This response's wheels and intensity with the RMS values `v` ([`Self::values`]' order);
+    /// the weighted values are left out.
+    pub(crate) fn with_values(&self, v: &[f64]) -> RideResponse {
+        RideResponse {
+            j1: v[0],
+            j2: v[1],
+            vertical_acceleration_rms: v[2],
+            angular_acceleration_rms: v[3],
+            fore_aft_acceleration_rms: v[4],
+            lateral_acceleration_rms: v[5],
+            wheels: self
+                .wheels
+                .iter()
+                .zip(v[6..].chunks(2))
+                .map(|(w, p)| WheelResponse {
+                    wheel: w.wheel.clone(),
+                    tyre_load_rms: p[0],
+                    suspension_deflection_rms: p[1],
+                })
+                .collect(),
+            intensity: self.intensity,
+            iso2631: None,
+        }
+    }
+
+    /// `Ok` when every value is finite.
+    ///
+    /// # Errors
+    /// [`ResponseError::NotFinite`] naming the output variances otherwise.
+    pub(crate) fn check_finite(&self) -> Result<(), ResponseError> {
+        let finite = self.rms_values().all(f64::is_finite);
         if finite {
             Ok(())
         } else {

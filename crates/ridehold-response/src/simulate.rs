@@ -1,22 +1,30 @@
 //! Time-domain simulation on a synthesised ISO 8608 road: the independent check of the
 //! covariance analysis and of the white-noise intensity (errata E1).
 //!
-//! The road of each track is synthesised (`ridehold_road::synthesize`) at spacing
-//! $\Delta x = V\Delta t$ and read by each wheel with its delay, so that between samples the road
-//! is linear and $\dot r$ is constant. The state space $\dot x = Ax + B\dot r$ is then
+//! The road of each track is streamed ([`ridehold_road::RoadStream`], Gaussian, block by block)
+//! at spacing $\Delta x = V\Delta t$ and read by each wheel with its delay, so that between
+//! samples the road is linear and $\dot r$ is constant. The state space $\dot x = Ax + B\dot r$ is then
 //! discretised *exactly*: $x_{k+1} = \Phi x_k + \Gamma\dot r_k$ with
 //! $\begin{bmatrix}\Phi & \Gamma\\ 0 & I\end{bmatrix} = \exp\left(\begin{bmatrix}A & B\\ 0 & 0\end{bmatrix}\Delta t\right)$,
 //! so the step size does not appear in the RMS values; what remains is the band limit of the
-//! synthesised road and the finite record.
+//! synthesised road and the finite record, whose standard error every value carries
+//! ([`statistics`]: batch means). The memory is the road's kernel and the wheelbase, whatever
+//! the duration; the time is bounded by [`MAX_STEPS`].
 
-use nalgebra::{DMatrix, DVector};
-use ridehold_road::{synthesize_shaped, MAX_SAMPLES};
+mod discrete;
+mod statistics;
+mod wheel_roads;
+
+pub use statistics::{Iso2631Error, BATCHES};
+
 use ridehold_vehicle::VehicleModel;
 
-use crate::expm::expm;
 use crate::lyapunov::RealSchur;
 use crate::response::RideResponse;
-use crate::{Interrupt, Iso2631, ResponseError, RoadExcitation, StateSpace, Weighting};
+use crate::{Interrupt, Iso2631, ResponseError, RoadExcitation, StateSpace};
+use discrete::Discrete;
+use statistics::MeanSquares;
+use wheel_roads::WheelRoads;
 
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,7 +33,8 @@ pub struct SimulationOptions {
     pub duration: f64,
     /// Start-up transient that is discarded \[s\].
     pub transient: f64,
-    /// Seed of the road generator (track `i` uses `seed + i`).
+    /// Seed of the road generator (track `i` uses `seed + i`; run `r` of [`simulate_runs`]
+    /// `seed + 16 r`).
     pub seed: u64,
     /// Spatial band \[cycle/m\]; `None` chooses one that contains the dynamics: from a tenth of the
     /// lowest natural frequency to forty times the highest, at the given speed.
@@ -59,11 +68,24 @@ impl Default for SimulationOptions {
 /// time step was run as one step and printed 66 % off the covariance).
 pub const MIN_PERIODS: f64 = 10.0;
 
+/// The most time steps one call may take, runs included: $2^{31}$, about ten minutes of the
+/// full car on one core. The memory does not grow with the steps.
+pub const MAX_STEPS: f64 = 2_147_483_648.0;
+
+/// The relative bias a simulation on the default band may show beside its standard error: the
+/// road above forty times the highest natural frequency is missing and the linear road between
+/// samples loses a little of the band's top, which lowers a tyre load's RMS by about 0.3 %
+/// (the Table 5.2 car: -0.27 % over ten 1200 s drives, z = -4.4, and +0.02 % with a band four
+/// times wider). A value within three standard errors plus this allowance agrees.
+pub const BAND_ALLOWANCE: f64 = 5e-3;
+
 /// A simulation and the covariance values it checks.
 #[derive(Debug, Clone)]
 pub struct Simulation {
     /// RMS values measured on the time histories.
     pub simulated: RideResponse,
+    /// The standard error of each of them, from [`BATCHES`] batch means.
+    pub standard_error: RideResponse,
     /// The covariance analysis of the same vehicle and road.
     pub covariance: RideResponse,
     /// The spatial band synthesised \[cycle/m\].
@@ -79,6 +101,8 @@ pub struct Simulation {
     /// The ISO 2631-1 weighted values measured on the time histories: the weighting filters
     /// run in the simulated state, discretised exactly with it.
     pub iso2631_simulated: Iso2631,
+    /// Their standard errors, from the same batch means.
+    pub iso2631_standard_error: Iso2631Error,
     /// The weighted values of the covariance analysis (`None` when they cannot be certified).
     pub iso2631_covariance: Option<Iso2631>,
 }
@@ -89,14 +113,276 @@ pub struct Simulation {
 /// [`ResponseError::BadDuration`], [`ResponseError::DurationTooShort`] for a record shorter
 /// than [`MIN_PERIODS`] periods of the slowest mode, [`ResponseError::BadTransient`],
 /// [`ResponseError::BadBand`], [`ResponseError::BandMissesDynamics`],
-/// [`ResponseError::SimulationTooLong`] for a non-positive duration, a negative transient, a band
-/// that does not contain the dynamics; the errors of the covariance analysis and the road.
-#[allow(non_snake_case)]
+/// [`ResponseError::SimulationTooLong`] beyond [`MAX_STEPS`]: a non-positive duration, a
+/// negative transient, a band that does not contain the dynamics; the errors of the
+/// covariance analysis and the road.
 pub fn simulate<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
     options: &SimulationOptions,
 ) -> Result<Simulation, ResponseError> {
+    let plan = Plan::new(vehicle, excitation, options, 1)?;
+    plan.run(vehicle, excitation, options, options.seed)
+}
+
+/// Simulated RMS values with their standard errors, and the covariance they check: of one
+/// drive ([`Simulation::summary`], standard errors from [`BATCHES`] batch means) or of several
+/// on independent roads ([`simulate_runs`], standard errors from the spread of the drives).
+#[derive(Debug, Clone)]
+pub struct SimulationSummary {
+    /// The number of drives $N$.
+    pub runs: usize,
+    /// Each RMS value, the mean over the drives.
+    pub simulated: RideResponse,
+    /// The standard error of each.
+    pub standard_error: RideResponse,
+    /// Each weighted value, the mean over the drives.
+    pub iso2631_simulated: Iso2631,
+    /// Their standard errors.
+    pub iso2631_standard_error: Iso2631Error,
+    /// The covariance analysis of the same vehicle and road.
+    pub covariance: RideResponse,
+    /// Its weighted values (`None` when they cannot be certified).
+    pub iso2631_covariance: Option<Iso2631>,
+    /// The spatial band synthesised \[cycle/m\].
+    pub band: (f64, f64),
+    /// The time step \[s\].
+    pub dt: f64,
+    /// Steps kept per drive.
+    pub steps: usize,
+}
+
+impl Simulation {
+    /// This drive's values, their batch-means standard errors and the covariance.
+    pub fn summary(&self) -> SimulationSummary {
+        SimulationSummary {
+            runs: 1,
+            simulated: self.simulated.clone(),
+            standard_error: self.standard_error.clone(),
+            iso2631_simulated: self.iso2631_simulated.clone(),
+            iso2631_standard_error: self.iso2631_standard_error,
+            covariance: self.covariance.clone(),
+            iso2631_covariance: self.iso2631_covariance.clone(),
+            band: self.band,
+            dt: self.dt,
+            steps: self.steps,
+        }
+    }
+}
+
+/// `runs` drives of [`simulate`], run `r` on the roads seeded `seed + 16 r`.
+///
+/// # Errors
+/// [`ResponseError::BadRuns`] for fewer than two runs; [`ResponseError::SimulationTooLong`]
+/// when the runs' steps together exceed [`MAX_STEPS`]; as [`simulate`].
+pub fn simulate_runs<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    options: &SimulationOptions,
+    runs: usize,
+) -> Result<SimulationSummary, ResponseError> {
+    if runs < 2 {
+        return Err(ResponseError::BadRuns { value: runs });
+    }
+    let plan = Plan::new(vehicle, excitation, options, runs)?;
+    let mut values = Vec::with_capacity(runs);
+    let mut weighted = Vec::with_capacity(runs);
+    let mut last = None;
+    for r in 0..runs {
+        let seed = options.seed.wrapping_add(16 * r as u64);
+        let s = plan.run(vehicle, excitation, options, seed)?;
+        values.push(s.simulated.values());
+        weighted.push(statistics::iso_values(&s.iso2631_simulated));
+        last = Some(s);
+    }
+    let last = last.expect("at least two runs");
+    let (simulated, standard_error) = statistics::mean_and_error(&last.simulated, &values);
+    let (iso2631_simulated, iso2631_standard_error) = statistics::iso_mean_and_error(&weighted);
+    Ok(SimulationSummary {
+        runs,
+        simulated,
+        standard_error,
+        iso2631_simulated,
+        iso2631_standard_error,
+        covariance: last.covariance,
+        iso2631_covariance: last.iso2631_covariance,
+        band: last.band,
+        dt: last.dt,
+        steps: last.steps,
+    })
+}
+
+/// An output's non-zero road-height weights $(j, g_j)$.
+type HeightWeights = Vec<(usize, f64)>;
+
+/// What every drive of one simulation shares: the checked options, the band, the step and the
+/// discretised system.
+struct Plan {
+    covariance: RideResponse,
+    iso2631_covariance: Option<Iso2631>,
+    state: StateSpace,
+    tracks: Vec<crate::input::Track>,
+    band: (f64, f64),
+    dt: f64,
+    transient: usize,
+    steps: usize,
+    discrete: Discrete,
+}
+
+impl Plan {
+    /// Checks `options` for `runs` drives and discretises the system.
+    fn new<V: VehicleModel>(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        options: &SimulationOptions,
+        runs: usize,
+    ) -> Result<Self, ResponseError> {
+        check_record(options)?;
+        let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+        // the certified covariance analysis (it also proves the system stable)
+        let covariance = crate::evaluate(vehicle, excitation)?;
+        let tracks = excitation.tracks(&vehicle.contacts());
+        let speed = excitation.speed();
+        let (f_low, f_high) = natural_frequencies(&state)?;
+        let minimum = MIN_PERIODS / f_low;
+        if options.duration < minimum {
+            return Err(ResponseError::DurationTooShort {
+                duration: options.duration,
+                frequency: f_low,
+                periods: MIN_PERIODS,
+                minimum,
+            });
+        }
+        let band = band(options.band, speed, f_low, f_high)?;
+        let max_delay = tracks.iter().flatten().map(|&(_, d)| d).fold(0.0, f64::max);
+        let dt = time_step(band.1 * speed, max_delay);
+        let (transient, steps) = step_counts(options, dt, runs)?;
+        let discrete = Discrete::new(&state, dt)?;
+        Ok(Plan {
+            covariance,
+            iso2631_covariance: crate::iso2631(vehicle, excitation).ok(),
+            state,
+            tracks,
+            band,
+            dt,
+            transient,
+            steps,
+            discrete,
+        })
+    }
+
+    /// One drive on the roads seeded `seed`.
+    fn run<V: VehicleModel>(
+        &self,
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        options: &SimulationOptions,
+        seed: u64,
+    ) -> Result<Simulation, ResponseError> {
+        let state = &self.state;
+        let mut roads = WheelRoads::new(
+            excitation,
+            &self.tracks,
+            state.inputs(),
+            self.band,
+            self.dt,
+            seed,
+        )?;
+        let mut squares = MeanSquares::new(state.outputs.len(), self.steps);
+        let histories = self.drive(&mut roads, &mut squares, options)?;
+        let names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
+        let q = excitation.intensity();
+        let from = |(variances, weighted): (Vec<f64>, [f64; 3])| {
+            (
+                RideResponse::from_variances(state, &variances, &names, q),
+                Iso2631::from_rms(weighted.map(f64::sqrt)),
+            )
+        };
+        let (simulated, iso2631_simulated) = from(squares.means(None));
+        simulated.check_finite()?;
+        let batches: Vec<_> = (0..BATCHES).map(|b| from(squares.means(Some(b)))).collect();
+        let values: Vec<Vec<f64>> = batches.iter().map(|(r, _)| r.values()).collect();
+        let weighted: Vec<[f64; 4]> = batches
+            .iter()
+            .map(|(_, w)| statistics::iso_values(w))
+            .collect();
+        let (_, standard_error) = statistics::mean_and_error(&simulated, &values);
+        let (_, iso2631_standard_error) = statistics::iso_mean_and_error(&weighted);
+        Ok(Simulation {
+            simulated,
+            standard_error,
+            covariance: self.covariance.clone(),
+            band: roads.band(),
+            dt: self.dt,
+            steps: self.steps,
+            output_names: state.outputs.iter().map(|o| o.name).collect(),
+            histories,
+            iso2631_simulated,
+            iso2631_standard_error,
+            iso2631_covariance: self.iso2631_covariance.clone(),
+        })
+    }
+
+    /// The time loop: the outputs $y = c_x^Tx + g^Tr$ (the road heights of the warp, zero but
+    /// for the full car) and the weighted axes squared into `squares` after the start-up,
+    /// every `history_every`-th sample kept.
+    fn drive(
+        &self,
+        roads: &mut WheelRoads,
+        squares: &mut MeanSquares,
+        options: &SimulationOptions,
+    ) -> Result<Vec<(f64, Vec<f64>)>, ResponseError> {
+        // per output: its state row and its road heights' non-zero weights
+        let outputs: Vec<(&[f64], HeightWeights)> = self
+            .state
+            .outputs
+            .iter()
+            .map(|o| {
+                let g = o.road.iter().enumerate().filter(|(_, g)| **g != 0.0);
+                (o.row.as_slice(), g.map(|(j, g)| (j, *g)).collect())
+            })
+            .collect();
+        let n = self.discrete.states();
+        let (mut x, mut next) = (vec![0.0; n], vec![0.0; n]);
+        let mut u = vec![0.0; self.state.inputs()];
+        let mut histories = Vec::new();
+        for k in 0..self.transient + self.steps {
+            if k % INTERRUPT_STEPS == 0 && crate::interrupt::requested(options.interrupt) {
+                return Err(ResponseError::Interrupted);
+            }
+            if let Some(kept) = k.checked_sub(self.transient) {
+                let take = options.history_every > 0 && kept.is_multiple_of(options.history_every);
+                let mut sample = Vec::new();
+                let (sums, weighted) = squares.batch(kept);
+                for ((row, g), s) in outputs.iter().zip(sums.iter_mut()) {
+                    let y = row.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>()
+                        + g.iter()
+                            .map(|&(j, gj)| gj * roads.height(j, 0))
+                            .sum::<f64>();
+                    *s += y * y;
+                    if take {
+                        sample.push(y);
+                    }
+                }
+                if take {
+                    histories.push((kept as f64 * self.dt, sample));
+                }
+                for w in &self.discrete.weighted {
+                    let y: f64 = w.row.iter().zip(&x[w.start..]).map(|(a, b)| a * b).sum();
+                    weighted[w.axis] += y * y;
+                }
+            }
+            roads.velocities(self.dt, &mut u);
+            self.discrete.step(&x, &u, &mut next);
+            std::mem::swap(&mut x, &mut next);
+            roads.advance();
+        }
+        Ok(histories)
+    }
+}
+
+/// A positive finite duration and a non-negative finite start-up.
+fn check_record(options: &SimulationOptions) -> Result<(), ResponseError> {
     if !(options.duration.is_finite() && options.duration > 0.0) {
         return Err(ResponseError::BadDuration {
             value: options.duration,
@@ -107,228 +393,77 @@ pub fn simulate<V: VehicleModel>(
             value: options.transient,
         });
     }
-    let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
-    let contacts = vehicle.contacts();
-    let tracks = excitation.tracks(&contacts);
-    let speed = excitation.speed();
-    let q = excitation.intensity();
-    let names: Vec<&str> = contacts.iter().map(|c| c.wheel).collect();
-    // the certified covariance analysis (it also proves the system stable)
-    let covariance = crate::evaluate(vehicle, excitation)?;
+    Ok(())
+}
 
-    // natural frequencies [Hz] from the eigenvalues
+/// The lowest and the highest natural frequency $|\lambda|/2\pi$ \[Hz\].
+fn natural_frequencies(state: &StateSpace) -> Result<(f64, f64), ResponseError> {
     let eig = RealSchur::new(&state.a)?.eigenvalues();
-    let f_low =
-        eig.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min) / (2.0 * std::f64::consts::PI);
-    let f_high = eig.iter().map(|z| z.norm()).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
-    let minimum = MIN_PERIODS / f_low;
-    if options.duration < minimum {
-        return Err(ResponseError::DurationTooShort {
-            duration: options.duration,
-            frequency: f_low,
-            periods: MIN_PERIODS,
-            minimum,
+    let radians = |f: fn(f64, f64) -> f64, start| eig.iter().map(|z| z.norm()).fold(start, f);
+    let hz = 2.0 * std::f64::consts::PI;
+    Ok((
+        radians(f64::min, f64::INFINITY) / hz,
+        radians(f64::max, 0.0) / hz,
+    ))
+}
+
+/// The spatial band \[cycle/m\]: the user's, checked to contain the dynamics (half the
+/// lowest frequency to five times the highest), or a tenth of the lowest to forty times the
+/// highest.
+fn band(
+    user: Option<(f64, f64)>,
+    speed: f64,
+    f_low: f64,
+    f_high: f64,
+) -> Result<(f64, f64), ResponseError> {
+    let Some((lo, hi)) = user else {
+        return Ok((f_low / 10.0 / speed, 40.0 * f_high / speed));
+    };
+    if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
+        return Err(ResponseError::BadBand { low: lo, high: hi });
+    }
+    if lo * speed > f_low / 2.0 || hi * speed < 5.0 * f_high {
+        return Err(ResponseError::BandMissesDynamics {
+            low: lo,
+            high: hi,
+            speed,
+            lowest: f_low,
+            highest: f_high,
         });
     }
-    let band = match options.band {
-        Some((lo, hi)) => {
-            if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
-                return Err(ResponseError::BadBand { low: lo, high: hi });
-            }
-            if lo * speed > f_low / 2.0 || hi * speed < 5.0 * f_high {
-                return Err(ResponseError::BandMissesDynamics {
-                    low: lo,
-                    high: hi,
-                    speed,
-                    lowest: f_low,
-                    highest: f_high,
-                });
-            }
-            (lo, hi)
-        }
-        None => (f_low / 10.0 / speed, 40.0 * f_high / speed),
-    };
-    // time step: four samples per period at the band's top, adjusted so that every delay is a
-    // whole number of steps
-    let mut dt = 1.0 / (4.0 * band.1 * speed);
-    let max_delay = tracks.iter().flatten().map(|&(_, d)| d).fold(0.0, f64::max);
-    if max_delay > 0.0 {
-        let m = (max_delay / dt).ceil();
-        dt = max_delay / m;
-    }
-    let dx = speed * dt;
-    let plant = state.a.nrows();
-    let m = state.inputs();
-    // the ISO 2631-1 weightings appended to the state, each driven by its head acceleration, so
-    // that the weighted values are measured on the same histories (the time-domain check of
-    // the weighted covariance): (axis, first state, c_f)
-    let mut filters: Vec<(usize, usize, DVector<f64>)> = Vec::new();
-    let mut blocks = Vec::new();
-    let mut n = plant;
-    for out in &state.outputs {
-        let Some((axis, weighting)) = Weighting::of_role(out.role) else {
-            continue;
-        };
-        if out.row.iter().all(|&v| v == 0.0) {
-            continue;
-        }
-        let (af, bf, cf) = weighting.realisation();
-        let size = af.nrows();
-        blocks.push((n, out.row.clone(), af, bf));
-        filters.push((axis, n, cf));
-        n += size;
-    }
-    let mut a_sim = DMatrix::<f64>::zeros(n, n);
-    a_sim.view_mut((0, 0), (plant, plant)).copy_from(&state.a);
-    for (start, row, af, bf) in &blocks {
-        let size = af.nrows();
-        a_sim.view_mut((*start, *start), (size, size)).copy_from(af);
-        a_sim
-            .view_mut((*start, 0), (size, plant))
-            .copy_from(&(bf * row.transpose()));
-    }
-    // exact discretisation with the input held constant over a step
-    let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(&a_sim * dt));
-    aug.view_mut((0, n), (plant, m)).copy_from(&(&state.b * dt));
-    let e = expm(&aug)?;
-    // Phi row by row without its structural zeros (a filter's rows see the plant and itself)
-    let phi: Vec<Vec<(usize, f64)>> = (0..n)
-        .map(|i| {
-            (0..n)
-                .filter(|&j| e[(i, j)] != 0.0)
-                .map(|j| (j, e[(i, j)]))
-                .collect()
-        })
-        .collect();
-    let gamma: Vec<f64> = (0..n * m).map(|k| e[(k / m, n + k % m)]).collect();
+    Ok((lo, hi))
+}
 
-    // the record's size, checked in floating point before any count is formed: the road is
-    // synthesised in one piece, so the steps plus the wheelbase delay must fit MAX_SAMPLES
-    let steps_f = (options.duration / dt).ceil();
-    let needed = (options.transient / dt).ceil() + steps_f + (max_delay / dt).round() + 2.0;
-    if needed.is_nan() || needed > MAX_SAMPLES as f64 {
-        let available = MAX_SAMPLES as f64 - (options.transient + max_delay) / dt - 2.0;
+/// Four samples per period at the band's top `f_max` \[Hz\], shortened so that the longest
+/// delay `max_delay` \[s\] is a whole number of steps.
+fn time_step(f_max: f64, max_delay: f64) -> f64 {
+    let dt = 1.0 / (4.0 * f_max);
+    if max_delay > 0.0 {
+        max_delay / (max_delay / dt).ceil()
+    } else {
+        dt
+    }
+}
+
+/// The start-up's and the record's steps, checked in floating point against [`MAX_STEPS`]
+/// for `runs` drives before any count is formed.
+fn step_counts(
+    options: &SimulationOptions,
+    dt: f64,
+    runs: usize,
+) -> Result<(usize, usize), ResponseError> {
+    let transient = (options.transient / dt).ceil();
+    let steps = (options.duration / dt).ceil();
+    let needed = (transient + steps) * runs as f64;
+    if needed.is_nan() || needed > MAX_STEPS {
+        let available = (MAX_STEPS / runs as f64 - transient) * dt;
         return Err(ResponseError::SimulationTooLong {
             duration: options.duration,
             dt,
             needed,
-            limit: MAX_SAMPLES,
-            available: (available * dt).max(0.0),
+            limit: MAX_STEPS,
+            available: available.max(0.0),
         });
     }
-    let transient = (options.transient / dt).ceil() as usize;
-    let steps = steps_f as usize;
-    let total = transient + steps;
-    // per input: its track's profile and its sample offset
-    let mut input_track = vec![0usize; m];
-    let mut input_offset = vec![0usize; m];
-    let mut max_offset = 0usize;
-    for (ti, track) in tracks.iter().enumerate() {
-        for &(j, delay) in track {
-            input_track[j] = ti;
-            let off = (delay / dt).round() as usize;
-            input_offset[j] = off;
-            max_offset = max_offset.max(off);
-        }
-    }
-    let length = (total + max_offset + 2) as f64 * dx;
-    let mut profiles = Vec::with_capacity(tracks.len());
-    for ti in 0..tracks.len() {
-        profiles.push(synthesize_shaped(
-            excitation.road(),
-            excitation.shape(),
-            length,
-            dx,
-            band,
-            options.seed.wrapping_add(ti as u64),
-        )?);
-    }
-    let synthesised = profiles[0].band;
-    // road index read by input j at step k: the lead wheel is max_offset samples ahead
-    let height =
-        |j: usize, k: usize| profiles[input_track[j]].heights[k + max_offset - input_offset[j]];
-
-    let rows: Vec<Vec<f64>> = state
-        .outputs
-        .iter()
-        .map(|o| o.row.iter().copied().collect())
-        .collect();
-    // y = c_x^T x + g^T r: the road heights of the warp (zero but for the full car)
-    let roads: Vec<Vec<(usize, f64)>> = state
-        .outputs
-        .iter()
-        .map(|o| {
-            o.road
-                .iter()
-                .enumerate()
-                .filter(|(_, g)| **g != 0.0)
-                .map(|(j, g)| (j, *g))
-                .collect()
-        })
-        .collect();
-    let mut sums = vec![0.0; rows.len()];
-    let mut weighted_sums = [0.0f64; 3];
-    let mut x = vec![0.0; n];
-    let mut next = vec![0.0; n];
-    let mut u = vec![0.0; m];
-    let mut histories = Vec::new();
-    for k in 0..total {
-        if k % INTERRUPT_STEPS == 0 && crate::interrupt::requested(options.interrupt) {
-            return Err(ResponseError::Interrupted);
-        }
-        if k >= transient {
-            let kept = k - transient;
-            let take = options.history_every > 0 && kept.is_multiple_of(options.history_every);
-            let mut sample = Vec::new();
-            for ((r, g), s) in rows.iter().zip(&roads).zip(sums.iter_mut()) {
-                let y: f64 = r.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>()
-                    + g.iter().map(|&(j, gj)| gj * height(j, k)).sum::<f64>();
-                *s += y * y;
-                if take {
-                    sample.push(y);
-                }
-            }
-            if take {
-                histories.push((kept as f64 * dt, sample));
-            }
-            for (axis, start, cf) in &filters {
-                let y: f64 = cf
-                    .iter()
-                    .zip(&x[*start..*start + cf.len()])
-                    .map(|(a, b)| a * b)
-                    .sum();
-                weighted_sums[*axis] += y * y;
-            }
-        }
-        for (j, uj) in u.iter_mut().enumerate() {
-            *uj = (height(j, k + 1) - height(j, k)) / dt;
-        }
-        for i in 0..n {
-            let mut acc: f64 = phi[i].iter().map(|&(j, a)| a * x[j]).sum();
-            acc += gamma[i * m..(i + 1) * m]
-                .iter()
-                .zip(&u)
-                .map(|(a, b)| a * b)
-                .sum::<f64>();
-            next[i] = acc;
-        }
-        std::mem::swap(&mut x, &mut next);
-    }
-    let variances: Vec<f64> = sums.iter().map(|s| s / steps as f64).collect();
-    let simulated = RideResponse::from_variances(&state, &variances, &names, q);
-    simulated.check_finite()?;
-    let iso2631_simulated = Iso2631::from_rms(weighted_sums.map(|s| (s / steps as f64).sqrt()));
-    let iso2631_covariance = crate::iso2631(vehicle, excitation).ok();
-    Ok(Simulation {
-        simulated,
-        covariance,
-        band: synthesised,
-        dt,
-        steps,
-        output_names: state.outputs.iter().map(|o| o.name).collect(),
-        histories,
-        iso2631_simulated,
-        iso2631_covariance,
-    })
+    Ok((transient as usize, steps as usize))
 }

@@ -154,3 +154,38 @@ fn moving_to_another_speed_allocates_nothing() {
     check(&thesis::table_5_2_road_holding().unwrap());
     check(&FullCar::example());
 }
+
+/// A simulation's memory does not grow with its duration (issue 32): the road is streamed
+/// block by block and the statistics accumulate as it runs, so the peak of a 5000 s drive of
+/// the quarter car (8.6 million steps, beyond the 2^23 samples a road synthesised in one piece
+/// could hold) is that of a 500 s drive, to 1 %.
+#[test]
+fn a_simulation_s_memory_does_not_grow_with_its_duration() {
+    let car = thesis::section_3_5(16e3, 1200.0).unwrap();
+    let road = RoadExcitation::new(
+        Road::from_class(Iso8608Class::C),
+        25.0,
+        Correlation::Uncorrelated,
+    )
+    .unwrap();
+    let peak = |duration: f64| {
+        let options = ridehold_response::SimulationOptions {
+            duration,
+            ..Default::default()
+        };
+        let mut steps = 0;
+        let info = allocation_counter::measure(|| {
+            steps = ridehold_response::simulate(&car, &road, &options)
+                .unwrap()
+                .steps;
+        });
+        (info.bytes_max, steps)
+    };
+    let (short, _) = peak(500.0);
+    let (long, steps) = peak(5000.0);
+    assert!(steps > 1 << 23, "{steps} steps");
+    assert!(
+        (long as f64 / short as f64 - 1.0).abs() < 0.01,
+        "peak {long} bytes over 5000 s against {short} over 500 s"
+    );
+}

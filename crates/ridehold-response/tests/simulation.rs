@@ -30,59 +30,94 @@ fn check_on<V: VehicleModel>(
         interrupt: None,
     };
     let s = simulate(car, &ex, &opts).unwrap();
-    use ridehold_testkit::rel;
-    let (c, m) = (&s.covariance, &s.simulated);
+    let (c, m, e) = (&s.covariance, &s.simulated, &s.standard_error);
     println!(
-        "{} {corr:?} {speed} m/s: J1 sim {:.5} cov {:.5} ({:+.2} %), J2 sim {:.3} cov {:.3} ({:+.2} %), dt {:.2e}, band {:?}",
-        car.model_name(), m.j1, c.j1, 100.0 * (m.j1 / c.j1 - 1.0), m.j2, c.j2, 100.0 * (m.j2 / c.j2 - 1.0), s.dt, s.band
+        "{} {corr:?} {speed} m/s: J1 sim {:.5} +- {:.5} cov {:.5} ({:+.2} %), J2 sim {:.3} +- {:.3} cov {:.3} ({:+.2} %), dt {:.2e}, band {:?}",
+        car.model_name(), m.j1, e.j1, c.j1, 100.0 * (m.j1 / c.j1 - 1.0), m.j2, e.j2, c.j2, 100.0 * (m.j2 / c.j2 - 1.0), s.dt, s.band
     );
-    // 1200 s records: statistical error about 1 %, band truncation below 0.5 %; 2 % allowed.
-    assert!(
-        rel(m.j1, c.j1) < 0.02,
-        "J1: simulated {} covariance {}",
-        m.j1,
-        c.j1
-    );
-    assert!(
-        rel(m.j2, c.j2) < 0.02,
-        "J2: simulated {} covariance {}",
-        m.j2,
-        c.j2
-    );
+    // each simulated value within four of its standard errors (batch means of a Gaussian road:
+    // about 0.5 % of the value over 1200 s) plus the band's truncation, below 0.5 % with the
+    // default band (a tenth of the lowest natural frequency to forty times the highest)
+    let agrees = |name: &str, sim: f64, se: f64, cov: f64| {
+        assert!(
+            se > 0.0 && se < 0.02 * cov,
+            "{name}: standard error {se} of {cov}"
+        );
+        assert!(
+            (sim - cov).abs() < 4.0 * se + 5e-3 * cov,
+            "{name}: simulated {sim} +- {se}, covariance {cov}"
+        );
+    };
+    agrees("J1", m.j1, e.j1, c.j1);
+    agrees("J2", m.j2, e.j2, c.j2);
     // ISO 2631-1 weighted values through the discretised weighting filters in the simulated
-    // state, against the exact weighted covariance: the same 2 % (3 % per axis)
+    // state, against the exact weighted covariance
     let wc = s
         .iso2631_covariance
         .as_ref()
         .expect("certified weighted values");
-    let wm = &s.iso2631_simulated;
-    assert!(
-        rel(wm.total, wc.total) < 0.02,
-        "ISO total: simulated {} covariance {}",
-        wm.total,
-        wc.total
-    );
-    for (name, a, b) in [
-        ("vertical", wm.vertical, wc.vertical),
-        ("fore-aft", wm.fore_aft, wc.fore_aft),
-        ("lateral", wm.lateral, wc.lateral),
+    let (wm, we) = (&s.iso2631_simulated, &s.iso2631_standard_error);
+    agrees("ISO total", wm.total, we.total, wc.total);
+    for (name, a, se, b) in [
+        ("vertical", wm.vertical, we.vertical, wc.vertical),
+        ("fore-aft", wm.fore_aft, we.fore_aft, wc.fore_aft),
+        ("lateral", wm.lateral, we.lateral, wc.lateral),
     ] {
         if b > 1e-6 * wc.total {
-            assert!(rel(a, b) < 0.03, "ISO {name}: simulated {a} covariance {b}");
+            agrees(name, a, se, b);
         }
     }
-    for (ws, wc) in m.wheels.iter().zip(&c.wheels) {
-        assert!(
-            rel(ws.tyre_load_rms, wc.tyre_load_rms) < 0.03,
-            "{} tyre load",
-            wc.wheel
+    for ((ws, wc), we) in m.wheels.iter().zip(&c.wheels).zip(&e.wheels) {
+        agrees(
+            &format!("{} tyre load", wc.wheel),
+            ws.tyre_load_rms,
+            we.tyre_load_rms,
+            wc.tyre_load_rms,
         );
-        assert!(
-            rel(ws.suspension_deflection_rms, wc.suspension_deflection_rms) < 0.03,
-            "{} deflection",
-            wc.wheel
+        agrees(
+            &format!("{} deflection", wc.wheel),
+            ws.suspension_deflection_rms,
+            we.suspension_deflection_rms,
+            wc.suspension_deflection_rms,
         );
     }
+}
+
+/// The batch-means standard error of one drive is the spread of independent drives: the sample
+/// standard deviation of J1 and J2 over twelve 300 s drives of the quarter car (the study's
+/// standard error times sqrt(12)) within a factor 1.6 of one drive's batch standard error (a
+/// standard deviation of 12 values is within about 40 % of the truth at two standard
+/// deviations; the batch estimate of 20 values within about 30 %).
+#[test]
+fn standard_errors_are_the_spread_of_independent_drives() {
+    let car = qcm(16e3, 1200.0);
+    let ex = class(Iso8608Class::C, 25.0, Correlation::Uncorrelated);
+    let opts = SimulationOptions {
+        duration: 300.0,
+        seed: 40,
+        ..SimulationOptions::default()
+    };
+    let runs = 12;
+    let study = ridehold_response::simulate_runs(&car, &ex, &opts, runs).unwrap();
+    let one = simulate(&car, &ex, &opts).unwrap();
+    for (name, spread, batch) in [
+        ("J1", study.standard_error.j1, one.standard_error.j1),
+        ("J2", study.standard_error.j2, one.standard_error.j2),
+    ] {
+        let spread = spread * (runs as f64).sqrt();
+        assert!(
+            spread / batch > 1.0 / 1.6 && spread / batch < 1.6,
+            "{name}: spread of the drives {spread}, batch standard error {batch}"
+        );
+    }
+    assert!(
+        (study.simulated.j1 - study.covariance.j1).abs()
+            < 4.0 * study.standard_error.j1 + 5e-3 * study.covariance.j1
+    );
+    assert!(matches!(
+        ridehold_response::simulate_runs(&car, &ex, &opts, 1),
+        Err(ridehold_response::ResponseError::BadRuns { value: 1 })
+    ));
 }
 
 #[test]
@@ -210,7 +245,8 @@ fn bad_simulations_are_errors() {
 
 /// Roads beyond the white velocity: the profiles synthesised from the shaped spectrum against
 /// the composed covariance (waviness 2 with a cut-off, road heights as Ornstein-Uhlenbeck
-/// states) and the spectral route (waviness 3), within the same 2 %; and the full car with
+/// states) and the spectral route (waviness 3), within the same standard errors; and the full
+/// car with
 /// unequal half tracks, whose warp only the cut-off makes stationary.
 #[test]
 fn shaped_roads_simulation_matches_covariance() {

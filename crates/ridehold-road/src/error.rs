@@ -41,6 +41,19 @@ pub enum RoadError {
         /// The limit.
         limit: usize,
     },
+    /// A streamed road whose band reaches so far below the sampling rate that its kernel would
+    /// exceed [`crate::MAX_SAMPLES`] taps ([`crate::RoadStream`]: $4/(n_\min\Delta x)$).
+    #[error("a road band from n_min = {n_min} cycle/m at dx = {dx} m needs a kernel of {samples:.3e} samples, beyond the limit of {limit} (raise n_min or dx)")]
+    KernelTooLong {
+        /// Lower end of the band \[cycle/m\].
+        n_min: f64,
+        /// Spacing \[m\].
+        dx: f64,
+        /// Taps that would need.
+        samples: f64,
+        /// The limit.
+        limit: usize,
+    },
     /// The white-noise intensity $q = 2\pi^2n_0^2G_d(n_0)V$ overflows double precision.
     #[error("the road velocity intensity 2 pi^2 n0^2 Gd(n0) V overflows: Gd(n0) = {gd_n0:e} m^3 at speed {speed:e} m/s is beyond the range of double precision")]
     IntensityOverflow {

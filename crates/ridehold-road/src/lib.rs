@@ -30,6 +30,7 @@
 mod class;
 mod error;
 mod spectrum;
+mod stream;
 mod synthesis;
 pub mod thesis;
 mod welch;
@@ -37,5 +38,6 @@ mod welch;
 pub use class::Iso8608Class;
 pub use error::RoadError;
 pub use spectrum::{Road, RoadShape, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
+pub use stream::{RoadStream, KERNEL_WAVELENGTHS};
 pub use synthesis::{synthesize, synthesize_shaped, RoadProfile, MAX_SAMPLES};
 pub use welch::welch_psd;

@@ -190,33 +190,13 @@ mod tests {
     }
 
     /// The Welch estimate ([`crate::welch_psd`]) of the profile against $G_d(n)$ in
-    /// octave-wide bands: within three standard errors of an average of $K$ segments and $B$
-    /// bins, $3/\sqrt{KB}$ (the Hann window's 50 % overlap makes neighbouring segments only
-    /// partly independent, so $K$ counts the non-overlapping ones).
+    /// octave-wide bands, within three standard errors.
     #[test]
     fn welch_estimate_lies_on_the_class_line() {
         let road = Road::from_class(Iso8608Class::B);
         let dx = 0.05;
         let p = synthesize(&road, 50_000.0, dx, (0.02, 8.0), 3).unwrap();
-        let seg = 4096usize;
-        let psd = crate::welch_psd(&p.heights, dx, seg);
-        let segments = (p.heights.len() / seg) as f64;
-        let dn = 1.0 / (seg as f64 * dx);
-        for (lo, hi) in [(0.1, 0.2), (0.4, 0.8), (1.0, 2.0), (2.0, 4.0)] {
-            let band: Vec<f64> = psd
-                .iter()
-                .filter(|(n, _)| *n >= lo && *n < hi)
-                .map(|(_, g)| *g)
-                .collect();
-            let est: f64 = band.iter().sum::<f64>() * dn;
-            let exact = road.displacement_variance(lo, hi).unwrap();
-            let rel = (est / exact - 1.0).abs();
-            let tolerance = 3.0 / (segments * band.len() as f64).sqrt();
-            assert!(
-                rel < tolerance,
-                "band [{lo}, {hi}): {est} vs {exact}, {rel} > {tolerance}"
-            );
-        }
+        crate::welch::assert_octaves_on_the_line(&p.heights, dx, &road);
     }
 
     #[test]

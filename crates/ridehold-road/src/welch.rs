@@ -43,6 +43,33 @@ pub fn welch_psd(samples: &[f64], step: f64, segment: usize) -> Vec<(f64, f64)> 
         .collect()
 }
 
+/// Test support: the Welch estimate of `heights` at spacing `dx` against `road`'s $G_d(n)$ in
+/// four octave bands, each within three standard errors $3/\sqrt{KB}$ of an average of $K$
+/// segments of 4096 samples and $B$ bins (the Hann window's 50 % overlap makes neighbouring
+/// segments only partly independent, so $K$ counts the non-overlapping ones).
+#[cfg(test)]
+pub(crate) fn assert_octaves_on_the_line(heights: &[f64], dx: f64, road: &crate::Road) {
+    let seg = 4096usize;
+    let psd = welch_psd(heights, dx, seg);
+    let segments = (heights.len() / seg) as f64;
+    let dn = 1.0 / (seg as f64 * dx);
+    for (lo, hi) in [(0.1, 0.2), (0.4, 0.8), (1.0, 2.0), (2.0, 4.0)] {
+        let band: Vec<f64> = psd
+            .iter()
+            .filter(|(n, _)| *n >= lo && *n < hi)
+            .map(|(_, g)| *g)
+            .collect();
+        let est: f64 = band.iter().sum::<f64>() * dn;
+        let exact = road.displacement_variance(lo, hi).unwrap();
+        let rel = (est / exact - 1.0).abs();
+        let tolerance = 3.0 / (segments * band.len() as f64).sqrt();
+        assert!(
+            rel < tolerance,
+            "band [{lo}, {hi}): {est} vs {exact}, {rel} > {tolerance}"
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,13 +12,12 @@ use crate::vehicles::{class_b, table_5_1_road_holding};
 use crate::Artifact;
 
 /// The figures of the simulation check, and the largest |simulated/covariance - 1| of
-/// `fig-sim-rms.svg` (quoted by the README).
-pub(crate) fn figures() -> Result<(Vec<Artifact>, f64)> {
+/// `fig-sim-rms.svg` with the largest |simulated - covariance| / standard error (quoted by the
+/// README).
+pub(crate) fn figures() -> Result<(Vec<Artifact>, (f64, f64))> {
     let mut out = Vec::new();
-    let mut largest = 0.0f64;
-    let (files, l) = simulated_rms()?;
+    let (files, largest) = simulated_rms()?;
     out.extend(files);
-    largest = largest.max(l);
     out.extend(simulated_psd()?);
     out.extend(simulated_j2()?);
     Ok((out, largest))
@@ -48,12 +47,14 @@ fn models() -> Result<Vec<(&'static str, Vehicle, Correlation)>> {
     ])
 }
 
-/// Issue 4: every model, simulated against covariance, over speed.
-fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
+/// Issue 4: every model, simulated against covariance, over speed; the largest relative
+/// difference and the largest in standard errors.
+fn simulated_rms() -> Result<(Vec<Artifact>, (f64, f64))> {
     let mut out = Files::default();
     let models = models()?;
     let mut dev = Vec::new();
     let mut largest = 0.0f64;
+    let mut score = 0.0f64;
     for (mi, (name, car, corr)) in models.iter().enumerate() {
         let mut d1 = Vec::new();
         let mut d2 = Vec::new();
@@ -73,6 +74,9 @@ fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
             largest = largest
                 .max((s.simulated.j1 / s.covariance.j1 - 1.0).abs())
                 .max((s.simulated.j2 / s.covariance.j2 - 1.0).abs());
+            score = score
+                .max((s.simulated.j1 - s.covariance.j1).abs() / s.standard_error.j1)
+                .max((s.simulated.j2 - s.covariance.j2).abs() / s.standard_error.j2);
         }
         dev.push(Line {
             label: format!("{name}: J1"),
@@ -98,7 +102,7 @@ fn simulated_rms() -> Result<(Vec<Artifact>, f64)> {
         )?,
     ));
 
-    Ok((out.0, largest))
+    Ok((out.0, (largest, score)))
 }
 
 /// Issue 4: PSD of the body acceleration of every model, simulated against |H|^2 S.

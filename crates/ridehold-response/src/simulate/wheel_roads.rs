@@ -1,0 +1,95 @@
+//! The wheel inputs of a simulation: one streamed road ([`RoadStream`]) per independent track,
+//! read by each wheel of the track with its delay from a ring of the last heights, so that the
+//! memory is the kernel and the wheelbase, whatever the duration.
+
+use ridehold_road::RoadStream;
+
+use crate::input::Track;
+use crate::{ResponseError, RoadExcitation};
+
+/// Heights $r_j(k\Delta t)$ of every wheel input at the current step and the next.
+pub(super) struct WheelRoads {
+    streams: Vec<RoadStream>,
+    /// Per track, the profile samples $[k, k + D + 1]$ at index $i \bmod (D + 2)$.
+    rings: Vec<Vec<f64>>,
+    /// Per input: its track and its delay in steps.
+    inputs: Vec<(usize, usize)>,
+    /// The longest delay $D$ in steps: the lead wheel reads sample $k + D$.
+    lead: usize,
+    /// The current step $k$.
+    step: usize,
+}
+
+impl WheelRoads {
+    /// Streams of `excitation`'s road over `band` \[cycle/m\] at the spacing $V\Delta t$, track
+    /// `i` seeded `seed + i`, for the inputs of `tracks` and their delays.
+    ///
+    /// # Errors
+    /// The road's ([`ridehold_road::RoadError`]).
+    pub(super) fn new(
+        excitation: &RoadExcitation,
+        tracks: &[Track],
+        inputs: usize,
+        band: (f64, f64),
+        dt: f64,
+        seed: u64,
+    ) -> Result<Self, ResponseError> {
+        let mut delays = vec![(0usize, 0usize); inputs];
+        for (t, track) in tracks.iter().enumerate() {
+            for &(j, delay) in track {
+                delays[j] = (t, (delay / dt).round() as usize);
+            }
+        }
+        let lead = delays.iter().map(|d| d.1).max().unwrap_or(0);
+        let mut streams = Vec::with_capacity(tracks.len());
+        for t in 0..tracks.len() {
+            streams.push(RoadStream::new(
+                excitation.road(),
+                excitation.shape(),
+                excitation.speed() * dt,
+                band,
+                seed.wrapping_add(t as u64),
+            )?);
+        }
+        let rings = streams
+            .iter_mut()
+            .map(|s| s.by_ref().take(lead + 2).collect())
+            .collect();
+        Ok(WheelRoads {
+            streams,
+            rings,
+            inputs: delays,
+            lead,
+            step: 0,
+        })
+    }
+
+    /// The band the streams synthesise \[cycle/m\].
+    pub(super) fn band(&self) -> (f64, f64) {
+        self.streams[0].band()
+    }
+
+    /// $r_j$ at step `k + ahead` (`ahead` 0 or 1).
+    pub(super) fn height(&self, j: usize, ahead: usize) -> f64 {
+        let (track, delay) = self.inputs[j];
+        let ring = &self.rings[track];
+        ring[(self.step + ahead + self.lead - delay) % ring.len()]
+    }
+
+    /// The inputs' road velocities $\dot r_j = (r_j(k+1) - r_j(k))/\Delta t$, constant over
+    /// the step.
+    pub(super) fn velocities(&self, dt: f64, u: &mut [f64]) {
+        for (j, uj) in u.iter_mut().enumerate() {
+            *uj = (self.height(j, 1) - self.height(j, 0)) / dt;
+        }
+    }
+
+    /// Moves to the next step: sample $k + D + 2$ of every track replaces sample $k$.
+    pub(super) fn advance(&mut self) {
+        for (ring, stream) in self.rings.iter_mut().zip(&mut self.streams) {
+            let len = ring.len();
+            ring[self.step % len] = stream.next().expect("a road stream never ends");
+        }
+        self.step += 1;
+    }
+}
