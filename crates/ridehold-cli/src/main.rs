@@ -50,6 +50,10 @@ enum Command {
     Pareto(ParetoArgs),
     /// A random ISO 8608 road profile, as CSV x,r (x,r1,r2 with two tracks).
     Road(RoadProfileArgs),
+    /// ISO 8608 class of a measured profile (CSV x,z or x,z_left,z_right in metres): the
+    /// displacement PSD by Welch's method, fitted with w = 2 and with w free, each with its
+    /// 95 % interval; --toml writes the fitted [road] table.
+    RoadFit(RoadFitArgs),
     /// Time-domain simulation on a synthesised road, against the covariance analysis.
     Simulate(SimulateArgs),
     /// Every parameter of a vehicle file with its value and unit; design parameters marked.
@@ -64,6 +68,28 @@ enum Command {
     /// One self-contained HTML report of a vehicle file (parameters, modes, the response with
     /// every wheel, a speed table, spectra, optima, a Pareto front and a sweep), to print or send.
     Report(ReportArgs),
+}
+
+#[derive(Args)]
+struct RoadFitArgs {
+    /// The profile (CSV: a header, then x,z or x,z_left,z_right, in metres, evenly spaced).
+    profile: PathBuf,
+    /// Lowest spatial frequency fitted [cycle/m] (default: ISO 8608's 0.011).
+    #[arg(long = "n-min", allow_negative_numbers = true)]
+    n_min: Option<f64>,
+    /// Highest spatial frequency fitted [cycle/m] (default: ISO 8608's 2.83, or the Nyquist
+    /// frequency below it).
+    #[arg(long = "n-max", allow_negative_numbers = true)]
+    n_max: Option<f64>,
+    /// Print JSON instead of text.
+    #[arg(long, conflicts_with = "toml")]
+    json: bool,
+    /// Print the fitted road as a [road] table for a vehicle file.
+    #[arg(long)]
+    toml: bool,
+    /// Also write the PSD, the class bounds and the fitted line to this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -409,7 +435,7 @@ fn file_of(command: &Command) -> Option<&std::path::Path> {
         Command::Params(a) | Command::Modes(a) => &a.file,
         Command::Spectrum(a) => &a.file,
         Command::Report(a) => &a.file,
-        Command::Road(_) => return None,
+        Command::Road(_) | Command::RoadFit(_) => return None,
     })
 }
 
@@ -457,6 +483,7 @@ fn text_command(command: Command) -> Result<String, Failure> {
         Command::Modes(args) => fixed_design::modes(args)?,
         Command::Spectrum(args) => spectrum::spectrum_cmd(args)?,
         Command::Report(args) => report_cmd(args)?,
+        Command::RoadFit(args) => time_domain::road_fit_cmd(args)?,
         Command::Road(_) => unreachable!("streamed by main"),
     })
 }

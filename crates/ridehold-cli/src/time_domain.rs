@@ -11,9 +11,12 @@ use ridehold_road::{
 use ridehold_vehicle::VehicleModel;
 
 use crate::output::{fixed, Failure};
-use crate::{overrides, RoadProfileArgs, SimulateArgs};
+use crate::{overrides, RoadFitArgs, RoadProfileArgs, SimulateArgs};
 use ridehold_scenario::report::{
     agreement, relative_error, simulation_json, standard_score, AGREEMENT_SIGMAS,
+};
+use ridehold_scenario::road_fit_report::{
+    road_fit_figure, road_fit_json, road_fit_text, road_fit_toml,
 };
 use ridehold_scenario::vehicle_file::{load, scenario_message, to_json, Scenario};
 
@@ -122,6 +125,54 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
     }
     out.flush()?;
     Ok(())
+}
+
+/// `ridehold road-fit PROFILE.csv`: each track's ISO 8608 fit as text, JSON or a `[road]`
+/// table, and the figure on request.
+pub fn road_fit_cmd(a: RoadFitArgs) -> Result<String, String> {
+    let source = a.profile.display().to_string();
+    let profile = ridehold_scenario::profile_file::read_profile(&a.profile)?;
+    let band = match (a.n_min, a.n_max) {
+        (None, None) => None,
+        (lo, hi) => {
+            let lo = lo.unwrap_or(ISO_BAND.0);
+            let hi = hi.unwrap_or(ISO_BAND.1);
+            if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
+                return Err(format!(
+                    "--n-min/--n-max: the band must be 0 < n_min < n_max, got [{lo}, {hi}] cycle/m"
+                ));
+            }
+            Some((lo, hi))
+        }
+    };
+    let fits = profile
+        .tracks
+        .iter()
+        .map(|(name, heights)| {
+            ridehold_road::fit_profile(heights, profile.dx, band)
+                .map(|f| (name.clone(), f))
+                .map_err(|e| format!("{source}: {name}: {e}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let coherence = match profile.tracks.as_slice() {
+        [(_, left), (_, right)] => Some(
+            ridehold_road::fit_coherence(left, right, profile.dx, band)
+                .map_err(|e| format!("{source}: {e}"))?,
+        ),
+        _ => None,
+    };
+    let coherence = coherence.as_deref();
+    if let Some(path) = &a.plot {
+        let figure = road_fit_figure(&source, &fits).map_err(|e| e.to_string())?;
+        ridehold_scenario::write_whole("--plot", path, &figure.svg)?;
+    }
+    Ok(if a.json {
+        to_json(&road_fit_json(&source, &fits, coherence))?
+    } else if a.toml {
+        road_fit_toml(&source, &fits)
+    } else {
+        road_fit_text(&source, &fits, coherence)
+    })
 }
 
 /// `ridehold simulate`: one drive, or `--seeds N` independent drives, against the covariance.

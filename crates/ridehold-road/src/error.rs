@@ -54,6 +54,23 @@ pub enum RoadError {
         /// The limit.
         limit: usize,
     },
+    /// A measured profile too short for the band: it must hold two Welch segments whose bins
+    /// resolve the band's lowest third octave.
+    #[error("a profile of {length:.2} m is too short for a band from {n_min} cycle/m: it needs at least {needed:.1} m at this spacing")]
+    ProfileTooShort {
+        /// The profile's length \[m\].
+        length: f64,
+        /// The length needed \[m\].
+        needed: f64,
+        /// The band's lower end \[cycle/m\].
+        n_min: f64,
+    },
+    /// A profile height that is not a finite number.
+    #[error("height {index} of the profile is not a finite number")]
+    ProfileNotFinite {
+        /// Its index, from 0.
+        index: usize,
+    },
     /// The white-noise intensity $q = 2\pi^2n_0^2G_d(n_0)V$ overflows double precision.
     #[error("the road velocity intensity 2 pi^2 n0^2 Gd(n0) V overflows: Gd(n0) = {gd_n0:e} m^3 at speed {speed:e} m/s is beyond the range of double precision")]
     IntensityOverflow {

@@ -29,6 +29,7 @@
 
 mod class;
 mod error;
+mod fit;
 mod spectrum;
 mod stream;
 mod synthesis;
@@ -37,7 +38,10 @@ mod welch;
 
 pub use class::Iso8608Class;
 pub use error::RoadError;
+pub use fit::{
+    fit_coherence, fit_profile, fit_segment, BandCoherence, BandPower, Estimate, ProfileFit,
+};
 pub use spectrum::{Road, RoadShape, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
 pub use stream::{RoadStream, KERNEL_WAVELENGTHS};
 pub use synthesis::{synthesize, synthesize_shaped, RoadProfile, MAX_SAMPLES};
-pub use welch::welch_psd;
+pub use welch::{welch_cross, welch_psd, welch_psd_detrended};

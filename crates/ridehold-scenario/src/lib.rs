@@ -9,7 +9,9 @@
 
 pub mod html_report;
 pub mod modes_report;
+pub mod profile_file;
 pub mod report;
+pub mod road_fit_report;
 pub mod spectrum_report;
 pub mod vehicle_file;
 
