@@ -203,6 +203,11 @@ struct SimulateArgs {
     /// Length of the record [s].
     #[arg(long, default_value_t = 1200.0, allow_negative_numbers = true)]
     duration: f64,
+    /// Drive over this measured profile instead of a synthesised road (CSV x,z, or
+    /// x,z_left,z_right for the roll half car and the full car; the rear wheels read it a
+    /// wheelbase later); the record is the profile's length at the file's speed.
+    #[arg(long, value_name = "PROFILE.csv", conflicts_with_all = ["duration", "seeds", "n_min", "n_max"])]
+    profile: Option<PathBuf>,
     /// Seed of the road generator.
     #[arg(long, default_value_t = 1)]
     seed: u64,

@@ -193,6 +193,9 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         ..SimulationOptions::default()
     };
     let message = |e| simulation_message(&a, &s, e);
+    if let Some(path) = &a.profile {
+        return profile_drive(&a, &s, path, &opts);
+    }
     let summary = if a.seeds > 1 {
         simulate_runs(&s.vehicle, &ex, &opts, a.seeds).map_err(message)?
     } else {
@@ -205,7 +208,49 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
     if a.json {
         return to_json(&simulation_json(&s, &summary, a.duration, a.seed));
     }
-    Ok(simulation_table(&s, &summary, &a))
+    Ok(simulation_table(&s, &summary, &a, a.duration))
+}
+
+/// `simulate --profile`: the drive over a measured profile, its RMS values with their
+/// standard errors beside the covariance of the file's model road.
+fn profile_drive(
+    a: &SimulateArgs,
+    s: &Scenario,
+    path: &std::path::Path,
+    opts: &SimulationOptions,
+) -> Result<String, String> {
+    let profile = ridehold_scenario::profile_file::read_profile(path)?;
+    let heights: Vec<Vec<f64>> = profile.tracks.iter().map(|(_, h)| h.clone()).collect();
+    let ex = s.excitation()?;
+    let sim = ridehold_response::simulate_profile(&s.vehicle, &ex, &heights, profile.dx, opts)
+        .map_err(|e| match e {
+            e @ (ResponseError::ProfileTracks { .. } | ResponseError::DurationTooShort { .. }) => {
+                format!("--profile: {}: {e}", path.display())
+            }
+            other => simulation_message(a, s, other),
+        })?;
+    if let Some(histories) = &a.histories {
+        write_histories(histories, &sim)?;
+    }
+    let summary = sim.summary();
+    let duration = sim.steps as f64 * sim.dt;
+    if a.json {
+        let mut v = simulation_json(s, &summary, duration, a.seed);
+        v["profile"] = serde_json::Value::from(path.display().to_string());
+        v["agrees"] = serde_json::Value::Null;
+        v["seed"] = serde_json::Value::Null;
+        return to_json(&v);
+    }
+    let table = simulation_table(s, &summary, a, duration);
+    let (head, rest) = table.split_once('\n').unwrap_or((&table, ""));
+    let head = head.replace(&format!(", seed {})", a.seed), ")");
+    let body = rest.rsplit_once('\n').map_or(rest, |(b, _)| b);
+    Ok(format!(
+        "{head}\n  over the profile {} ({:.1} m at dx = {} m); the covariance is the file's [road], for comparison\n{body}",
+        path.display(),
+        (profile.tracks[0].1.len() - 1) as f64 * profile.dx,
+        profile.dx
+    ))
 }
 
 /// A simulation's error as one line naming the option it comes from.
@@ -246,7 +291,12 @@ fn write_histories(path: &std::path::Path, sim: &Simulation) -> Result<(), Strin
 
 /// The text table: each value simulated, its standard error, the covariance, the relative
 /// difference and the standard score, then whether all agree within three standard errors.
-fn simulation_table(s: &Scenario, sim: &SimulationSummary, a: &SimulateArgs) -> String {
+fn simulation_table(
+    s: &Scenario,
+    sim: &SimulationSummary,
+    a: &SimulateArgs,
+    duration: f64,
+) -> String {
     let drives = if sim.runs > 1 {
         format!("{} drives, seeds from {}", sim.runs, a.seed)
     } else {
@@ -255,7 +305,7 @@ fn simulation_table(s: &Scenario, sim: &SimulationSummary, a: &SimulateArgs) -> 
     let mut out = format!(
         "{} simulated for {} s at {} m/s (band {:.4}-{:.2} cycle/m = {:.3}-{:.1} Hz, dt = {:.3e} s, {drives})\n",
         s.vehicle.model_name(),
-        crate::output::short(a.duration),
+        crate::output::short(duration),
         crate::output::short(s.speed),
         sim.band.0,
         sim.band.1,

@@ -169,3 +169,70 @@ fn an_hour_of_driving_and_repeated_drives_carry_standard_errors() {
         "--histories",
     );
 }
+
+/// `simulate --profile`: the pitch car over a profile written by `ridehold road` (30 km of
+/// class B, ISO band) agrees in J1 with the file's class B covariance within four standard
+/// errors plus 1 % (the profile's band, 0.011-2.83 cycle/m, holds the body's dynamics; it
+/// leaves out the wheel hop's top, so the tyre loads are not compared); the full car drives on
+/// a two-track profile; a one-track profile for it and a --duration beside --profile are one
+/// line each.
+#[test]
+fn a_measured_profile_is_driven() {
+    let write = |name: &str, args: &[&str]| {
+        let mut all = vec!["road", "--class", "B", "--length", "30000", "--dx", "0.05"];
+        all.extend_from_slice(args);
+        let out = run(&all);
+        assert!(out.status.success());
+        temp_file(name, &String::from_utf8(out.stdout).unwrap())
+    };
+    let one = write("profile-one.csv", &["--seed", "8"]);
+    let two = write("profile-two.csv", &["--seed", "9", "--tracks", "2"]);
+    let pitch = example("table-5-2-pitch");
+    let v = json(&run(&[
+        "simulate",
+        &pitch,
+        "--profile",
+        one.to_str().unwrap(),
+        "--json",
+    ]));
+    let (m, e, c) = (
+        v["j1"]["simulated"].as_f64().unwrap(),
+        v["j1"]["standard_error"].as_f64().unwrap(),
+        v["j1"]["covariance"].as_f64().unwrap(),
+    );
+    assert!(
+        (m - c).abs() < 4.0 * e + 0.01 * c,
+        "J1 {m} +- {e} against {c}"
+    );
+    assert!(
+        v["duration"].as_f64().unwrap() > 1100.0,
+        "{}",
+        v["duration"]
+    );
+    assert!(v["profile"].as_str().unwrap().ends_with("profile-one.csv"));
+    let full = example("full-car");
+    let out = run(&["simulate", &full, "--profile", two.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8(out.stdout)
+        .unwrap()
+        .contains("over the profile"));
+    fails_with(
+        run(&["simulate", &full, "--profile", one.to_str().unwrap()]),
+        &["--profile", "2 track(s)", "has 1"],
+    );
+    fails(
+        run(&[
+            "simulate",
+            &pitch,
+            "--profile",
+            one.to_str().unwrap(),
+            "--duration",
+            "10",
+        ]),
+        "--duration",
+    );
+}

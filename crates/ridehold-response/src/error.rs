@@ -272,6 +272,16 @@ pub enum ResponseError {
         /// The longest duration that fits at this step \[s\].
         available: f64,
     },
+    /// A measured profile with another number of tracks than the model drives on.
+    #[error("the {model} model drives on {needed} track(s) (x,z for one; x,z_left,z_right for two), the profile has {given}")]
+    ProfileTracks {
+        /// The model.
+        model: &'static str,
+        /// The tracks it needs.
+        needed: usize,
+        /// The tracks given.
+        given: usize,
+    },
     /// A study of fewer than two simulated drives.
     #[error(
         "runs must be at least 2 (a standard error needs two independent drives), got {value}"
@@ -343,6 +353,7 @@ impl ResponseError {
             | E::BandMissesDynamics { .. }
             | E::SimulationTooLong { .. }
             | E::BadRuns { .. }
+            | E::ProfileTracks { .. }
             | E::NotADesignParameter { .. }
             | E::RepeatedParameter { .. }
             | E::MassNotPositiveDefinite

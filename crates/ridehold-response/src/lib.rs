@@ -70,8 +70,8 @@ pub use response::{
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
 pub use simulate::{
-    simulate, simulate_runs, Iso2631Error, Simulation, SimulationOptions, SimulationSummary,
-    BAND_ALLOWANCE, BATCHES, INTERRUPT_STEPS, MAX_STEPS, MIN_PERIODS,
+    simulate, simulate_profile, simulate_runs, Iso2631Error, Simulation, SimulationOptions,
+    SimulationSummary, BAND_ALLOWANCE, BATCHES, INTERRUPT_STEPS, MAX_STEPS, MIN_PERIODS,
 };
 pub use spectra::{
     frequency_response, log_frequencies, output_psd, output_spectra, OutputSpectrum,

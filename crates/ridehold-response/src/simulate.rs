@@ -125,6 +125,90 @@ pub fn simulate<V: VehicleModel>(
     plan.run(vehicle, excitation, options, options.seed)
 }
 
+/// Drives `vehicle` at `excitation`'s speed over a measured road: `tracks` holds one profile of
+/// heights \[m\] per track of the model (left then right for the roll half car and the full
+/// car), sampled every `dx` \[m\]. The profile is resampled linearly to the largest spacing
+/// at most `dx` that divides the wheelbase, so that a rear wheel reads exactly the heights its
+/// front wheel read; the drive lasts the profile less the wheelbase, and
+/// [`SimulationOptions::transient`] of it is discarded. The covariance fields are those of
+/// `excitation`'s model road, for comparison.
+///
+/// # Errors
+/// [`ResponseError::ProfileTracks`] when the profile has another number of tracks than the
+/// model; [`ResponseError::BadTransient`]; [`ResponseError::DurationTooShort`] for a profile
+/// shorter than [`MIN_PERIODS`] periods of the slowest mode after the start-up; the errors of
+/// the covariance analysis.
+pub fn simulate_profile<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    tracks: &[Vec<f64>],
+    dx: f64,
+    options: &SimulationOptions,
+) -> Result<Simulation, ResponseError> {
+    check_record(&SimulationOptions {
+        duration: 1.0,
+        ..options.clone()
+    })?;
+    let (state, covariance, model_tracks, (f_low, _)) = Plan::model(vehicle, excitation)?;
+    if tracks.len() != model_tracks.len() || tracks.iter().any(|t| t.len() < 2) {
+        return Err(ResponseError::ProfileTracks {
+            model: vehicle.model_name(),
+            needed: model_tracks.len(),
+            given: tracks.len(),
+        });
+    }
+    let speed = excitation.speed();
+    let wheelbase = model_tracks
+        .iter()
+        .flatten()
+        .map(|&(_, d)| d)
+        .fold(0.0, f64::max)
+        * speed;
+    let (spacing, profiles): (f64, Vec<Vec<f64>>) = if wheelbase > 0.0 {
+        let spacing = wheelbase / (wheelbase / dx).ceil();
+        (
+            spacing,
+            tracks.iter().map(|t| resample(t, dx, spacing)).collect(),
+        )
+    } else {
+        (dx, tracks.to_vec())
+    };
+    let dt = spacing / speed;
+    let lead = (wheelbase / spacing).round() as usize;
+    let total = profiles[0].len().saturating_sub(lead + 2);
+    let transient = (options.transient / dt).ceil() as usize;
+    let steps = total.saturating_sub(transient);
+    check_periods(steps as f64 * dt, f_low)?;
+    let plan = Plan {
+        covariance,
+        iso2631_covariance: crate::iso2631(vehicle, excitation).ok(),
+        discrete: Discrete::new(&state, dt)?,
+        state,
+        tracks: model_tracks,
+        band: (1.0 / (profiles[0].len() as f64 * spacing), 0.5 / spacing),
+        dt,
+        transient,
+        steps,
+    };
+    let roads = WheelRoads::measured(profiles, &plan.tracks, plan.state.inputs(), spacing, dt);
+    plan.run_on(vehicle, excitation, options, roads)
+}
+
+/// `heights` at spacing `dx` linearly interpolated at spacing `spacing` $\le$ `dx`, over the
+/// profile's length.
+fn resample(heights: &[f64], dx: f64, spacing: f64) -> Vec<f64> {
+    let end = (heights.len() - 1) as f64 * dx;
+    let count = (end / spacing).floor() as usize + 1;
+    (0..count)
+        .map(|k| {
+            let u = k as f64 * spacing / dx;
+            let i = (u.floor() as usize).min(heights.len() - 2);
+            let f = u - i as f64;
+            heights[i] * (1.0 - f) + heights[i + 1] * f
+        })
+        .collect()
+}
+
 /// Simulated RMS values with their standard errors, and the covariance they check: of one
 /// drive ([`Simulation::summary`], standard errors from [`BATCHES`] batch means) or of several
 /// on independent roads ([`simulate_runs`], standard errors from the spread of the drives).
@@ -212,6 +296,15 @@ pub fn simulate_runs<V: VehicleModel>(
     })
 }
 
+/// The state space, the certified covariance, the tracks and the natural-frequency range
+/// \[Hz\] of a simulated model.
+type Model = (
+    StateSpace,
+    RideResponse,
+    Vec<crate::input::Track>,
+    (f64, f64),
+);
+
 /// An output's non-zero road-height weights $(j, g_j)$.
 type HeightWeights = Vec<(usize, f64)>;
 
@@ -238,21 +331,9 @@ impl Plan {
         runs: usize,
     ) -> Result<Self, ResponseError> {
         check_record(options)?;
-        let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
-        // the certified covariance analysis (it also proves the system stable)
-        let covariance = crate::evaluate(vehicle, excitation)?;
-        let tracks = excitation.tracks(&vehicle.contacts());
+        let (state, covariance, tracks, (f_low, f_high)) = Self::model(vehicle, excitation)?;
+        check_periods(options.duration, f_low)?;
         let speed = excitation.speed();
-        let (f_low, f_high) = natural_frequencies(&state)?;
-        let minimum = MIN_PERIODS / f_low;
-        if options.duration < minimum {
-            return Err(ResponseError::DurationTooShort {
-                duration: options.duration,
-                frequency: f_low,
-                periods: MIN_PERIODS,
-                minimum,
-            });
-        }
         let band = band(options.band, speed, f_low, f_high)?;
         let max_delay = tracks.iter().flatten().map(|&(_, d)| d).fold(0.0, f64::max);
         let dt = time_step(band.1 * speed, max_delay);
@@ -271,6 +352,19 @@ impl Plan {
         })
     }
 
+    /// The state space, the certified covariance analysis (it also proves the system stable),
+    /// the tracks and the lowest and highest natural frequencies.
+    fn model<V: VehicleModel>(
+        vehicle: &V,
+        excitation: &RoadExcitation,
+    ) -> Result<Model, ResponseError> {
+        let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
+        let covariance = crate::evaluate(vehicle, excitation)?;
+        let tracks = excitation.tracks(&vehicle.contacts());
+        let frequencies = natural_frequencies(&state)?;
+        Ok((state, covariance, tracks, frequencies))
+    }
+
     /// One drive on the roads seeded `seed`.
     fn run<V: VehicleModel>(
         &self,
@@ -279,15 +373,26 @@ impl Plan {
         options: &SimulationOptions,
         seed: u64,
     ) -> Result<Simulation, ResponseError> {
-        let state = &self.state;
-        let mut roads = WheelRoads::new(
+        let roads = WheelRoads::new(
             excitation,
             &self.tracks,
-            state.inputs(),
+            self.state.inputs(),
             self.band,
             self.dt,
             seed,
         )?;
+        self.run_on(vehicle, excitation, options, roads)
+    }
+
+    /// One drive on `roads`.
+    fn run_on<V: VehicleModel>(
+        &self,
+        vehicle: &V,
+        excitation: &RoadExcitation,
+        options: &SimulationOptions,
+        mut roads: WheelRoads,
+    ) -> Result<Simulation, ResponseError> {
+        let state = &self.state;
         let mut squares = MeanSquares::new(state.outputs.len(), self.steps);
         let histories = self.drive(&mut roads, &mut squares, options)?;
         let names: Vec<&str> = vehicle.contacts().iter().map(|c| c.wheel).collect();
@@ -379,6 +484,20 @@ impl Plan {
         }
         Ok(histories)
     }
+}
+
+/// A record of at least [`MIN_PERIODS`] periods of the slowest mode, at `f_low` \[Hz\].
+fn check_periods(duration: f64, f_low: f64) -> Result<(), ResponseError> {
+    let minimum = MIN_PERIODS / f_low;
+    if duration < minimum {
+        return Err(ResponseError::DurationTooShort {
+            duration,
+            frequency: f_low,
+            periods: MIN_PERIODS,
+            minimum,
+        });
+    }
+    Ok(())
 }
 
 /// A positive finite duration and a non-negative finite start-up.

@@ -278,3 +278,55 @@ fn shaped_roads_simulation_matches_covariance() {
         cutoff,
     );
 }
+
+/// A measured profile, here a streamed class B road written out at 5 cm as a profilometer
+/// would: 30 km driven by the delayed pitch car at 25 m/s agrees with the delayed covariance
+/// within four standard errors plus 1 % (the profile's band ends at its Nyquist frequency,
+/// 250 Hz, 25 times the wheel hop rather than 40). The rear wheel reads the front's heights a
+/// wheelbase later: the in-phase covariance, 24 % higher in J1, is far outside. A one-track
+/// profile for the full car is refused.
+#[test]
+fn a_measured_profile_is_driven_with_the_wheelbase_delay() {
+    let car = pitch_table_5_2();
+    let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed);
+    let dx = 0.05;
+    let heights: Vec<f64> =
+        ridehold_road::RoadStream::new(ex.road(), RoadShape::white(), dx, (0.004, 10.0), 3)
+            .unwrap()
+            .take((30_000.0 / dx) as usize)
+            .collect();
+    let opts = SimulationOptions::default();
+    let s =
+        ridehold_response::simulate_profile(&car, &ex, std::slice::from_ref(&heights), dx, &opts)
+            .unwrap();
+    let (m, e, c) = (&s.simulated, &s.standard_error, &s.covariance);
+    for (name, sim, se, cov) in [("J1", m.j1, e.j1, c.j1), ("J2", m.j2, e.j2, c.j2)] {
+        assert!(
+            (sim - cov).abs() < 4.0 * se + 1e-2 * cov,
+            "{name}: simulated {sim} +- {se}, covariance {cov}"
+        );
+    }
+    let in_phase =
+        ridehold_response::evaluate(&car, &class(Iso8608Class::B, 25.0, Correlation::InPhase))
+            .unwrap();
+    assert!(
+        (m.j1 - in_phase.j1).abs() > 10.0 * e.j1,
+        "{} against in phase {}",
+        m.j1,
+        in_phase.j1
+    );
+    assert!(
+        s.steps as f64 * s.dt > 1150.0,
+        "{} s",
+        s.steps as f64 * s.dt
+    );
+    let full = ridehold_vehicle::FullCar::example();
+    assert!(matches!(
+        ridehold_response::simulate_profile(&full, &ex, std::slice::from_ref(&heights), dx, &opts),
+        Err(ridehold_response::ResponseError::ProfileTracks {
+            needed: 2,
+            given: 1,
+            ..
+        })
+    ));
+}

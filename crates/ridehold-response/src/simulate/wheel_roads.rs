@@ -7,9 +7,27 @@ use ridehold_road::RoadStream;
 use crate::input::Track;
 use crate::{ResponseError, RoadExcitation};
 
+/// Where a track's heights come from: a synthesised stream, or a measured profile.
+enum Source {
+    Stream(Box<RoadStream>),
+    Profile(std::vec::IntoIter<f64>),
+}
+
+impl Source {
+    /// The next height \[m\]; a profile's callers take no more than it holds (its steps are
+    /// counted from its length), and past its end it would read 0.
+    fn next(&mut self) -> f64 {
+        match self {
+            Source::Stream(s) => s.next().unwrap_or(0.0),
+            Source::Profile(p) => p.next().unwrap_or(0.0),
+        }
+    }
+}
+
 /// Heights $r_j(k\Delta t)$ of every wheel input at the current step and the next.
 pub(super) struct WheelRoads {
-    streams: Vec<RoadStream>,
+    streams: Vec<Source>,
+    band: (f64, f64),
     /// Per track, the profile samples $[k, k + D + 1]$ at index $i \bmod (D + 2)$.
     rings: Vec<Vec<f64>>,
     /// Per input: its track and its delay in steps.
@@ -34,39 +52,65 @@ impl WheelRoads {
         dt: f64,
         seed: u64,
     ) -> Result<Self, ResponseError> {
-        let mut delays = vec![(0usize, 0usize); inputs];
-        for (t, track) in tracks.iter().enumerate() {
-            for &(j, delay) in track {
-                delays[j] = (t, (delay / dt).round() as usize);
-            }
-        }
-        let lead = delays.iter().map(|d| d.1).max().unwrap_or(0);
+        let delays = delays(tracks, inputs, dt);
         let mut streams = Vec::with_capacity(tracks.len());
         for t in 0..tracks.len() {
-            streams.push(RoadStream::new(
+            streams.push(Source::Stream(Box::new(RoadStream::new(
                 excitation.road(),
                 excitation.shape(),
                 excitation.speed() * dt,
                 band,
                 seed.wrapping_add(t as u64),
-            )?);
+            )?)));
         }
+        let band = match &streams[0] {
+            Source::Stream(s) => s.band(),
+            Source::Profile(_) => band,
+        };
+        Ok(Self::from_sources(streams, band, delays))
+    }
+
+    /// Measured heights, one profile per track at the spacing $V\Delta t$, for the inputs of
+    /// `tracks`; the band is the profile's, from its length to its Nyquist frequency.
+    pub(super) fn measured(
+        profiles: Vec<Vec<f64>>,
+        tracks: &[Track],
+        inputs: usize,
+        dx: f64,
+        dt: f64,
+    ) -> Self {
+        let delays = delays(tracks, inputs, dt);
+        let length = profiles[0].len() as f64 * dx;
+        let sources = profiles
+            .into_iter()
+            .map(|p| Source::Profile(p.into_iter()))
+            .collect();
+        Self::from_sources(sources, (1.0 / length, 0.5 / dx), delays)
+    }
+
+    fn from_sources(
+        mut streams: Vec<Source>,
+        band: (f64, f64),
+        delays: Vec<(usize, usize)>,
+    ) -> Self {
+        let lead = delays.iter().map(|d| d.1).max().unwrap_or(0);
         let rings = streams
             .iter_mut()
-            .map(|s| s.by_ref().take(lead + 2).collect())
+            .map(|s| (0..lead + 2).map(|_| s.next()).collect())
             .collect();
-        Ok(WheelRoads {
+        WheelRoads {
             streams,
+            band,
             rings,
             inputs: delays,
             lead,
             step: 0,
-        })
+        }
     }
 
-    /// The band the streams synthesise \[cycle/m\].
+    /// The band the roads hold \[cycle/m\].
     pub(super) fn band(&self) -> (f64, f64) {
-        self.streams[0].band()
+        self.band
     }
 
     /// $r_j$ at step `k + ahead` (`ahead` 0 or 1).
@@ -88,8 +132,19 @@ impl WheelRoads {
     pub(super) fn advance(&mut self) {
         for (ring, stream) in self.rings.iter_mut().zip(&mut self.streams) {
             let len = ring.len();
-            ring[self.step % len] = stream.next().expect("a road stream never ends");
+            ring[self.step % len] = stream.next();
         }
         self.step += 1;
     }
+}
+
+/// Per input: its track and its delay in whole steps.
+fn delays(tracks: &[Track], inputs: usize, dt: f64) -> Vec<(usize, usize)> {
+    let mut delays = vec![(0usize, 0usize); inputs];
+    for (t, track) in tracks.iter().enumerate() {
+        for &(j, delay) in track {
+            delays[j] = (t, (delay / dt).round() as usize);
+        }
+    }
+    delays
 }
