@@ -14,6 +14,10 @@ pub const MAX_PROFILE_ROWS: usize = ridehold_road::MAX_SAMPLES;
 /// (a pipe or `/dev/zero` is cut there, not read into memory).
 pub const MAX_PROFILE_BYTES: u64 = 1 << 29;
 
+/// The longest row read: a row of three numbers is under 100 bytes; a file without line
+/// breaks is refused at its first row instead of read whole.
+pub const MAX_LINE_BYTES: u64 = 1024;
+
 /// How far a step of `x` may differ from the first step, relative: the rounding of a
 /// profilometer's printed distances, not a missing sample.
 pub const SPACING_TOLERANCE: f64 = 0.01;
@@ -39,28 +43,38 @@ pub struct MeasuredProfile {
 pub fn read_profile(path: &Path) -> Result<MeasuredProfile, String> {
     let display = path.display();
     let file = std::fs::File::open(path).map_err(|e| format!("{display}: cannot read: {e}"))?;
-    let mut lines = std::io::BufReader::new(std::io::Read::take(file, MAX_PROFILE_BYTES)).lines();
-    let mut bytes = 0u64;
-    let header = match lines.next() {
-        Some(Ok(h)) => h,
-        Some(Err(e)) => return Err(format!("{display}: cannot read: {e}")),
-        None => {
+    let mut reader = std::io::BufReader::new(std::io::Read::take(file, MAX_PROFILE_BYTES));
+    let mut next_line = |row: usize| -> Result<Option<String>, String> {
+        let mut line = String::new();
+        let read = std::io::Read::take(&mut reader, MAX_LINE_BYTES + 1)
+            .read_line(&mut line)
+            .map_err(|e| format!("{display}: row {row}: cannot read: {e}"))?;
+        if read as u64 > MAX_LINE_BYTES {
             return Err(format!(
-                "{display}: empty: expected a header x,z or x,z_left,z_right"
-            ))
+                "{display}: row {row}: longer than {MAX_LINE_BYTES} bytes (not a profile row)"
+            ));
         }
+        Ok((read > 0).then(|| line.trim_end_matches(['\n', '\r']).to_string()))
+    };
+    let Some(header) = next_line(1)? else {
+        return Err(format!(
+            "{display}: empty: expected a header x,z or x,z_left,z_right"
+        ));
     };
     let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
     if names.len() < 2 || names.len() > 3 || names[0] != "x" {
+        let shown: String = header.chars().take(60).collect();
         return Err(format!(
-            "{display}: row 1: the header must be x,z or x,z_left,z_right, got {header:?}"
+            "{display}: row 1: the header must be x,z or x,z_left,z_right, got {shown:?}"
         ));
     }
     let mut x = Vec::new();
     let mut tracks: Vec<Vec<f64>> = vec![Vec::new(); names.len() - 1];
-    for (i, line) in lines.enumerate() {
-        let row = i + 2;
-        let line = line.map_err(|e| format!("{display}: row {row}: cannot read: {e}"))?;
+    let mut bytes = header.len() as u64 + 1;
+    for row in 2.. {
+        let Some(line) = next_line(row)? else {
+            break;
+        };
         bytes += line.len() as u64 + 1;
         if bytes >= MAX_PROFILE_BYTES {
             return Err(format!(
@@ -185,6 +199,7 @@ mod tests {
             ),
             ("x,z\n0,1\n0.1,2\n0.3,3\n", vec!["row 4", "evenly spaced"]),
             ("x,z\n0,1\n", vec!["fewer than two rows"]),
+            (&"0".repeat(5000), vec!["row 1", "longer than 1024 bytes"]),
         ] {
             let e = read_profile(&file("bad.csv", text)).unwrap_err();
             for n in needles {
