@@ -568,6 +568,7 @@ fn _ridehold(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyVehicle>()?;
     m.add_class::<PyEvaluator>()?;
     m.add_function(wrap_pyfunction!(road_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(road::road_fit, m)?)?;
     m.add("Error", m.py().get_type::<Error>())?;
     m.add("NumericalError", m.py().get_type::<NumericalError>())?;
     m.add("MODELS", ridehold_vehicle::MODELS.to_vec())?;

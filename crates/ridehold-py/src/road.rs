@@ -1,4 +1,5 @@
-//! `ridehold.road_profile`: a synthesised road, as `ridehold road`.
+//! `ridehold.road_profile`: a synthesised road, as `ridehold road`; `ridehold.road_fit`: a
+//! measured profile classified, as `ridehold road-fit`.
 
 use pyo3::prelude::*;
 use ridehold_scenario::report::short;
@@ -69,4 +70,33 @@ pub(crate) fn road_profile<'py>(
         .map_err(|e| value_error(e.to_string()))?;
     let count = ((length / dx + 1e-9).floor() as usize + 1).min(profile.heights.len());
     Ok(numpy::PyArray1::from_slice(py, &profile.heights[..count]))
+}
+
+/// A measured profile's ISO 8608 class and fitted waviness with their 95 % intervals, and the
+/// coherence of two tracks: the dict of `ridehold road-fit --json` for the CSV at `path`
+/// (`x,z` or `x,z_left,z_right` in metres, evenly spaced).
+#[pyfunction]
+#[pyo3(signature = (path))]
+pub(crate) fn road_fit(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyObject> {
+    let source = path.display().to_string();
+    let profile = ridehold_scenario::profile_file::read_profile(&path).map_err(value_error)?;
+    let fits = profile
+        .tracks
+        .iter()
+        .map(|(name, heights)| {
+            ridehold_road::fit_profile(heights, profile.dx, None)
+                .map(|f| (name.clone(), f))
+                .map_err(|e| value_error(format!("{source}: {name}: {e}")))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let coherence = match profile.tracks.as_slice() {
+        [(_, left), (_, right)] => Some(
+            ridehold_road::fit_coherence(left, right, profile.dx, None)
+                .map_err(|e| value_error(format!("{source}: {e}")))?,
+        ),
+        _ => None,
+    };
+    let report =
+        ridehold_scenario::road_fit_report::road_fit_json(&source, &fits, coherence.as_deref());
+    crate::convert::to_python(py, &report)
 }

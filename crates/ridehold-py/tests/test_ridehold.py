@@ -329,3 +329,24 @@ def test_shaped_roads_and_the_iso_objective_equal_the_cli(tmp_path):
     assert out.returncode == 0, out.stderr
     heights = np.array([float(l.split(",")[1]) for l in out.stdout.splitlines()[1:]])
     assert np.allclose(a, heights, rtol=1e-8, atol=1e-14)
+
+
+def test_road_fit_equals_the_cli(tmp_path):
+    """A profile written from road_profile (5 km of class C at 5 cm, two tracks): road_fit's
+    dict equals ``ridehold road-fit --json``, finds class C, and a bad file is a ValueError
+    naming the row and the column."""
+    left = ridehold.road_profile(5000.0, 0.05, road="C", seed=3)
+    right = ridehold.road_profile(5000.0, 0.05, road="C", seed=4)
+    path = tmp_path / "measured.csv"
+    with open(path, "w") as f:
+        f.write("x,z_left,z_right\n")
+        for j, (a, b) in enumerate(zip(left, right)):
+            f.write(f"{j * 0.05!r},{float(a)!r},{float(b)!r}\n")
+    fit = ridehold.road_fit(str(path))
+    same(fit, cli("road-fit", str(path), "--json"))
+    assert [t["class"] for t in fit["tracks"]] == ["C", "C"]
+    assert len(fit["coherence"]) >= 20
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,z\n0,1\n0.05,oops\n")
+    with pytest.raises(ValueError, match=r"row 3, column 2 \(z\): not a number"):
+        ridehold.road_fit(str(bad))

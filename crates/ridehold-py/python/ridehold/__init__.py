@@ -18,7 +18,7 @@ Ctrl-C interrupts a long :meth:`Evaluator.evaluate`, :meth:`Vehicle.optimise`,
 a second (:class:`KeyboardInterrupt`): each checks Python's signals between blocks of work.
 """
 
-from ._ridehold import MODELS, Error, Evaluator, NumericalError, Vehicle, road_profile
+from ._ridehold import MODELS, Error, Evaluator, NumericalError, Vehicle, road_fit, road_profile
 
-__all__ = ["MODELS", "Error", "Evaluator", "NumericalError", "Vehicle", "road_profile"]
+__all__ = ["MODELS", "Error", "Evaluator", "NumericalError", "Vehicle", "road_fit", "road_profile"]
 __version__ = "0.1.0"

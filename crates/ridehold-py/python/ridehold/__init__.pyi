@@ -130,6 +130,12 @@ class Evaluator:
         weighted total [m/s^2] for a weighted evaluator; releases the GIL and runs the rows in
         parallel, in blocks between which Ctrl-C (KeyboardInterrupt) is honoured."""
 
+def road_fit(path: str) -> Dict[str, Any]:
+    """A measured profile (CSV ``x,z`` or ``x,z_left,z_right`` in metres, evenly spaced)
+    classified by ISO 8608, as ``ridehold road-fit --json``: per track the class and Gd(n0)
+    with w = 2, the fitted waviness and its Gd(n0), each with a 95 % interval, and the
+    coherence of two tracks per third octave."""
+
 def road_profile(
     length: float,
     dx: float,
