@@ -198,9 +198,14 @@ fn rows_table(rows: &[Row], listed: bool) -> String {
 pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     let listed = args.road.road.as_ref().is_some_and(|r| r.contains(','));
     if args.speeds.is_some() || listed {
-        if args.verify {
+        if args.verify || args.sensitivity {
+            let flag = if args.verify {
+                "--verify"
+            } else {
+                "--sensitivity"
+            };
             anyhow::bail!(
-                "--verify: checks one speed and one class, not --speeds or a list of classes"
+                "{flag}: takes one speed and one class, not --speeds or a list of classes"
             );
         }
         return eval_rows(&args).map_err(anyhow::Error::msg);
@@ -227,16 +232,31 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     } else {
         None
     };
+    let elasticities = if args.sensitivity {
+        Some(
+            ridehold_response::sensitivities(&scenario.vehicle, &ex)
+                .map_err(refusal)
+                .with_context(|| format!("{}: --sensitivity", args.file.display()))?,
+        )
+    } else {
+        None
+    };
     Ok(if args.json {
         let mut v = eval_json(&scenario, &r, &iso);
         if let Some(c) = &checked {
             v["verify"] = ridehold_scenario::report::cross_check_json(c);
+        }
+        if let Some(s) = &elasticities {
+            v["sensitivity"] = ridehold_scenario::report::sensitivity_json(s);
         }
         vehicle_file::to_json(&v).map_err(anyhow::Error::msg)?
     } else {
         let mut text = eval_table(&scenario, &r, &iso);
         if let Some(c) = &checked {
             text += &format!("\n{}", verify_line(c));
+        }
+        if let Some(s) = &elasticities {
+            text += &format!("\n{}", ridehold_scenario::report::sensitivity_table(s));
         }
         text
     })

@@ -396,6 +396,10 @@ struct EvalArgs {
     /// fail when they disagree beyond the routes' stated accuracy (one speed and class).
     #[arg(long, conflicts_with = "speeds")]
     verify: bool,
+    /// Also print the elasticity (p/J) dJ/dp of J1, J2 and the ISO 2631-1 total to every
+    /// design parameter, from the exact adjoint, ranked (one speed and class).
+    #[arg(long, conflicts_with = "speeds")]
+    sensitivity: bool,
 }
 
 /// mimalloc for the binary (the default feature `mimalloc`): argmin allocates at every

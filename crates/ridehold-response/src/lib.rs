@@ -44,6 +44,7 @@ pub mod lyapunov;
 mod modes;
 mod response;
 mod road_height;
+mod sensitivity;
 mod simd;
 mod simulate;
 mod spectra;
@@ -69,6 +70,7 @@ pub use response::{
 /// The shape of a road spectrum beyond the white velocity (`ridehold_road::RoadShape`).
 pub use ridehold_road::RoadShape;
 pub use road_height::RoadHeights;
+pub use sensitivity::{sensitivities, Sensitivity};
 pub use simulate::{
     simulate, simulate_profile, simulate_runs, Iso2631Error, Simulation, SimulationOptions,
     SimulationSummary, BAND_ALLOWANCE, BATCHES, INTERRUPT_STEPS, MAX_STEPS, MIN_PERIODS,

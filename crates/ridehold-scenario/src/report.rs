@@ -377,6 +377,41 @@ pub fn relative_error(sim: f64, cov: f64) -> Option<f64> {
     }
 }
 
+/// `eval --sensitivity --json`: `{NAME: {"j1", "j2", "iso2631"}}`, the elasticities
+/// $(p/J)\,\partial J/\partial p$ of each design parameter.
+pub fn sensitivity_json(s: &[ridehold_response::Sensitivity]) -> Value {
+    let mut out = Map::new();
+    for p in s {
+        out.insert(
+            p.name.to_string(),
+            json!({"j1": p.j1, "j2": p.j2, "iso2631": p.iso2631}),
+        );
+    }
+    Value::Object(out)
+}
+
+/// The ranked table of `eval --sensitivity`: the parameters by the largest of their three
+/// elasticities in magnitude.
+pub fn sensitivity_table(s: &[ridehold_response::Sensitivity]) -> String {
+    let mut ranked: Vec<&ridehold_response::Sensitivity> = s.iter().collect();
+    let largest =
+        |p: &ridehold_response::Sensitivity| p.j1.abs().max(p.j2.abs()).max(p.iso2631.abs());
+    ranked.sort_by(|a, b| largest(b).total_cmp(&largest(a)));
+    let width = s.iter().map(|p| p.name.len()).fold(9, usize::max);
+    let mut out = format!(
+        "sensitivity (p/J) dJ/dp from the exact adjoint: +0.3 raises J by 0.3 % per 1 % of p\n  {:<width$} {:>9} {:>9} {:>10}\n",
+        "parameter", "J1", "J2", "ISO 2631"
+    );
+    for p in ranked {
+        out += &format!(
+            "  {:<width$} {:>+9.4} {:>+9.4} {:>+10.4}\n",
+            p.name, p.j1, p.j2, p.iso2631
+        );
+    }
+    out.pop();
+    out
+}
+
 /// One speed of `sweep --json`: the optimum's object with `"speed"` and `"status"`
 /// (converged, unconverged), or, for a speed without one, `{"speed", "status", "reason"}`
 /// (infeasible, failed).
