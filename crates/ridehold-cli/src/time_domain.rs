@@ -145,22 +145,8 @@ pub fn road_fit_cmd(a: RoadFitArgs) -> Result<String, String> {
             Some((lo, hi))
         }
     };
-    let fits = profile
-        .tracks
-        .iter()
-        .map(|(name, heights)| {
-            ridehold_road::fit_profile(heights, profile.dx, band)
-                .map(|f| (name.clone(), f))
-                .map_err(|e| format!("{source}: {name}: {e}"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let coherence = match profile.tracks.as_slice() {
-        [(_, left), (_, right)] => Some(
-            ridehold_road::fit_coherence(left, right, profile.dx, band)
-                .map_err(|e| format!("{source}: {e}"))?,
-        ),
-        _ => None,
-    };
+    let (fits, coherence) =
+        ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, band)?;
     let coherence = coherence.as_deref();
     if let Some(path) = &a.plot {
         let figure = road_fit_figure(&source, &fits).map_err(|e| e.to_string())?;

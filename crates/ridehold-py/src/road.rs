@@ -80,22 +80,8 @@ pub(crate) fn road_profile<'py>(
 pub(crate) fn road_fit(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyObject> {
     let source = path.display().to_string();
     let profile = ridehold_scenario::profile_file::read_profile(&path).map_err(value_error)?;
-    let fits = profile
-        .tracks
-        .iter()
-        .map(|(name, heights)| {
-            ridehold_road::fit_profile(heights, profile.dx, None)
-                .map(|f| (name.clone(), f))
-                .map_err(|e| value_error(format!("{source}: {name}: {e}")))
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    let coherence = match profile.tracks.as_slice() {
-        [(_, left), (_, right)] => Some(
-            ridehold_road::fit_coherence(left, right, profile.dx, None)
-                .map_err(|e| value_error(format!("{source}: {e}")))?,
-        ),
-        _ => None,
-    };
+    let (fits, coherence) = ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, None)
+        .map_err(value_error)?;
     let report =
         ridehold_scenario::road_fit_report::road_fit_json(&source, &fits, coherence.as_deref());
     crate::convert::to_python(py, &report)

@@ -8,6 +8,35 @@ use serde_json::{json, Value};
 /// One fitted track: its name and its fit.
 pub type TrackFit = (String, ProfileFit);
 
+/// Every track of `profile` fitted over `band` (ISO 8608's when `None`), and the coherence of
+/// two tracks: what `road-fit` and Python's `road_fit` report.
+///
+/// # Errors
+/// The fit's, as one line naming the profile `source` and the track.
+pub fn fit_tracks(
+    source: &str,
+    profile: &crate::profile_file::MeasuredProfile,
+    band: Option<(f64, f64)>,
+) -> Result<(Vec<TrackFit>, Option<Vec<BandCoherence>>), String> {
+    let fits = profile
+        .tracks
+        .iter()
+        .map(|(name, heights)| {
+            ridehold_road::fit_profile(heights, profile.dx, band)
+                .map(|f| (name.clone(), f))
+                .map_err(|e| format!("{source}: {name}: {e}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let coherence = match profile.tracks.as_slice() {
+        [(_, left), (_, right)] => Some(
+            ridehold_road::fit_coherence(left, right, profile.dx, band)
+                .map_err(|e| format!("{source}: {e}"))?,
+        ),
+        _ => None,
+    };
+    Ok((fits, coherence))
+}
+
 /// The class as a letter, or `beyond H`.
 fn class_name(class: Option<Iso8608Class>) -> String {
     class.map_or_else(|| "beyond H".to_string(), |c| c.to_string())
