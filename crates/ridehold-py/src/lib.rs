@@ -22,6 +22,7 @@ mod errors;
 mod evaluator;
 mod road;
 mod signals;
+mod simulation;
 
 use convert::{to_python, to_toml};
 pub(crate) use errors::{
@@ -501,16 +502,25 @@ impl PyVehicle {
         )
     }
 
-    /// A time-domain simulation on a synthesised road against the covariance: the dict of
-    /// `ridehold simulate --json` (`runs` is `--seeds`: independent drives).
-    #[pyo3(signature = (duration=None, seed=None, runs=None))]
+    /// `ridehold simulate --json` as a dict: on a synthesised road against the covariance
+    /// (`runs` is `--seeds`), or over a measured `profile` (its path, as `--profile`).
+    #[pyo3(signature = (duration=None, seed=None, runs=None, profile=None))]
     fn simulate(
         &self,
         py: Python<'_>,
         duration: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
         runs: Option<&Bound<'_, PyAny>>,
+        profile: Option<std::path::PathBuf>,
     ) -> PyResult<PyObject> {
+        if let Some(path) = profile {
+            if duration.is_some_and(|d| !d.is_none()) || runs.is_some_and(|r| !r.is_none()) {
+                return Err(value_error(
+                    "profile: the profile sets the duration, and is one drive: drop duration and runs",
+                ));
+            }
+            return self.simulate_profile(py, &path);
+        }
         let duration = args::optional_real("duration", duration)?.unwrap_or(1200.0);
         let seed = match seed {
             Some(s) if !s.is_none() => args::count("seed", s, 0, u64::MAX)?,

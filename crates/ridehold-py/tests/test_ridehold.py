@@ -350,3 +350,22 @@ def test_road_fit_equals_the_cli(tmp_path):
     bad.write_text("x,z\n0,1\n0.05,oops\n")
     with pytest.raises(ValueError, match=r"row 3, column 2 \(z\): not a number"):
         ridehold.road_fit(str(bad))
+
+
+def test_a_drive_over_a_measured_profile_equals_the_cli(tmp_path):
+    """simulate(profile=...) is ``ridehold simulate --profile --json``; a profile with the
+    wrong number of tracks for the model, or a duration beside it, is a ValueError."""
+    heights = ridehold.road_profile(8000.0, 0.05, road="B", seed=6)
+    path = tmp_path / "measured.csv"
+    with open(path, "w") as f:
+        f.write("x,z\n")
+        for j, h in enumerate(heights):
+            f.write(f"{j * 0.05!r},{float(h)!r}\n")
+    car = ridehold.Vehicle.from_toml(PITCH)
+    drive = car.simulate(profile=str(path))
+    same(drive, cli("simulate", PITCH, "--profile", str(path), "--json"))
+    assert drive["agrees"] is None and drive["profile"] == str(path)
+    with pytest.raises(ValueError, match="^profile: .*2 track"):
+        ridehold.Vehicle.from_toml(FULL).simulate(profile=str(path))
+    with pytest.raises(ValueError, match="^profile: the profile sets the duration"):
+        car.simulate(profile=str(path), duration=60.0)

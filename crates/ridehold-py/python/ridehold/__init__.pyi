@@ -105,13 +105,17 @@ class Vehicle:
         y: Tuple[str, Sequence[float]],
     ) -> Dict[str, Any]:
         """J over a grid of two parameters, as ``ridehold grid --json``."""
-    def simulate(self, duration: float = 1200.0, seed: int = 1, runs: int = 1) -> Dict[str, Any]:
+    def simulate(
+        self, duration: float = 1200.0, seed: int = 1, runs: int = 1, profile: Optional[str] = None
+    ) -> Dict[str, Any]:
         """A time-domain simulation against the covariance, as ``ridehold simulate --json``:
         ``duration`` [s] at least ten periods of the slowest mode, ``seed`` from 0 to
         2**64 - 1, ``runs`` independent drives (``--seeds``; their mean and its standard
         error; with 1, standard errors from batch means). Every value carries
         ``standard_error`` and ``standard_score``; ``agrees`` says whether each covariance
-        value lies within three standard errors plus the band's 0.5 %."""
+        value lies within three standard errors plus the band's 0.5 %. With ``profile`` (the
+        path of a measured profile, CSV ``x,z`` or ``x,z_left,z_right``), the car is driven over
+        it as ``ridehold simulate --profile``; duration and runs are then not given."""
 
 class Evaluator:
     """J1 and J2 over chosen design parameters, for many designs at once."""
