@@ -12,6 +12,7 @@ pub mod modes_report;
 pub mod profile_file;
 pub mod report;
 pub mod road_fit_report;
+pub mod simulation_report;
 pub mod spectrum_report;
 pub mod vehicle_file;
 
