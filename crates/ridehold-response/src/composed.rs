@@ -201,6 +201,7 @@ impl<V: VehicleModel> Composed<V> {
         custom: &[OutputFilter],
     ) -> Result<Self, ResponseError> {
         let shape = excitation.shape();
+        excitation.check_independent("the composed engine")?;
         if !shape.is_rational() {
             return Err(ResponseError::NeedsSpectralRoute {
                 waviness: shape.waviness(),

@@ -8,7 +8,7 @@ use crate::{
 
 /// The one front of the engines: the prepared second-order [`Evaluator`] on a white road, the
 /// [`Composed`] engine when the ISO 2631-1 weighting is asked or the road has a cut-off, the
-/// [`SpectralEngine`] for a waviness other than 2. All give values and exact gradients over a
+/// [`SpectralEngine`] for a waviness other than 2 or coherent tracks. All give values and exact gradients over a
 /// chosen set of design parameters; the optimiser, the sweeps, the grids and the Python
 /// evaluator all go through it.
 ///
@@ -51,7 +51,7 @@ impl<V: VehicleModel> Engine<V> {
         names: &[&str],
         weighted: bool,
     ) -> Result<Self, ResponseError> {
-        if !excitation.shape().is_rational() {
+        if !excitation.shape().is_rational() || !excitation.coherence().is_independent() {
             Ok(Engine::Spectral(SpectralEngine::new(
                 vehicle, excitation, names, weighted,
             )?))
@@ -80,7 +80,8 @@ impl<V: VehicleModel> Engine<V> {
         weighted: bool,
     ) -> Result<(), ResponseError> {
         if let Engine::SecondOrder(e) = self {
-            if !weighted && excitation.shape().is_white() {
+            if !weighted && excitation.shape().is_white() && excitation.coherence().is_independent()
+            {
                 return e.set_excitation(excitation);
             }
         }

@@ -72,6 +72,24 @@ pub enum ResponseError {
         /// The waviness $w$.
         waviness: f64,
     },
+    /// A route that takes independent tracks was given a coherent road
+    /// ([`crate::RoadExcitation::coherence`]).
+    #[error("{route} takes independent left and right tracks: a {coherence} coherence goes through the spectral route")]
+    CoherentRoad {
+        /// The route, e.g. `"the covariance route"`.
+        route: &'static str,
+        /// The coherence model's name.
+        coherence: &'static str,
+    },
+    /// A coherence between tracks on a model whose wheels all run in one track.
+    #[error("a coherence between wheel tracks needs a model with two tracks (the roll half car or the full car); this one has {tracks}")]
+    CoherenceOnOneTrack {
+        /// The model's tracks.
+        tracks: usize,
+    },
+    /// A coherence between tracks with every wheel on its own uncorrelated road.
+    #[error("a coherence between wheel tracks needs the wheels of a track to share its road (correlation delayed or in-phase, not uncorrelated)")]
+    CoherenceUncorrelated,
     /// The prepared second-order evaluator was given a road beyond the white velocity.
     #[error("the prepared second-order evaluator takes a white road velocity: a road with a waviness other than 2 or a cut-off goes through the composed engine or the spectral route")]
     WhiteRoadOnly,
@@ -334,6 +352,7 @@ impl ResponseError {
             | E::NonStationaryOutput { .. }
             | E::NonStationaryOnWaviness { .. } => ErrorKind::NoSuchQuantity,
             E::NeedsSpectralRoute { .. }
+            | E::CoherentRoad { .. }
             | E::WhiteRoadOnly
             | E::NotWeighted
             | E::Shape { .. }
@@ -354,6 +373,8 @@ impl ResponseError {
             | E::SimulationTooLong { .. }
             | E::BadRuns { .. }
             | E::ProfileTracks { .. }
+            | E::CoherenceOnOneTrack { .. }
+            | E::CoherenceUncorrelated
             | E::NotADesignParameter { .. }
             | E::RepeatedParameter { .. }
             | E::MassNotPositiveDefinite

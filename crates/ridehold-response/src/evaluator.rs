@@ -187,6 +187,7 @@ impl<V: VehicleModel> Evaluator<V> {
         if !excitation.shape().is_white() {
             return Err(ResponseError::WhiteRoadOnly);
         }
+        excitation.check_independent("the second-order evaluator")?;
         let names = crate::design::design_names(vehicle, parameters)?;
         let base_values = names
             .iter()

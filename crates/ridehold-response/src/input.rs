@@ -1,7 +1,7 @@
 //! Road excitation: the white-noise intensity and the correlation of the wheel inputs.
 
 use nalgebra::DMatrix;
-use ridehold_road::Road;
+use ridehold_road::{Coherence, Road};
 use ridehold_vehicle::Contact;
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +27,7 @@ pub struct RoadExcitation {
     speed: f64,
     correlation: Correlation,
     shape: RoadShape,
+    coherence: Coherence,
 }
 
 /// One statistically independent road track: the inputs on it and their delays \[s\].
@@ -44,6 +45,7 @@ impl RoadExcitation {
             speed,
             correlation,
             shape: RoadShape::white(),
+            coherence: Coherence::Independent,
         })
     }
 
@@ -75,6 +77,43 @@ impl RoadExcitation {
     /// the white velocity); the class's $G_d(n_0)$ is kept.
     pub fn with_shape(&self, shape: RoadShape) -> Self {
         RoadExcitation { shape, ..*self }
+    }
+
+    /// The same road with the tracks' coherence `coherence` ([`Coherence::Independent`], the
+    /// thesis's assumption, unless set); [`crate::CoherentTracks`] groups the wheels for it.
+    pub fn with_coherence(&self, coherence: Coherence) -> Self {
+        RoadExcitation { coherence, ..*self }
+    }
+
+    /// The coherence of the tracks.
+    pub fn coherence(&self) -> Coherence {
+        self.coherence
+    }
+
+    /// [`Self::tracks`] for a route that takes independent tracks only, named `route`.
+    ///
+    /// # Errors
+    /// [`ResponseError::CoherentRoad`] on a coherent road.
+    pub fn independent_tracks(
+        &self,
+        contacts: &[Contact],
+        route: &'static str,
+    ) -> Result<Vec<Track>, ResponseError> {
+        self.check_independent(route)?;
+        Ok(self.tracks(contacts))
+    }
+
+    /// # Errors
+    /// [`ResponseError::CoherentRoad`] on a coherent road.
+    pub(crate) fn check_independent(&self, route: &'static str) -> Result<(), ResponseError> {
+        if self.coherence.is_independent() {
+            Ok(())
+        } else {
+            Err(ResponseError::CoherentRoad {
+                route,
+                coherence: self.coherence.name(),
+            })
+        }
     }
 
     /// The spectrum's shape ([`RoadShape::white`] unless set).

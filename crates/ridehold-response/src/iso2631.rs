@@ -335,6 +335,12 @@ pub fn iso2631<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
 ) -> Result<Iso2631, ResponseError> {
+    if !excitation.coherence().is_independent() {
+        return crate::SpectralEngine::new(vehicle, excitation, &[], true)?
+            .response(&[])?
+            .iso2631
+            .ok_or(ResponseError::NotWeighted);
+    }
     if !excitation.shape().is_white() {
         return iso2631_shaped(vehicle, excitation);
     }

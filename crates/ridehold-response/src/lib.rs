@@ -28,6 +28,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod coherent_tracks;
 mod composed;
 mod cross_check;
 mod design;
@@ -53,6 +54,7 @@ mod spectral_engine;
 mod stability;
 mod state_space;
 
+pub use coherent_tracks::CoherentTracks;
 pub use composed::{Composed, OutputFilter};
 pub use cross_check::{cross_check, Check, CrossCheck};
 pub use engine::Engine;
@@ -79,8 +81,8 @@ pub use spectra::{
     frequency_response, log_frequencies, output_psd, output_spectra, OutputSpectrum,
 };
 pub use spectral::{
-    spectral_response, spectral_variances, spectral_variances_on, SpectralVariances,
-    SPECTRAL_TOLERANCE,
+    spectral_response, spectral_variances, spectral_variances_coherent, spectral_variances_on,
+    SpectralVariances, SPECTRAL_TOLERANCE,
 };
 pub use spectral_engine::SpectralEngine;
 pub use state_space::{StateOutput, StateSpace};

@@ -429,7 +429,7 @@ pub fn covariance<V: VehicleModel>(
     solver: Solver,
 ) -> Result<Covariance, ResponseError> {
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
-    let tracks = excitation.tracks(&vehicle.contacts());
+    let tracks = excitation.independent_tracks(&vehicle.contacts(), "the covariance route")?;
     let heights = RoadHeights::new(&state, &tracks, excitation.intensity())?;
     let noise = noise_term(&state.a, &state.b, excitation.intensity(), &tracks)?;
     let p = stationary_covariance(&state, &noise, solver)?;
@@ -481,6 +481,10 @@ pub fn evaluate_with<V: VehicleModel>(
     solver: Solver,
 ) -> Result<RideResponse, ResponseError> {
     let shape = excitation.shape();
+    if !excitation.coherence().is_independent() {
+        // coherent tracks: only the spectral route has the cross-spectra
+        return crate::spectral_response(vehicle, excitation, crate::SPECTRAL_TOLERANCE);
+    }
     if !shape.is_white() {
         // beyond the white velocity: a cut-off on waviness 2 is exact in the composed state,
         // any other waviness goes through the spectral route

@@ -360,7 +360,7 @@ impl Plan {
     ) -> Result<Model, ResponseError> {
         let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
         let covariance = crate::evaluate(vehicle, excitation)?;
-        let tracks = excitation.tracks(&vehicle.contacts());
+        let tracks = excitation.independent_tracks(&vehicle.contacts(), "the simulation")?;
         let frequencies = natural_frequencies(&state)?;
         Ok((state, covariance, tracks, frequencies))
     }

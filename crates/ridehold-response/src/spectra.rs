@@ -147,7 +147,7 @@ pub fn output_spectra<V: ridehold_vehicle::VehicleModel>(
     }
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
     let contacts = vehicle.contacts();
-    let tracks = excitation.tracks(&contacts);
+    let tracks = excitation.independent_tracks(&contacts, "the output spectra")?;
     let (shape, speed, q) = (
         excitation.shape(),
         excitation.speed(),

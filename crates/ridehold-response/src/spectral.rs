@@ -33,7 +33,9 @@ use ridehold_vehicle::VehicleModel;
 
 use crate::spectra::height_window;
 use crate::RoadShape;
-use crate::{ResponseError, RideResponse, RoadExcitation, RoadHeights, StateSpace, Track};
+use crate::{
+    CoherentTracks, ResponseError, RideResponse, RoadExcitation, RoadHeights, StateSpace, Track,
+};
 
 /// Gauss-Kronrod (7, 15) nodes on $[0, 1]$ (the rule is symmetric), as tabulated in
 /// QUADPACK's `qk15`; the 7-point Gauss nodes are the odd entries.
@@ -106,6 +108,8 @@ struct Integrand<'a> {
     /// A road beyond the white velocity, and the speed; `None` for white (the leading part is
     /// then subtracted in closed form).
     shape: Option<(RoadShape, f64)>,
+    /// The lines of a coherent road (`tracks` are then theirs).
+    coherent: Option<&'a CoherentTracks>,
 }
 
 impl Integrand<'_> {
@@ -118,6 +122,9 @@ impl Integrand<'_> {
         }
         let lu = m.lu();
         out.fill(0.0);
+        if let Some(c) = self.coherent {
+            return self.eval_coherent(omega, &lu, c, out);
+        }
         let denominator = omega * omega + self.omega_c * self.omega_c;
         for track in self.tracks {
             let mut u = nalgebra::DVector::<Complex<f64>>::zeros(w);
@@ -155,6 +162,70 @@ impl Integrand<'_> {
                     }
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The integrand on a coherent road (module docs): with $h_t = \tilde a_t + n_t/({\rm i}\omega)$
+    /// the transfer of line $t$ ($n_t = \sum_{j\in t}g_j$ its net road height, $\tilde a_t$ the
+    /// rest, bounded at $\omega \to 0$), $\Gamma$ the coherence, $D = 1 - \Gamma$ and
+    /// $\sum_t n_t = 0$ (stationarity),
+    ///
+    /// $$ \sum_{tu}\Gamma_{tu}\,{\rm Re}\,h_t\bar h_u = \sum_{tu}\Gamma_{tu}\,{\rm Re}\,
+    ///    \tilde a_t\bar{\tilde a}_u + \frac2\omega\sum_t m_t\,{\rm Im}\,\tilde a_t
+    ///    - \frac1{\omega^2}\sum_t n_tm_t, \qquad m_t = \sum_u D_{tu}n_u, $$
+    ///
+    /// free of the cancellation of the $n_t^2/\omega^2$ terms, times the shape's $\rho$.
+    fn eval_coherent(
+        &self,
+        omega: f64,
+        lu: &nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>,
+        c: &CoherentTracks,
+        out: &mut [f64],
+    ) -> Result<(), ResponseError> {
+        let state = self.state;
+        let (w, lines, outputs) = (state.a.nrows(), self.tracks.len(), state.outputs.len());
+        let mut gamma = vec![0.0; lines * lines];
+        let mut complement = vec![0.0; lines * lines];
+        c.matrices(omega, &mut gamma, &mut complement);
+        let mut a = vec![Complex::new(0.0, 0.0); lines * outputs];
+        let mut net = vec![0.0; lines * outputs];
+        for (t, track) in self.tracks.iter().enumerate() {
+            let mut u = nalgebra::DVector::<Complex<f64>>::zeros(w);
+            for &(j, tau) in track {
+                let phase = Complex::from_polar(1.0, -omega * tau);
+                for k in 0..w {
+                    u[k] += phase * state.b[(k, j)];
+                }
+            }
+            let x = lu.solve(&u).ok_or(ResponseError::SingularAtFrequency {
+                frequency: omega / (2.0 * std::f64::consts::PI),
+            })?;
+            for (i, o) in state.outputs.iter().enumerate() {
+                let mut h: Complex<f64> = o.row.iter().zip(x.iter()).map(|(c, x)| x * *c).sum();
+                for &(j, tau) in track {
+                    h += o.road[j] * height_window(omega, tau);
+                    net[t * outputs + i] += o.road[j];
+                }
+                a[t * outputs + i] = h;
+            }
+        }
+        let rho = self
+            .shape
+            .map_or(1.0, |(shape, speed)| shape.velocity_ratio(omega, speed));
+        for (i, value) in out.iter_mut().enumerate() {
+            let mut v = 0.0;
+            for t in 0..lines {
+                let (at, nt) = (a[t * outputs + i], net[t * outputs + i]);
+                let mut m = 0.0;
+                for u in 0..lines {
+                    let au = a[u * outputs + i];
+                    v += gamma[t * lines + u] * (at * au.conj()).re;
+                    m += complement[t * lines + u] * net[u * outputs + i];
+                }
+                v += 2.0 / omega * m * at.im - m * nt / (omega * omega);
+            }
+            *value = rho * v;
         }
         Ok(())
     }
@@ -312,7 +383,7 @@ pub fn spectral_variances(
 ) -> Result<SpectralVariances, ResponseError> {
     // stationarity of the road parts on these tracks
     RoadHeights::new(state, tracks, 1.0)?;
-    variances(state, tracks, tolerance, None)
+    variances(state, tracks, tolerance, None, None)
 }
 
 /// [`spectral_variances`] on a road of any [`RoadShape`] at `speed` \[m/s\]: the integrand is
@@ -354,7 +425,46 @@ pub fn spectral_variances_on(
             value: speed,
         }));
     }
-    variances(state, tracks, tolerance, Some((shape, speed)))
+    variances(state, tracks, tolerance, Some((shape, speed)), None)
+}
+
+/// [`spectral_variances_on`] on a coherent road: the cross-spectra between the lines of
+/// `coherent` enter the integrand with their coherence, on the road's shape and speed; an
+/// output whose road heights cancel over the whole vehicle is stationary (on the isotropic
+/// surface the warp of unequal half tracks is, module docs of [`crate::CoherentTracks`]).
+///
+/// # Errors
+/// As [`spectral_variances_on`]; [`ResponseError::NonStationaryOutput`] for an output whose
+/// road heights do not cancel over the vehicle.
+pub fn spectral_variances_coherent(
+    state: &StateSpace,
+    coherent: &CoherentTracks,
+    tolerance: f64,
+) -> Result<SpectralVariances, ResponseError> {
+    let merged = [coherent.merged()];
+    let (shape, speed) = (coherent.shape, coherent.speed);
+    if shape.cutoff() == 0.0 {
+        RoadHeights::new(state, &merged, 1.0)?;
+        if shape.waviness() >= 3.0 {
+            if let Some(o) = state
+                .outputs
+                .iter()
+                .find(|o| o.road.iter().any(|&g| g != 0.0))
+            {
+                return Err(ResponseError::NonStationaryOnWaviness {
+                    name: o.name.to_string(),
+                    waviness: shape.waviness(),
+                });
+            }
+        }
+    }
+    variances(
+        state,
+        &coherent.tracks,
+        tolerance,
+        Some((shape, speed)),
+        Some(coherent),
+    )
 }
 
 fn variances(
@@ -362,6 +472,7 @@ fn variances(
     tracks: &[Track],
     tolerance: f64,
     shape: Option<(RoadShape, f64)>,
+    coherent: Option<&CoherentTracks>,
 ) -> Result<SpectralVariances, ResponseError> {
     let (w, outputs) = (state.a.nrows(), state.outputs.len());
     let mut leading = DMatrix::zeros(outputs, state.inputs());
@@ -381,6 +492,7 @@ fn variances(
         leading,
         omega_c,
         shape,
+        coherent,
     };
     let mut evaluations = 0;
     let mut panels = Vec::new();
@@ -523,7 +635,9 @@ pub fn spectral_response<V: VehicleModel>(
     let contacts = vehicle.contacts();
     let tracks = excitation.tracks(&contacts);
     let shape = excitation.shape();
-    let s = if shape.is_white() {
+    let s = if let Some(c) = CoherentTracks::new(excitation, &contacts)? {
+        spectral_variances_coherent(&state, &c, tolerance)?
+    } else if shape.is_white() {
         spectral_variances(&state, &tracks, tolerance)?
     } else {
         spectral_variances_on(&state, &tracks, shape, excitation.speed(), tolerance)?

@@ -30,8 +30,9 @@ use crate::design::{slopes, with_values, RateSlope, Slope};
 use crate::lyapunov::RealSchur;
 use crate::stability::{modal_certificate, Modal};
 use crate::{
-    spectral_variances_on, Index, Iso2631, Measure, ResponseError, RideResponse, RoadExcitation,
-    RoadShape, StateOutput, StateSpace, Track, Weighting, SPECTRAL_TOLERANCE,
+    spectral_variances_coherent, spectral_variances_on, CoherentTracks, Index, Iso2631, Measure,
+    ResponseError, RideResponse, RoadExcitation, RoadShape, SpectralVariances, StateOutput,
+    StateSpace, Track, Weighting, SPECTRAL_TOLERANCE,
 };
 
 /// One weighting filter on one head acceleration: (output, axis, $A_f$, $b_f$, $c_f$, offset).
@@ -61,6 +62,8 @@ pub struct SpectralEngine<V: VehicleModel> {
     slopes: Vec<Slope>,
     mass_inverse: DMatrix<f64>,
     tracks: Vec<Track>,
+    /// The lines of a coherent road, `None` on independent tracks.
+    coherent: Option<CoherentTracks>,
     wheels: Vec<&'static str>,
     intensity: f64,
     shape: RoadShape,
@@ -92,6 +95,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
             names,
             mass_inverse,
             tracks: excitation.tracks(&contacts),
+            coherent: CoherentTracks::new(excitation, &contacts)?,
             wheels: contacts.iter().map(|c| c.wheel).collect(),
             intensity: excitation.intensity(),
             shape: excitation.shape(),
@@ -104,6 +108,17 @@ impl<V: VehicleModel> SpectralEngine<V> {
     /// The free parameters, in the order [`Self::response`] takes their values.
     pub fn parameters(&self) -> &[&'static str] {
         &self.names
+    }
+
+    /// Every output variance of `z` at unit intensity by the spectral route, on the road's
+    /// tracks or its coherent lines.
+    fn unit_variances(&self, z: &StateSpace) -> Result<SpectralVariances, ResponseError> {
+        match &self.coherent {
+            Some(c) => spectral_variances_coherent(z, c, SPECTRAL_TOLERANCE),
+            None => {
+                spectral_variances_on(z, &self.tracks, self.shape, self.speed, SPECTRAL_TOLERANCE)
+            }
+        }
     }
 
     /// The filters of `state`'s comfort outputs, with their offsets after the plant.
@@ -187,8 +202,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
             Modal::Undecided => RealSchur::new(&state.a)?.check_stable()?,
         }
         let z = self.compose(&state);
-        let unit =
-            spectral_variances_on(&z, &self.tracks, self.shape, self.speed, SPECTRAL_TOLERANCE)?;
+        let unit = self.unit_variances(&z)?;
         let variances: Vec<f64> = unit.variances.iter().map(|v| v * self.intensity).collect();
         let plant = state.outputs.len();
         let response =
@@ -333,13 +347,7 @@ impl<V: VehicleModel> SpectralEngine<V> {
                 outputs: tangent_outputs,
                 ..s.state.clone()
             };
-            let v = spectral_variances_on(
-                &tangent,
-                &self.tracks,
-                self.shape,
-                self.speed,
-                SPECTRAL_TOLERANCE,
-            )?;
+            let v = self.unit_variances(&tangent)?;
             let mut d = 0.0;
             for (i, &o) in active.iter().enumerate() {
                 let (plus, minus) = (v.variances[2 * i], v.variances[2 * i + 1]);

@@ -28,6 +28,7 @@
 //! ```
 
 mod class;
+mod coherence;
 mod error;
 mod fit;
 mod spectrum;
@@ -37,6 +38,7 @@ pub mod thesis;
 mod welch;
 
 pub use class::Iso8608Class;
+pub use coherence::Coherence;
 pub use error::RoadError;
 pub use fit::{
     fit_coherence, fit_profile, fit_segment, BandCoherence, BandPower, Estimate, ProfileFit,

@@ -427,6 +427,7 @@ impl VehicleModel for FullCar {
                 wheel,
                 track: usize::from(y < 0.0),
                 position: x,
+                lateral: y,
             })
             .collect()
     }

@@ -270,11 +270,13 @@ impl VehicleModel for PitchHalfCar {
                 wheel: "front",
                 track: 0,
                 position: self.p.cg_to_front_axle,
+                lateral: 0.0,
             },
             Contact {
                 wheel: "rear",
                 track: 0,
                 position: -self.p.cg_to_rear_axle,
+                lateral: 0.0,
             },
         ]
     }

@@ -138,6 +138,7 @@ impl VehicleModel for QuarterCar {
             wheel: "wheel",
             track: 0,
             position: 0.0,
+            lateral: 0.0,
         }]
     }
 

@@ -197,11 +197,13 @@ impl VehicleModel for RollHalfCar {
                 wheel: "right",
                 track: 0,
                 position: 0.0,
+                lateral: -self.p.half_track,
             },
             Contact {
                 wheel: "left",
                 track: 1,
                 position: 0.0,
+                lateral: self.p.half_track,
             },
         ]
     }

@@ -90,6 +90,9 @@ pub struct Contact {
     /// Longitudinal position ahead of the centre of gravity \[m\]; a wheel at $x$ reaches a road
     /// feature $(x_\text{front} - x)/V$ after the front-most wheel of its track.
     pub position: f64,
+    /// Lateral position left of the centre line \[m\]: the wheel path on a coherent road
+    /// (`ridehold_road::Coherence`).
+    pub lateral: f64,
 }
 
 /// Accumulates $K = \sum_e k_e d_e d_e^T$ from elements acting on a deflection $d_e^T q$.

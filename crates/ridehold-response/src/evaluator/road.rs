@@ -47,6 +47,7 @@ impl<V: VehicleModel> Evaluator<V> {
         if !excitation.shape().is_white() {
             return Err(ResponseError::WhiteRoadOnly);
         }
+        excitation.check_independent("the second-order evaluator")?;
         self.evaluated = false;
         let m = self.inputs;
         // the new road into the spare buffers, kept only when valid (no allocation once sized)
