@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ridehold_optim::{Bounds, Options};
-use ridehold_response::{Correlation, Engine, ResponseError, RoadExcitation};
+use ridehold_response::{Engine, ResponseError, RoadExcitation};
 use ridehold_scenario::report;
 use ridehold_scenario::vehicle_file::{self, Overrides, Scenario};
 use ridehold_vehicle::{Vehicle, VehicleModel};
@@ -175,9 +175,9 @@ impl PyVehicle {
     }
 
     /// A copy on another road: an ISO 8608 class (`"A"` ... `"H"`), or `gd_n0` [m^3], a
-    /// speed [m/s], the correlation, and the spectrum's `waviness` and `cutoff` [cycle/m] (the
-    /// `[road]` keys); `None` keeps the current value.
-    #[pyo3(signature = (speed=None, road=None, gd_n0=None, correlation=None, waviness=None, cutoff=None))]
+    /// speed [m/s], the correlation, the spectrum's `waviness` and `cutoff` [cycle/m], the tracks'
+    /// `coherence` and `coherence_corner` [cycle/m] (the `[road]` keys); `None` keeps a value.
+    #[pyo3(signature = (speed=None, road=None, gd_n0=None, correlation=None, waviness=None, cutoff=None, coherence=None, coherence_corner=None))]
     #[allow(clippy::too_many_arguments)]
     fn with_road(
         &self,
@@ -187,7 +187,10 @@ impl PyVehicle {
         correlation: Option<String>,
         waviness: Option<&Bound<'_, PyAny>>,
         cutoff: Option<&Bound<'_, PyAny>>,
+        coherence: Option<String>,
+        coherence_corner: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let corner = args::optional_real("coherence_corner", coherence_corner)?;
         let speed = args::optional_real("speed", speed)?;
         let gd_n0 = args::optional_real("gd_n0", gd_n0)?;
         let waviness = args::optional_real("waviness", waviness)?;
@@ -230,16 +233,13 @@ impl PyVehicle {
             s.speed = v;
         }
         if let Some(c) = correlation {
-            s.correlation = match c.as_str() {
-                "delayed" => Correlation::Delayed,
-                "in-phase" => Correlation::InPhase,
-                other => {
-                    return Err(value_error(format!(
-                    "correlation: unknown correlation {:?}: expected \"delayed\" or \"in-phase\"",
-                    args::cut(other)
-                )))
-                }
-            };
+            s.correlation =
+                vehicle_file::parse_correlation("", &args::cut(&c)).map_err(value_error)?;
+        }
+        if coherence.is_some() || corner.is_some() {
+            let model = (coherence.as_deref()).map_or_else(|| s.coherence.name().into(), args::cut);
+            s.coherence = vehicle_file::parse_coherence("", Some(&model), corner, &s.vehicle)
+                .map_err(value_error)?;
         }
         Ok(out)
     }

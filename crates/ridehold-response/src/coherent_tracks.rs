@@ -36,7 +36,7 @@ impl CoherentTracks {
     /// The lines of `excitation` for `contacts`, `None` on an independent road.
     ///
     /// # Errors
-    /// [`ResponseError::CoherenceUncorrelated`] with uncorrelated wheels;
+    /// [`ResponseError::CoherenceUncorrelated`] with uncorrelated wheels that share a track;
     /// [`ResponseError::CoherenceOnOneTrack`] when the wheels run on one line.
     pub fn new(
         excitation: &RoadExcitation,
@@ -46,7 +46,11 @@ impl CoherentTracks {
         if coherence.is_independent() {
             return Ok(None);
         }
-        if excitation.correlation() == Correlation::Uncorrelated {
+        let shared = contacts
+            .iter()
+            .enumerate()
+            .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track));
+        if shared && excitation.correlation() == Correlation::Uncorrelated {
             return Err(ResponseError::CoherenceUncorrelated);
         }
         let front = contacts

@@ -74,7 +74,7 @@ pub enum ResponseError {
     },
     /// A route that takes independent tracks was given a coherent road
     /// ([`crate::RoadExcitation::coherence`]).
-    #[error("{route} takes independent left and right tracks: a {coherence} coherence goes through the spectral route")]
+    #[error("{route} supports independent left and right tracks only, not coherence = \"{coherence}\" (only the spectral route has their cross-spectra)")]
     CoherentRoad {
         /// The route, e.g. `"the covariance route"`.
         route: &'static str,

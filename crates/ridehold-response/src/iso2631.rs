@@ -437,7 +437,10 @@ pub fn evaluate_weighted<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
 ) -> Result<RideResponse, ResponseError> {
-    if excitation.shape().is_rational() {
+    if !excitation.coherence().is_independent() {
+        // coherent tracks: the spectral engine, weighted
+        crate::SpectralEngine::new(vehicle, excitation, &[], true)?.response(&[])
+    } else if excitation.shape().is_rational() {
         crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])
     } else {
         let mut r = crate::evaluate(vehicle, excitation)?;

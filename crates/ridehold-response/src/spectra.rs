@@ -124,8 +124,9 @@ pub struct OutputSpectrum {
 
 /// Every output's spectrum of `vehicle` on `excitation` at `frequencies` \[Hz\] (positive,
 /// rising): $G_y(f) = 2q\,\rho(\omega)\sum_t|H_t(i\omega)|^2$ with [`frequency_response`] and the
-/// road's shape factor $\rho$ ([`crate::RoadShape`]; 1 on a white road velocity). Its integral
-/// over all $f$ is the variance of the covariance route.
+/// road's shape factor $\rho$ ([`crate::RoadShape`]; 1 on a white road velocity); on coherent
+/// tracks $\sum_{tu}\Gamma_{tu}{\rm Re}\,H_t\bar H_u$ over their lines ([`crate::CoherentTracks`]).
+/// Its integral over all $f$ is the variance of the covariance (or spectral) route.
 ///
 /// # Errors
 /// [`StateSpace::new`]'s; [`ResponseError::SingularAtFrequency`] at an undamped eigenfrequency;
@@ -147,7 +148,13 @@ pub fn output_spectra<V: ridehold_vehicle::VehicleModel>(
     }
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
     let contacts = vehicle.contacts();
-    let tracks = excitation.independent_tracks(&contacts, "the output spectra")?;
+    let coherent = crate::CoherentTracks::new(excitation, &contacts)?;
+    let tracks = match &coherent {
+        Some(c) => c.tracks.clone(),
+        None => excitation.tracks(&contacts),
+    };
+    let lines = tracks.len();
+    let (mut gamma, mut complement) = (vec![0.0; lines * lines], vec![0.0; lines * lines]);
     let (shape, speed, q) = (
         excitation.shape(),
         excitation.speed(),
@@ -163,15 +170,29 @@ pub fn output_spectra<V: ridehold_vehicle::VehicleModel>(
         for &f in frequencies {
             let omega = 2.0 * std::f64::consts::PI * f;
             let mut h = frequency_response(&state, &tracks, index, f)?;
-            if shape.cutoff() > 0.0 {
+            if shape.cutoff() > 0.0 || coherent.is_some() {
                 // road heights that do not cancel within a track (the warp of unequal half
-                // tracks, stationary with a cut-off): their own r = v / (i omega)
+                // tracks, stationary with a cut-off or on a coherent road): their own
+                // r = v / (i omega)
                 for (value, track) in h.iter_mut().zip(&tracks) {
                     let net: f64 = track.iter().map(|&(j, _)| out.road[j]).sum();
                     *value += Complex::new(0.0, -net / omega);
                 }
             }
-            let power: f64 = h.iter().map(|v| v.norm_sqr()).sum();
+            let power: f64 = match &coherent {
+                // sum_tu Gamma_tu Re h_t conj(h_u) over the coherent lines
+                Some(c) => {
+                    c.matrices(omega, &mut gamma, &mut complement);
+                    let mut p = 0.0;
+                    for (t, ht) in h.iter().enumerate() {
+                        for (u, hu) in h.iter().enumerate() {
+                            p += gamma[t * lines + u] * (ht * hu.conj()).re;
+                        }
+                    }
+                    p.max(0.0)
+                }
+                None => h.iter().map(|v| v.norm_sqr()).sum(),
+            };
             let rho = if shape.is_white() {
                 1.0
             } else {

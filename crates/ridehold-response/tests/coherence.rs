@@ -301,3 +301,27 @@ fn coherence_on_one_track_and_uncorrelated_wheels_is_refused() {
     ));
     assert!(ridehold_response::evaluate(&roll, &coherent).is_ok());
 }
+
+#[test]
+fn coherent_output_spectrum_integrates_to_the_variance() {
+    let car = FullCar::example();
+    let ex = road(Coherence::Isotropic, RoadShape::white());
+    // 1e-3 to 1e3 Hz, 600 points per decade: trapezoids in ln f to 1e-5, the tails beyond
+    // (below 1e-3 Hz the PSD of an acceleration vanishes as f^2, above 1e3 Hz it is 1e-7)
+    let frequencies: Vec<f64> = (0..=3600)
+        .map(|k| 10f64.powf(-3.0 + k as f64 / 600.0))
+        .collect();
+    let spectra = ridehold_response::output_spectra(&car, &ex, &frequencies).unwrap();
+    let r = spectral_response(&car, &ex, 1e-10).unwrap();
+    let lateral = spectra
+        .iter()
+        .find(|s| s.name == "lateral_acceleration")
+        .unwrap();
+    let band = lateral.cumulative_rms.last().unwrap();
+    let rel = (band / r.lateral_acceleration_rms - 1.0).abs();
+    assert!(
+        rel < 1e-4,
+        "{band} against {} ({rel:.1e})",
+        r.lateral_acceleration_rms
+    );
+}

@@ -107,10 +107,15 @@ pub fn eval_json(
             "intensity": r.intensity,
             "waviness": s.shape.waviness(),
             "cutoff": s.shape.cutoff(),
+            "coherence": s.coherence.name(),
+            "coherence_corner": match s.coherence {
+                ridehold_road::Coherence::Rational { corner } => Some(corner),
+                _ => None,
+            },
         },
         "units": {
             "j1": "m/s^2", "j2": "N", "iso2631": "m/s^2", "tyre_load_rms": "N", "suspension_deflection_rms": "m", "static_load": "N",
-            "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s", "cutoff": "cycle/m",
+            "gd_n0": "m^3", "speed": "m/s", "delay": "s", "intensity": "m^2/s", "cutoff": "cycle/m", "coherence_corner": "cycle/m",
         },
     });
     if let Err(e) = iso {

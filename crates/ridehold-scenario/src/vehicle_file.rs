@@ -4,7 +4,7 @@ use std::io::Read;
 use std::path::Path;
 
 use ridehold_response::{Correlation, RoadExcitation, RoadShape};
-use ridehold_road::{Iso8608Class, Road, RoadError};
+use ridehold_road::{Coherence, Iso8608Class, Road, RoadError};
 use ridehold_vehicle::{Vehicle, VehicleError, VehicleModel};
 use toml::{Table, Value};
 
@@ -23,6 +23,9 @@ pub struct Scenario {
     pub correlation: Correlation,
     /// The spectrum's shape: `[road] waviness` and `cutoff` (white velocity by default).
     pub shape: RoadShape,
+    /// The coherence of the left and right tracks: `[road] coherence` and
+    /// `coherence_corner` (independent by default).
+    pub coherence: Coherence,
 }
 
 impl Scenario {
@@ -48,13 +51,20 @@ impl Scenario {
                 short(self.shape.cutoff())
             );
         }
+        match self.coherence {
+            Coherence::Independent => {}
+            Coherence::Isotropic => road += ", isotropic left-right coherence",
+            Coherence::Rational { corner } => {
+                road += &format!(", rational coherence (corner {} cycle/m)", short(corner));
+            }
+        }
         road
     }
 
     /// The road excitation at `speed` \[m/s\] (the file's road, correlation and shape).
     pub fn excitation_at(&self, speed: f64) -> Result<RoadExcitation, String> {
         RoadExcitation::new(self.road, speed, self.correlation)
-            .map(|e| e.with_shape(self.shape))
+            .map(|e| e.with_shape(self.shape).with_coherence(self.coherence))
             .map_err(|e| e.to_string())
     }
 }
@@ -238,7 +248,8 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
         values.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
     })
     .map_err(vehicle_message)?;
-    let (road, class, speed, correlation, shape) = road_section(road_table, &vehicle, overrides)?;
+    let (road, class, speed, correlation, shape, coherence) =
+        road_section(road_table, &vehicle, overrides)?;
     Ok(Scenario {
         vehicle,
         road,
@@ -246,6 +257,7 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
         speed,
         correlation,
         shape,
+        coherence,
     })
 }
 
@@ -358,7 +370,22 @@ fn road_message(prefix: &str, e: RoadError) -> String {
     }
 }
 
-type RoadSection = (Road, Option<Iso8608Class>, f64, Correlation, RoadShape);
+type RoadSection = (
+    Road,
+    Option<Iso8608Class>,
+    f64,
+    Correlation,
+    RoadShape,
+    Coherence,
+);
+
+/// The number of wheel tracks of `vehicle`: a coherence between tracks needs two.
+pub fn track_count(vehicle: &Vehicle) -> usize {
+    let mut tracks: Vec<usize> = vehicle.contacts().iter().map(|c| c.track).collect();
+    tracks.sort_unstable();
+    tracks.dedup();
+    tracks.len()
+}
 
 /// Whether two wheels of `vehicle` run in one track: only then are its inputs correlated (and
 /// `[road] correlation` allowed).
@@ -380,9 +407,19 @@ fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSectio
             "correlation",
             "waviness",
             "cutoff",
+            "coherence",
+            "coherence_corner",
         ]
     } else {
-        &["class", "gd_n0", "speed", "waviness", "cutoff"]
+        &[
+            "class",
+            "gd_n0",
+            "speed",
+            "waviness",
+            "cutoff",
+            "coherence",
+            "coherence_corner",
+        ]
     };
     for k in t.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -448,12 +485,13 @@ fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSectio
     };
     let correlation = match (shared_track, t.get("correlation")) {
         (true, None) => Correlation::Delayed,
-        (true, Some(Value::String(s))) => match s.as_str() {
-            "delayed" => Correlation::Delayed,
-            "in-phase" => Correlation::InPhase,
-            other => return Err(format!("road.correlation: unknown correlation {other:?}: expected \"delayed\" or \"in-phase\"")),
-        },
-        (true, Some(other)) => return Err(format!("road.correlation: expected a string, found {}", other.type_str())),
+        (true, Some(Value::String(s))) => parse_correlation("road.", s)?,
+        (true, Some(other)) => {
+            return Err(format!(
+                "road.correlation: expected a string, found {}",
+                other.type_str()
+            ))
+        }
         _ => Correlation::Uncorrelated,
     };
     // G_d(n) = G_d(n0) (n0^2 / (n^2 + cutoff^2))^(waviness/2): ISO 8608's w, a low cut-off
@@ -470,5 +508,74 @@ fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSectio
         ));
     }
     let shape = RoadShape::new(waviness, cutoff).map_err(|e| format!("road: {e}"))?;
-    Ok((road, class, speed, correlation, shape))
+    let coherence = coherence(&t, vehicle)?;
+    Ok((road, class, speed, correlation, shape, coherence))
+}
+
+/// The correlation named `name` (`"delayed"`, `"in-phase"`); errors name the key behind
+/// `prefix`.
+///
+/// # Errors
+/// One line for an unknown name.
+pub fn parse_correlation(prefix: &str, name: &str) -> Result<Correlation, String> {
+    match name {
+        "delayed" => Ok(Correlation::Delayed),
+        "in-phase" => Ok(Correlation::InPhase),
+        other => Err(format!(
+            "{prefix}correlation: unknown correlation {other:?}: expected \"delayed\" or \"in-phase\""
+        )),
+    }
+}
+
+/// `[road] coherence` (`"independent"`, `"isotropic"`, `"rational"`) and `coherence_corner`
+/// [cycle/m] (rational only).
+fn coherence(t: &Table, vehicle: &Vehicle) -> Result<Coherence, String> {
+    let corner = number(t, "coherence_corner")?;
+    let model = match t.get("coherence") {
+        None => None,
+        Some(Value::String(s)) => Some(s.as_str()),
+        Some(other) => {
+            return Err(format!(
+                "road.coherence: expected a string, found {}",
+                other.type_str()
+            ))
+        }
+    };
+    parse_coherence("road.", model, corner, vehicle)
+}
+
+/// The coherence named `model` (`None`: independent) with the corner `corner` [cycle/m], for
+/// `vehicle`; errors name the keys behind `prefix` (`"road."` in a file, `""` in Python).
+///
+/// # Errors
+/// One line: an unknown model, a coherence on a one-track model, a corner without
+/// `"rational"` or a rational coherence without a positive corner.
+pub fn parse_coherence(
+    prefix: &str,
+    model: Option<&str>,
+    corner: Option<f64>,
+    vehicle: &Vehicle,
+) -> Result<Coherence, String> {
+    let model = model.unwrap_or("independent");
+    if model != "independent" && track_count(vehicle) < 2 {
+        return Err(format!(
+            "{prefix}coherence: a coherence between left and right tracks needs a model with two tracks (half-car-roll or full-car); this model has one"
+        ));
+    }
+    if model != "rational" && corner.is_some() {
+        return Err(format!(
+            "{prefix}coherence_corner: applies to coherence = \"rational\" only, not {model:?}"
+        ));
+    }
+    match model {
+        "independent" => Ok(Coherence::Independent),
+        "isotropic" => Ok(Coherence::Isotropic),
+        "rational" => {
+            let corner = corner.ok_or_else(|| format!("{prefix}coherence_corner: missing key (the corner n_c [cycle/m] of coherence = \"rational\", where the coherence is 1/2)"))?;
+            Coherence::rational(corner).map_err(|e| road_message(prefix, e))
+        }
+        other => Err(format!(
+            "{prefix}coherence: unknown coherence {other:?}: expected \"independent\", \"isotropic\" or \"rational\""
+        )),
+    }
 }
