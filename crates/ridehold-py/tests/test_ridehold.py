@@ -164,6 +164,29 @@ def test_full_car_through_python():
     assert o["converged"] and o["j"] <= r["j2"]
 
 
+def test_coherent_tracks_equal_the_cli(tmp_path):
+    car = ridehold.Vehicle.from_toml(FULL)
+    iso = car.with_road(coherence="isotropic")
+    text = open(FULL).read().replace("[road]", '[road]\ncoherence = "isotropic"', 1)
+    path = tmp_path / "iso.toml"
+    path.write_text(text)
+    same(iso.evaluate(), cli("eval", str(path), "--json"))
+    assert iso.evaluate()["road"]["coherence"] == "isotropic"
+    assert iso.evaluate()["lateral_acceleration_rms"] < 0.9 * car.evaluate()["lateral_acceleration_rms"]
+    rational = car.with_road(coherence="rational", coherence_corner=0.05)
+    assert rational.evaluate()["road"]["coherence_corner"] == 0.05
+    # the corner alone moves a rational coherence, and is refused on any other
+    assert rational.with_road(coherence_corner=0.1).evaluate()["road"]["coherence_corner"] == 0.1
+    with pytest.raises(ValueError, match="^coherence_corner: applies to coherence"):
+        car.with_road(coherence_corner=0.05)
+    with pytest.raises(ValueError, match="^coherence_corner: missing key"):
+        car.with_road(coherence="rational")
+    with pytest.raises(ValueError, match="^coherence: a coherence between left and right tracks"):
+        ridehold.Vehicle.from_toml(PITCH).with_road(coherence="isotropic")
+    with pytest.raises(ValueError, match="^coherence: unknown coherence"):
+        car.with_road(coherence="lateral")
+
+
 def test_from_dict_equals_the_file():
     import tomllib
 
