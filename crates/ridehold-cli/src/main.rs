@@ -181,9 +181,27 @@ struct RoadProfileArgs {
     /// Highest spatial frequency [cycle/m] (default: ISO's 2.83, at most 1/(2 dx)).
     #[arg(long = "n-max", allow_negative_numbers = true)]
     n_max: Option<f64>,
-    /// Number of independent tracks (1 or 2).
+    /// Number of tracks (1 or 2).
     #[arg(long, default_value_t = 1)]
     tracks: usize,
+    /// Coherence of two tracks: independent (default), isotropic (one isotropic surface, Dodds
+    /// and Robson; needs --track-separation) or rational (needs --coherence-corner).
+    #[arg(long, value_name = "MODEL")]
+    coherence: Option<String>,
+    /// Lateral distance B between the two tracks [m], for --coherence isotropic.
+    #[arg(
+        long = "track-separation",
+        value_name = "M",
+        allow_negative_numbers = true
+    )]
+    track_separation: Option<f64>,
+    /// Corner n_c [cycle/m] of --coherence rational, gamma = 1/(1 + (n/n_c)^2).
+    #[arg(
+        long = "coherence-corner",
+        value_name = "CYCLE_PER_M",
+        allow_negative_numbers = true
+    )]
+    coherence_corner: Option<f64>,
     /// Waviness w of Gd(n) = Gd(n0) (n0^2 / (n^2 + cutoff^2))^(w/2) (ISO 8608's; 2 is the
     /// classes' white road velocity).
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]

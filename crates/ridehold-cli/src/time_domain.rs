@@ -6,7 +6,8 @@ use ridehold_response::{
     simulate, simulate_runs, ResponseError, Simulation, SimulationOptions, SimulationSummary,
 };
 use ridehold_road::{
-    synthesize_shaped, Iso8608Class, Road, RoadError, RoadShape, ISO_BAND, MAX_SAMPLES,
+    synthesize_shaped, Coherence, CoherentStream, Iso8608Class, Road, RoadError, RoadShape,
+    ISO_BAND, MAX_SAMPLES,
 };
 use ridehold_vehicle::VehicleModel;
 
@@ -97,6 +98,9 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
         a.n_min.unwrap_or(ISO_BAND.0),
         a.n_max.unwrap_or(ISO_BAND.1.min(0.5 / a.dx)),
     );
+    if let Some((coherence, separation)) = coherence_of(&a)? {
+        return coherent_tracks(&a, &road, shape, coherence, separation, band, out);
+    }
     let profiles: Vec<_> = (0..a.tracks)
         .map(|t| {
             synthesize_shaped(
@@ -122,6 +126,82 @@ pub fn road_cmd(a: RoadProfileArgs, out: &mut dyn Write) -> Result<(), Failure> 
             write!(out, ",{:.9e}", p.heights[j])?;
         }
         out.write_all(b"\n")?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// `--coherence`, `--track-separation` and `--coherence-corner`: `None` for independent tracks.
+fn coherence_of(a: &RoadProfileArgs) -> Result<Option<(Coherence, f64)>, Failure> {
+    let model = a.coherence.as_deref().unwrap_or("independent");
+    if a.coherence_corner.is_some() && model != "rational" {
+        return Err("--coherence-corner: applies to --coherence rational only"
+            .to_string()
+            .into());
+    }
+    if a.track_separation.is_some() && model != "isotropic" {
+        return Err("--track-separation: applies to --coherence isotropic only"
+            .to_string()
+            .into());
+    }
+    if model != "independent" && a.tracks != 2 {
+        return Err(format!(
+            "--coherence: a coherence between tracks needs --tracks 2, got {}",
+            a.tracks
+        )
+        .into());
+    }
+    let coherence = match model {
+        "independent" => return Ok(None),
+        "isotropic" => Coherence::Isotropic,
+        "rational" => {
+            let corner = a.coherence_corner.ok_or_else(|| {
+                "--coherence-corner: required by --coherence rational (the corner n_c [cycle/m] where the coherence is 1/2)".to_string()
+            })?;
+            Coherence::rational(corner).map_err(|e| {
+                format!(
+                    "--coherence-corner: {}",
+                    e.to_string().replace("coherence_corner ", "")
+                )
+            })?
+        }
+        other => return Err(format!(
+            "--coherence: unknown coherence {other:?}: expected independent, isotropic or rational"
+        )
+        .into()),
+    };
+    let separation = match (coherence, a.track_separation) {
+        (Coherence::Isotropic, None) => {
+            return Err("--track-separation: required by --coherence isotropic (the lateral distance between the tracks [m])".to_string().into())
+        }
+        (_, Some(b)) if !(b.is_finite() && b > 0.0) => {
+            return Err(format!("--track-separation: must be a positive finite number [m], got {b}").into())
+        }
+        (_, b) => b.unwrap_or(1.0),
+    };
+    Ok(Some((coherence, separation)))
+}
+
+/// Two coherent tracks `separation` \[m\] apart, streamed ([`CoherentStream`]: Gaussian
+/// heights, any length in bounded memory).
+fn coherent_tracks(
+    a: &RoadProfileArgs,
+    road: &Road,
+    shape: RoadShape,
+    coherence: Coherence,
+    separation: f64,
+    band: (f64, f64),
+    out: &mut dyn Write,
+) -> Result<(), Failure> {
+    let lateral = [0.5 * separation, -0.5 * separation];
+    let mut pair = CoherentStream::new(road, shape, coherence, &lateral, a.dx, band, a.seed)
+        .map_err(road_error)?;
+    let count = (a.length / a.dx + 1e-9).floor() as usize + 1;
+    out.write_all(b"x,r1,r2\n")?;
+    let mut h = [0.0; 2];
+    for j in 0..count {
+        pair.next_into(&mut h);
+        writeln!(out, "{},{:.9e},{:.9e}", j as f64 * a.dx, h[0], h[1])?;
     }
     out.flush()?;
     Ok(())

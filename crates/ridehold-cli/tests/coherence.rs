@@ -92,10 +92,83 @@ fn bad_coherence_keys_are_one_line_each() {
 }
 
 #[test]
-fn routes_without_cross_spectra_refuse_not_ignore() {
+fn simulate_and_spectrum_take_the_coherence() {
     let f = with_road("full-car", "iso-sim.toml", "coherence = \"isotropic\"");
-    fails_with(run(&["simulate", &f]), &["simulation", "coherence"]);
-    // the spectrum takes the coherence
+    let sim = json(&run(&["simulate", &f, "--duration", "300", "--json"]));
+    assert_eq!(sim["agrees"], true, "{sim}");
     let s = json(&run(&["spectrum", &f, "--json"]));
     assert!(s.to_string().contains("lateral_acceleration"));
+}
+
+#[test]
+fn two_coherent_tracks_are_written_and_fitted() {
+    let out = run(&[
+        "road",
+        "--class",
+        "B",
+        "--length",
+        "4000",
+        "--dx",
+        "0.1",
+        "--tracks",
+        "2",
+        "--coherence",
+        "isotropic",
+        "--track-separation",
+        "1.5",
+        "--seed",
+        "3",
+    ]);
+    assert!(out.status.success());
+    let csv = String::from_utf8(out.stdout).unwrap();
+    assert!(csv.starts_with("x,r1,r2\n"));
+    let path = temp_file("coherent-pair.csv", &csv);
+    let fit = json(&run(&["road-fit", path.to_str().unwrap(), "--json"]));
+    // the fitted coherence falls from near 1 at long wavelengths to near 0 at short ones
+    let bands = fit["coherence"].as_array().expect("a coherence per band");
+    let first = bands.first().unwrap()["coherence"].as_f64().unwrap();
+    let last = bands.last().unwrap()["coherence"].as_f64().unwrap();
+    assert!(first > 0.7 && last.abs() < 0.2, "{first} {last}");
+}
+
+#[test]
+fn bad_coherent_road_options_are_one_line_each() {
+    let base = ["road", "--class", "B", "--length", "100"];
+    let cases: [(&[&str], &[&str]); 6] = [
+        (
+            &["--tracks", "2", "--coherence", "isotropic"],
+            &["--track-separation", "required"],
+        ),
+        (
+            &[
+                "--tracks",
+                "2",
+                "--coherence",
+                "isotropic",
+                "--track-separation",
+                "-1",
+            ],
+            &["--track-separation", "positive"],
+        ),
+        (
+            &["--coherence", "isotropic", "--track-separation", "1"],
+            &["--tracks 2"],
+        ),
+        (
+            &["--tracks", "2", "--coherence", "rational"],
+            &["--coherence-corner", "required"],
+        ),
+        (
+            &["--tracks", "2", "--coherence-corner", "0.1"],
+            &["--coherence-corner", "rational only"],
+        ),
+        (
+            &["--tracks", "2", "--coherence", "side"],
+            &["--coherence", "unknown coherence"],
+        ),
+    ];
+    for (extra, needles) in cases {
+        let args: Vec<&str> = base.iter().chain(extra.iter()).copied().collect();
+        fails_with(run(&args), needles);
+    }
 }

@@ -21,7 +21,7 @@ use ridehold_vehicle::VehicleModel;
 
 use crate::lyapunov::RealSchur;
 use crate::response::RideResponse;
-use crate::{Interrupt, Iso2631, ResponseError, RoadExcitation, StateSpace};
+use crate::{CoherentTracks, Interrupt, Iso2631, ResponseError, RoadExcitation, StateSpace};
 use discrete::Discrete;
 use statistics::MeanSquares;
 use wheel_roads::WheelRoads;
@@ -185,6 +185,7 @@ pub fn simulate_profile<V: VehicleModel>(
         discrete: Discrete::new(&state, dt)?,
         state,
         tracks: model_tracks,
+        coherent: None,
         band: (1.0 / (profiles[0].len() as f64 * spacing), 0.5 / spacing),
         dt,
         transient,
@@ -315,6 +316,8 @@ struct Plan {
     iso2631_covariance: Option<Iso2631>,
     state: StateSpace,
     tracks: Vec<crate::input::Track>,
+    /// The lines of a coherent road (`tracks` are then theirs).
+    coherent: Option<CoherentTracks>,
     band: (f64, f64),
     dt: f64,
     transient: usize,
@@ -332,6 +335,9 @@ impl Plan {
     ) -> Result<Self, ResponseError> {
         check_record(options)?;
         let (state, covariance, tracks, (f_low, f_high)) = Self::model(vehicle, excitation)?;
+        // on a coherent road the wheels read its lines, with delays behind the front-most wheel
+        let coherent = CoherentTracks::new(excitation, &vehicle.contacts())?;
+        let tracks = coherent.as_ref().map_or(tracks, |c| c.tracks.clone());
         check_periods(options.duration, f_low)?;
         let speed = excitation.speed();
         let band = band(options.band, speed, f_low, f_high)?;
@@ -344,6 +350,7 @@ impl Plan {
             iso2631_covariance: crate::iso2631(vehicle, excitation).ok(),
             state,
             tracks,
+            coherent,
             band,
             dt,
             transient,
@@ -360,7 +367,7 @@ impl Plan {
     ) -> Result<Model, ResponseError> {
         let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
         let covariance = crate::evaluate(vehicle, excitation)?;
-        let tracks = excitation.independent_tracks(&vehicle.contacts(), "the simulation")?;
+        let tracks = excitation.tracks(&vehicle.contacts());
         let frequencies = natural_frequencies(&state)?;
         Ok((state, covariance, tracks, frequencies))
     }
@@ -376,6 +383,7 @@ impl Plan {
         let roads = WheelRoads::new(
             excitation,
             &self.tracks,
+            self.coherent.as_ref(),
             self.state.inputs(),
             self.band,
             self.dt,

@@ -20,7 +20,11 @@ fn check_on<V: VehicleModel>(
     seed: u64,
     shape: RoadShape,
 ) {
-    let ex = class(class_, speed, corr).with_shape(shape);
+    check_excitation(car, &class(class_, speed, corr).with_shape(shape), seed);
+}
+
+fn check_excitation<V: VehicleModel>(car: &V, ex: &ridehold_response::RoadExcitation, seed: u64) {
+    let (speed, corr) = (ex.speed(), ex.correlation());
     let opts = SimulationOptions {
         duration: 1200.0,
         transient: 20.0,
@@ -29,7 +33,7 @@ fn check_on<V: VehicleModel>(
         history_every: 0,
         interrupt: None,
     };
-    let s = simulate(car, &ex, &opts).unwrap();
+    let s = simulate(car, ex, &opts).unwrap();
     let (c, m, e) = (&s.covariance, &s.simulated, &s.standard_error);
     println!(
         "{} {corr:?} {speed} m/s: J1 sim {:.5} +- {:.5} cov {:.5} ({:+.2} %), J2 sim {:.3} +- {:.3} cov {:.3} ({:+.2} %), dt {:.2e}, band {:?}",
@@ -171,6 +175,32 @@ fn full_car_delayed_simulation_matches_covariance() {
         Correlation::Delayed,
         15,
     );
+}
+
+/// Coherent left and right tracks synthesised as one coherent stream of the lines: the
+/// simulation against the spectral route's cross-spectra, for the isotropic surface (equal half
+/// tracks, and unequal ones whose warp only the coherence makes stationary) and the rational
+/// coherence.
+#[test]
+fn full_car_on_coherent_tracks_simulation_matches_the_spectral_route() {
+    use ridehold_road::Coherence;
+    let mut unequal = *ridehold_vehicle::FullCar::example().parameters();
+    unequal.rear.half_track = 0.70;
+    let cars = [
+        (ridehold_vehicle::FullCar::example(), Coherence::Isotropic),
+        (
+            ridehold_vehicle::FullCar::new(unequal).unwrap(),
+            Coherence::Isotropic,
+        ),
+        (
+            ridehold_vehicle::FullCar::example(),
+            Coherence::rational(0.05).unwrap(),
+        ),
+    ];
+    for (k, (car, coherence)) in cars.into_iter().enumerate() {
+        let ex = class(Iso8608Class::B, 25.0, Correlation::Delayed).with_coherence(coherence);
+        check_excitation(&car, &ex, 21 + k as u64);
+    }
 }
 
 #[test]

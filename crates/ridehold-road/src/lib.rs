@@ -29,6 +29,7 @@
 
 mod class;
 mod coherence;
+mod coherent_stream;
 mod error;
 mod fit;
 mod spectrum;
@@ -39,6 +40,7 @@ mod welch;
 
 pub use class::Iso8608Class;
 pub use coherence::Coherence;
+pub use coherent_stream::CoherentStream;
 pub use error::RoadError;
 pub use fit::{
     fit_coherence, fit_profile, fit_segment, BandCoherence, BandPower, Estimate, ProfileFit,

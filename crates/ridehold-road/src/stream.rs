@@ -33,13 +33,13 @@ pub const KERNEL_WAVELENGTHS: f64 = 4.0;
 
 /// Unit Gaussian deviates from a seeded ChaCha8 generator (Box-Muller, in pairs).
 #[derive(Debug, Clone)]
-struct Gaussian {
+pub(crate) struct Gaussian {
     rng: ChaCha8Rng,
     spare: Option<f64>,
 }
 
 impl Gaussian {
-    fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         Gaussian {
             rng: ChaCha8Rng::seed_from_u64(seed),
             spare: None,
@@ -47,7 +47,7 @@ impl Gaussian {
     }
 
     /// $\sqrt{-2\ln u_1}\,(\cos 2\pi u_2, \sin 2\pi u_2)$, $u_1 \in (0, 1]$.
-    fn next(&mut self) -> f64 {
+    pub(crate) fn next(&mut self) -> f64 {
         if let Some(z) = self.spare.take() {
             return z;
         }
@@ -124,26 +124,9 @@ impl RoadStream {
         positive("dx", dx)?;
         positive("n_min", band.0)?;
         positive("n_max", band.1)?;
-        let needed = KERNEL_WAVELENGTHS / (band.0 * dx);
-        if needed > MAX_SAMPLES as f64 {
-            return Err(RoadError::KernelTooLong {
-                n_min: band.0,
-                dx,
-                samples: needed,
-                limit: MAX_SAMPLES,
-            });
-        }
-        let k = (needed.ceil() as usize).max(64).next_power_of_two();
-        let dn = 1.0 / (k as f64 * dx);
-        let hi = band.1.min(0.5 / dx * (1.0 - 1e-12));
-        let k_lo = (band.0 / dn).ceil().max(1.0) as usize;
-        let k_hi = (hi / dn).floor() as usize;
-        if k_lo > k_hi {
-            return Err(RoadError::EmptyBand {
-                low: band.0,
-                high: hi,
-            });
-        }
+        let grid = KernelGrid::new(dx, band)?;
+        let (k, dn) = (grid.k, grid.dn);
+        let (k_lo, k_hi) = (grid.k_lo, grid.k_hi);
         let gain =
             |i: usize| (road.shaped_displacement_psd(i as f64 * dn, shape) / (2.0 * dx)).sqrt();
         let kernel = centred_kernel(k, k_lo..=k_hi, gain);
@@ -162,7 +145,7 @@ impl RoadStream {
         let scratch = vec![Complex::new(0.0, 0.0); forward.get_inplace_scratch_len()];
         Ok(RoadStream {
             dx,
-            band: ((k_lo as f64 - 0.5) * dn, (k_hi as f64 + 0.5) * dn),
+            band: grid.band(),
             variance,
             kernel_length: k,
             kernel_spectrum,
@@ -247,6 +230,52 @@ impl Iterator for RoadStream {
     }
 }
 
+/// The kernel's frequency grid: $K$ taps (the smallest power of two, at least 64, with
+/// $K\Delta x \ge 4/n_\min$), spacing $\Delta n = 1/(K\Delta x)$, and the grid indices
+/// $k_{lo}..=k_{hi}$ inside the band clipped to the Nyquist frequency.
+pub(crate) struct KernelGrid {
+    pub(crate) k: usize,
+    pub(crate) dn: f64,
+    pub(crate) k_lo: usize,
+    pub(crate) k_hi: usize,
+}
+
+impl KernelGrid {
+    /// # Errors
+    /// As [`RoadStream::new`] (the spacing and band are validated by its caller).
+    pub(crate) fn new(dx: f64, band: (f64, f64)) -> Result<Self, RoadError> {
+        let needed = KERNEL_WAVELENGTHS / (band.0 * dx);
+        if needed > MAX_SAMPLES as f64 {
+            return Err(RoadError::KernelTooLong {
+                n_min: band.0,
+                dx,
+                samples: needed,
+                limit: MAX_SAMPLES,
+            });
+        }
+        let k = (needed.ceil() as usize).max(64).next_power_of_two();
+        let dn = 1.0 / (k as f64 * dx);
+        let hi = band.1.min(0.5 / dx * (1.0 - 1e-12));
+        let k_lo = (band.0 / dn).ceil().max(1.0) as usize;
+        let k_hi = (hi / dn).floor() as usize;
+        if k_lo > k_hi {
+            return Err(RoadError::EmptyBand {
+                low: band.0,
+                high: hi,
+            });
+        }
+        Ok(KernelGrid { k, dn, k_lo, k_hi })
+    }
+
+    /// The band its cells cover, $[(k_{lo} - \frac12)\Delta n, (k_{hi} + \frac12)\Delta n]$.
+    pub(crate) fn band(&self) -> (f64, f64) {
+        (
+            (self.k_lo as f64 - 0.5) * self.dn,
+            (self.k_hi as f64 + 0.5) * self.dn,
+        )
+    }
+}
+
 /// The real kernel of $K$ taps whose DFT is `gain(k)` for $k$ in `band` (and its mirror
 /// $K - k$), zero elsewhere, rotated by $K/2$ so that its centre is in the middle and tapered
 /// by the Hann window $\sin^2(\pi i/K)$:
@@ -255,7 +284,7 @@ impl Iterator for RoadStream {
 /// three taps $\tfrac14, \tfrac12, \tfrac14$ on the rotated spectrum) and removes the leakage
 /// of the untapered kernel between them, whose $1/m^2$ side lobes carried the steep long-wave
 /// end of a $w = 3$ road up to the wheel-hop band (a tyre load 2 % high).
-fn centred_kernel(
+pub(crate) fn centred_kernel(
     k: usize,
     band: std::ops::RangeInclusive<usize>,
     gain: impl Fn(usize) -> f64,
