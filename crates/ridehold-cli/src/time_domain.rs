@@ -165,10 +165,12 @@ fn coherence_of(a: &RoadProfileArgs) -> Result<Option<(Coherence, f64)>, Failure
                 )
             })?
         }
-        other => return Err(format!(
+        other => {
+            return Err(format!(
             "--coherence: unknown coherence {other:?}: expected independent, isotropic or rational"
         )
-        .into()),
+            .into())
+        }
     };
     let separation = match (coherence, a.track_separation) {
         (Coherence::Isotropic, None) => {
@@ -271,6 +273,9 @@ pub fn simulate_cmd(a: SimulateArgs) -> Result<String, String> {
         }
         sim.summary()
     };
+    if let Some(w) = &summary.band_warning {
+        crate::output::warn(w);
+    }
     if a.json {
         return to_json(&simulation_json(&s, &summary, a.duration, a.seed));
     }

@@ -220,9 +220,41 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// Issue 32: the full car's value on coherent tracks against its independent-track value, in
+/// the same run.
+fn coherent(c: &mut Criterion) {
+    use ridehold_response::Engine;
+    use ridehold_road::Coherence;
+    let car = ridehold_vehicle::FullCar::example();
+    let road = RoadExcitation::new(
+        Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap();
+    let mut g = c.benchmark_group("issue 32: full car on coherent tracks, value");
+    g.sample_size(10);
+    for (name, coherence) in [
+        ("independent tracks (baseline)", Coherence::Independent),
+        (
+            "rational coherence, corner 0.05 cycle/m",
+            Coherence::rational(0.05).unwrap(),
+        ),
+        ("isotropic surface", Coherence::Isotropic),
+    ] {
+        let ex = road.with_coherence(coherence);
+        let mut e = Engine::new(&car, &ex, &["front.damping"], false).unwrap();
+        g.bench_function(name, |b| {
+            let mut pair = Alternating::new(&[1730.0]);
+            b.iter(|| e.response(black_box(pair.next())).unwrap())
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = bench
+    targets = bench, coherent
 }
 criterion_main!(benches);

@@ -11,6 +11,7 @@
 //! ([`statistics`]: batch means). The memory is the road's kernel and the wheelbase, whatever
 //! the duration; the time is bounded by [`MAX_STEPS`].
 
+mod band;
 mod discrete;
 mod statistics;
 mod wheel_roads;
@@ -90,6 +91,8 @@ pub struct Simulation {
     pub covariance: RideResponse,
     /// The spatial band synthesised \[cycle/m\].
     pub band: (f64, f64),
+    /// Why the band cannot represent the road, when it cannot (`simulate/band.rs`).
+    pub band_warning: Option<String>,
     /// The time step \[s\].
     pub dt: f64,
     /// Steps kept.
@@ -187,6 +190,7 @@ pub fn simulate_profile<V: VehicleModel>(
         tracks: model_tracks,
         coherent: None,
         band: (1.0 / (profiles[0].len() as f64 * spacing), 0.5 / spacing),
+        band_warning: None,
         dt,
         transient,
         steps,
@@ -231,6 +235,8 @@ pub struct SimulationSummary {
     pub iso2631_covariance: Option<Iso2631>,
     /// The spatial band synthesised \[cycle/m\].
     pub band: (f64, f64),
+    /// Why the band cannot represent the road, when it cannot.
+    pub band_warning: Option<String>,
     /// The time step \[s\].
     pub dt: f64,
     /// Steps kept per drive.
@@ -249,6 +255,7 @@ impl Simulation {
             covariance: self.covariance.clone(),
             iso2631_covariance: self.iso2631_covariance.clone(),
             band: self.band,
+            band_warning: self.band_warning.clone(),
             dt: self.dt,
             steps: self.steps,
         }
@@ -292,6 +299,7 @@ pub fn simulate_runs<V: VehicleModel>(
         covariance: last.covariance,
         iso2631_covariance: last.iso2631_covariance,
         band: last.band,
+        band_warning: last.band_warning,
         dt: last.dt,
         steps: last.steps,
     })
@@ -319,6 +327,7 @@ struct Plan {
     /// The lines of a coherent road (`tracks` are then theirs).
     coherent: Option<CoherentTracks>,
     band: (f64, f64),
+    band_warning: Option<String>,
     dt: f64,
     transient: usize,
     steps: usize,
@@ -340,7 +349,8 @@ impl Plan {
         let tracks = coherent.as_ref().map_or(tracks, |c| c.tracks.clone());
         check_periods(options.duration, f_low)?;
         let speed = excitation.speed();
-        let band = band(options.band, speed, f_low, f_high)?;
+        let (band, band_warning) =
+            band::band(options.band, speed, (f_low, f_high), excitation.shape())?;
         let max_delay = tracks.iter().flatten().map(|&(_, d)| d).fold(0.0, f64::max);
         let dt = time_step(band.1 * speed, max_delay);
         let (transient, steps) = step_counts(options, dt, runs)?;
@@ -352,6 +362,7 @@ impl Plan {
             tracks,
             coherent,
             band,
+            band_warning,
             dt,
             transient,
             steps,
@@ -426,6 +437,7 @@ impl Plan {
             standard_error,
             covariance: self.covariance.clone(),
             band: roads.band(),
+            band_warning: self.band_warning.clone(),
             dt: self.dt,
             steps: self.steps,
             output_names: state.outputs.iter().map(|o| o.name).collect(),
@@ -532,33 +544,6 @@ fn natural_frequencies(state: &StateSpace) -> Result<(f64, f64), ResponseError> 
         radians(f64::min, f64::INFINITY) / hz,
         radians(f64::max, 0.0) / hz,
     ))
-}
-
-/// The spatial band \[cycle/m\]: the user's, checked to contain the dynamics (half the
-/// lowest frequency to five times the highest), or a tenth of the lowest to forty times the
-/// highest.
-fn band(
-    user: Option<(f64, f64)>,
-    speed: f64,
-    f_low: f64,
-    f_high: f64,
-) -> Result<(f64, f64), ResponseError> {
-    let Some((lo, hi)) = user else {
-        return Ok((f_low / 10.0 / speed, 40.0 * f_high / speed));
-    };
-    if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
-        return Err(ResponseError::BadBand { low: lo, high: hi });
-    }
-    if lo * speed > f_low / 2.0 || hi * speed < 5.0 * f_high {
-        return Err(ResponseError::BandMissesDynamics {
-            low: lo,
-            high: hi,
-            speed,
-            lowest: f_low,
-            highest: f_high,
-        });
-    }
-    Ok((lo, hi))
 }
 
 /// Four samples per period at the band's top `f_max` \[Hz\], shortened so that the longest

@@ -500,3 +500,32 @@ fn user_filters_match_an_independent_integral_and_their_gradients() {
         Err(ridehold_response::ResponseError::Unstable { .. })
     ));
 }
+
+/// Issue 35.3: the weighted full car on small cut-offs, where the QR iteration of the composed
+/// state stalled on the four road heights' repeated eigenvalue $-\omega_c$; now deflated first.
+/// Each value against the spectral route of the augmented systems (to 1e-7, `iso2631`'s own
+/// certificate compares the two and refuses beyond it).
+#[test]
+fn weighted_full_car_on_small_cutoffs() {
+    let car = ridehold_vehicle::FullCar::example();
+    for cutoff in [3e-5, 1e-4, 1e-3, 5e-3] {
+        let ex = ridehold_response::RoadExcitation::new(
+            ridehold_road::Road::from_class(ridehold_road::Iso8608Class::B),
+            25.0,
+            ridehold_response::Correlation::Delayed,
+        )
+        .unwrap()
+        .with_shape(ridehold_response::RoadShape::new(2.0, cutoff).unwrap());
+        let composed = ridehold_response::evaluate_weighted(&car, &ex)
+            .unwrap_or_else(|e| panic!("cut-off {cutoff}: {e}"))
+            .iso2631
+            .unwrap();
+        let spectral = ridehold_response::iso2631(&car, &ex).unwrap();
+        assert!(
+            (composed.total / spectral.total - 1.0).abs() < 1e-7,
+            "cut-off {cutoff}: {} against {}",
+            composed.total,
+            spectral.total
+        );
+    }
+}

@@ -108,10 +108,6 @@ pub fn eval_json(
             "waviness": s.shape.waviness(),
             "cutoff": s.shape.cutoff(),
             "coherence": s.coherence.name(),
-            "coherence_corner": match s.coherence {
-                ridehold_road::Coherence::Rational { corner } => Some(corner),
-                _ => None,
-            },
         },
         "units": {
             "j1": "m/s^2", "j2": "N", "iso2631": "m/s^2", "tyre_load_rms": "N", "suspension_deflection_rms": "m", "static_load": "N",
@@ -120,6 +116,9 @@ pub fn eval_json(
     });
     if let Err(e) = iso {
         v["iso2631_refused"] = json!(e.to_string());
+    }
+    if let ridehold_road::Coherence::Rational { corner } = s.coherence {
+        v["road"]["coherence_corner"] = json!(corner);
     }
     v
 }

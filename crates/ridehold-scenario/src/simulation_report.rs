@@ -141,7 +141,7 @@ pub fn simulation_json(s: &Scenario, sim: &SimulationSummary, duration: f64, see
         }),
         "agrees": within,
         "largest_standard_score": largest,
-        "band": {"n_min": sim.band.0, "n_max": sim.band.1, "f_min": sim.band.0 * s.speed, "f_max": sim.band.1 * s.speed},
+        "band": {"n_min": sim.band.0, "n_max": sim.band.1, "f_min": sim.band.0 * s.speed, "f_max": sim.band.1 * s.speed, "warning": sim.band_warning},
         "dt": sim.dt,
         "steps": sim.steps,
         "duration": duration,

@@ -58,6 +58,60 @@ fn schur_with_restarts(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>),
     })
 }
 
+/// The real Schur form of `a` with its decoupled states deflated first: a row $i$ whose only
+/// entry is its diagonal (a state driven by nothing else, as the road heights of a cut-off are)
+/// makes $e_i^T$ a left eigenvector, so with those states $d$ last,
+/// $PAP^T = \begin{bmatrix}A_{11} & A_{12}\\ 0 & D\end{bmatrix}$ with $D$ diagonal, and from
+/// $A_{11} = U_1T_1U_1^T$ the Schur form is $U = P^T{\rm diag}(U_1, I)$,
+/// $T = \begin{bmatrix}T_1 & U_1^TA_{12}\\ 0 & D\end{bmatrix}$. The QR iteration then never sees
+/// their repeated eigenvalue: the full car with a cut-off of $10^{-3}$ cycle/m and the
+/// weighting filters stalled on its four $-\omega_c$ (issue 35.3).
+///
+/// # Errors
+/// As [`schur_with_restarts`].
+fn schur_deflating_decoupled(
+    a: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), ResponseError> {
+    let n = a.nrows();
+    let decoupled: Vec<bool> = (0..n)
+        .map(|i| (0..n).all(|j| j == i || a[(i, j)] == 0.0))
+        .collect();
+    let count = decoupled.iter().filter(|&&d| d).count();
+    if count == 0 || count == n {
+        return schur_with_restarts(a);
+    }
+    // the order: coupled states first, decoupled ones last
+    let order: Vec<usize> = (0..n)
+        .filter(|&i| !decoupled[i])
+        .chain((0..n).filter(|&i| decoupled[i]))
+        .collect();
+    let k = n - count;
+    let permuted = DMatrix::from_fn(n, n, |i, j| a[(order[i], order[j])]);
+    let (u1, t1) = schur_with_restarts(&permuted.view((0, 0), (k, k)).into_owned())?;
+    let mut t = DMatrix::zeros(n, n);
+    t.view_mut((0, 0), (k, k)).copy_from(&t1);
+    t.view_mut((0, k), (k, count))
+        .copy_from(&(u1.transpose() * permuted.view((0, k), (k, count))));
+    for d in k..n {
+        t[(d, d)] = permuted[(d, d)];
+    }
+    // U = P^T diag(U_1, I): row order[i] of U is row i of diag(U_1, I)
+    let mut u = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for j in 0..n {
+            let block = if i < k && j < k {
+                u1[(i, j)]
+            } else if i == j {
+                1.0
+            } else {
+                0.0
+            };
+            u[(order[i], j)] = block;
+        }
+    }
+    Ok((u, t))
+}
+
 impl RealSchur {
     /// Decomposes `a` with a bounded number of QR iterations.
     ///
@@ -79,7 +133,7 @@ impl RealSchur {
                 quantity: "the state matrix A",
             });
         }
-        let (u, t) = schur_with_restarts(a)?;
+        let (u, t) = schur_deflating_decoupled(a)?;
         let n = t.nrows();
         let mut blocks = Vec::with_capacity(n);
         let mut i = 0;
