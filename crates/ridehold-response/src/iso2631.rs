@@ -441,7 +441,20 @@ pub fn evaluate_weighted<V: VehicleModel>(
         // coherent tracks: the spectral engine, weighted
         crate::SpectralEngine::new(vehicle, excitation, &[], true)?.response(&[])
     } else if excitation.shape().is_rational() {
-        crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])
+        let r = crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])?;
+        if excitation.shape().is_white() {
+            // the plant's outputs by the second-order solver: their own accuracy where their
+            // variances cancel; the weighted values share their covariance
+            if let crate::output_check::Checked::Replaced(_, gap) =
+                crate::output_check::certified_outputs(vehicle, excitation, r.clone())?
+            {
+                return Err(ResponseError::Inaccurate {
+                    estimate: gap,
+                    tolerance: CERTIFIED_TOLERANCE,
+                });
+            }
+        }
+        Ok(r)
     } else {
         let mut r = crate::evaluate(vehicle, excitation)?;
         r.iso2631 = Some(iso2631(vehicle, excitation)?);

@@ -43,6 +43,7 @@ mod iso2631;
 mod linalg;
 pub mod lyapunov;
 mod modes;
+pub mod output_check;
 mod response;
 mod road_height;
 mod sensitivity;

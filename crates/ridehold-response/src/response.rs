@@ -495,7 +495,12 @@ pub fn evaluate_with<V: VehicleModel>(
         };
     }
     if solver == Solver::SecondOrder {
-        return Evaluator::new(vehicle, excitation, &[])?.response(&[]);
+        let r = Evaluator::new(vehicle, excitation, &[])?.response(&[])?;
+        // the outputs' own accuracy, where their variances cancel (`output_check`)
+        return match crate::output_check::certified_outputs(vehicle, excitation, r)? {
+            crate::output_check::Checked::Primary(r)
+            | crate::output_check::Checked::Replaced(r, _) => Ok(r),
+        };
     }
     let contacts = vehicle.contacts();
     let state = StateSpace::new(&vehicle.system(), &vehicle.outputs())?;
