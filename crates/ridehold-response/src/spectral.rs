@@ -213,6 +213,7 @@ impl Integrand<'_> {
         let rho = self
             .shape
             .map_or(1.0, |(shape, speed)| shape.velocity_ratio(omega, speed));
+        let denominator = omega * omega + self.omega_c * self.omega_c;
         for (i, value) in out.iter_mut().enumerate() {
             let mut v = 0.0;
             for t in 0..lines {
@@ -224,6 +225,16 @@ impl Integrand<'_> {
                     m += complement[t * lines + u] * net[u * outputs + i];
                 }
                 v += 2.0 / omega * m * at.im - m * nt / (omega * omega);
+                if self.shape.is_none() {
+                    // a white road: the line's own leading part, integrated in closed form
+                    let lead: Complex<f64> = self.tracks[t]
+                        .iter()
+                        .map(|&(j, tau)| {
+                            self.leading[(i, j)] * Complex::from_polar(1.0, -omega * tau)
+                        })
+                        .sum();
+                    v -= lead.norm_sqr() / denominator;
+                }
             }
             *value = rho * v;
         }
@@ -458,13 +469,10 @@ pub fn spectral_variances_coherent(
             }
         }
     }
-    variances(
-        state,
-        &coherent.tracks,
-        tolerance,
-        Some((shape, speed)),
-        Some(coherent),
-    )
+    // a white road takes the subtracted leading part (the lines' cross terms decay with the
+    // coherence, as omega^-4 at least)
+    let shaped = (!shape.is_white()).then_some((shape, speed));
+    variances(state, &coherent.tracks, tolerance, shaped, Some(coherent))
 }
 
 fn variances(
