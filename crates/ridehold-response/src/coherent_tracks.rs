@@ -105,19 +105,19 @@ impl CoherentTracks {
         let lines = self.tracks.len();
         let n = omega / (2.0 * std::f64::consts::PI * self.speed);
         for t in 0..lines {
-            for u in 0..lines {
-                let separation = if t == u {
-                    0.0
-                } else {
-                    (self.lateral[t] - self.lateral[u])
-                        .abs()
-                        .max(f64::MIN_POSITIVE)
-                };
+            gamma[t * lines + t] = 1.0;
+            complement[t * lines + t] = 0.0;
+            for u in t + 1..lines {
+                let separation = (self.lateral[t] - self.lateral[u])
+                    .abs()
+                    .max(f64::MIN_POSITIVE);
                 let (g, d) = self
                     .coherence
                     .value_and_complement(n, separation, self.shape);
                 gamma[t * lines + u] = g;
+                gamma[u * lines + t] = g;
                 complement[t * lines + u] = d;
+                complement[u * lines + t] = d;
             }
         }
     }

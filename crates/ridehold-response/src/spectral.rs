@@ -31,6 +31,11 @@ use nalgebra::DMatrix;
 use num_complex::Complex;
 use ridehold_vehicle::VehicleModel;
 
+mod coherent;
+mod resolvent;
+
+use resolvent::Resolvent;
+
 use crate::spectra::height_window;
 use crate::RoadShape;
 use crate::{
@@ -110,43 +115,39 @@ struct Integrand<'a> {
     shape: Option<(RoadShape, f64)>,
     /// The lines of a coherent road (`tracks` are then theirs).
     coherent: Option<&'a CoherentTracks>,
+    /// The plant's frequency response.
+    resolvent: Resolvent,
 }
 
 impl Integrand<'_> {
     fn eval(&self, omega: f64, out: &mut [f64]) -> Result<(), ResponseError> {
         let state = self.state;
-        let w = state.a.nrows();
-        let mut m: DMatrix<Complex<f64>> = state.a.map(|v| Complex::new(-v, 0.0));
-        for k in 0..w {
-            m[(k, k)] += Complex::new(0.0, omega);
-        }
-        let lu = m.lu();
         out.fill(0.0);
         if let Some(c) = self.coherent {
-            return self.eval_coherent(omega, &lu, c, out);
+            return self.eval_coherent(omega, c, out);
         }
         let denominator = omega * omega + self.omega_c * self.omega_c;
+        let mut plant = vec![Complex::new(0.0, 0.0); state.outputs.len()];
         for track in self.tracks {
-            let mut u = nalgebra::DVector::<Complex<f64>>::zeros(w);
-            for &(j, tau) in track {
-                let phase = Complex::from_polar(1.0, -omega * tau);
-                for k in 0..w {
-                    u[k] += phase * state.b[(k, j)];
-                }
-            }
-            let x = lu.solve(&u).ok_or(ResponseError::SingularAtFrequency {
-                frequency: omega / (2.0 * std::f64::consts::PI),
-            })?;
+            self.resolvent.outputs(state, omega, track, &mut plant)?;
+            // each wheel's phase and height window once per frequency, not per output
+            let waves: Vec<(usize, Complex<f64>, Complex<f64>)> = track
+                .iter()
+                .map(|&(j, tau)| {
+                    let phase = Complex::from_polar(1.0, -omega * tau);
+                    (j, phase, height_window(omega, tau))
+                })
+                .collect();
             for (i, o) in state.outputs.iter().enumerate() {
-                let mut h: Complex<f64> = o.row.iter().zip(x.iter()).map(|(c, x)| x * *c).sum();
+                let mut h = plant[i];
                 let mut lead = Complex::new(0.0, 0.0);
                 let mut net = 0.0;
-                for &(j, tau) in track {
+                for &(j, phase, window) in &waves {
                     if o.road[j] != 0.0 {
-                        h += o.road[j] * height_window(omega, tau);
+                        h += o.road[j] * window;
                         net += o.road[j];
                     }
-                    lead += self.leading[(i, j)] * Complex::from_polar(1.0, -omega * tau);
+                    lead += self.leading[(i, j)] * phase;
                 }
                 match self.shape {
                     None => out[i] += h.norm_sqr() - lead.norm_sqr() / denominator,
@@ -162,81 +163,6 @@ impl Integrand<'_> {
                     }
                 }
             }
-        }
-        Ok(())
-    }
-
-    /// The integrand on a coherent road (module docs): with $h_t = \tilde a_t + n_t/({\rm i}\omega)$
-    /// the transfer of line $t$ ($n_t = \sum_{j\in t}g_j$ its net road height, $\tilde a_t$ the
-    /// rest, bounded at $\omega \to 0$), $\Gamma$ the coherence, $D = 1 - \Gamma$ and
-    /// $\sum_t n_t = 0$ (stationarity),
-    ///
-    /// $$ \sum_{tu}\Gamma_{tu}\,{\rm Re}\,h_t\bar h_u = \sum_{tu}\Gamma_{tu}\,{\rm Re}\,
-    ///    \tilde a_t\bar{\tilde a}_u + \frac2\omega\sum_t m_t\,{\rm Im}\,\tilde a_t
-    ///    - \frac1{\omega^2}\sum_t n_tm_t, \qquad m_t = \sum_u D_{tu}n_u, $$
-    ///
-    /// free of the cancellation of the $n_t^2/\omega^2$ terms, times the shape's $\rho$.
-    fn eval_coherent(
-        &self,
-        omega: f64,
-        lu: &nalgebra::LU<Complex<f64>, nalgebra::Dyn, nalgebra::Dyn>,
-        c: &CoherentTracks,
-        out: &mut [f64],
-    ) -> Result<(), ResponseError> {
-        let state = self.state;
-        let (w, lines, outputs) = (state.a.nrows(), self.tracks.len(), state.outputs.len());
-        let mut gamma = vec![0.0; lines * lines];
-        let mut complement = vec![0.0; lines * lines];
-        c.matrices(omega, &mut gamma, &mut complement);
-        let mut a = vec![Complex::new(0.0, 0.0); lines * outputs];
-        let mut net = vec![0.0; lines * outputs];
-        for (t, track) in self.tracks.iter().enumerate() {
-            let mut u = nalgebra::DVector::<Complex<f64>>::zeros(w);
-            for &(j, tau) in track {
-                let phase = Complex::from_polar(1.0, -omega * tau);
-                for k in 0..w {
-                    u[k] += phase * state.b[(k, j)];
-                }
-            }
-            let x = lu.solve(&u).ok_or(ResponseError::SingularAtFrequency {
-                frequency: omega / (2.0 * std::f64::consts::PI),
-            })?;
-            for (i, o) in state.outputs.iter().enumerate() {
-                let mut h: Complex<f64> = o.row.iter().zip(x.iter()).map(|(c, x)| x * *c).sum();
-                for &(j, tau) in track {
-                    h += o.road[j] * height_window(omega, tau);
-                    net[t * outputs + i] += o.road[j];
-                }
-                a[t * outputs + i] = h;
-            }
-        }
-        let rho = self
-            .shape
-            .map_or(1.0, |(shape, speed)| shape.velocity_ratio(omega, speed));
-        let denominator = omega * omega + self.omega_c * self.omega_c;
-        for (i, value) in out.iter_mut().enumerate() {
-            let mut v = 0.0;
-            for t in 0..lines {
-                let (at, nt) = (a[t * outputs + i], net[t * outputs + i]);
-                let mut m = 0.0;
-                for u in 0..lines {
-                    let au = a[u * outputs + i];
-                    v += gamma[t * lines + u] * (at * au.conj()).re;
-                    m += complement[t * lines + u] * net[u * outputs + i];
-                }
-                v += 2.0 / omega * m * at.im - m * nt / (omega * omega);
-                if self.shape.is_none() {
-                    // a white road: the line's own leading part, integrated in closed form
-                    let lead: Complex<f64> = self.tracks[t]
-                        .iter()
-                        .map(|&(j, tau)| {
-                            self.leading[(i, j)] * Complex::from_polar(1.0, -omega * tau)
-                        })
-                        .sum();
-                    v -= lead.norm_sqr() / denominator;
-                }
-            }
-            *value = rho * v;
         }
         Ok(())
     }
@@ -501,6 +427,7 @@ fn variances(
         omega_c,
         shape,
         coherent,
+        resolvent: Resolvent::new(state),
     };
     let mut evaluations = 0;
     let mut panels = Vec::new();
