@@ -15,6 +15,11 @@ pub const MAX_RANGE_POINTS: usize = 100_000;
 /// some 50 MB).
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
+/// The most work one grid may take, estimated from its first point before the others start
+/// \[s\]: a grid on the spectral route (a waviness other than 2, coherent tracks) costs
+/// milliseconds a point, and $10^6$ of them would run for hours.
+pub const GRID_TIME_BUDGET: f64 = 600.0;
+
 /// One point of a speed sweep.
 #[derive(Debug, Clone)]
 pub struct SweepPoint<V> {
@@ -200,6 +205,46 @@ pub fn grid<V: VehicleModel + Sync>(
     grid_with_progress(vehicle, excitation, index, x, y, &|| {})
 }
 
+/// Refuses a grid whose estimated work exceeds [`GRID_TIME_BUDGET`]: on the spectral route
+/// (the only one that costs more than microseconds a point) the first point is timed and the
+/// estimate is that time, times the points, over the threads.
+///
+/// # Errors
+/// [`OptimError::BadRange`] naming the estimate; the first point's errors.
+fn check_grid_cost<V: VehicleModel>(
+    vehicle: &V,
+    excitation: &RoadExcitation,
+    index: Index,
+    x: (&str, &[f64]),
+    y: (&str, &[f64]),
+    points: f64,
+) -> Result<(), OptimError> {
+    let spectral = !excitation.shape().is_rational() || !excitation.coherence().is_independent();
+    let (Some(&xv), Some(&yv)) = (x.1.first(), y.1.first()) else {
+        return Ok(());
+    };
+    if !spectral || points < 100.0 {
+        return Ok(());
+    }
+    let start = std::time::Instant::now();
+    let v = vehicle.with_parameter(x.0, xv)?.with_parameter(y.0, yv)?;
+    respond(&v, excitation, index)?;
+    let per_point = start.elapsed().as_secs_f64();
+    let estimate = per_point * points / rayon::current_num_threads() as f64;
+    if estimate > GRID_TIME_BUDGET {
+        return Err(OptimError::BadRange {
+            what: "grid".into(),
+            reason: format!(
+                "{points:.0} points at {:.1} ms each on the spectral route (this road) are about {:.0} s of work on {} threads, more than the budget of {GRID_TIME_BUDGET} s: use fewer points",
+                1e3 * per_point,
+                estimate,
+                rayon::current_num_threads()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// [`grid`] calling `progress` after each row of `x` values (from any rayon thread).
 ///
 /// # Errors
@@ -231,6 +276,7 @@ pub fn grid_with_progress<V: VehicleModel + Sync>(
             ),
         });
     }
+    check_grid_cost(vehicle, excitation, index, x, y, points)?;
     let design = vehicle.design_parameters();
     let rows: Vec<Result<Vec<f64>, OptimError>> =
         if design.contains(&x.0) && design.contains(&y.0) && x.0 != y.0 {

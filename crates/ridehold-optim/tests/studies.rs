@@ -218,3 +218,44 @@ fn a_sweep_without_the_own_design_finds_the_same_optima() {
         );
     }
 }
+
+/// Issue 35.6: a grid the spectral route would take hours over is refused before it starts,
+/// naming the estimate; a small one on the same road runs.
+#[test]
+fn a_grid_beyond_the_time_budget_is_refused_up_front() {
+    let car = FullCar::example();
+    let road = ridehold_response::RoadExcitation::new(
+        ridehold_road::Road::from_class(Iso8608Class::B),
+        25.0,
+        Correlation::Delayed,
+    )
+    .unwrap()
+    .with_shape(ridehold_response::RoadShape::new(2.5, 0.0).unwrap());
+    let xs: Vec<f64> = (0..1000).map(|k| 1000.0 + k as f64).collect();
+    let ys: Vec<f64> = (0..1000).map(|k| 1000.0 + k as f64).collect();
+    // (computed, the million points would take hours: the test would not end)
+    match grid(
+        &car,
+        &road,
+        Index::Comfort,
+        ("front.damping", &xs),
+        ("rear.damping", &ys),
+    ) {
+        Err(OptimError::BadRange { reason, .. }) => {
+            assert!(
+                reason.contains("budget") && reason.contains("spectral"),
+                "{reason}"
+            )
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    let small = grid(
+        &car,
+        &road,
+        Index::Comfort,
+        ("front.damping", &xs[..3]),
+        ("rear.damping", &ys[..3]),
+    )
+    .unwrap();
+    assert_eq!(small.len(), 9);
+}
