@@ -12,8 +12,8 @@
 //! solver's $J_1$ wrong by 1e-3 at $I = 10^{-3}$ kg m$^2$ and by orders of magnitude below it,
 //! with every entry of $P$ certified. Above [`CHECK_ABOVE`] the response is solved again by
 //! Bartels-Stewart on the first-order system, whose rounding differs: the two agree (the result
-//! stands), or Bartels-Stewart agrees with the direct method (its result replaces the first),
-//! or the response is refused, with the disagreement as the estimate.
+//! stands), or the direct method decides (the one it agrees with stands), or the response is
+//! refused, with the disagreement as the estimate. A solver that refuses confirms nothing.
 
 use ridehold_vehicle::VehicleModel;
 
@@ -36,12 +36,29 @@ pub fn cancellation<V: VehicleModel>(
     let cov = covariance(vehicle, excitation, Solver::SecondOrder)?;
     let p = &cov.p;
     let sigma: Vec<f64> = (0..p.nrows()).map(|i| p[(i, i)].max(0.0).sqrt()).collect();
+    let outputs = &cov.state.outputs;
+    let variances: Vec<f64> = outputs
+        .iter()
+        .map(|o| (o.row.transpose() * p * &o.row)[(0, 0)])
+        .collect();
+    // the head's components are held to J1's variance, as the certificates hold them: a
+    // component that is nothing beside the others (pitch on in-phase inputs) cancels to zero
+    let comfort: f64 = outputs
+        .iter()
+        .zip(&variances)
+        .filter(|(o, _)| is_comfort(o.role))
+        .map(|(_, v)| v.max(0.0))
+        .sum();
     let mut worst: f64 = 1.0;
-    for o in &cov.state.outputs {
+    for (o, &variance) in outputs.iter().zip(&variances) {
         let bound: f64 = o.row.iter().zip(&sigma).map(|(c, s)| c.abs() * s).sum();
-        let variance = (o.row.transpose() * p * &o.row)[(0, 0)];
+        let scale = if is_comfort(o.role) {
+            comfort
+        } else {
+            variance
+        };
         if bound > 0.0 {
-            worst = worst.max(bound * bound / variance.max(f64::MIN_POSITIVE));
+            worst = worst.max(bound * bound / scale.max(f64::MIN_POSITIVE));
         }
     }
     Ok(worst)
@@ -60,19 +77,41 @@ pub(crate) fn certified_outputs<V: VehicleModel>(
     if cancellation(vehicle, excitation)? <= CHECK_ABOVE {
         return Ok(Checked::Primary(primary));
     }
-    let second = evaluate_with(vehicle, excitation, Solver::BartelsStewart)?;
-    let first_gap = disagreement(&primary, &second);
-    if first_gap <= CERTIFIED_TOLERANCE {
+    // a solver that refuses (its own certificate) confirms nothing, and is not the answer
+    let second = evaluate_with(vehicle, excitation, Solver::BartelsStewart).ok();
+    let third = || evaluate_with(vehicle, excitation, Solver::Direct).ok();
+    let gap = second
+        .as_ref()
+        .map_or(f64::INFINITY, |s| disagreement(&primary, s));
+    if gap <= CERTIFIED_TOLERANCE {
         return Ok(Checked::Primary(primary));
     }
-    let third = evaluate_with(vehicle, excitation, Solver::Direct)?;
-    if disagreement(&second, &third) <= CERTIFIED_TOLERANCE {
-        return Ok(Checked::Replaced(second, first_gap));
+    let third = third();
+    match (second, third) {
+        (_, Some(t)) if disagreement(&primary, &t) <= CERTIFIED_TOLERANCE => {
+            Ok(Checked::Primary(primary))
+        }
+        (Some(s), Some(t)) if disagreement(&s, &t) <= CERTIFIED_TOLERANCE => {
+            Ok(Checked::Replaced(s, gap))
+        }
+        (_, t) => Err(ResponseError::Inaccurate {
+            estimate: if gap.is_finite() {
+                gap
+            } else {
+                t.map_or(f64::MAX, |t| disagreement(&primary, &t))
+            },
+            tolerance: CERTIFIED_TOLERANCE,
+        }),
     }
-    Err(ResponseError::Inaccurate {
-        estimate: first_gap,
-        tolerance: CERTIFIED_TOLERANCE,
-    })
+}
+
+/// Whether an output of this role is one of the head accelerations of $J_1$.
+fn is_comfort(role: ridehold_vehicle::Role) -> bool {
+    use ridehold_vehicle::Role;
+    matches!(
+        role,
+        Role::ComfortVertical | Role::ComfortForeAft | Role::ComfortLateral
+    )
 }
 
 /// What [`certified_outputs`] found.
