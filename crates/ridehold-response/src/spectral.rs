@@ -339,23 +339,7 @@ pub fn spectral_variances_on(
     speed: f64,
     tolerance: f64,
 ) -> Result<SpectralVariances, ResponseError> {
-    if shape.cutoff() == 0.0 {
-        RoadHeights::new(state, tracks, 1.0)?;
-        // a road-height difference r(t) - r(t - tau) has the PSD |1 - e^{-i w tau}|^2 G_d,
-        // ~ tau^2 omega^(2 - w) at omega -> 0: no finite variance from w = 3 on
-        if shape.waviness() >= 3.0 {
-            if let Some(o) = state
-                .outputs
-                .iter()
-                .find(|o| o.road.iter().any(|&g| g != 0.0))
-            {
-                return Err(ResponseError::NonStationaryOnWaviness {
-                    name: o.name.to_string(),
-                    waviness: shape.waviness(),
-                });
-            }
-        }
-    }
+    stationary_on(state, tracks, shape)?;
     if !(speed.is_finite() && speed > 0.0) {
         return Err(ResponseError::Road(ridehold_road::RoadError::NotPositive {
             field: "speed",
@@ -380,25 +364,42 @@ pub fn spectral_variances_coherent(
 ) -> Result<SpectralVariances, ResponseError> {
     let merged = [coherent.merged()];
     let (shape, speed) = (coherent.shape, coherent.speed);
-    if shape.cutoff() == 0.0 {
-        RoadHeights::new(state, &merged, 1.0)?;
-        if shape.waviness() >= 3.0 {
-            if let Some(o) = state
-                .outputs
-                .iter()
-                .find(|o| o.road.iter().any(|&g| g != 0.0))
-            {
-                return Err(ResponseError::NonStationaryOnWaviness {
-                    name: o.name.to_string(),
-                    waviness: shape.waviness(),
-                });
-            }
-        }
-    }
+    stationary_on(state, &merged, shape)?;
     // a white road takes the subtracted leading part (the lines' cross terms decay with the
     // coherence, as omega^-4 at least)
     let shaped = (!shape.is_white()).then_some((shape, speed));
     variances(state, &coherent.tracks, tolerance, shaped, Some(coherent))
+}
+
+/// Checks that every output of `state` has a stationary variance on `tracks` of a road of
+/// shape `shape`: without a cut-off its road heights cancel within every track, and from
+/// waviness 3 on it sees no road height at all (a height difference $r(t) - r(t - \tau)$ has
+/// the PSD $|1 - e^{-{\rm i}\omega\tau}|^2G_d \sim \tau^2\omega^{2-w}$ as $\omega \to 0$).
+///
+/// # Errors
+/// [`ResponseError::NonStationaryOutput`], [`ResponseError::NonStationaryOnWaviness`].
+fn stationary_on(
+    state: &StateSpace,
+    tracks: &[Track],
+    shape: RoadShape,
+) -> Result<(), ResponseError> {
+    if shape.cutoff() > 0.0 {
+        return Ok(());
+    }
+    RoadHeights::new(state, tracks, 1.0)?;
+    if shape.waviness() >= 3.0 {
+        if let Some(o) = state
+            .outputs
+            .iter()
+            .find(|o| o.road.iter().any(|&g| g != 0.0))
+        {
+            return Err(ResponseError::NonStationaryOnWaviness {
+                name: o.name.to_string(),
+                waviness: shape.waviness(),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn variances(

@@ -159,6 +159,11 @@ impl CoherentStream {
         self.lines
     }
 
+    /// The kernels' length $K$ ([`crate::RoadStream::kernel_length`]).
+    pub fn kernel_length(&self) -> usize {
+        self.kernel_length
+    }
+
     /// The band \[cycle/m\] the kernels' grid frequencies cover ([`crate::RoadStream::band`]).
     pub fn band(&self) -> (f64, f64) {
         self.band
@@ -255,35 +260,7 @@ fn cholesky(g: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{fit_coherence, Iso8608Class, RoadStream};
-
-    #[test]
-    fn one_line_is_the_road_stream() {
-        // L = 1: the same kernel and the same noise as RoadStream, to FFT rounding
-        let road = Road::from_class(Iso8608Class::C);
-        let band = (0.05, 5.0);
-        let mut single = RoadStream::new(&road, RoadShape::white(), 0.05, band, 3).unwrap();
-        let mut line = CoherentStream::new(
-            &road,
-            RoadShape::white(),
-            Coherence::Isotropic,
-            &[0.0],
-            0.05,
-            band,
-            3,
-        )
-        .unwrap();
-        let mut h = [0.0];
-        for _ in 0..20_000 {
-            line.next_into(&mut h);
-            let s = single.next().unwrap();
-            assert!(
-                (h[0] - s).abs() < 1e-12 * single.variance().sqrt(),
-                "{} {s}",
-                h[0]
-            );
-        }
-    }
+    use crate::{fit_coherence, Iso8608Class};
 
     #[test]
     fn welch_coherence_of_a_pair_is_gamma() {

@@ -17,15 +17,13 @@
 //! which varies over $\zeta f/V \gg \Delta n$, averages the FIR's ripple between grid points.
 
 use std::f64::consts::PI;
-use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftPlanner};
+use rustfft::FftPlanner;
 
-use crate::error::positive;
-use crate::{Road, RoadError, RoadShape, MAX_SAMPLES};
+use crate::{Coherence, CoherentStream, Road, RoadError, RoadShape, MAX_SAMPLES};
 
 /// How many of the band's longest wavelengths $1/n_{\min}$ the kernel spans:
 /// $K\Delta x \ge$ this $/\,n_{\min}$, so that $\Delta n \le n_{\min}/4$.
@@ -77,30 +75,17 @@ impl Gaussian {
 /// # Ok::<(), ridehold_road::RoadError>(())
 /// ```
 pub struct RoadStream {
+    /// The one line, with the kernel, the noise and the blocks.
+    line: CoherentStream,
     dx: f64,
-    band: (f64, f64),
-    variance: f64,
-    kernel_length: usize,
-    /// FFT of the zero-padded kernel, divided by the block length (rustfft does not normalise).
-    kernel_spectrum: Vec<Complex<f64>>,
-    forward: Arc<dyn Fft<f64>>,
-    inverse: Arc<dyn Fft<f64>>,
-    noise: Gaussian,
-    /// The last $K - 1$ noise samples, the overlap of the next block.
-    history: Vec<f64>,
-    buffer: Vec<Complex<f64>>,
-    scratch: Vec<Complex<f64>>,
-    /// The current block's heights and the next one to hand out.
-    heights: Vec<f64>,
-    position: usize,
 }
 
 impl std::fmt::Debug for RoadStream {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RoadStream")
             .field("dx", &self.dx)
-            .field("band", &self.band)
-            .field("kernel_length", &self.kernel_length)
+            .field("band", &self.band())
+            .field("kernel_length", &self.kernel_length())
             .finish_non_exhaustive()
     }
 }
@@ -108,7 +93,7 @@ impl std::fmt::Debug for RoadStream {
 impl RoadStream {
     /// A stream of `road` with spectrum shape `shape` at spacing `dx` \[m\] over `band`
     /// $[n_\min, n_\max]$ \[cycle/m\] (clipped to the Nyquist frequency $1/(2\Delta x)$); the
-    /// same seed gives the same road everywhere.
+    /// same seed gives the same road everywhere. It is the one line of a [`CoherentStream`].
     ///
     /// # Errors
     /// [`RoadError::NotPositive`] for a non-positive spacing or band end;
@@ -121,43 +106,9 @@ impl RoadStream {
         band: (f64, f64),
         seed: u64,
     ) -> Result<Self, RoadError> {
-        positive("dx", dx)?;
-        positive("n_min", band.0)?;
-        positive("n_max", band.1)?;
-        let grid = KernelGrid::new(dx, band)?;
-        let (k, dn) = (grid.k, grid.dn);
-        let (k_lo, k_hi) = (grid.k_lo, grid.k_hi);
-        let gain =
-            |i: usize| (road.shaped_displacement_psd(i as f64 * dn, shape) / (2.0 * dx)).sqrt();
-        let kernel = centred_kernel(k, k_lo..=k_hi, gain);
-        let variance = kernel.iter().map(|h| h * h).sum();
-        let length = 4 * k;
-        let mut planner = FftPlanner::new();
-        let forward = planner.plan_fft_forward(length);
-        let inverse = planner.plan_fft_inverse(length);
-        let mut kernel_spectrum = vec![Complex::new(0.0, 0.0); length];
-        for (s, &h) in kernel_spectrum.iter_mut().zip(&kernel) {
-            s.re = h / length as f64;
-        }
-        forward.process(&mut kernel_spectrum);
-        let mut noise = Gaussian::new(seed);
-        let history = (0..k - 1).map(|_| noise.next()).collect();
-        let scratch = vec![Complex::new(0.0, 0.0); forward.get_inplace_scratch_len()];
-        Ok(RoadStream {
-            dx,
-            band: grid.band(),
-            variance,
-            kernel_length: k,
-            kernel_spectrum,
-            forward,
-            inverse,
-            noise,
-            history,
-            buffer: vec![Complex::new(0.0, 0.0); length],
-            scratch,
-            heights: Vec::with_capacity(length - k + 1),
-            position: 0,
-        })
+        let line =
+            CoherentStream::new(road, shape, Coherence::Independent, &[0.0], dx, band, seed)?;
+        Ok(RoadStream { line, dx })
     }
 
     /// Sample spacing $\Delta x$ \[m\].
@@ -169,51 +120,23 @@ impl RoadStream {
     /// $[n_k - \Delta n/2, n_k + \Delta n/2]$; the taper softens its two edges over about one
     /// cell, inside the band that [`crate::synthesize`] would use for the same dynamics.
     pub fn band(&self) -> (f64, f64) {
-        self.band
+        self.line.band()
     }
 
     /// The kernel's grid spacing $\Delta n = 1/(K\Delta x)$ \[cycle/m\].
     pub fn spacing(&self) -> f64 {
-        1.0 / (self.kernel_length as f64 * self.dx)
+        1.0 / (self.kernel_length() as f64 * self.dx)
     }
 
     /// The heights' variance $\sum_i h_i^2 = \sum_k G_d(n_k)\Delta n$ [m$^2$].
     pub fn variance(&self) -> f64 {
-        self.variance
+        self.line.variance()
     }
 
     /// Kernel length $K$: the memory is about $28K$ numbers (three FFT buffers of $4K$ complex
     /// values, one block and the overlap), whatever the length read.
     pub fn kernel_length(&self) -> usize {
-        self.kernel_length
-    }
-
-    /// The next block: $y_j = \sum_{i<K} h_i x_{j-i}$ for the $3K + 1$ new noise samples,
-    /// valid where the circular convolution of the padded block equals the linear one.
-    fn next_block(&mut self) {
-        let k = self.kernel_length;
-        let overlap = k - 1;
-        for (b, &x) in self.buffer.iter_mut().zip(&self.history) {
-            *b = Complex::new(x, 0.0);
-        }
-        for b in &mut self.buffer[overlap..] {
-            *b = Complex::new(self.noise.next(), 0.0);
-        }
-        let tail = self.buffer.len() - overlap;
-        for (h, b) in self.history.iter_mut().zip(&self.buffer[tail..]) {
-            *h = b.re;
-        }
-        self.forward
-            .process_with_scratch(&mut self.buffer, &mut self.scratch);
-        for (b, s) in self.buffer.iter_mut().zip(&self.kernel_spectrum) {
-            *b *= s;
-        }
-        self.inverse
-            .process_with_scratch(&mut self.buffer, &mut self.scratch);
-        self.heights.clear();
-        self.heights
-            .extend(self.buffer[overlap..].iter().map(|c| c.re));
-        self.position = 0;
+        self.line.kernel_length()
     }
 }
 
@@ -222,11 +145,9 @@ impl Iterator for RoadStream {
 
     /// The next height \[m\]; the stream never ends.
     fn next(&mut self) -> Option<f64> {
-        if self.position == self.heights.len() {
-            self.next_block();
-        }
-        self.position += 1;
-        Some(self.heights[self.position - 1])
+        let mut h = [0.0];
+        self.line.next_into(&mut h);
+        Some(h[0])
     }
 }
 
