@@ -212,7 +212,8 @@ fn an_implausible_spring_or_damper_is_a_warning_not_an_error() {
 }
 
 /// A full car with unequal half tracks has no stationary warp on a white-velocity road: the
-/// refusal says so and names road.cutoff, with which the same file evaluates.
+/// refusal says so and names the isotropic road and road.cutoff, with either of which the same
+/// file evaluates.
 #[test]
 fn the_unequal_track_refusal_names_the_cut_off() {
     let text = std::fs::read_to_string(example("full-car")).unwrap();
@@ -224,8 +225,20 @@ fn the_unequal_track_refusal_names_the_cut_off() {
         if command == "optimise" {
             args.extend(["--objective", "comfort"]);
         }
-        fails_with(run(&args), &["no stationary variance", "set road.cutoff"]);
+        fails_with(
+            run(&args),
+            &[
+                "no stationary variance",
+                "road.coherence to isotropic",
+                "road.cutoff",
+            ],
+        );
     }
+    let iso = temp_file(
+        "unequal-iso.toml",
+        &unequal.replacen("[road]", "[road]\ncoherence = \"isotropic\"", 1),
+    );
+    assert!(run(&["eval", iso.to_str().unwrap()]).status.success());
     let cut = temp_file(
         "unequal-cut.toml",
         &unequal.replacen("[road]", "[road]\ncutoff = 0.011", 1),

@@ -149,7 +149,7 @@ pub fn numerical_hint(vehicle: &Vehicle, e: &ridehold_response::ResponseError) -
     if let ridehold_response::ResponseError::NonStationaryOutput { .. } = e {
         // the warp of unequal half tracks is stationary on a road with a long-wave cut-off
         return format!(
-            "; a road with a cut-off makes it stationary: set road.cutoff in [road] (ISO 8608 starts at {} cycle/m)",
+            "; one isotropic road surface makes it stationary (set road.coherence to isotropic: the real road), or a road with a cut-off (road.cutoff; ISO 8608 starts at {} cycle/m)",
             ridehold_road::ISO_BAND.0
         );
     }
