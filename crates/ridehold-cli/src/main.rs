@@ -87,6 +87,10 @@ struct RoadFitArgs {
     /// Print the fitted road as a [road] table for a vehicle file.
     #[arg(long)]
     toml: bool,
+    /// Also fit a low-frequency cut-off n_c with Gd(n0) and w (Gd = Gd(n0) (n0^2 / (n^2 +
+    /// n_c^2))^(w/2)); --toml then writes it.
+    #[arg(long)]
+    cutoff: bool,
     /// Also write the PSD, the class bounds and the fitted line to this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,

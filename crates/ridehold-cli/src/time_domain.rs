@@ -228,7 +228,7 @@ pub fn road_fit_cmd(a: RoadFitArgs) -> Result<String, String> {
         }
     };
     let (fits, coherence) =
-        ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, band)?;
+        ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, band, a.cutoff)?;
     let coherence = coherence.as_deref();
     if let Some(path) = &a.plot {
         let figure = road_fit_figure(&source, &fits).map_err(|e| e.to_string())?;

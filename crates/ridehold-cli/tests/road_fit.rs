@@ -128,3 +128,37 @@ fn bad_profiles_are_one_line_naming_what_is_wrong() {
         "cannot read",
     );
 }
+
+/// `--cutoff` fits n_c with Gd(n0) and w: a road written with a cut-off of 0.05 cycle/m gets it
+/// back within 10 %, and `--toml` writes the three keys. (`ridehold road` writes random-phase
+/// records, whose band averages have no chi-square scatter: the interval, which measures the
+/// scatter, is then narrower than the Welch estimate's leakage near the cut-off, a few per
+/// cent; the road crate's test holds the interval on a Gaussian stream.)
+#[test]
+fn the_cutoff_is_fitted_on_request() {
+    let p = synthesised(
+        "cut.csv",
+        &["--class", "C", "--cutoff", "0.05", "--seed", "5"],
+    );
+    let v = json(&run(&["road-fit", &p, "--cutoff", "--json"]));
+    let c = &v["tracks"][0]["fitted_cutoff"]["cutoff"];
+    let (a, b) = (
+        c["interval"][0].as_f64().unwrap(),
+        c["interval"][1].as_f64().unwrap(),
+    );
+    let value = c["value"].as_f64().unwrap();
+    assert!(
+        a <= value && value <= b && (value / 0.05 - 1.0).abs() < 0.1,
+        "{c}"
+    );
+    // without the flag no cut-off is reported
+    let plain = json(&run(&["road-fit", &p, "--json"]));
+    assert!(plain["tracks"][0].get("fitted_cutoff").is_none());
+    let toml = String::from_utf8(run(&["road-fit", &p, "--cutoff", "--toml"]).stdout).unwrap();
+    assert!(
+        toml.contains("cutoff = ") && toml.contains("waviness = "),
+        "{toml}"
+    );
+    let text = String::from_utf8(run(&["road-fit", &p, "--cutoff"]).stdout).unwrap();
+    assert!(text.contains("with a cut-off: n_c = "), "{text}");
+}

@@ -74,14 +74,20 @@ pub(crate) fn road_profile<'py>(
 
 /// A measured profile's ISO 8608 class and fitted waviness with their 95 % intervals, and the
 /// coherence of two tracks: the dict of `ridehold road-fit --json` for the CSV at `path`
-/// (`x,z` or `x,z_left,z_right` in metres, evenly spaced).
+/// (`x,z` or `x,z_left,z_right` in metres, evenly spaced); with `cutoff`, the fit with a
+/// low-frequency cut-off too (`road-fit --cutoff`).
 #[pyfunction]
-#[pyo3(signature = (path))]
-pub(crate) fn road_fit(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyObject> {
+#[pyo3(signature = (path, cutoff=false))]
+pub(crate) fn road_fit(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    cutoff: bool,
+) -> PyResult<PyObject> {
     let source = path.display().to_string();
     let profile = ridehold_scenario::profile_file::read_profile(&path).map_err(value_error)?;
-    let (fits, coherence) = ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, None)
-        .map_err(value_error)?;
+    let (fits, coherence) =
+        ridehold_scenario::road_fit_report::fit_tracks(&source, &profile, None, cutoff)
+            .map_err(value_error)?;
     let report =
         ridehold_scenario::road_fit_report::road_fit_json(&source, &fits, coherence.as_deref());
     crate::convert::to_python(py, &report)

@@ -64,6 +64,21 @@ pub struct ProfileFit {
     pub shaped_gd_n0: Estimate,
     /// The fitted waviness $w$.
     pub waviness: Estimate,
+    /// The fit with a cut-off, when asked ([`fit_cutoff`]).
+    pub cutoff: Option<CutoffFit>,
+}
+
+/// ISO 8608's spectrum with a cut-off, $G_d = G_d(n_0)\big(n_0^2/(n^2 + n_c^2)\big)^{w/2}$,
+/// fitted to the third-octave averages ([`fit_cutoff`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CutoffFit {
+    /// $G_d(n_0)$ [m$^3$].
+    pub gd_n0: Estimate,
+    /// The waviness $w$.
+    pub waviness: Estimate,
+    /// The cut-off $n_c$ \[cycle/m\]; an interval reaching 0 is a profile whose long waves show
+    /// no cut-off.
+    pub cutoff: Estimate,
 }
 
 /// The Welch segment for a profile at spacing `dx` \[m\] fitted over `band` \[cycle/m\]: the
@@ -132,7 +147,115 @@ pub fn fit_profile(
         gd_n0,
         shaped_gd_n0,
         waviness,
+        cutoff: None,
     })
+}
+
+/// Fits $G_d(n_0)$, $w$ and the cut-off $n_c$ to the third-octave averages of `fit`: for a
+/// given $n_c$ the model $\ln\bar G_b = \ln G_d(n_0) - \tfrac w2\ln\big((n_b^2 + n_c^2)/n_0^2\big)$
+/// is linear, so $n_c$ minimises the weighted residual over a logarithmic grid from a hundredth
+/// of the band's lower end to half its upper end (and 0), refined by golden section. Its 95 %
+/// interval is where the residual stays below $S_\min(1 + t^2/(m - 3))$ (the profile
+/// likelihood's $F_{1, m-3}$ test, $m$ bands); those of $G_d(n_0)$ and $w$ are the linear fit's
+/// at the best $n_c$. The intervals measure the band averages' scatter, not the Welch
+/// estimate's leakage near a steep corner (a few per cent of $n_c$).
+///
+/// # Errors
+/// [`RoadError::EmptyBand`] with fewer than four third octaves.
+pub fn fit_cutoff(fit: &ProfileFit) -> Result<CutoffFit, RoadError> {
+    let m = fit.bands.len();
+    if m < 4 {
+        return Err(RoadError::EmptyBand {
+            low: fit.band.0,
+            high: fit.band.1,
+        });
+    }
+    let y: Vec<f64> = fit.bands.iter().map(|b| b.psd.ln()).collect();
+    let weights: Vec<f64> = fit.bands.iter().map(|b| b.bins as f64).collect();
+    let abscissa = |nc: f64| -> Vec<f64> {
+        let n0 = REFERENCE_SPATIAL_FREQUENCY;
+        fit.bands
+            .iter()
+            .map(|b| 0.5 * ((b.centre * b.centre + nc * nc) / (n0 * n0)).ln())
+            .collect()
+    };
+    let residual = |nc: f64| weighted_residual(&abscissa(nc), &y, &weights);
+    let (lo, hi) = (fit.band.0 / 100.0, fit.band.1 / 2.0);
+    let steps = 20.0 * (hi / lo).log10();
+    let grid: Vec<f64> = (0..=steps.ceil() as usize)
+        .map(|k| lo * 10f64.powf(k as f64 / 20.0))
+        .collect();
+    let values: Vec<f64> = grid.iter().map(|&nc| residual(nc)).collect();
+    let best = (0..grid.len())
+        .min_by(|&a, &b| values[a].total_cmp(&values[b]))
+        .unwrap_or(0);
+    // golden section in ln n_c between the grid neighbours of the best point
+    let (mut a, mut b) = (
+        grid[best.saturating_sub(1)].ln(),
+        grid[(best + 1).min(grid.len() - 1)].ln(),
+    );
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (c, d) = (b - golden * (b - a), a + golden * (b - a));
+        if residual(c.exp()) < residual(d.exp()) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let nc = (0.5 * (a + b)).exp();
+    let minimum = residual(nc).min(values[best]);
+    let t = student_t(m - 3);
+    let threshold = minimum * (1.0 + t * t / (m - 3) as f64);
+    // each edge by bisection in ln n_c between the best point and the first grid point beyond
+    // the threshold on its side (the grid's end when none is)
+    let edge = |outside: Option<f64>, end: f64| -> f64 {
+        let Some(out) = outside else { return end };
+        let (mut inner, mut outer) = (nc.ln(), out.ln());
+        for _ in 0..50 {
+            let mid = 0.5 * (inner + outer);
+            if residual(mid.exp()) <= threshold {
+                inner = mid;
+            } else {
+                outer = mid;
+            }
+        }
+        inner.exp()
+    };
+    let below = grid
+        .iter()
+        .zip(&values)
+        .rev()
+        .find(|(&g, &v)| g < nc && v > threshold);
+    let above = grid
+        .iter()
+        .zip(&values)
+        .find(|(&g, &v)| g > nc && v > threshold);
+    let lower = if below.is_none() && residual(0.0) <= threshold {
+        0.0
+    } else {
+        edge(below.map(|(&g, _)| g), lo)
+    };
+    let upper = edge(above.map(|(&g, _)| g), hi);
+    let (_, gd_n0, waviness) = fit_lines(&abscissa(nc), &y, &weights);
+    Ok(CutoffFit {
+        gd_n0,
+        waviness,
+        cutoff: Estimate {
+            value: nc,
+            interval: (lower, upper),
+        },
+    })
+}
+
+/// The weighted residual sum of squares of the line $y = a - wx$ fitted to `(x, y)`.
+fn weighted_residual(x: &[f64], y: &[f64], weights: &[f64]) -> f64 {
+    let sw: f64 = weights.iter().sum();
+    let mean = |v: &dyn Fn(usize) -> f64| (0..x.len()).map(|i| weights[i] * v(i)).sum::<f64>() / sw;
+    let (mx, my) = (mean(&|i| x[i]), mean(&|i| y[i]));
+    let sxx = mean(&|i| (x[i] - mx).powi(2));
+    let slope = mean(&|i| (x[i] - mx) * (y[i] - my)) / sxx;
+    mean(&|i| (y[i] - my - slope * (x[i] - mx)).powi(2)) * sw
 }
 
 /// The real coherence of two tracks in one third-octave band.
@@ -311,6 +434,31 @@ mod tests {
             "{fixed:?} against {:?}",
             (a, b)
         );
+    }
+
+    /// A road with a cut-off of 0.05 cycle/m: the three-parameter fit finds it within its
+    /// interval, with $w = 2$ and the class level in theirs; on a road without one the interval
+    /// reaches down to 0 or below the band, so no cut-off is claimed.
+    #[test]
+    fn the_cutoff_fit_finds_the_cutoff() {
+        let road = Road::from_class(Iso8608Class::C);
+        let shape = RoadShape::new(2.0, 0.05).unwrap();
+        let heights = profile(&road, shape, 20_000.0, 0.05, 12);
+        let fit = fit_profile(&heights, 0.05, None).unwrap();
+        let c = fit_cutoff(&fit).unwrap();
+        let (a, b) = c.cutoff.interval;
+        assert!(
+            a < 0.05 && 0.05 < b && b / a.max(1e-9) < 3.0,
+            "{:?}",
+            c.cutoff
+        );
+        let (wa, wb) = c.waviness.interval;
+        assert!(wa < 2.0 && 2.0 < wb, "{:?}", c.waviness);
+        let (ga, gb) = c.gd_n0.interval;
+        assert!(ga < 256e-6 && 256e-6 < gb, "{:?}", c.gd_n0);
+        let white = profile(&road, RoadShape::white(), 20_000.0, 0.05, 12);
+        let none = fit_cutoff(&fit_profile(&white, 0.05, None).unwrap()).unwrap();
+        assert!(none.cutoff.interval.0 < ISO_BAND.0, "{:?}", none.cutoff);
     }
 
     /// A grade and an offset do not change the fit (the linear detrend per segment).

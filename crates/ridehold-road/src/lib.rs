@@ -43,7 +43,8 @@ pub use coherence::Coherence;
 pub use coherent_stream::CoherentStream;
 pub use error::RoadError;
 pub use fit::{
-    fit_coherence, fit_profile, fit_segment, BandCoherence, BandPower, Estimate, ProfileFit,
+    fit_coherence, fit_cutoff, fit_profile, fit_segment, BandCoherence, BandPower, CutoffFit,
+    Estimate, ProfileFit,
 };
 pub use spectrum::{Road, RoadShape, ISO_BAND, REFERENCE_SPATIAL_FREQUENCY, WAVINESS};
 pub use stream::{RoadStream, KERNEL_WAVELENGTHS};

@@ -8,8 +8,8 @@ use serde_json::{json, Value};
 /// One fitted track: its name and its fit.
 pub type TrackFit = (String, ProfileFit);
 
-/// Every track of `profile` fitted over `band` (ISO 8608's when `None`), and the coherence of
-/// two tracks: what `road-fit` and Python's `road_fit` report.
+/// Every track of `profile` fitted over `band` (ISO 8608's when `None`), with a cut-off when
+/// `cutoff`, and the coherence of two tracks: what `road-fit` and Python's `road_fit` report.
 ///
 /// # Errors
 /// The fit's, as one line naming the profile `source` and the track.
@@ -17,16 +17,23 @@ pub fn fit_tracks(
     source: &str,
     profile: &crate::profile_file::MeasuredProfile,
     band: Option<(f64, f64)>,
+    cutoff: bool,
 ) -> Result<(Vec<TrackFit>, Option<Vec<BandCoherence>>), String> {
     let fits = profile
         .tracks
         .iter()
         .map(|(name, heights)| {
-            ridehold_road::fit_profile(heights, profile.dx, band)
-                .map(|f| (name.clone(), f))
-                .map_err(|e| format!("{source}: {name}: {e}"))
+            let mut fit = ridehold_road::fit_profile(heights, profile.dx, band)
+                .map_err(|e| format!("{source}: {name}: {e}"))?;
+            if cutoff {
+                fit.cutoff = Some(
+                    ridehold_road::fit_cutoff(&fit)
+                        .map_err(|e| format!("{source}: {name}: {e}"))?,
+                );
+            }
+            Ok((name.clone(), fit))
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, String>>()?;
     let coherence = match profile.tracks.as_slice() {
         [(_, left), (_, right)] => Some(
             ridehold_road::fit_coherence(left, right, profile.dx, band)
@@ -53,7 +60,7 @@ pub fn road_fit_json(
     let tracks: Vec<Value> = fits
         .iter()
         .map(|(name, f)| {
-            json!({
+            let mut track = json!({
                 "track": name,
                 "class": class_name(f.class),
                 "gd_n0": f.gd_n0,
@@ -61,7 +68,11 @@ pub fn road_fit_json(
                 "band": {"n_min": f.band.0, "n_max": f.band.1},
                 "third_octaves": f.bands,
                 "welch": {"segment": f.segment, "segment_length": f.segment as f64 * f.dx, "segments": f.segments},
-            })
+            });
+            if let Some(c) = &f.cutoff {
+                track["fitted_cutoff"] = json!(c);
+            }
+            track
         })
         .collect();
     let first = &fits[0].1;
@@ -106,6 +117,14 @@ pub fn road_fit_text(
             "  {name}: fitted w = {:.3} (95 %: {wa:.3} to {wb:.3}), Gd(n0) = {:.3e} m^3 ({sa:.3e} to {sb:.3e})\n",
             f.waviness.value, f.shaped_gd_n0.value
         );
+        if let Some(c) = &f.cutoff {
+            let (na, nb) = c.cutoff.interval;
+            let (wa, wb) = c.waviness.interval;
+            out += &format!(
+                "  {name}: with a cut-off: n_c = {:.4} cycle/m (95 %: {na:.4} to {nb:.4}), w = {:.3} ({wa:.3} to {wb:.3}), Gd(n0) = {:.3e} m^3\n",
+                c.cutoff.value, c.waviness.value, c.gd_n0.value
+            );
+        }
     }
     if let Some(c) = coherence {
         let octaves: Vec<String> = c
@@ -128,6 +147,16 @@ pub fn road_fit_text(
 /// free), the class fit beside it as a comment; the speed is the vehicle file's to give.
 pub fn road_fit_toml(source: &str, fits: &[TrackFit]) -> String {
     let (name, f) = &fits[0];
+    if let Some(c) = &f.cutoff {
+        return format!(
+            "# fitted from {source} (track {name}) with a cut-off; with w = 2 and none it is ISO 8608 class {} at gd_n0 = {:.4e}\n[road]\ngd_n0 = {:.4e}\nwaviness = {:.3}\ncutoff = {:.4e}\nspeed = 25.0  # set the speed [m/s]",
+            class_name(f.class),
+            f.gd_n0.value,
+            c.gd_n0.value,
+            c.waviness.value,
+            c.cutoff.value
+        );
+    }
     format!(
         "# fitted from {source} (track {name}); with w = 2 it is ISO 8608 class {} at gd_n0 = {:.4e}\n[road]\ngd_n0 = {:.4e}\nwaviness = {:.3}\nspeed = 25.0  # set the speed [m/s]",
         class_name(f.class),
