@@ -369,6 +369,10 @@ def test_road_fit_equals_the_cli(tmp_path):
     same(fit, cli("road-fit", str(path), "--json"))
     assert [t["class"] for t in fit["tracks"]] == ["C", "C"]
     assert len(fit["coherence"]) >= 20
+    assert "fitted_cutoff" not in fit["tracks"][0]
+    cut = ridehold.road_fit(str(path), cutoff=True)
+    same(cut, cli("road-fit", str(path), "--cutoff", "--json"))
+    assert cut["tracks"][0]["fitted_cutoff"]["cutoff"]["interval"][0] < 0.011
     bad = tmp_path / "bad.csv"
     bad.write_text("x,z\n0,1\n0.05,oops\n")
     with pytest.raises(ValueError, match=r"row 3, column 2 \(z\): not a number"):

@@ -42,11 +42,13 @@ pub(super) fn band(
     let w = shape.waviness();
     let band = match user {
         None => {
-            let mut lo = n1 * 10f64.powf(-3.0 / (5.0 - w));
+            // in Hz, then over the speed: at w = 2 the band of a tenth of f1 to forty times f2
+            // to the bit, as the thesis road's figures were made
+            let mut lo = f_low / 10f64.powf(3.0 / (5.0 - w)) / speed;
             if shape.cutoff() > 0.0 {
                 lo = lo.max(n1.min(shape.cutoff()) / 10.0);
             }
-            let hi = n2 * 40f64.powf((1.0 / (w - 1.0)).max(1.0));
+            let hi = 40f64.powf((1.0 / (w - 1.0)).max(1.0)) * f_high / speed;
             (
                 lo.max(n1 * 10f64.powf(-WIDEST.0)),
                 hi.min(n2 * 40.0 * 10f64.powf(WIDEST.1)),
