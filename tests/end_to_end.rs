@@ -84,6 +84,7 @@ fn pitch_car_decouples_into_two_quarter_cars_at_dynamic_index_one() {
         cg_to_front_axle: 1.2,
         cg_to_rear_axle: 1.3,
         head_height: 0.0,
+        head_ahead: 0.0,
         front: axle,
         rear: axle,
     })

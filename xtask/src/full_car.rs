@@ -41,6 +41,8 @@ pub(crate) fn half_cars(car: &FullCar) -> Result<(PitchHalfCar, RollHalfCar, Rol
         cg_to_front_axle: p.cg_to_front_axle,
         cg_to_rear_axle: p.cg_to_rear_axle,
         head_height: p.head_height,
+        // the thesis's comfort point, above the centre of gravity (the comparison's)
+        head_ahead: 0.0,
         front: axle(&p.front),
         rear: axle(&p.rear),
     })?;

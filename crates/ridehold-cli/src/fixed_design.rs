@@ -8,6 +8,7 @@ use serde_json::json;
 
 use crate::output::{self, fixed};
 use crate::{overrides, ranges, EvalArgs, ParamsArgs};
+use ridehold_scenario::cases_report;
 use ridehold_scenario::report::{correlation_name, delay, eval_json, weighted_response};
 use ridehold_scenario::vehicle_file::{self, load, Overrides, Scenario};
 
@@ -241,8 +242,13 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     } else {
         None
     };
+    let cases = cases_report::respond(&args.file, &scenario.cases).map_err(anyhow::Error::msg)?;
     Ok(if args.json {
         let mut v = eval_json(&scenario, &r, &iso);
+        if !cases.is_empty() {
+            v["cases"] = cases_report::cases_json(&cases);
+            v["duty_cycle"] = cases_report::DutyCycle::new(&cases).json();
+        }
         if let Some(c) = &checked {
             v["verify"] = ridehold_scenario::report::cross_check_json(c);
         }
@@ -258,8 +264,50 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
         if let Some(s) = &elasticities {
             text += &format!("\n{}", ridehold_scenario::report::sensitivity_table(s));
         }
+        if !cases.is_empty() {
+            text += &cases_text(&cases);
+        }
         text
     })
+}
+
+/// The load cases of `eval`: each case's table under its name, then the duty cycle.
+fn cases_text(cases: &[cases_report::CaseResponse<'_>]) -> String {
+    let total: f64 = cases.iter().map(|c| c.case.weight).sum();
+    let mut out = String::new();
+    for c in cases {
+        out += &format!(
+            "\n\ncase {} (weight {}, {} % of the duty cycle)\n",
+            c.case.name,
+            output::short(c.case.weight),
+            fixed(100.0 * c.case.weight / total, 1)
+        );
+        out += &eval_table(&c.case.scenario, &c.response, &c.iso2631);
+    }
+    let d = cases_report::DutyCycle::new(cases);
+    let iso = |v: Option<f64>| v.map_or("refused".to_string(), |x| fixed(x, 6));
+    out += &format!(
+        "\n\nduty cycle over {} cases       {:>12} {:>12}\n",
+        cases.len(),
+        "mean",
+        "worst"
+    );
+    out += &format!(
+        "  J1 comfort index [m/s^2]   {:>12} {:>12}\n",
+        fixed(d.mean_j1, 6),
+        fixed(d.worst_j1, 6)
+    );
+    out += &format!(
+        "  ISO 2631-1 total [m/s^2]   {:>12} {:>12}\n",
+        iso(d.mean_iso2631),
+        iso(d.worst_iso2631)
+    );
+    out += &format!(
+        "  J2 road-holding [N]        {:>12} {:>12}",
+        fixed(d.mean_j2, 3),
+        fixed(d.worst_j2, 3)
+    );
+    out
 }
 
 /// `eval --verify`: the response checked against the second route, refused beyond its

@@ -19,7 +19,8 @@
 //!                             spring_stiffness: 15e3, damping: 1400.0 };
 //! let car = PitchHalfCar::new(PitchHalfCarParameters {
 //!     sprung_mass: 600.0, pitch_inertia: 1100.0, cg_to_front_axle: 1.25,
-//!     cg_to_rear_axle: 1.25, head_height: 0.6, front: axle, rear: axle,
+//!     cg_to_rear_axle: 1.25, head_height: 0.6, head_ahead: 0.0,
+//!     front: axle, rear: axle,
 //! })?;
 //! let road = RoadExcitation::new(Road::from_class(Iso8608Class::B), 25.0, Correlation::Delayed)?;
 //! let r = evaluate(&car, &road)?;

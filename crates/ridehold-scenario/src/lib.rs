@@ -7,7 +7,9 @@
 //! a result prints the same keys and numbers everywhere. No numerics live here: everything is
 //! computed by the library crates.
 
+pub mod cases_report;
 pub mod html_report;
+pub mod load_cases;
 pub mod modes_report;
 pub mod profile_file;
 pub mod report;

@@ -26,6 +26,8 @@ pub struct Scenario {
     /// The coherence of the left and right tracks: `[road] coherence` and
     /// `coherence_corner` (independent by default).
     pub coherence: Coherence,
+    /// The file's load cases (`[[case]]`, [`crate::load_cases`]); empty without them.
+    pub cases: Vec<crate::load_cases::LoadCase>,
 }
 
 impl Scenario {
@@ -227,6 +229,7 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
             ))
         }
     };
+    let case_tables = crate::load_cases::take(&mut table)?;
     let road_table = match table.remove("road") {
         Some(Value::Table(t)) => t,
         Some(other) => {
@@ -243,14 +246,16 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
             ridehold_vehicle::MODELS.join(", ")
         )
     })?;
-    let values = parameter_values(table, names)?;
+    let values = parameter_values(table, names, |n| {
+        Vehicle::parameter_default(&model, n).is_some()
+    })?;
     let vehicle = Vehicle::from_values(&model, |n| {
         values.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
     })
     .map_err(vehicle_message)?;
     let (road, class, speed, correlation, shape, coherence) =
-        road_section(road_table, &vehicle, overrides)?;
-    Ok(Scenario {
+        road_section(road_table.clone(), &vehicle, overrides)?;
+    let mut scenario = Scenario {
         vehicle,
         road,
         class,
@@ -258,10 +263,13 @@ pub fn parse(text: &str, overrides: &Overrides) -> Result<Scenario, String> {
         correlation,
         shape,
         coherence,
-    })
+        cases: Vec::new(),
+    };
+    scenario.cases = crate::load_cases::cases(case_tables, &scenario, &road_table, overrides)?;
+    Ok(scenario)
 }
 
-fn vehicle_message(e: VehicleError) -> String {
+pub(crate) fn vehicle_message(e: VehicleError) -> String {
     match e {
         VehicleError::NotPositive { field, value } => {
             format!("{field}: must be a positive finite number, got {value}")
@@ -276,7 +284,11 @@ fn vehicle_message(e: VehicleError) -> String {
 /// The model's parameters from the file's keys: top-level numbers, and numbers in a section
 /// `[front]` as `front.NAME`. One line naming the key for a missing section, a value that is
 /// not a number, an unknown key, or a missing one (checked in that order).
-fn parameter_values(table: Table, names: &[&str]) -> Result<Vec<(String, f64)>, String> {
+fn parameter_values(
+    table: Table,
+    names: &[&str],
+    optional: impl Fn(&str) -> bool,
+) -> Result<Vec<(String, f64)>, String> {
     let sections: Vec<&str> = names
         .iter()
         .filter_map(|n| n.split_once('.').map(|p| p.0))
@@ -342,7 +354,7 @@ fn parameter_values(table: Table, names: &[&str]) -> Result<Vec<(String, f64)>, 
         values.push((key, value));
     }
     for n in names {
-        if !values.iter().any(|(k, _)| k == n) {
+        if !optional(n) && !values.iter().any(|(k, _)| k == n) {
             return Err(format!("{n}: missing key"));
         }
     }
@@ -370,7 +382,7 @@ fn road_message(prefix: &str, e: RoadError) -> String {
     }
 }
 
-type RoadSection = (
+pub(crate) type RoadSection = (
     Road,
     Option<Iso8608Class>,
     f64,
@@ -397,7 +409,11 @@ pub fn shares_a_track(vehicle: &Vehicle) -> bool {
         .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track))
 }
 
-fn road_section(t: Table, vehicle: &Vehicle, o: &Overrides) -> Result<RoadSection, String> {
+pub(crate) fn road_section(
+    t: Table,
+    vehicle: &Vehicle,
+    o: &Overrides,
+) -> Result<RoadSection, String> {
     let shared_track = shares_a_track(vehicle);
     let allowed: &[&str] = if shared_track {
         &[

@@ -28,6 +28,7 @@
 pub mod closed_form;
 mod error;
 mod full_car;
+pub mod load_case;
 mod model;
 mod pitch_half_car;
 mod quarter_car;

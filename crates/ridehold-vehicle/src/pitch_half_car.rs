@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{count, non_negative, positive};
+use crate::error::{count, finite, non_negative, positive};
 use crate::system::{add_element, add_grounded, unit};
 use crate::{Contact, MechanicalSystem, Output, Quantity, Role, VehicleError, VehicleModel};
 
@@ -35,6 +35,11 @@ pub struct PitchHalfCarParameters {
     pub cg_to_rear_axle: f64,
     /// Height $l$ of the driver's head above the centre of gravity \[m\] (Eq. 5.6); zero allowed.
     pub head_height: f64,
+    /// Position $x_h$ of the head ahead of the centre of gravity \[m\] (negative behind it; 0,
+    /// above the centre of gravity, as in the thesis, when a file does not give it): the body
+    /// point whose vertical acceleration is the comfort output, $\ddot z_s - x_h\ddot\theta$.
+    #[serde(default)]
+    pub head_ahead: f64,
     /// The front axle.
     pub front: AxleParameters,
     /// The rear axle.
@@ -55,6 +60,7 @@ pub(crate) const NAMES: &[&str] = &[
     "cg_to_front_axle",
     "cg_to_rear_axle",
     "head_height",
+    "head_ahead",
     "front.unsprung_mass",
     "front.tyre_stiffness",
     "front.spring_stiffness",
@@ -91,6 +97,7 @@ impl PitchHalfCar {
         positive("cg_to_front_axle", p.cg_to_front_axle)?;
         positive("cg_to_rear_axle", p.cg_to_rear_axle)?;
         non_negative("head_height", p.head_height)?;
+        finite("head_ahead", p.head_ahead)?;
         check_axle(
             [
                 "front.unsprung_mass",
@@ -137,6 +144,7 @@ impl PitchHalfCar {
             "cg_to_front_axle" => &mut p.cg_to_front_axle,
             "cg_to_rear_axle" => &mut p.cg_to_rear_axle,
             "head_height" => &mut p.head_height,
+            "head_ahead" => &mut p.head_ahead,
             "front.unsprung_mass" => &mut p.front.unsprung_mass,
             "front.tyre_stiffness" => &mut p.front.tyre_stiffness,
             "front.spring_stiffness" => &mut p.front.spring_stiffness,
@@ -215,7 +223,8 @@ impl VehicleModel for PitchHalfCar {
         }
     }
 
-    /// $\ddot z_s$, $l\ddot\theta$ (Eq. 5.6), the tyre loads $k_{tf}(r_1 - z_f)$ and
+    /// $\ddot z_s - x_h\ddot\theta$ at the head ($\ddot z_s$ of Eq. 5.6 for the thesis's head
+    /// above the centre of gravity), $l\ddot\theta$ (Eq. 5.6), the tyre loads $k_{tf}(r_1 - z_f)$ and
     /// $k_{tr}(r_2 - z_r)$ (Eq. 5.7) and the suspension deflections $-d_f$, $-d_r$.
     fn outputs(&self) -> Vec<Output> {
         let p = &self.p;
@@ -228,7 +237,7 @@ impl VehicleModel for PitchHalfCar {
             Output {
                 name: "vertical_acceleration",
                 role: Role::ComfortVertical,
-                quantity: Quantity::Acceleration(unit(4, 2)),
+                quantity: Quantity::Acceleration(unit(4, 2) - unit(4, 3) * p.head_ahead),
             },
             Output {
                 name: "pitch_acceleration_at_head",

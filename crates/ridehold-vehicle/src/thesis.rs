@@ -69,6 +69,7 @@ pub fn table_5_1(k: f64, c: f64) -> Result<PitchHalfCar, VehicleError> {
         cg_to_front_axle: 1.25,
         cg_to_rear_axle: 1.25,
         head_height: HEAD_HEIGHT,
+        head_ahead: 0.0,
         front: axle,
         rear: axle,
     })
@@ -185,6 +186,7 @@ fn pitch(
         cg_to_front_axle: b2,
         cg_to_rear_axle: b1,
         head_height: HEAD_HEIGHT,
+        head_ahead: 0.0,
         front: axle(front),
         rear: axle(rear),
     })

@@ -120,6 +120,13 @@ impl Vehicle {
         }
     }
 
+    /// The value a parameter of the model named `model` takes when a vehicle file or a
+    /// dictionary does not give it; `None` for a parameter that must be given. Only the pitch
+    /// half car's `head_ahead` has one: 0, the thesis's head above the centre of gravity.
+    pub fn parameter_default(model: &str, name: &str) -> Option<f64> {
+        (model == "half-car-pitch" && name == "head_ahead").then_some(0.0)
+    }
+
     /// Builds the model named `model` from `value(name)` for each of its parameter names
     /// ([`Self::parameter_names_of`]), validated by the model's constructor: the one place that
     /// maps a model's name to its type (a vehicle file, the Python bindings).
@@ -170,6 +177,9 @@ impl Vehicle {
                     cg_to_front_axle: get("cg_to_front_axle")?,
                     cg_to_rear_axle: get("cg_to_rear_axle")?,
                     head_height: get("head_height")?,
+                    head_ahead: value("head_ahead")
+                        .or(Self::parameter_default(model, "head_ahead"))
+                        .unwrap_or(0.0),
                     front: axle("front")?,
                     rear: axle("rear")?,
                 })?)
