@@ -108,7 +108,7 @@ pub(crate) fn write_summary_csv(out: &mut String, d: &DesignSummary) {
 }
 
 /// The text lines of a summary: both indices and per wheel the travel and the tyre-load ratio.
-fn summary_text(label: &str, d: &DesignSummary) -> String {
+pub(crate) fn summary_text(label: &str, d: &DesignSummary) -> String {
     let mut out = format!(
         "  {label:<10} J1 = {} m/s^2, J2 = {} N;",
         fixed(d.j1, 6),
@@ -135,6 +135,9 @@ pub fn optimise_cmd(a: OptimiseArgs) -> Result<String, String> {
     let s = load(&a.file, &overrides(&a.road))?;
     let ex = s.excitation()?;
     let opts = options(&a.design, &s.vehicle)?;
+    if let Some(name) = &a.cases {
+        return crate::cases::optimise_cases_cmd(&s, name, &opts, a.json);
+    }
     let o = optimise(&s.vehicle, &ex, &opts).map_err(optim_message_for(&s.vehicle))?;
     if a.json {
         return to_json(&optimum_json(&o));

@@ -8,9 +8,9 @@ use serde_json::json;
 
 use crate::output::{self, fixed};
 use crate::{overrides, ranges, EvalArgs, ParamsArgs};
-use ridehold_scenario::cases_report;
 use ridehold_scenario::report::{correlation_name, delay, eval_json, weighted_response};
 use ridehold_scenario::vehicle_file::{self, load, Overrides, Scenario};
+use ridehold_scenario::{cases_report, tolerances};
 
 /// `ridehold params FILE`.
 pub(crate) fn params(args: ParamsArgs) -> Result<String, String> {
@@ -63,9 +63,14 @@ pub(crate) fn modes(args: ParamsArgs) -> Result<String, String> {
     }
 }
 
-/// One row of `eval` over classes or speeds: the scenario at that class and speed, its
-/// response and its ISO 2631-1 values or their refusal.
-type Row = (Scenario, RideResponse, Result<Iso2631, ResponseError>);
+/// One row of `eval` over classes or speeds: the load case (`""` for the file's own design), the
+/// scenario at that class and speed, its response and its ISO 2631-1 values or their refusal.
+type Row = (
+    String,
+    Scenario,
+    RideResponse,
+    Result<Iso2631, ResponseError>,
+);
 
 /// `ridehold eval FILE --speeds START:STOP:STEP` or `--road B,C,...`: the fixed design at every
 /// class of the list and every speed of the range.
@@ -82,33 +87,58 @@ fn eval_rows(args: &EvalArgs) -> Result<String, String> {
     for class in classes {
         let mut o = overrides(&args.road);
         o.class = class;
-        let scenario = load(&args.file, &o)?;
-        let speeds = match &args.speeds {
-            Some(text) => ranges::stepped_range("--speeds", text)?,
-            None => vec![scenario.speed],
-        };
-        for v in speeds {
-            let ex = scenario
-                .excitation_at(v)
-                .map_err(|e| format!("--speeds: at {v} m/s: {e}"))?;
-            let (r, iso) = weighted_response(&scenario.vehicle, &ex)
-                .map_err(|e| vehicle_file::scenario_message(&args.file, &scenario, &e))?;
-            let mut one = scenario.clone();
-            one.speed = v;
-            rows.push((one, r, iso));
+        let file = load(&args.file, &o)?;
+        // the file's design, then each load case (its own road unless the command line names one)
+        let mut scenarios = vec![(String::new(), file.clone())];
+        scenarios.extend(
+            file.cases
+                .iter()
+                .map(|c| (c.name.clone(), c.scenario.clone())),
+        );
+        for (case, scenario) in scenarios {
+            let speeds = match &args.speeds {
+                Some(text) => ranges::stepped_range("--speeds", text)?,
+                None => vec![scenario.speed],
+            };
+            for v in speeds {
+                let at = if case.is_empty() {
+                    String::new()
+                } else {
+                    format!("case {case}: ")
+                };
+                let ex = scenario
+                    .excitation_at(v)
+                    .map_err(|e| format!("--speeds: {at}at {v} m/s: {e}"))?;
+                let (r, iso) = weighted_response(&scenario.vehicle, &ex).map_err(|e| {
+                    format!(
+                        "{at}{}",
+                        vehicle_file::scenario_message(&args.file, &scenario, &e)
+                    )
+                })?;
+                let mut one = scenario.clone();
+                one.speed = v;
+                rows.push((case.clone(), one, r, iso));
+            }
         }
     }
+    let cased = rows.iter().any(|r| !r.0.is_empty());
     if args.json {
         let list: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(s, r, iso)| eval_json(s, r, iso))
+            .map(|(case, s, r, iso)| {
+                let mut v = eval_json(s, r, iso);
+                if cased {
+                    v["case"] = serde_json::json!(case);
+                }
+                v
+            })
             .collect();
         return vehicle_file::to_json(&serde_json::Value::Array(list));
     }
     let mut out = if args.csv {
-        rows_csv(&rows, listed)
+        rows_csv(&rows, listed, cased)
     } else {
-        rows_table(&rows, listed)
+        rows_table(&rows, listed, cased)
     };
     out.pop();
     Ok(out)
@@ -120,15 +150,19 @@ fn class_of(s: &Scenario) -> String {
 }
 
 /// `eval --csv` over classes or speeds: an ISO 2631-1 total that cannot be certified is an
-/// empty field.
-fn rows_csv(rows: &[Row], listed: bool) -> String {
-    let mut out = if listed { "class," } else { "" }.to_string();
+/// empty field; with load cases the first column names the case (empty for the file's design).
+fn rows_csv(rows: &[Row], listed: bool, cased: bool) -> String {
+    let mut out = if cased { "case," } else { "" }.to_string();
+    out += if listed { "class," } else { "" };
     out += "speed,j1,j2,iso2631_total";
-    for w in &rows[0].1.wheels {
+    for w in &rows[0].2.wheels {
         out += &format!(",tyre_load.{0},suspension_deflection.{0}", w.wheel);
     }
     out.push('\n');
-    for (s, r, iso) in rows {
+    for (case, s, r, iso) in rows {
+        if cased {
+            out += &format!("{case},");
+        }
         if listed {
             out += &format!("{},", class_of(s));
         }
@@ -146,7 +180,7 @@ fn rows_csv(rows: &[Row], listed: bool) -> String {
 }
 
 /// The text table of `eval` over classes or speeds.
-fn rows_table(rows: &[Row], listed: bool) -> String {
+fn rows_table(rows: &[Row], listed: bool, cased: bool) -> String {
     let over = if listed {
         "classes and speeds"
     } else {
@@ -154,8 +188,12 @@ fn rows_table(rows: &[Row], listed: bool) -> String {
     };
     let mut out = format!(
         "{} over {over}: J1 [m/s^2], ISO 2631-1 total [m/s^2], J2 [N], per wheel tyre load RMS [N] / travel RMS [mm]\n ",
-        rows[0].0.vehicle.model_name()
+        rows[0].1.vehicle.model_name()
     );
+    let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0).max(4);
+    if cased {
+        out += &format!(" {:<width$}", "case");
+    }
     if listed {
         out += &format!(" {:>5}", "class");
     }
@@ -163,16 +201,24 @@ fn rows_table(rows: &[Row], listed: bool) -> String {
         " {:>8} {:>12} {:>12} {:>12}",
         "V [m/s]", "J1", "ISO 2631-1", "J2"
     );
-    for w in &rows[0].1.wheels {
+    for w in &rows[0].2.wheels {
         out += &format!(" {:>22}", w.wheel);
     }
     out.push('\n');
-    for (s, r, iso) in rows {
+    for (case, s, r, iso) in rows {
         let total = match iso {
             Ok(i) => fixed(i.total, 6),
             Err(_) => "refused".to_string(),
         };
         out.push(' ');
+        if cased {
+            let label = if case.is_empty() {
+                "file"
+            } else {
+                case.as_str()
+            };
+            out += &format!(" {label:<width$}");
+        }
         if listed {
             out += &format!(" {:>5}", class_of(s));
         }
@@ -199,11 +245,13 @@ fn rows_table(rows: &[Row], listed: bool) -> String {
 pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     let listed = args.road.road.as_ref().is_some_and(|r| r.contains(','));
     if args.speeds.is_some() || listed {
-        if args.verify || args.sensitivity {
+        if args.verify || args.sensitivity || args.tolerance {
             let flag = if args.verify {
                 "--verify"
-            } else {
+            } else if args.sensitivity {
                 "--sensitivity"
+            } else {
+                "--tolerance"
             };
             anyhow::bail!(
                 "{flag}: takes one speed and one class, not --speeds or a list of classes"
@@ -242,9 +290,17 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
     } else {
         None
     };
+    let tolerance = if args.tolerance {
+        Some(tolerance_study(&args, &scenario, &ex)?)
+    } else {
+        None
+    };
     let cases = cases_report::respond(&args.file, &scenario.cases).map_err(anyhow::Error::msg)?;
     Ok(if args.json {
         let mut v = eval_json(&scenario, &r, &iso);
+        if let Some(t) = &tolerance {
+            v["tolerance"] = tolerances::tolerance_json(t);
+        }
         if !cases.is_empty() {
             v["cases"] = cases_report::cases_json(&cases);
             v["duty_cycle"] = cases_report::DutyCycle::new(&cases).json();
@@ -264,10 +320,52 @@ pub(crate) fn eval(args: EvalArgs) -> anyhow::Result<String> {
         if let Some(s) = &elasticities {
             text += &format!("\n{}", ridehold_scenario::report::sensitivity_table(s));
         }
+        if let Some(t) = &tolerance {
+            text += &format!("\n{}", tolerances::tolerance_text(t));
+        }
         if !cases.is_empty() {
             text += &cases_text(&cases);
         }
         text
+    })
+}
+
+/// `eval --tolerance`: the study of the file's `[tolerance]` table.
+fn tolerance_study(
+    args: &EvalArgs,
+    s: &Scenario,
+    ex: &ridehold_response::RoadExcitation,
+) -> anyhow::Result<ridehold_optim::ToleranceStudy> {
+    if s.tolerances.is_empty() {
+        anyhow::bail!(
+            "--tolerance: the file has no [tolerance] table (relative spreads such as \"front.damping\" = 0.1)"
+        );
+    }
+    let constraints = args
+        .constraint
+        .iter()
+        .map(|t| ridehold_scenario::report::constraint(&s.vehicle, t))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(anyhow::Error::msg)?;
+    let options = ridehold_optim::ToleranceOptions {
+        samples: args.samples,
+        seed: args.seed,
+        constraints,
+        interrupt: None,
+    };
+    ridehold_optim::tolerance_study(&s.vehicle, ex, &s.tolerances, &options).map_err(|e| {
+        let flag = match &e {
+            ridehold_optim::OptimError::BadTolerance { name, .. } if name == "samples" => {
+                "--samples: "
+            }
+            ridehold_optim::OptimError::NotADesignParameter { .. } => "tolerance: ",
+            _ => "--tolerance: ",
+        };
+        anyhow::anyhow!(
+            "{}: {flag}{}",
+            args.file.display(),
+            ridehold_scenario::report::optim_message(e)
+        )
     })
 }
 

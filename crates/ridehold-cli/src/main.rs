@@ -4,6 +4,7 @@
 //! ridehold eval examples/vehicles/table-5-2.toml --speed 25 --road B --json
 //! ```
 
+mod cases;
 mod design;
 mod fixed_design;
 mod output;
@@ -328,6 +329,11 @@ struct OptimiseArgs {
     design: DesignArgs,
     #[command(flatten)]
     road: RoadArgs,
+    /// Optimise one design for the file's load cases ([[case]]): mean (the duty cycle's
+    /// weighted mean of the objective) or worst (its largest case's value, as an epigraph
+    /// problem); every constraint holds in every case.
+    #[arg(long, value_name = "mean|worst")]
+    cases: Option<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -422,6 +428,33 @@ struct EvalArgs {
     /// design parameter, from the exact adjoint, ranked (one speed and class).
     #[arg(long, conflicts_with = "speeds")]
     sensitivity: bool,
+    /// Also print what the file's [tolerance] table (relative spreads of design parameters, such
+    /// as "front.damping" = 0.1) does: the linearised worst case from the exact adjoint, and a
+    /// seeded Monte Carlo (each parameter uniform in its band) with the mean, standard
+    /// deviation, 95th percentile and range of J1, J2 and the ISO 2631-1 total, and the yield
+    /// against --constraint limits (one speed and class).
+    #[arg(long, conflicts_with = "speeds")]
+    tolerance: bool,
+    /// Monte Carlo designs of --tolerance (1 to 1000000).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 10000,
+        requires = "tolerance"
+    )]
+    samples: usize,
+    /// Seed of the --tolerance designs.
+    #[arg(long, value_name = "SEED", default_value_t = 1, requires = "tolerance")]
+    seed: u64,
+    /// A limit NAME<=LIMIT whose yield --tolerance counts (repeatable; the names of
+    /// optimise --constraint).
+    #[arg(
+        long,
+        value_name = "NAME<=LIMIT",
+        allow_hyphen_values = true,
+        requires = "tolerance"
+    )]
+    constraint: Vec<String>,
 }
 
 /// mimalloc for the binary (the default feature `mimalloc`): argmin allocates at every

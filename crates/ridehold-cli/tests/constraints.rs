@@ -216,8 +216,10 @@ fn eval_over_speeds_equals_single_evaluations() {
 fn params_lists_every_parameter_with_unit_and_marks_the_design_ones() {
     let v = json(&run(&["params", &example("table-5-2-pitch"), "--json"]));
     let list = v["parameters"].as_array().unwrap();
-    assert_eq!(list.len(), 13);
+    // 13 of the thesis and head_ahead, 0 when the file does not give it
+    assert_eq!(list.len(), 14);
     let find = |n: &str| list.iter().find(|p| p["name"] == n).unwrap().clone();
+    assert_eq!(find("head_ahead")["value"], 0.0);
     assert_eq!(find("front.damping")["unit"], "N s/m");
     assert_eq!(find("front.damping")["design"], true);
     assert_eq!(find("pitch_inertia")["unit"], "kg m^2");

@@ -88,6 +88,23 @@ pub enum OptimError {
         /// The varied rates that ran towards 0 (below $10^{-3}$ of their start).
         collapsed: Vec<String>,
     },
+    /// A load case that cannot take part in a multi-case optimisation
+    /// ([`crate::optimise_cases`]).
+    #[error("{}{reason}", if .name.is_empty() { String::new() } else { format!("case {name}: ") })]
+    BadCase {
+        /// The case's name ("" when there is no case).
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A tolerance study's input that cannot be used ([`crate::tolerance_study`]).
+    #[error("{name}: {reason}")]
+    BadTolerance {
+        /// The parameter or the setting.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The optimiser itself failed.
     #[error("the optimiser failed: {0}")]
     Solver(String),
@@ -109,6 +126,10 @@ pub enum NameList {
     Bounds,
     /// The constraints ([`crate::Options::constraints`]).
     Constraints,
+    /// The load cases ([`crate::optimise_cases`]).
+    Cases,
+    /// The tolerances ([`crate::tolerance_study`]).
+    Tolerances,
 }
 
 impl std::fmt::Display for NameList {
@@ -117,6 +138,8 @@ impl std::fmt::Display for NameList {
             NameList::Varied => "parameters to vary",
             NameList::Bounds => "bounds",
             NameList::Constraints => "constraints",
+            NameList::Cases => "load cases",
+            NameList::Tolerances => "tolerances",
         })
     }
 }

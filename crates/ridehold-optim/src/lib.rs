@@ -27,6 +27,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod cases;
 mod constraints;
 mod error;
 mod lbfgs;
@@ -39,9 +40,12 @@ pub mod qcm;
 mod solve;
 pub mod studies;
 mod summary;
+mod tolerance;
 
+pub use cases::{optimise_cases, Aggregate, CaseOptimum, CasesOptimum, LoadCase};
 pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
 pub use error::{NameList, OptimError};
 pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};
 pub use pareto::{pareto_front, ParetoPoint};
 pub use summary::{DesignSummary, WheelSummary};
+pub use tolerance::{tolerance_study, Spread, ToleranceOptions, ToleranceStudy, MAX_SAMPLES};

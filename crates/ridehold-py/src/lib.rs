@@ -10,7 +10,6 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ridehold_optim::{Bounds, Options};
 use ridehold_response::{Engine, ResponseError, RoadExcitation};
 use ridehold_scenario::report;
 use ridehold_scenario::vehicle_file::{self, Overrides, Scenario};
@@ -18,6 +17,7 @@ use ridehold_vehicle::{Vehicle, VehicleModel};
 
 mod args;
 mod convert;
+mod design;
 mod errors;
 mod evaluator;
 mod road;
@@ -25,6 +25,7 @@ mod signals;
 mod simulation;
 
 use convert::{to_python, to_toml};
+use design::options;
 pub(crate) use errors::{
     is_numerical, numerical_error, response_error, ridehold_error, shape_error, type_error,
     value_error, Error, NumericalError,
@@ -36,49 +37,6 @@ use road::road_profile;
 /// The most threads an evaluator takes: far beyond any machine's cores, short of a thread
 /// count that exhausts the process.
 const MAX_THREADS: usize = 1024;
-
-/// `{name: (min, max)}` from Python, either bound `None`, sorted by name.
-///
-/// # Errors
-/// `TypeError` for a value that is not a pair, those of [`args::real`].
-fn bounds_arg(bounds: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Bounds)>> {
-    let mut out = Vec::new();
-    for (k, v) in bounds.into_iter().flat_map(|d| d.iter()) {
-        let name: String = k
-            .extract()
-            .map_err(|_| type_error("bounds: keys must be parameter names"))?;
-        let field = format!("bounds[{name:?}]");
-        let (min, max): (Bound<'_, PyAny>, Bound<'_, PyAny>) = v
-            .extract()
-            .map_err(|_| type_error(format!("{field}: expected a pair (min, max), either None")))?;
-        let min = args::optional_real(&format!("{field} min"), Some(&min))?;
-        let max = args::optional_real(&format!("{field} max"), Some(&max))?;
-        out.push((name, Bounds { min, max }));
-    }
-    out.sort_by(|x, y| x.0.cmp(&y.0));
-    Ok(out)
-}
-
-/// The options of an optimisation, as the command line builds them from its flags.
-fn options(
-    vehicle: &Vehicle,
-    objective: &str,
-    vary: Option<Vec<String>>,
-    bounds: Option<&Bound<'_, PyDict>>,
-    constraints: Option<Vec<String>>,
-) -> PyResult<Options> {
-    let mut o = Options::new(report::index_named(objective, "objective").map_err(value_error)?);
-    o.vary = vary;
-    o.interrupt = Some(signals::interrupt());
-    o.bounds = bounds_arg(bounds)?;
-    o.constraints = constraints
-        .unwrap_or_default()
-        .iter()
-        .map(|t| report::constraint(vehicle, t))
-        .collect::<Result<_, _>>()
-        .map_err(value_error)?;
-    Ok(o)
-}
 
 /// A vehicle on a road: a vehicle file's contents.
 #[pyclass(module = "ridehold", name = "Vehicle", frozen)]
@@ -252,7 +210,19 @@ impl PyVehicle {
         let (r, iso) = py
             .allow_threads(|| report::weighted_response(v, &ex))
             .map_err(|e| response_error(&self.source, v, &e))?;
-        to_python(py, &report::eval_json(&self.scenario, &r, &iso))
+        let mut out = report::eval_json(&self.scenario, &r, &iso);
+        design::add_cases(py, &mut out, &self.source, &self.scenario)?;
+        to_python(py, &out)
+    }
+
+    /// This vehicle with the load cases `cases` (a list of dicts, each a `[[case]]` table of a
+    /// vehicle file: `name`, `weight`, road keys, `masses`, `parameters`) in place of its own.
+    fn with_cases(&self, cases: &Bound<'_, pyo3::types::PyList>) -> PyResult<Self> {
+        let scenario = design::with_cases(&self.scenario, cases)?;
+        Ok(PyVehicle {
+            scenario,
+            source: self.source.clone(),
+        })
     }
 
     /// The vibration modes (frequency [Hz], damping ratio, damped frequency, shape) and the
@@ -366,8 +336,9 @@ impl PyVehicle {
     /// The optimum of `objective` (`"comfort"` or `"road-holding"`): the dict of
     /// `ridehold optimise --json`. `vary` lists the parameters (default: the objective's),
     /// `bounds` maps a name to `(min, max)` (either may be None), `constraints` are
-    /// `"NAME<=LIMIT"` strings as for `--constraint`.
-    #[pyo3(signature = (objective, vary=None, bounds=None, constraints=None))]
+    /// `"NAME<=LIMIT"` strings as for `--constraint`. With `cases="mean"` or `"worst"`, one
+    /// design for the vehicle's load cases: the dict of `ridehold optimise --cases --json`.
+    #[pyo3(signature = (objective, vary=None, bounds=None, constraints=None, cases=None))]
     fn optimise(
         &self,
         py: Python<'_>,
@@ -375,9 +346,13 @@ impl PyVehicle {
         vary: Option<Vec<String>>,
         bounds: Option<&Bound<'_, PyDict>>,
         constraints: Option<Vec<String>>,
+        cases: Option<&str>,
     ) -> PyResult<PyObject> {
         let v = &self.scenario.vehicle;
         let o = options(v, objective, vary, bounds, constraints)?;
+        if let Some(name) = cases {
+            return design::cases_optimum(py, &self.scenario, &o, name);
+        }
         let ex = self.excitation()?;
         let best = py
             .allow_threads(|| ridehold_optim::optimise(v, &ex, &o))

@@ -187,6 +187,51 @@ def test_coherent_tracks_equal_the_cli(tmp_path):
         car.with_road(coherence="lateral")
 
 
+CASES = """
+[[case]]
+name = "driver"
+weight = 0.6
+
+[[case]]
+name = "laden"
+weight = 0.4
+class = "C"
+speed = 20.0
+masses = [{ mass = 150.0, x = -0.55, z = 0.15 }, { mass = 60.0, x = -1.9, z = 0.0 }]
+"""
+
+
+def test_load_cases_equal_the_cli(tmp_path):
+    path = tmp_path / "cases.toml"
+    path.write_text(open(FULL).read() + CASES)
+    car = ridehold.Vehicle.from_toml(str(path))
+    same(car.evaluate(), cli("eval", str(path), "--json"))
+    assert [c["name"] for c in car.evaluate()["cases"]] == ["driver", "laden"]
+    # the same cases given as dicts
+    dicts = [
+        {"name": "driver", "weight": 0.6},
+        {
+            "name": "laden",
+            "weight": 0.4,
+            "class": "C",
+            "speed": 20.0,
+            "masses": [{"mass": 150.0, "x": -0.55, "z": 0.15}, {"mass": 60.0, "x": -1.9, "z": 0.0}],
+        },
+    ]
+    same(ridehold.Vehicle.from_toml(FULL).with_cases(dicts).evaluate(), car.evaluate())
+    for how in ["mean", "worst"]:
+        same(
+            car.optimise("comfort", cases=how),
+            cli("optimise", str(path), "--objective", "comfort", "--cases", how, "--json"),
+        )
+    with pytest.raises(ValueError, match="^cases: the file has no load cases"):
+        ridehold.Vehicle.from_toml(FULL).optimise("comfort", cases="mean")
+    with pytest.raises(ValueError, match="^case a: weight: must be a positive"):
+        ridehold.Vehicle.from_toml(FULL).with_cases([{"name": "a", "weight": 0}])
+    with pytest.raises(TypeError, match="^cases\\[0\\]: expected a dict"):
+        ridehold.Vehicle.from_toml(FULL).with_cases([3])
+
+
 def test_from_dict_equals_the_file():
     import tomllib
 

@@ -142,3 +142,81 @@ pub fn cases_json(cases: &[CaseResponse<'_>]) -> Value {
             .collect(),
     )
 }
+
+/// `optimise --cases mean|worst --json`: the aggregate at the optimum and at the file's design,
+/// the parameters, and every case with its index, its design summary at both and its
+/// constraints.
+pub fn cases_optimum_json(o: &ridehold_optim::CasesOptimum) -> Value {
+    use crate::report::{index_name, index_unit, object, summary_json};
+    let cases: Vec<Value> = o
+        .cases
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.name,
+                "weight": c.weight,
+                "j": c.j,
+                "j_initial": c.j_initial,
+                "design": summary_json(&c.design),
+                "initial": summary_json(&c.initial),
+                "constraints": c.constraints,
+            })
+        })
+        .collect();
+    json!({
+        "objective": index_name(o.index),
+        "cases_aggregate": o.aggregate,
+        "j": o.j,
+        "j_initial": o.j_initial,
+        "unit": index_unit(o.index),
+        "parameters": object(&o.parameters),
+        "evaluations": o.evaluations,
+        "iterations": o.iterations,
+        "converged": o.converged,
+        "termination": o.termination,
+        "on_bound": o.on_bound,
+        "cases": cases,
+    })
+}
+
+/// The load cases of `s` as the optimiser takes them: each case's vehicle on its road.
+///
+/// # Errors
+/// One line naming the case for a road the excitation refuses.
+pub fn optimiser_cases(
+    s: &crate::Scenario,
+) -> Result<Vec<ridehold_optim::LoadCase<ridehold_vehicle::Vehicle>>, String> {
+    s.cases
+        .iter()
+        .map(|c| {
+            Ok(ridehold_optim::LoadCase {
+                name: c.name.clone(),
+                weight: c.weight,
+                vehicle: c.scenario.vehicle.clone(),
+                excitation: c
+                    .scenario
+                    .excitation()
+                    .map_err(|e| format!("case {}: {e}", c.name))?,
+            })
+        })
+        .collect()
+}
+
+/// The aggregate named by `--cases` (`mean`, `worst`).
+///
+/// # Errors
+/// One line naming `--cases` for another name, or for a file without cases.
+pub fn aggregate(name: &str, s: &crate::Scenario) -> Result<ridehold_optim::Aggregate, String> {
+    let a = match name {
+        "mean" => ridehold_optim::Aggregate::Mean,
+        "worst" => ridehold_optim::Aggregate::Worst,
+        other => return Err(format!("--cases: expected mean or worst, got {other:?}")),
+    };
+    if s.cases.is_empty() {
+        return Err(
+            "--cases: the file has no load cases ([[case]] tables with a name, a weight, masses and overrides)"
+                .into(),
+        );
+    }
+    Ok(a)
+}

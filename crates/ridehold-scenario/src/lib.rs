@@ -12,10 +12,12 @@ pub mod html_report;
 pub mod load_cases;
 pub mod modes_report;
 pub mod profile_file;
+mod refusal_hints;
 pub mod report;
 pub mod road_fit_report;
 pub mod simulation_report;
 pub mod spectrum_report;
+pub mod tolerances;
 pub mod vehicle_file;
 
 pub use vehicle_file::{load, parse, Overrides, Scenario};

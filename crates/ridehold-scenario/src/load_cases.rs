@@ -176,8 +176,45 @@ fn one(
             shape,
             coherence,
             cases: Vec::new(),
+            tolerances: base.tolerances.clone(),
         },
     })
+}
+
+/// `s` with the load cases of `tables` (each a `[[case]]` table) in place of its own, on `s`'s
+/// road as it stands (the Python package's `Vehicle.with_cases`).
+///
+/// # Errors
+/// As the cases of a file.
+pub fn with_cases(s: &Scenario, tables: Vec<Table>) -> Result<Scenario, String> {
+    let mut out = s.clone();
+    out.cases = Vec::new();
+    out.cases = cases(tables, &out, &road_table(s), &Overrides::default())?;
+    Ok(out)
+}
+
+/// The `[road]` table of `s`'s road: its level, speed, correlation (where two wheels share a
+/// track), shape and coherence.
+fn road_table(s: &Scenario) -> Table {
+    let mut t = Table::new();
+    match s.class {
+        Some(c) => t.insert("class".into(), Value::String(c.to_string())),
+        None => t.insert("gd_n0".into(), Value::Float(s.road.gd_n0())),
+    };
+    t.insert("speed".into(), Value::Float(s.speed));
+    if crate::vehicle_file::shares_a_track(&s.vehicle) {
+        let name = crate::report::correlation_name(s.correlation);
+        t.insert("correlation".into(), Value::String(name.into()));
+    }
+    t.insert("waviness".into(), Value::Float(s.shape.waviness()));
+    t.insert("cutoff".into(), Value::Float(s.shape.cutoff()));
+    if !s.coherence.is_independent() {
+        t.insert("coherence".into(), Value::String(s.coherence.name().into()));
+    }
+    if let ridehold_road::Coherence::Rational { corner } = s.coherence {
+        t.insert("coherence_corner".into(), Value::Float(corner));
+    }
+    t
 }
 
 /// A number of key `key`.
@@ -326,6 +363,7 @@ mod tests {
     /// A case inherits the file's road and replaces only what it names; the masses move the
     /// centre of gravity as `load_case` computes.
     #[test]
+    #[allow(clippy::float_cmp)] // the file's numbers, copied exactly
     fn a_case_takes_the_file_road_and_its_own_keys() {
         let s = with(
             "[[case]]\nname = \"alone\"\n\n[[case]]\nname = \"laden\"\nweight = 3\nclass = \"C\"\nspeed = 20.0\nmasses = [{ mass = 75.0, x = -0.4, z = 0.2 }, { mass = 40.0, x = -1.8, z = 0.1 }]\nparameters = { \"rear.tyre_stiffness\" = 2.2e5 }\n",

@@ -195,8 +195,8 @@ mod tests {
         // no mass, no change
         let none = mass_properties(m, iy, ix, &[]).unwrap();
         assert_eq!(
-            (none.mass, none.pitch_inertia, none.roll_inertia),
-            (m, iy, ix)
+            [none.mass, none.pitch_inertia, none.roll_inertia].map(f64::to_bits),
+            [m, iy, ix].map(f64::to_bits)
         );
     }
 
@@ -233,7 +233,7 @@ mod tests {
             0.6,
             max_relative = 1e-14
         );
-        assert_eq!(at(&laden, "head_left"), 0.37);
+        assert_eq!(at(&laden, "head_left").to_bits(), 0.37f64.to_bits());
         assert_relative_eq!(at(&laden, "sprung_mass"), 1450.0);
         // the static loads follow the lever rule of the laden body: the front wheels carry
         // the file's share plus each mass's share by the lever about the rear axle

@@ -1,0 +1,81 @@
+//! `ridehold optimise --cases mean|worst`: one design for the file's load cases.
+
+use ridehold_optim::{optimise_cases, Aggregate, Options};
+use ridehold_scenario::cases_report::{aggregate, cases_optimum_json, optimiser_cases};
+use ridehold_scenario::report::{index_name, index_unit};
+use ridehold_scenario::vehicle_file::to_json;
+use ridehold_scenario::Scenario;
+use ridehold_vehicle::VehicleModel;
+
+use crate::design::{optim_message_for, summary_text};
+use crate::output::{fixed, short};
+
+/// The multi-case optimum of `s` under `opts`, as JSON or a table.
+pub(crate) fn optimise_cases_cmd(
+    s: &Scenario,
+    name: &str,
+    opts: &Options,
+    json: bool,
+) -> Result<String, String> {
+    let how = aggregate(name, s)?;
+    let cases = optimiser_cases(s)?;
+    let o = optimise_cases(&cases, opts, how).map_err(optim_message_for(&s.vehicle))?;
+    if json {
+        return to_json(&cases_optimum_json(&o));
+    }
+    let unit = index_unit(o.index);
+    let what = match how {
+        Aggregate::Mean => "the weighted mean",
+        Aggregate::Worst => "the worst case",
+    };
+    let mut out = format!(
+        "{} optimum of {} over {} load cases ({what}): J = {} {unit}, {} with the file's design ({} iterations, {} evaluations, {})\n",
+        index_name(o.index),
+        s.vehicle.model_name(),
+        o.cases.len(),
+        fixed(o.j, 6),
+        fixed(o.j_initial, 6),
+        o.iterations,
+        o.evaluations,
+        if o.converged { "converged" } else { "NOT converged" }
+    );
+    out += "  parameter                  optimum    your file\n";
+    for (n, v) in &o.parameters {
+        let own = s.vehicle.parameter(n).map_err(|e| e.to_string())?;
+        out += &format!("  {n:<24} {v:>10.2} {own:>12.2}\n");
+    }
+    out += &format!("  case                 weight   J optimum  J your file [{unit}]\n");
+    for c in &o.cases {
+        out += &format!(
+            "  {:<20} {:>6} {:>11} {:>12}\n",
+            c.name,
+            short(c.weight),
+            fixed(c.j, 6),
+            fixed(c.j_initial, 6)
+        );
+    }
+    for c in &o.cases {
+        out += &format!("  case {}:\n", c.name);
+        out += &summary_text("  optimum", &c.design);
+        out += "\n";
+        out += &summary_text("  your file", &c.initial);
+        out += "\n";
+        for k in &c.constraints {
+            out += &format!(
+                "    constraint {} <= {}: {} ({})\n",
+                k.name,
+                short(k.limit),
+                fixed(k.value, 6),
+                if k.active { "active" } else { "inactive" }
+            );
+        }
+    }
+    if !o.on_bound.is_empty() {
+        out += &format!("  on a bound: {}\n", o.on_bound.join(", "));
+    }
+    if !o.converged {
+        out += &format!("  not converged: {}\n", o.termination);
+    }
+    out.pop();
+    Ok(out)
+}

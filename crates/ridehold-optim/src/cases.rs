@@ -1,0 +1,639 @@
+//! One design for several load cases: the duty cycle's weighted mean of the index, or its worst
+//! case, with the constraints held in every case.
+//!
+//! With cases $i$ of shares $s_i = w_i/\sum_j w_j$, vehicles $V_i$ (the same design parameters
+//! $\theta$) and roads, [`Aggregate::Mean`] minimises $\sum_i s_iJ_i(\theta)$ and
+//! [`Aggregate::Worst`] minimises $\max_iJ_i(\theta)$ as the epigraph problem
+//! $$\min_{\theta,\,t}\ t \quad\text{subject to}\quad J_i(\theta)/J_0 - t \le 0 \ \text{for every } i,$$
+//! smooth where the maximum is not ($J_0$ the largest $J_i$ at the start). Every limit
+//! $c_k \le \ell_k$ of the options holds in every case: $c_{k,i}(\theta)/\ell_k - 1 \le 0$.
+//! Both are solved by the augmented Lagrangian of `constraints.rs` around the L-BFGS of
+//! `lbfgs.rs`, with the exact gradient of each case's engine (one adjoint solve per case per
+//! evaluation, of the case's weighted sum of measures). At a KKT point of the epigraph problem
+//! the multipliers of the cases are the weights of the active cases, summing to 1.
+
+use std::cell::{Cell, RefCell};
+
+use argmin::core::{
+    CostFunction, Error as ArgminError, Executor, State, TerminationReason, TerminationStatus,
+};
+use ridehold_response::{Engine, Index, Measure, ResponseError, RideResponse, RoadExcitation};
+use ridehold_vehicle::VehicleModel;
+use serde::Serialize;
+
+use crate::constraints::{
+    Constraint, ConstraintReport, Penalty, FEASIBILITY, MAX_PENALTY, OUTER_ITERATIONS,
+};
+use crate::error::{refuse_repeats, NameList};
+use crate::lbfgs::Lbfgs;
+use crate::minimise::{typed, COST_TOLERANCE, GRADIENT_TOLERANCE};
+use crate::optimise::{checked_transforms, default_parameters, on_bound, unconstrained_start};
+use crate::problem::{parameter_values, refused, Transform};
+use crate::qcm::qcm_optimum;
+use crate::solve::reports;
+use crate::summary::DesignSummary;
+use crate::{OptimError, Options};
+
+/// One load case: a vehicle (the design's parameters shared with every case) on a road, with its
+/// share of the duty cycle.
+#[derive(Debug, Clone)]
+pub struct LoadCase<V> {
+    /// The case's name.
+    pub name: String,
+    /// Its weight $w_i > 0$ in the duty cycle.
+    pub weight: f64,
+    /// The vehicle as loaded in this case.
+    pub vehicle: V,
+    /// The road and speed of this case.
+    pub excitation: RoadExcitation,
+}
+
+/// How the cases' indices combine into the objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Aggregate {
+    /// The weighted mean $\sum_i s_iJ_i$ over the duty cycle.
+    Mean,
+    /// The worst case $\max_iJ_i$, by its epigraph.
+    Worst,
+}
+
+/// One case at the multi-case optimum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseOptimum {
+    /// The case's name.
+    pub name: String,
+    /// Its weight.
+    pub weight: f64,
+    /// Its index at the optimum.
+    pub j: f64,
+    /// Both indices and the per-wheel values at the optimum.
+    pub design: DesignSummary,
+    /// Its index at the vehicle's own design.
+    pub j_initial: f64,
+    /// The same at the vehicle's own design.
+    pub initial: DesignSummary,
+    /// The constraints in this case at the optimum.
+    pub constraints: Vec<ConstraintReport>,
+}
+
+/// The design that minimises the aggregate of the cases' indices.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CasesOptimum {
+    /// The index of every case.
+    pub index: Index,
+    /// How the cases combine.
+    pub aggregate: Aggregate,
+    /// The aggregate at the optimum: the weighted mean, or the largest case's index.
+    pub j: f64,
+    /// The aggregate at the vehicles' own design.
+    pub j_initial: f64,
+    /// The optimal value of each varied parameter.
+    pub parameters: Vec<(String, f64)>,
+    /// Every case at the optimum.
+    pub cases: Vec<CaseOptimum>,
+    /// L-BFGS iterations over every inner solve.
+    pub iterations: u64,
+    /// Evaluations (each one response and one adjoint per case).
+    pub evaluations: u64,
+    /// Whether the first-order (KKT) conditions hold: every inner solve converged, every
+    /// constraint is met to $10^{-6}$, with complementary multipliers.
+    pub converged: bool,
+    /// Why the last inner solve stopped.
+    pub termination: String,
+    /// Parameters that ended on a bound.
+    pub on_bound: Vec<String>,
+}
+
+/// Minimises the weighted mean or the worst case of `options.index` over `cases`, honouring
+/// `options.constraints` in every case. `options.start` is the start; without it the start is
+/// the cases' QCM values, averaged geometrically with the cases' shares.
+///
+/// # Errors
+/// [`OptimError::BadCase`] without cases, for a weight that is not positive and finite, or for
+/// cases of different models; [`OptimError::Repeated`] for a case named twice; the checks and
+/// errors of [`crate::optimise`].
+pub fn optimise_cases<V: VehicleModel>(
+    cases: &[LoadCase<V>],
+    options: &Options,
+    aggregate: Aggregate,
+) -> Result<CasesOptimum, OptimError> {
+    let first = check_cases(cases)?;
+    let names: Vec<String> = options
+        .vary
+        .clone()
+        .unwrap_or_else(|| default_parameters(first, options.index));
+    let transforms = checked_transforms(first, options, &names)?;
+    for c in cases {
+        for n in &names {
+            // exactly the first case's value: the one design every case shares
+            if c.vehicle.parameter(n)?.to_bits() != first.parameter(n)?.to_bits() {
+                return Err(OptimError::BadCase {
+                    name: c.name.clone(),
+                    reason: format!(
+                        "sets {n} to {}, where the first case has {}: a varied parameter is one design for every case",
+                        c.vehicle.parameter(n)?,
+                        first.parameter(n)?
+                    ),
+                });
+            }
+        }
+    }
+    let shares = shares(cases);
+    let start = match &options.start {
+        Some(s) => s.clone(),
+        None => qcm_start(cases, &shares, options.index, &names)?,
+    };
+    let x0 = unconstrained_start(&start, &transforms);
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let weighted = options.index == Index::ComfortIso2631;
+    let terms = cases
+        .iter()
+        .zip(&shares)
+        .map(|(c, &share)| {
+            let constraints = options
+                .constraints
+                .iter()
+                .map(|k| Constraint::new(&c.vehicle, &k.name, k.limit))
+                .collect::<Result<_, _>>()?;
+            Ok(Term {
+                name: c.name.clone(),
+                share,
+                engine: Engine::new(&c.vehicle, &c.excitation, &refs, weighted)?,
+                constraints,
+                response: None,
+            })
+        })
+        .collect::<Result<Vec<_>, OptimError>>()?;
+    let mut problem = CasesProblem {
+        index: options.index,
+        aggregate,
+        transforms: &transforms,
+        terms: RefCell::new(terms),
+        cases: cases.len(),
+        limits: options.constraints.len(),
+        scale: 1.0,
+        penalty: None,
+        cache: RefCell::new(None),
+        evaluations: Cell::new(0),
+        last_value: Cell::new(1.0),
+    };
+    let j0 = problem.indices(&x0)?;
+    problem.scale = match aggregate {
+        Aggregate::Mean => j0.iter().zip(&shares).map(|(j, s)| j * s).sum(),
+        Aggregate::Worst => j0.iter().copied().fold(0.0, f64::max),
+    };
+    let mut y0 = x0;
+    if aggregate == Aggregate::Worst {
+        // t starts at the largest scaled index: the start is feasible
+        y0.push(1.0);
+    }
+    let solved = augmented_lagrangian(&mut problem, y0, options.max_iterations)?;
+    report(cases, &names, &start, &problem, solved)
+}
+
+/// The optimum's report: every case at the optimum `solved` and at its own design.
+///
+/// # Errors
+/// The vehicles' and the engines'.
+fn report<V: VehicleModel>(
+    cases: &[LoadCase<V>],
+    names: &[String],
+    start: &[f64],
+    problem: &CasesProblem<'_, V>,
+    solved: Solved,
+) -> Result<CasesOptimum, OptimError> {
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let values = parameter_values(problem.transforms, &solved.y[..names.len()]);
+    let own: Vec<f64> = refs
+        .iter()
+        .map(|n| cases[0].vehicle.parameter(n))
+        .collect::<Result<_, _>>()?;
+    let mut terms = problem.terms.borrow_mut();
+    let mut out = Vec::with_capacity(cases.len());
+    for (i, (c, t)) in cases.iter().zip(terms.iter_mut()).enumerate() {
+        let r = t.engine.response(&values)?;
+        let r0 = t.engine.response(&own)?;
+        let k0 = problem.epigraph_count() + i * problem.limits;
+        let multipliers = solved
+            .multipliers
+            .get(k0..k0 + problem.limits)
+            .unwrap_or(&[]);
+        out.push(CaseOptimum {
+            name: c.name.clone(),
+            weight: c.weight,
+            j: problem.index.of(&r),
+            design: DesignSummary::new(&c.vehicle.with_parameters(&refs, &values)?, &r),
+            j_initial: problem.index.of(&r0),
+            initial: DesignSummary::new(&c.vehicle, &r0),
+            constraints: reports(&t.constraints, multipliers, &r),
+        });
+    }
+    let shares = shares(cases);
+    let aggregate = |j: &dyn Fn(&CaseOptimum) -> f64| match problem.aggregate {
+        Aggregate::Mean => out.iter().zip(&shares).map(|(c, s)| s * j(c)).sum(),
+        Aggregate::Worst => out.iter().map(j).fold(f64::NEG_INFINITY, f64::max),
+    };
+    let parameters: Vec<(String, f64)> = names.iter().cloned().zip(values).collect();
+    let converged = solved.kkt
+        && matches!(
+            solved.termination,
+            TerminationStatus::Terminated(TerminationReason::SolverConverged)
+        );
+    Ok(CasesOptimum {
+        index: problem.index,
+        aggregate: problem.aggregate,
+        j: aggregate(&|c| c.j),
+        j_initial: aggregate(&|c| c.j_initial),
+        on_bound: on_bound(&parameters, problem.transforms, start),
+        parameters,
+        iterations: solved.iterations,
+        evaluations: problem.evaluations.get(),
+        converged,
+        termination: format!("{}", solved.termination),
+        cases: out,
+    })
+}
+
+/// The first case's vehicle, after checking that there are cases, each with a positive weight,
+/// a name of its own and the first case's model.
+fn check_cases<V: VehicleModel>(cases: &[LoadCase<V>]) -> Result<&V, OptimError> {
+    let first = cases.first().ok_or_else(|| OptimError::BadCase {
+        name: String::new(),
+        reason: "no load case given".into(),
+    })?;
+    refuse_repeats(NameList::Cases, cases.iter().map(|c| c.name.as_str()))?;
+    for c in cases {
+        if !(c.weight.is_finite() && c.weight > 0.0) {
+            return Err(OptimError::BadCase {
+                name: c.name.clone(),
+                reason: format!(
+                    "the weight must be a positive finite number, got {}",
+                    c.weight
+                ),
+            });
+        }
+        if c.vehicle.model_name() != first.vehicle.model_name() {
+            return Err(OptimError::BadCase {
+                name: c.name.clone(),
+                reason: format!(
+                    "a {} among {} cases: every case is one model",
+                    c.vehicle.model_name(),
+                    first.vehicle.model_name()
+                ),
+            });
+        }
+    }
+    Ok(&first.vehicle)
+}
+
+/// The shares $s_i = w_i/\sum_j w_j$.
+fn shares<V>(cases: &[LoadCase<V>]) -> Vec<f64> {
+    let total: f64 = cases.iter().map(|c| c.weight).sum();
+    cases.iter().map(|c| c.weight / total).collect()
+}
+
+/// The start without one: each parameter's QCM value in every case, averaged geometrically with
+/// the cases' shares (a rate whose QCM value is 0, the comfort spring, starts at 0).
+fn qcm_start<V: VehicleModel>(
+    cases: &[LoadCase<V>],
+    shares: &[f64],
+    index: Index,
+    names: &[String],
+) -> Result<Vec<f64>, OptimError> {
+    let mut log = vec![0.0; names.len()];
+    for (c, s) in cases.iter().zip(shares) {
+        for (l, q) in log.iter_mut().zip(qcm_optimum(&c.vehicle, index, names)?) {
+            *l += s * q.max(f64::MIN_POSITIVE).ln();
+        }
+    }
+    Ok(log.into_iter().map(f64::exp).collect())
+}
+
+/// One case inside the problem: its engine, its constraints and its last response.
+struct Term<V: VehicleModel> {
+    name: String,
+    share: f64,
+    engine: Engine<V>,
+    constraints: Vec<Constraint>,
+    response: Option<RideResponse>,
+}
+
+/// The last point evaluated: (y, value, gradient).
+type Cached = (Vec<f64>, f64, Vec<f64>);
+
+/// The multi-case objective (and its augmented Lagrangian) in the unconstrained variables $y$:
+/// the transformed parameters, and $t$ last for the worst case.
+struct CasesProblem<'a, V: VehicleModel> {
+    index: Index,
+    aggregate: Aggregate,
+    transforms: &'a [Transform],
+    terms: RefCell<Vec<Term<V>>>,
+    /// The number of cases.
+    cases: usize,
+    /// The number of limits in each case.
+    limits: usize,
+    /// $J_0$.
+    scale: f64,
+    penalty: Option<Penalty>,
+    cache: RefCell<Option<Cached>>,
+    evaluations: Cell<u64>,
+    /// $|f|$ of the last successful evaluation: the scale of a refused trial's value.
+    last_value: Cell<f64>,
+}
+
+/// The scaled value given to the line search at a trial point whose evaluation is refused as
+/// numerically unsound, as a multiple of one plus the last value (as `problem.rs`).
+const REFUSED_TRIAL: f64 = 1e6;
+
+impl<V: VehicleModel> CasesProblem<'_, V> {
+    /// The number of constraints: the epigraph's one per case (worst case), then each limit in
+    /// each case.
+    fn constraint_count(&self) -> usize {
+        self.epigraph_count() + self.cases * self.limits
+    }
+
+    /// The epigraph's constraints: one per case for the worst case, none for the mean.
+    fn epigraph_count(&self) -> usize {
+        match self.aggregate {
+            Aggregate::Worst => self.cases,
+            Aggregate::Mean => 0,
+        }
+    }
+
+    /// Every case's index at the transformed parameters `x` (no gradient).
+    fn indices(&self, x: &[f64]) -> Result<Vec<f64>, OptimError> {
+        let values = parameter_values(self.transforms, x);
+        let mut terms = self.terms.borrow_mut();
+        terms
+            .iter_mut()
+            .map(|t| Ok(self.index.of(&t.engine.response(&values)?)))
+            .collect()
+    }
+
+    /// The constraints $g \le 0$ at `y`, in [`Self::constraint_count`]'s order.
+    fn constraints_at(&self, y: &[f64]) -> Result<Vec<f64>, OptimError> {
+        let n = self.transforms.len();
+        let values = parameter_values(self.transforms, &y[..n]);
+        let mut terms = self.terms.borrow_mut();
+        let mut epigraph = Vec::new();
+        let mut limits = Vec::new();
+        for t in terms.iter_mut() {
+            let r = t.engine.response(&values)?;
+            if self.aggregate == Aggregate::Worst {
+                epigraph.push(self.index.of(&r) / self.scale - y[n]);
+            }
+            for c in &t.constraints {
+                limits.push(c.value(&r) / c.limit - 1.0);
+            }
+        }
+        epigraph.extend(limits);
+        Ok(epigraph)
+    }
+
+    /// The objective (with the augmented Lagrangian's terms) and its gradient at `y`, cached.
+    fn evaluate(&self, y: &[f64]) -> Result<(f64, Vec<f64>), OptimError> {
+        if let Some((cy, f, g)) = self.cache.borrow().as_ref() {
+            if cy.as_slice() == y {
+                return Ok((*f, g.clone()));
+            }
+        }
+        let n = self.transforms.len();
+        let (values, dtheta): (Vec<f64>, Vec<f64>) = self
+            .transforms
+            .iter()
+            .zip(y)
+            .map(|(t, &x)| t.parameter(x))
+            .unzip();
+        let mut gradient = vec![0.0; y.len()];
+        let mut f = if self.aggregate == Aggregate::Worst {
+            gradient[n] = 1.0;
+            y[n]
+        } else {
+            0.0
+        };
+        let mut terms = self.terms.borrow_mut();
+        let mut case_gradient = vec![0.0; n];
+        for (i, term) in terms.iter_mut().enumerate() {
+            let r = term.engine.response(&values)?;
+            let j = self.index.of(&r) / self.scale;
+            let mut combination: Vec<(Measure, f64)> = Vec::new();
+            match (self.aggregate, &self.penalty) {
+                (Aggregate::Mean, _) => {
+                    f += term.share * j;
+                    combination.push((Measure::Index(self.index), term.share / self.scale));
+                }
+                (Aggregate::Worst, Some(p)) => {
+                    let (psi, slope) = p.term(i, j - y[n]);
+                    f += psi;
+                    gradient[n] -= slope;
+                    combination.push((Measure::Index(self.index), slope / self.scale));
+                }
+                (Aggregate::Worst, None) => {}
+            }
+            if let Some(p) = &self.penalty {
+                let k0 = self.epigraph_count() + i * self.limits;
+                for (k, c) in term.constraints.iter().enumerate() {
+                    let measure = c.measure().of(&r).ok_or(ResponseError::OutOfRange {
+                        item: "wheel",
+                        index: c.measure().wheel().unwrap_or(0),
+                        count: r.wheels.len(),
+                    })?;
+                    let (psi, slope) = p.term(k0 + k, measure * c.scale() - 1.0);
+                    f += psi;
+                    if slope != 0.0 {
+                        combination.push((c.measure(), slope * c.scale()));
+                    }
+                }
+            }
+            combination.retain(|(_, w)| *w != 0.0);
+            if !combination.is_empty() {
+                term.engine
+                    .gradient_into(&combination, &mut case_gradient)?;
+                for (g, (cg, d)) in gradient.iter_mut().zip(case_gradient.iter().zip(&dtheta)) {
+                    *g += cg * d;
+                }
+            }
+            term.response = Some(r);
+        }
+        self.evaluations.set(self.evaluations.get() + 1);
+        self.last_value.set(f.abs());
+        *self.cache.borrow_mut() = Some((y.to_vec(), f, gradient.clone()));
+        Ok((f, gradient))
+    }
+
+    /// [`Self::evaluate`] for the line search: a refused trial point is a very bad value with
+    /// zero slope, so the line search steps back.
+    fn trial(&self, y: &[f64]) -> Result<(f64, Vec<f64>), ArgminError> {
+        match self.evaluate(y) {
+            Ok(v) => Ok(v),
+            Err(e) if refused(&e) => Ok((
+                REFUSED_TRIAL * (1.0 + self.last_value.get()),
+                vec![0.0; y.len()],
+            )),
+            Err(e) => Err(ArgminError::from(e)),
+        }
+    }
+}
+
+impl<V: VehicleModel> CostFunction for &CasesProblem<'_, V> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, y: &Vec<f64>) -> Result<f64, ArgminError> {
+        Ok(self.trial(y)?.0)
+    }
+}
+
+impl<V: VehicleModel> argmin::core::Gradient for &CasesProblem<'_, V> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, y: &Vec<f64>) -> Result<Vec<f64>, ArgminError> {
+        Ok(self.trial(y)?.1)
+    }
+}
+
+/// What [`augmented_lagrangian`] found.
+struct Solved {
+    y: Vec<f64>,
+    iterations: u64,
+    termination: TerminationStatus,
+    multipliers: Vec<f64>,
+    kkt: bool,
+}
+
+/// L-BFGS on `problem` (its penalty as set) from `y`, restarted from its best point after a
+/// failed line search while that lowers the value (as `minimise.rs`).
+fn inner<V: VehicleModel>(
+    problem: &mut CasesProblem<'_, V>,
+    mut y: Vec<f64>,
+    max_iterations: u64,
+) -> Result<(Vec<f64>, u64, TerminationStatus), OptimError> {
+    let mut iterations = 0;
+    let mut last_cost = f64::INFINITY;
+    loop {
+        *problem.cache.borrow_mut() = None;
+        let solver: Lbfgs<Vec<f64>> = Lbfgs::new(GRADIENT_TOLERANCE, COST_TOLERANCE);
+        let budget = max_iterations.saturating_sub(iterations);
+        let start = y.clone();
+        let result = Executor::new(&*problem, solver)
+            .configure(|state| state.param(start).max_iters(budget))
+            .run()
+            .map_err(typed)?;
+        let state = result.state();
+        iterations += state.get_iter();
+        if let Some(best) = state.get_best_param() {
+            y.clone_from(best);
+        }
+        let termination = state.get_termination_status().clone();
+        let cost = state.get_best_cost();
+        let failed = matches!(&termination,
+            TerminationStatus::Terminated(TerminationReason::SolverExit(why)) if why.starts_with("Line search"));
+        let progressed = cost < last_cost;
+        last_cost = last_cost.min(cost);
+        if !failed || !progressed || iterations >= max_iterations {
+            return Ok((y, iterations, termination));
+        }
+    }
+}
+
+/// The augmented Lagrangian of `constraints.rs` on `problem` from `y0`: no outer iteration
+/// without constraints (the mean without limits).
+fn augmented_lagrangian<V: VehicleModel>(
+    problem: &mut CasesProblem<'_, V>,
+    y0: Vec<f64>,
+    max_iterations: u64,
+) -> Result<Solved, OptimError> {
+    let count = problem.constraint_count();
+    if count == 0 {
+        let (y, iterations, termination) = inner(problem, y0, max_iterations)?;
+        return Ok(Solved {
+            y,
+            iterations,
+            termination,
+            multipliers: Vec::new(),
+            kkt: true,
+        });
+    }
+    problem.penalty = Some(Penalty {
+        constraints: Vec::new(),
+        multipliers: vec![0.0; count],
+        mu: 10.0,
+    });
+    let (mut y, mut iterations) = (y0, 0);
+    let mut previous = f64::INFINITY;
+    let mut termination = TerminationStatus::NotTerminated;
+    for _ in 0..OUTER_ITERATIONS {
+        let (next, its, why) = inner(problem, y, max_iterations)?;
+        (y, termination) = (next, why);
+        iterations += its;
+        let g = problem.constraints_at(&y)?;
+        let penalty = problem.penalty.as_mut().expect("set above");
+        let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
+        for (l, gi) in penalty.multipliers.iter_mut().zip(&g) {
+            *l = (*l + penalty.mu * gi).max(0.0);
+        }
+        let complementarity = penalty
+            .multipliers
+            .iter()
+            .zip(&g)
+            .fold(0.0f64, |m, (l, gi)| m.max((l * gi).abs()));
+        if violation <= FEASIBILITY && complementarity <= FEASIBILITY {
+            let multipliers = penalty.multipliers.clone();
+            return Ok(Solved {
+                y,
+                iterations,
+                termination,
+                multipliers,
+                kkt: true,
+            });
+        }
+        if violation > 0.25 * previous {
+            penalty.mu = (penalty.mu * 10.0).min(MAX_PENALTY);
+        }
+        previous = violation;
+    }
+    let g = problem.constraints_at(&y)?;
+    let multipliers = problem
+        .penalty
+        .as_ref()
+        .map_or(Vec::new(), |p| p.multipliers.clone());
+    let violation = g.iter().fold(0.0f64, |m, &gi| m.max(gi));
+    if violation > FEASIBILITY {
+        let worst =
+            g.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |b, (i, &gi)| if gi > b.1 { (i, gi) } else { b },
+            );
+        return Err(infeasible(problem, worst.0, worst.1));
+    }
+    Ok(Solved {
+        y,
+        iterations,
+        termination,
+        multipliers,
+        kkt: false,
+    })
+}
+
+/// [`OptimError::Infeasible`] for the constraint `k` of [`CasesProblem::constraints_at`] at
+/// `g` above its limit, named with its case.
+fn infeasible<V: VehicleModel>(problem: &CasesProblem<'_, V>, k: usize, g: f64) -> OptimError {
+    let terms = problem.terms.borrow();
+    let epigraph = problem.epigraph_count();
+    if k < epigraph {
+        return OptimError::Solver(format!(
+            "the worst-case epigraph did not converge (case {k} is {g:.3e} above the bound)"
+        ));
+    }
+    let (case, limit) = (
+        (k - epigraph) / problem.limits,
+        (k - epigraph) % problem.limits,
+    );
+    let c = &terms[case].constraints[limit];
+    OptimError::Infeasible {
+        name: format!("case {}: {}", terms[case].name, c.name),
+        limit: c.limit,
+        value: (1.0 + g) * c.limit,
+        least: false,
+    }
+}
