@@ -354,18 +354,22 @@ fn tolerance_study(
         interrupt: None,
     };
     ridehold_optim::tolerance_study(&s.vehicle, ex, &s.tolerances, &options).map_err(|e| {
-        let flag = match &e {
-            ridehold_optim::OptimError::BadTolerance { name, .. } if name == "samples" => {
-                "--samples: "
+        let file = args.file.display();
+        match e {
+            ridehold_optim::OptimError::BadTolerance { name, reason } if name == "samples" => {
+                anyhow::anyhow!("--samples: {reason}")
             }
-            ridehold_optim::OptimError::NotADesignParameter { .. } => "tolerance: ",
-            _ => "--tolerance: ",
-        };
-        anyhow::anyhow!(
-            "{}: {flag}{}",
-            args.file.display(),
-            ridehold_scenario::report::optim_message(e)
-        )
+            e @ ridehold_optim::OptimError::NotADesignParameter { .. } => {
+                anyhow::anyhow!(
+                    "{file}: tolerance: {}",
+                    ridehold_scenario::report::optim_message(e)
+                )
+            }
+            e => anyhow::anyhow!(
+                "{file}: --tolerance: {}",
+                ridehold_scenario::report::optim_message(e)
+            ),
+        }
     })
 }
 

@@ -181,9 +181,100 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// Issue 34's targets, each against its baseline in the same run: a three-case mean optimum
+/// against the single-case one, and a tolerance Monte Carlo of 1e5 designs against a grid of as
+/// many points (one thread each).
+fn robust_design(c: &mut Criterion) {
+    use ridehold_optim::{optimise_cases, tolerance_study, Aggregate, LoadCase, ToleranceOptions};
+    use ridehold_vehicle::load_case::{with_point_masses, PointMass};
+    use ridehold_vehicle::Vehicle;
+    let car: Vehicle = thesis::table_5_2_road_holding().unwrap().into();
+    let road =
+        |class, v| RoadExcitation::new(Road::from_class(class), v, Correlation::Delayed).unwrap();
+    let laden =
+        |m: f64, x: f64| with_point_masses(&car, &[PointMass { mass: m, x, z: 0.1 }]).unwrap();
+    let cases = vec![
+        LoadCase {
+            name: "alone".into(),
+            weight: 0.5,
+            vehicle: car.clone(),
+            excitation: road(Iso8608Class::B, 25.0),
+        },
+        LoadCase {
+            name: "laden".into(),
+            weight: 0.3,
+            vehicle: laden(120.0, -0.9),
+            excitation: road(Iso8608Class::C, 15.0),
+        },
+        LoadCase {
+            name: "towing".into(),
+            weight: 0.2,
+            vehicle: laden(60.0, -1.6),
+            excitation: road(Iso8608Class::B, 20.0),
+        },
+    ];
+    let comfort = Options::new(Index::Comfort);
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("issue 34: robust design against its baselines");
+    g.sample_size(10);
+    g.bench_function(
+        "single-case comfort optimum, Table 5.2 car (baseline)",
+        |b| b.iter(|| optimise(black_box(&car), &cases[0].excitation, &comfort).unwrap()),
+    );
+    g.bench_function(
+        "three-case mean comfort optimum, same car (target <= 3x)",
+        |b| b.iter(|| optimise_cases(black_box(&cases), &comfort, Aggregate::Mean).unwrap()),
+    );
+    let dampers: Vec<f64> = (0..316)
+        .map(|i| 1000.0 + 1500.0 * f64::from(i) / 315.0)
+        .collect();
+    g.bench_function(
+        "316 x 316 grid of J1 over the two dampers, one thread (baseline)",
+        |b| {
+            b.iter(|| {
+                one_thread.install(|| {
+                    ridehold_optim::studies::grid(
+                        black_box(&car),
+                        &cases[0].excitation,
+                        Index::Comfort,
+                        ("front.damping", &dampers),
+                        ("rear.damping", &dampers),
+                    )
+                    .unwrap()
+                })
+            })
+        },
+    );
+    let tolerances = vec![
+        ("front.damping".to_string(), 0.1),
+        ("rear.damping".to_string(), 0.1),
+    ];
+    let options = ToleranceOptions {
+        samples: 99_856,
+        seed: 1,
+        constraints: Vec::new(),
+        interrupt: None,
+    };
+    g.bench_function(
+        "tolerance Monte Carlo of 99856 designs, one thread (target <= 2x)",
+        |b| {
+            b.iter(|| {
+                one_thread.install(|| {
+                    tolerance_study(black_box(&car), &cases[0].excitation, &tolerances, &options)
+                        .unwrap()
+                })
+            })
+        },
+    );
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(3));
-    targets = bench
+    targets = bench, robust_design
 }
 criterion_main!(benches);

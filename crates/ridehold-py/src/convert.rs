@@ -2,7 +2,7 @@
 //! the TOML of a vehicle file.
 
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use crate::{ridehold_error, value_error};
 
@@ -13,8 +13,8 @@ pub(crate) fn to_python(py: Python<'_>, value: &serde_json::Value) -> PyResult<P
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
-/// A Python dict as a TOML table: numbers, strings and nested dicts (the `[front]`, `[road]`
-/// sections).
+/// A Python dict as a TOML table: numbers, strings, nested dicts (the `[front]`, `[road]`
+/// sections) and lists of dicts (the `[[case]]` tables, a case's `masses`).
 pub(crate) fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
@@ -36,13 +36,26 @@ pub(crate) fn to_toml(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table
             toml::Value::String(v.extract::<String>()?)
         } else if let Ok(inner) = v.downcast::<PyDict>() {
             toml::Value::Table(to_toml(inner, &name)?)
+        } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+            let items = v
+                .try_iter()?
+                .enumerate()
+                .map(|(i, item)| {
+                    let item = item?;
+                    let d = item
+                        .downcast::<PyDict>()
+                        .map_err(|_| value_error(format!("{name}[{i}]: expected a dict")))?;
+                    Ok(toml::Value::Table(to_toml(d, &format!("{name}[{i}]"))?))
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            toml::Value::Array(items)
         } else {
             // numpy scalars and other numbers
             match v.extract::<f64>() {
                 Ok(x) => toml::Value::Float(x),
                 Err(_) => {
                     return Err(value_error(format!(
-                        "{name}: expected a number, a string or a dict"
+                        "{name}: expected a number, a string, a dict or a list of dicts"
                     )))
                 }
             }

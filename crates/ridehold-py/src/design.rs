@@ -114,3 +114,55 @@ pub(crate) fn cases_optimum(
         .map_err(|e| optim_error(&s.vehicle, e))?;
     to_python(py, &cases_report::cases_optimum_json(&best))
 }
+
+/// [`ridehold_optim::tolerance_study`] of `s` on `ex`: the tolerances of the dict, else the
+/// file's.
+///
+/// # Errors
+/// `ValueError` naming the tolerance, `samples`, `seed` or a constraint; the study's errors.
+pub(crate) fn tolerance(
+    py: Python<'_>,
+    s: &Scenario,
+    ex: &ridehold_response::RoadExcitation,
+    tolerances: Option<&Bound<'_, PyDict>>,
+    samples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    constraints: Option<Vec<String>>,
+) -> PyResult<PyObject> {
+    let samples = match samples.filter(|v| !v.is_none()) {
+        Some(v) => args::count("samples", v, 1, ridehold_optim::MAX_SAMPLES as u64)? as usize,
+        None => 10_000,
+    };
+    let seed = match seed.filter(|v| !v.is_none()) {
+        Some(v) => args::count("seed", v, 0, u64::MAX)?,
+        None => 1,
+    };
+    let spreads = match tolerances {
+        Some(d) => d
+            .iter()
+            .map(|(k, v)| {
+                let name: String = k
+                    .extract()
+                    .map_err(|_| type_error("tolerances: keys must be parameter names"))?;
+                let t = args::real(&format!("tolerances[{name:?}]"), &v)?;
+                Ok((name, t))
+            })
+            .collect::<PyResult<Vec<_>>>()?,
+        None => s.tolerances.clone(),
+    };
+    let options = ridehold_optim::ToleranceOptions {
+        samples,
+        seed,
+        constraints: constraints
+            .unwrap_or_default()
+            .iter()
+            .map(|t| report::constraint(&s.vehicle, t))
+            .collect::<Result<_, _>>()
+            .map_err(value_error)?,
+        interrupt: Some(signals::interrupt()),
+    };
+    let study = py
+        .allow_threads(|| ridehold_optim::tolerance_study(&s.vehicle, ex, &spreads, &options))
+        .map_err(|e| optim_error(&s.vehicle, e))?;
+    to_python(py, &ridehold_scenario::tolerances::tolerance_json(&study))
+}

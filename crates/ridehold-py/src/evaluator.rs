@@ -15,6 +15,10 @@ use ridehold_vehicle::Vehicle;
 use crate::args::cut;
 use crate::{is_numerical, numerical_error, response_error, ridehold_error, value_error};
 
+/// The most threads an evaluator takes: far beyond any machine's cores, short of a thread
+/// count that exhausts the process.
+pub(crate) const MAX_THREADS: usize = 1024;
+
 /// The time a block of rows may take before the next is not made larger: Python's signals are
 /// checked between blocks, so Ctrl-C stops an evaluation within about twice this.
 const BLOCK_TIME: Duration = Duration::from_millis(100);

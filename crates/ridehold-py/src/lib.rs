@@ -34,10 +34,6 @@ use errors::{optim_error, python_message};
 use evaluator::PyEvaluator;
 use road::road_profile;
 
-/// The most threads an evaluator takes: far beyond any machine's cores, short of a thread
-/// count that exhausts the process.
-const MAX_THREADS: usize = 1024;
-
 /// A vehicle on a road: a vehicle file's contents.
 #[pyclass(module = "ridehold", name = "Vehicle", frozen)]
 #[derive(Clone)]
@@ -215,6 +211,32 @@ impl PyVehicle {
         to_python(py, &out)
     }
 
+    /// What relative tolerances do to J1, J2 and the ISO 2631-1 total: the dict under
+    /// `"tolerance"` of `ridehold eval --tolerance --json`. `tolerances` maps a design
+    /// parameter to its relative spread (default: the file's `[tolerance]` table); `samples`
+    /// designs (10000 by default) are drawn with `seed` (1); `constraints` (`"NAME<=LIMIT"`)
+    /// give the yield.
+    #[pyo3(signature = (tolerances=None, samples=None, seed=None, constraints=None))]
+    fn tolerance(
+        &self,
+        py: Python<'_>,
+        tolerances: Option<&Bound<'_, PyDict>>,
+        samples: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
+        constraints: Option<Vec<String>>,
+    ) -> PyResult<PyObject> {
+        let ex = self.excitation()?;
+        design::tolerance(
+            py,
+            &self.scenario,
+            &ex,
+            tolerances,
+            samples,
+            seed,
+            constraints,
+        )
+    }
+
     /// This vehicle with the load cases `cases` (a list of dicts, each a `[[case]]` table of a
     /// vehicle file: `name`, `weight`, road keys, `masses`, `parameters`) in place of its own.
     fn with_cases(&self, cases: &Bound<'_, pyo3::types::PyList>) -> PyResult<Self> {
@@ -298,7 +320,7 @@ impl PyVehicle {
     ) -> PyResult<PyEvaluator> {
         let threads = match threads {
             Some(t) if !t.is_none() => {
-                Some(args::count("threads", t, 1, MAX_THREADS as u64)? as usize)
+                Some(args::count("threads", t, 1, evaluator::MAX_THREADS as u64)? as usize)
             }
             _ => None,
         };

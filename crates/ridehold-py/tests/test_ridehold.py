@@ -232,6 +232,24 @@ def test_load_cases_equal_the_cli(tmp_path):
         ridehold.Vehicle.from_toml(FULL).with_cases([3])
 
 
+def test_tolerance_equals_the_cli(tmp_path):
+    path = tmp_path / "tol.toml"
+    path.write_text(open(PITCH).read() + '\n[tolerance]\n"front.damping" = 0.1\n"rear.damping" = 0.1\n')
+    car = ridehold.Vehicle.from_toml(str(path))
+    limit = "suspension_deflection.front<=0.0058"
+    cli_t = cli("eval", str(path), "--tolerance", "--samples", "500", "--seed", "4", "--constraint", limit, "--json")
+    same(car.tolerance(samples=500, seed=4, constraints=[limit]), cli_t["tolerance"])
+    # a dict in place of the file's table
+    plain = ridehold.Vehicle.from_toml(PITCH)
+    same(plain.tolerance({"front.damping": 0.1, "rear.damping": 0.1}, samples=500, seed=4, constraints=[limit]), cli_t["tolerance"])
+    with pytest.raises(ValueError, match="^front.damping: a relative tolerance must be above 0"):
+        plain.tolerance({"front.damping": 1.5})
+    with pytest.raises(ValueError, match="^samples: must be a whole number from 1 to 1000000"):
+        car.tolerance(samples=0)
+    with pytest.raises(TypeError, match="^seed: expected a whole number"):
+        car.tolerance(seed=1.5)
+
+
 def test_from_dict_equals_the_file():
     import tomllib
 
