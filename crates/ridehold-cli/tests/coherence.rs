@@ -172,3 +172,29 @@ fn bad_coherent_road_options_are_one_line_each() {
         fails_with(run(&args), needles);
     }
 }
+
+/// A sweep keeps the road's coherence at every speed: its optimum at one speed is the
+/// optimiser's on the same coherent road (the sweep once rebuilt the road without it, giving the
+/// independent tracks' optimum).
+#[test]
+fn a_sweep_keeps_the_coherence() {
+    let file = with_road("full-car", "sweep-iso.toml", "coherence = \"isotropic\"");
+    let one = json(&run(&[
+        "optimise",
+        &file,
+        "--objective",
+        "comfort",
+        "--json",
+    ]));
+    let swept = json(&run(&[
+        "sweep",
+        &file,
+        "--objective",
+        "comfort",
+        "--speeds",
+        "25:25:1",
+        "--json",
+    ]));
+    let (a, b) = (one["j"].as_f64().unwrap(), swept[0]["j"].as_f64().unwrap());
+    assert!((a / b - 1.0).abs() < 1e-9, "optimise {a}, sweep {b}");
+}

@@ -165,9 +165,8 @@ fn sweep_loop<V: VehicleModel, E: From<OptimError>>(
     // one engine, prepared at the first speed and moved to each next one
     let mut engine = None;
     for &speed in speeds {
-        let ex = RoadExcitation::new(*excitation.road(), speed, excitation.correlation())
-            .map_err(OptimError::from)?
-            .with_shape(excitation.shape());
+        // the file's road at this speed: its shape and coherence too
+        let ex = excitation.at_speed(speed).map_err(OptimError::from)?;
         let result = crate::optimise::optimise_with(vehicle, &ex, &opts, Some(&mut engine));
         match &result {
             Ok(optimum) => {

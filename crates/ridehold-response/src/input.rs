@@ -85,6 +85,17 @@ impl RoadExcitation {
         RoadExcitation { coherence, ..*self }
     }
 
+    /// The same road, correlation, shape and coherence at `speed` \[m/s\]: what a speed sweep
+    /// moves, and nothing else.
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn at_speed(&self, speed: f64) -> Result<Self, ResponseError> {
+        Ok(Self::new(self.road, speed, self.correlation)?
+            .with_shape(self.shape)
+            .with_coherence(self.coherence))
+    }
+
     /// The coherence of the tracks.
     pub fn coherence(&self) -> Coherence {
         self.coherence
