@@ -79,3 +79,97 @@ pub(crate) fn optimise_cases_cmd(
     out.pop();
     Ok(out)
 }
+
+/// `ridehold sweep --cases mean|worst`: the multi-case optimum at every speed, each speed kept
+/// with its status and reason (as the single-case sweep).
+pub(crate) fn sweep_cases_cmd(
+    s: &Scenario,
+    name: &str,
+    opts: &Options,
+    speeds: &[f64],
+    json: bool,
+) -> Result<String, String> {
+    use std::fmt::Write;
+    let how = aggregate(name, s)?;
+    let cases = optimiser_cases(s)?;
+    let message = optim_message_for(&s.vehicle);
+    let mut rows: Vec<serde_json::Value> = Vec::new();
+    let names = opts
+        .vary
+        .clone()
+        .unwrap_or_else(|| ridehold_optim::default_parameters(&s.vehicle, opts.index));
+    let js: Vec<String> = s.cases.iter().map(|c| format!("j.{}", c.name)).collect();
+    let mut csv = format!(
+        "speed,j,{},converged,{},status,reason\n",
+        names.join(","),
+        js.join(",")
+    );
+    // a failed speed's empty fields: j, the parameters, converged and each case's j
+    let empty = ",".repeat(names.len() + js.len() + 2);
+    let mut failed: Vec<f64> = Vec::new();
+    ridehold_optim::studies::cases_speed_sweep(&cases, opts, how, speeds, |outcome| {
+        let status = outcome.status();
+        let speed = outcome.speed;
+        match outcome.result {
+            Ok(o) => {
+                if csv.is_empty() {
+                    let names: Vec<&str> = o.parameters.iter().map(|p| p.0.as_str()).collect();
+                    let js: Vec<String> = o.cases.iter().map(|c| format!("j.{}", c.name)).collect();
+                    csv = format!(
+                        "speed,j,{},converged,{},status,reason\n",
+                        names.join(","),
+                        js.join(",")
+                    );
+                }
+                let values: Vec<String> = o.parameters.iter().map(|p| p.1.to_string()).collect();
+                let js: Vec<String> = o.cases.iter().map(|c| c.j.to_string()).collect();
+                // writing to a String cannot fail
+                let _ = writeln!(
+                    csv,
+                    "{speed},{},{},{},{},{status},",
+                    o.j,
+                    values.join(","),
+                    o.converged,
+                    js.join(",")
+                );
+                let mut v = cases_optimum_json(&o);
+                v["speed"] = serde_json::json!(speed);
+                v["status"] = serde_json::json!(status);
+                rows.push(v);
+            }
+            Err(e) => {
+                let why = message(e);
+                failed.push(speed);
+                rows.push(serde_json::json!({"speed": speed, "status": status, "reason": why}));
+                let _ = writeln!(
+                    csv,
+                    "{speed}{empty},{status},{}",
+                    why.replace([',', '"', '\n'], ";")
+                );
+            }
+        }
+        Ok::<(), ridehold_optim::OptimError>(())
+    })
+    .map_err(&message)?;
+    if failed.len() == speeds.len() {
+        return Err(format!(
+            "--speeds: no optimum at any speed; at {} m/s: {}",
+            speeds[0],
+            rows[0]["reason"].as_str().unwrap_or_default()
+        ));
+    }
+    if !failed.is_empty() {
+        let list: Vec<String> = failed.iter().map(|v| v.to_string()).collect();
+        crate::output::warn(&format!(
+            "--speeds: no optimum at {} of {} speeds ({} m/s): see the status and reason of each",
+            failed.len(),
+            speeds.len(),
+            list.join(", ")
+        ));
+    }
+    if json {
+        return to_json(&serde_json::Value::Array(rows));
+    }
+    csv.pop();
+    Ok(csv)
+}

@@ -354,6 +354,10 @@ struct SweepArgs {
     /// Displacement PSD level Gd(n0) [m^3]; overrides the file's road.
     #[arg(long = "gd-n0", value_name = "M3", allow_negative_numbers = true)]
     gd_n0: Option<f64>,
+    /// One design per speed for the file's load cases, every case at that speed on its own
+    /// road: mean or worst (as optimise --cases).
+    #[arg(long, value_name = "mean|worst")]
+    cases: Option<String>,
     /// CSV output (the default).
     #[arg(long, conflicts_with = "json")]
     csv: bool,

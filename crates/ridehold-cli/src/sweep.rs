@@ -29,6 +29,9 @@ pub fn sweep_cmd(a: SweepArgs) -> Result<String, String> {
     }
     let ex = s.excitation()?;
     let mut opts = options(&a.design, &s.vehicle)?;
+    if let Some(name) = &a.cases {
+        return crate::cases::sweep_cases_cmd(&s, name, &opts, &speeds, a.json);
+    }
     // the CSV has no columns for the file's own design: not evaluated at every speed
     opts.report_initial = a.json;
     let bar = progress_bar(speeds.len() as u64, "speeds");

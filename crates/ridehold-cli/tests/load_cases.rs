@@ -260,3 +260,60 @@ fn bad_cases_and_flags_are_one_line() {
         "a varied parameter is one design for every case",
     );
 }
+
+/// `sweep --cases`: every case at each speed, the optimum there the optimiser's with that
+/// speed given on the command line (which overrides every case's).
+#[test]
+fn a_cases_sweep_is_the_optimum_at_each_speed() {
+    let file = full_car_with("sweep-cases.toml", CASES);
+    let rows = json(&run(&[
+        "sweep",
+        &file,
+        "--objective",
+        "comfort",
+        "--speeds",
+        "10:20:10",
+        "--cases",
+        "worst",
+        "--json",
+    ]));
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        assert_eq!(row["status"], "converged");
+        let speed = row["speed"].as_f64().unwrap().to_string();
+        let one = json(&run(&[
+            "optimise",
+            &file,
+            "--objective",
+            "comfort",
+            "--cases",
+            "worst",
+            "--speed",
+            &speed,
+            "--json",
+        ]));
+        close(&row["j"], &one["j"], 1e-9);
+    }
+    let csv = String::from_utf8(
+        run(&[
+            "sweep",
+            &file,
+            "--objective",
+            "comfort",
+            "--speeds",
+            "10:20:10",
+            "--cases",
+            "mean",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert!(
+        csv.starts_with(
+            "speed,j,front.damping,rear.damping,converged,j.driver,j.laden,status,reason\n"
+        ),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 3);
+}

@@ -138,6 +138,66 @@ pub fn speed_sweep_kept<V: VehicleModel, E: From<OptimError>>(
     )
 }
 
+/// One speed of [`cases_speed_sweep`]: the multi-case optimum there, or why there is none.
+#[derive(Debug)]
+pub struct CasesSweepOutcome {
+    /// The speed \[m/s\], every case's.
+    pub speed: f64,
+    /// The optimum, or the error that belongs to this speed.
+    pub result: Result<crate::CasesOptimum, OptimError>,
+}
+
+impl CasesSweepOutcome {
+    /// `converged`, `unconverged`, `infeasible` or `failed`, as [`SweepOutcome::status`].
+    pub fn status(&self) -> &'static str {
+        match &self.result {
+            Ok(o) if o.converged => "converged",
+            Ok(_) => "unconverged",
+            Err(OptimError::Infeasible { .. }) => "infeasible",
+            Err(_) => "failed",
+        }
+    }
+}
+
+/// [`crate::optimise_cases`] at every speed of `speeds`, every case driven at that speed on its
+/// own road, each speed warm-started from the last optimum found and handed to `each` with its
+/// optimum or the error that belongs to it (as [`speed_sweep_kept`]).
+///
+/// # Errors
+/// An input error or an interrupt, and `each`'s, which end the sweep.
+pub fn cases_speed_sweep<V: VehicleModel, E: From<OptimError>>(
+    cases: &[crate::LoadCase<V>],
+    options: &Options,
+    aggregate: crate::Aggregate,
+    speeds: &[f64],
+    mut each: impl FnMut(CasesSweepOutcome) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut opts = options.clone();
+    for &speed in speeds {
+        let at_speed = cases
+            .iter()
+            .map(|c| {
+                Ok(crate::LoadCase {
+                    excitation: c.excitation.at_speed(speed)?,
+                    ..c.clone()
+                })
+            })
+            .collect::<Result<Vec<_>, ResponseError>>()
+            .map_err(OptimError::from)?;
+        let result = match crate::optimise_cases(&at_speed, &opts, aggregate) {
+            Err(e) if !of_the_speed(&e) => return Err(e.into()),
+            result => result,
+        };
+        if let Ok(o) = &result {
+            // the next speed starts from this optimum, varying the same parameters
+            opts.vary = Some(o.parameters.iter().map(|(n, _)| n.clone()).collect());
+            opts.start = Some(o.parameters.iter().map(|(_, v)| *v).collect());
+        }
+        each(CasesSweepOutcome { speed, result })?;
+    }
+    Ok(())
+}
+
 /// Whether an optimisation's error belongs to its speed (limits not met there, a stall, a
 /// solver failure, a response refused or missing there), so that a sweep goes on; an input
 /// error (a name, a bound, a constraint) or an interrupt ends it.
