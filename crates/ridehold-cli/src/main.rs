@@ -9,6 +9,7 @@ mod design;
 mod fixed_design;
 mod output;
 mod ranges;
+mod serve;
 mod spectrum;
 mod sweep;
 mod time_domain;
@@ -69,6 +70,24 @@ enum Command {
     /// One self-contained HTML report of a vehicle file (parameters, modes, the response with
     /// every wheel, a speed table, spectra, optima, a Pareto front and a sweep), to print or send.
     Report(ReportArgs),
+    /// The explorer: a page in the browser (sliders for every design parameter, J1, J2, ISO
+    /// 2631-1 and every wheel as they move, spectra, a J map, the Pareto front, optimise
+    /// buttons) and its JSON API (/api/evaluate, /api/spectrum, /api/optimise, /api/pareto,
+    /// /api/map, /api/design). Prints "listening on http://HOST:PORT" first, then serves until
+    /// Ctrl-C.
+    Serve(ServeArgs),
+}
+
+#[derive(Args)]
+struct ServeArgs {
+    /// The vehicle file (TOML).
+    file: PathBuf,
+    /// The port; 0 picks a free one.
+    #[arg(long, default_value_t = 8080)]
+    port: u16,
+    /// The address to listen on (127.0.0.1: this machine only).
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    host: String,
 }
 
 #[derive(Args)]
@@ -480,6 +499,7 @@ fn main() -> ExitCode {
     let mut out = io::BufWriter::new(stdout.lock());
     let result = match cli.command {
         Command::Road(args) => time_domain::road_cmd(args, &mut out),
+        Command::Serve(args) => serve::serve_cmd(args).map(drop).map_err(Failure::from),
         command => text_command(command).and_then(|text| Ok(output::emit(&mut out, &text)?)),
     };
     if result.is_ok() {
@@ -503,6 +523,7 @@ fn file_of(command: &Command) -> Option<&std::path::Path> {
         Command::Params(a) | Command::Modes(a) => &a.file,
         Command::Spectrum(a) => &a.file,
         Command::Report(a) => &a.file,
+        Command::Serve(a) => &a.file,
         Command::Road(_) | Command::RoadFit(_) => return None,
     })
 }
@@ -552,7 +573,7 @@ fn text_command(command: Command) -> Result<String, Failure> {
         Command::Spectrum(args) => spectrum::spectrum_cmd(args)?,
         Command::Report(args) => report_cmd(args)?,
         Command::RoadFit(args) => time_domain::road_fit_cmd(args)?,
-        Command::Road(_) => unreachable!("streamed by main"),
+        Command::Road(_) | Command::Serve(_) => unreachable!("run by main"),
     })
 }
 

@@ -14,6 +14,7 @@ pub mod modes_report;
 pub mod profile_file;
 mod refusal_hints;
 pub mod report;
+pub mod request;
 pub mod road_fit_report;
 pub mod simulation_report;
 pub mod spectrum_report;

@@ -217,6 +217,13 @@ fn road_table(s: &Scenario) -> Table {
     t
 }
 
+/// `s` with the keys of one case table `t` (its `parameters`, `masses` and road keys), without
+/// a name or a weight: a design and a road on the file's scenario (a request of
+/// `ridehold serve`). Errors name the key alone.
+pub(crate) fn apply(s: &Scenario, t: Table) -> Result<Scenario, String> {
+    one("request", t, s, &road_table(s), &Overrides::default()).map(|c| c.scenario)
+}
+
 /// A number of key `key`.
 fn number(key: &str, v: &Value) -> Result<f64, String> {
     match v {
