@@ -54,25 +54,44 @@ impl Server {
     }
 }
 
-/// `method path` with `body` to the server on `port`: the status and the body.
+/// `method path` with `body` to the server on `port`: the status and the body (read to its
+/// `Content-Length`, so that a server keeping the connection open does not stall it).
 fn http(port: u16, method: &str, path: &str, body: &[u8]) -> (u16, String) {
     let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
     let head = format!(
-            "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
-            body.len()
-        );
+        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
     s.write_all(head.as_bytes()).unwrap();
     // a server may answer (413) before it has read a large body
     let _ = s.write_all(body);
+    let mut reader = BufReader::new(s);
+    let mut status_line = String::new();
+    reader.read_line(&mut status_line).unwrap();
+    let status = status_line[9..12].parse().unwrap();
+    let mut length = None;
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line).unwrap() == 0 || line == "\r\n" {
+            break;
+        }
+        if let Some((k, v)) = line.split_once(':') {
+            if k.eq_ignore_ascii_case("content-length") {
+                length = v.trim().parse::<usize>().ok();
+            }
+        }
+    }
     let mut out = Vec::new();
-    let _ = s.read_to_end(&mut out);
-    let text = String::from_utf8_lossy(&out).into_owned();
-    let status = text[9..12].parse().unwrap();
-    let body = text
-        .split_once("\r\n\r\n")
-        .map(|p| p.1.to_string())
-        .unwrap_or_default();
-    (status, body)
+    match length {
+        Some(n) => {
+            out.resize(n, 0);
+            reader.read_exact(&mut out).unwrap();
+        }
+        None => {
+            let _ = reader.read_to_end(&mut out);
+        }
+    }
+    (status, String::from_utf8_lossy(&out).into_owned())
 }
 
 impl Drop for Server {
@@ -256,25 +275,40 @@ fn bad_requests_get_one_line_json_errors() {
     assert_eq!(status, 200);
 }
 
+/// The bounded load test: 200 concurrent requests through the pool, every answer the same and
+/// correct; the latencies' 99th percentile is reported on stderr (`--nocapture`), never
+/// asserted.
 #[test]
-fn concurrent_requests_are_all_answered_alike() {
+fn two_hundred_concurrent_requests_are_all_answered_alike() {
     let server = Server::start(&example("table-5-2-pitch"));
     let port = server.port;
-    let answers: Vec<(u16, String)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..16)
+    let body = r#"{"parameters": {"rear.damping": 1800}}"#;
+    let answers: Vec<((u16, String), f64)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..200)
             .map(|_| {
                 scope.spawn(move || {
-                    let body = r#"{"parameters": {"rear.damping": 1800}}"#;
-                    http(port, "POST", "/api/evaluate", body.as_bytes())
+                    let t = std::time::Instant::now();
+                    let answer = http(port, "POST", "/api/evaluate", body.as_bytes());
+                    (answer, t.elapsed().as_secs_f64())
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    for (status, body) in &answers {
-        assert_eq!(*status, 200, "{body}");
-        assert_eq!(body, &answers[0].1);
+    let (status, first) = server.request("POST", "/api/evaluate", body.as_bytes());
+    assert_eq!(status, 200);
+    let expected: Value = serde_json::from_str(&first).unwrap();
+    for ((status, text), _) in &answers {
+        assert_eq!(*status, 200, "{text}");
+        assert_eq!(serde_json::from_str::<Value>(text).unwrap(), expected);
     }
+    let mut latencies: Vec<f64> = answers.iter().map(|a| a.1).collect();
+    latencies.sort_by(f64::total_cmp);
+    eprintln!(
+        "200 concurrent evaluate requests: p50 {:.1} ms, p99 {:.1} ms",
+        1e3 * latencies[99],
+        1e3 * latencies[197]
+    );
 }
 
 #[test]
@@ -427,4 +461,149 @@ fn the_page_shows_the_linked_design_in_a_browser() {
         "{page} bytes against {empty} for an empty page"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A page in headless Chromium driven through the DevTools protocol (a WebSocket): the browser
+/// process, its page's socket, and the next message id.
+struct DevTools {
+    browser: Child,
+    socket: tungstenite::WebSocket<std::net::TcpStream>,
+    id: u64,
+}
+
+impl DevTools {
+    fn open(browser: &PathBuf, url: &str) -> DevTools {
+        let dir = std::env::temp_dir().join(format!("ridehold-cdp-{}", std::process::id()));
+        let mut child = Command::new(browser)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--remote-debugging-port=0",
+            ])
+            .arg(format!("--user-data-dir={}", dir.display()))
+            .arg(url)
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("chromium runs");
+        // "DevTools listening on ws://127.0.0.1:PORT/devtools/browser/ID"
+        let mut port = None;
+        let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+        for line in lines.by_ref() {
+            let line = line.unwrap();
+            if let Some(rest) = line.split("ws://127.0.0.1:").nth(1) {
+                port = rest.split('/').next().and_then(|p| p.parse::<u16>().ok());
+                break;
+            }
+        }
+        // the rest of its log is read and dropped: a closed pipe would stop the browser
+        std::thread::spawn(move || lines.for_each(drop));
+        let port = port.expect("chromium announces its DevTools port");
+        let (_, list) = http(port, "GET", "/json/list", b"");
+        let targets: Value = serde_json::from_str(&list).unwrap();
+        let page = targets
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["type"] == "page")
+            .expect("a page target");
+        let ws = page["webSocketDebuggerUrl"].as_str().unwrap();
+        let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        let (socket, _) = tungstenite::client(ws, stream).expect("the DevTools socket");
+        DevTools {
+            browser: child,
+            socket,
+            id: 0,
+        }
+    }
+
+    /// The value of the JavaScript `expression` (a promise is awaited).
+    fn evaluate(&mut self, expression: &str) -> Value {
+        self.id += 1;
+        let message = serde_json::json!({"id": self.id, "method": "Runtime.evaluate",
+            "params": {"expression": expression, "returnByValue": true, "awaitPromise": true}});
+        self.socket
+            .send(tungstenite::Message::text(message.to_string()))
+            .unwrap();
+        loop {
+            let reply = self.socket.read().unwrap();
+            let Ok(text) = reply.to_text() else { continue };
+            let v: Value = serde_json::from_str(text).unwrap_or(Value::Null);
+            if v["id"] == self.id {
+                assert!(v["result"]["exceptionDetails"].is_null(), "{v}");
+                return v["result"]["result"]["value"].clone();
+            }
+        }
+    }
+}
+
+impl Drop for DevTools {
+    fn drop(&mut self) {
+        let _ = self.browser.kill();
+        let _ = self.browser.wait();
+    }
+}
+
+/// The text of `#id` once it differs from `old` and reads as a number (the page's answer to a
+/// change), polled in the page.
+fn awaited(id: &str, old: &str) -> String {
+    format!(
+        "new Promise((done) => {{ const poll = () => {{ const e = document.getElementById('{id}'); const t = e ? e.textContent : ''; \
+         if (t !== '{old}' && /^[0-9.]+$/.test(t)) done(t); else setTimeout(poll, 20); }}; poll(); }})"
+    )
+}
+
+#[test]
+fn a_slider_moved_in_the_browser_updates_the_indices() {
+    let Some(browser) = chromium() else {
+        eprintln!("no chromium on PATH: the browser checks did not run");
+        return;
+    };
+    let server = Server::start(&example("table-5-2-pitch"));
+    let mut page = DevTools::open(
+        &browser,
+        &format!("http://127.0.0.1:{}/?rear.damping=1800", server.port),
+    );
+    // the page may still be loading (its context replaced) when the first question arrives:
+    // ask again until it answers
+    let mut shown = Value::Null;
+    for _ in 0..600 {
+        shown = page.evaluate(&awaited("j1", "…"));
+        if shown.is_string() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let (_, v) = server.post("/api/evaluate", r#"{"parameters": {"rear.damping": 1800}}"#);
+    assert_eq!(
+        shown.as_str().unwrap(),
+        format!("{:.6}", v["j1"].as_f64().unwrap())
+    );
+    // move the front damper's slider as a hand would: its value, then an input event
+    let value = page.evaluate(
+        "(() => { const s = document.getElementById('slider-front.damping'); s.value = 300; \
+         s.dispatchEvent(new Event('input')); return document.getElementById('value-front.damping').value; })()",
+    );
+    let damping: f64 = value.as_str().unwrap().parse().unwrap();
+    let j1 = page.evaluate(&awaited("j1", shown.as_str().unwrap()));
+    let j2 = page.evaluate("document.getElementById('j2').textContent");
+    let body = format!(r#"{{"parameters": {{"rear.damping": 1800, "front.damping": {damping}}}}}"#);
+    let (_, v) = server.post("/api/evaluate", &body);
+    assert_eq!(
+        j1.as_str().unwrap(),
+        format!("{:.6}", v["j1"].as_f64().unwrap())
+    );
+    assert_eq!(
+        j2.as_str().unwrap(),
+        format!("{:.2}", v["j2"].as_f64().unwrap())
+    );
+    // and the link carries the design
+    let link = page.evaluate("location.search");
+    assert!(
+        link.as_str()
+            .unwrap()
+            .contains(&format!("front.damping={damping}")),
+        "{link}"
+    );
 }
