@@ -13,6 +13,7 @@ mod serve;
 mod spectrum;
 mod sweep;
 mod time_domain;
+mod warnings;
 
 use std::io;
 use std::path::PathBuf;
@@ -494,7 +495,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return clap_exit(&e),
     };
-    let warnings = implausible(&cli.command);
+    let warnings = warnings::implausible(&cli.command);
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
     let result = match cli.command {
@@ -511,46 +512,6 @@ fn main() -> ExitCode {
 }
 
 /// The commands whose output is a bounded text, formed before it is written.
-/// The vehicle file a command reads, if any.
-fn file_of(command: &Command) -> Option<&std::path::Path> {
-    Some(match command {
-        Command::Eval(a) => &a.file,
-        Command::Optimise(a) => &a.file,
-        Command::Sweep(a) => &a.file,
-        Command::Grid(a) => &a.file,
-        Command::Pareto(a) => &a.file,
-        Command::Simulate(a) => &a.file,
-        Command::Params(a) | Command::Modes(a) => &a.file,
-        Command::Spectrum(a) => &a.file,
-        Command::Report(a) => &a.file,
-        Command::Serve(a) => &a.file,
-        Command::Road(_) | Command::RoadFit(_) => return None,
-    })
-}
-
-/// One line for each implausible value of the command's vehicle file
-/// (`ridehold_vehicle::statics::implausible`), printed as warnings when the command succeeds (a
-/// failure stays one line); a file that does not load is the command's to report.
-fn implausible(command: &Command) -> Vec<String> {
-    let Some(path) = file_of(command) else {
-        return Vec::new();
-    };
-    // only a regular file is read twice: a pipe (/dev/stdin) is the command's alone
-    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
-        return Vec::new();
-    }
-    let Ok(s) = ridehold_scenario::load(path, &ridehold_scenario::Overrides::default()) else {
-        return Vec::new();
-    };
-    match ridehold_vehicle::statics::statics(&s.vehicle) {
-        Ok(statics) => ridehold_vehicle::statics::implausible(&statics)
-            .into_iter()
-            .map(|w| format!("{}: {w}", path.display()))
-            .collect(),
-        Err(_) => Vec::new(),
-    }
-}
-
 /// `ridehold report FILE -o REPORT.html`: writes the report, prints where.
 fn report_cmd(args: ReportArgs) -> Result<String, String> {
     let s = ridehold_scenario::load(&args.file, &overrides(&args.road))?;

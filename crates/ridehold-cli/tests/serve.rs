@@ -5,11 +5,11 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::TcpStream;
+use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 
+use common::browser::{chromium, DevTools};
 use common::*;
 use serde_json::Value;
 
@@ -52,46 +52,6 @@ impl Server {
             serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text:?}")),
         )
     }
-}
-
-/// `method path` with `body` to the server on `port`: the status and the body (read to its
-/// `Content-Length`, so that a server keeping the connection open does not stall it).
-fn http(port: u16, method: &str, path: &str, body: &[u8]) -> (u16, String) {
-    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
-    let head = format!(
-        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
-        body.len()
-    );
-    s.write_all(head.as_bytes()).unwrap();
-    // a server may answer (413) before it has read a large body
-    let _ = s.write_all(body);
-    let mut reader = BufReader::new(s);
-    let mut status_line = String::new();
-    reader.read_line(&mut status_line).unwrap();
-    let status = status_line[9..12].parse().unwrap();
-    let mut length = None;
-    loop {
-        let mut line = String::new();
-        if reader.read_line(&mut line).unwrap() == 0 || line == "\r\n" {
-            break;
-        }
-        if let Some((k, v)) = line.split_once(':') {
-            if k.eq_ignore_ascii_case("content-length") {
-                length = v.trim().parse::<usize>().ok();
-            }
-        }
-    }
-    let mut out = Vec::new();
-    match length {
-        Some(n) => {
-            out.resize(n, 0);
-            reader.read_exact(&mut out).unwrap();
-        }
-        None => {
-            let _ = reader.read_to_end(&mut out);
-        }
-    }
-    (status, String::from_utf8_lossy(&out).into_owned())
 }
 
 impl Drop for Server {
@@ -347,21 +307,6 @@ fn ctrl_c_stops_the_server_cleanly_and_bad_arguments_are_one_line() {
     );
 }
 
-/// Debian's headless browser, if installed (CI installs it and sets RIDEHOLD_REQUIRE_BROWSER).
-fn chromium() -> Option<PathBuf> {
-    let found = ["chromium", "chromium-browser"].iter().find_map(|name| {
-        std::env::var_os("PATH").and_then(|paths| {
-            std::env::split_paths(&paths)
-                .map(|dir| dir.join(name))
-                .find(|p| p.is_file())
-        })
-    });
-    if found.is_none() && std::env::var_os("RIDEHOLD_REQUIRE_BROWSER").is_some() {
-        panic!("RIDEHOLD_REQUIRE_BROWSER is set but no chromium is on PATH");
-    }
-    found
-}
-
 /// Chromium headless on `url` with `flags`, its virtual clock run far enough for the page's
 /// requests: (stdout, stderr).
 fn headless(browser: &PathBuf, url: &str, flags: &[String]) -> (String, String) {
@@ -461,88 +406,6 @@ fn the_page_shows_the_linked_design_in_a_browser() {
         "{page} bytes against {empty} for an empty page"
     );
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A page in headless Chromium driven through the DevTools protocol (a WebSocket): the browser
-/// process, its page's socket, and the next message id.
-struct DevTools {
-    browser: Child,
-    socket: tungstenite::WebSocket<std::net::TcpStream>,
-    id: u64,
-}
-
-impl DevTools {
-    fn open(browser: &PathBuf, url: &str) -> DevTools {
-        let dir = std::env::temp_dir().join(format!("ridehold-cdp-{}", std::process::id()));
-        let mut child = Command::new(browser)
-            .args([
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--remote-debugging-port=0",
-            ])
-            .arg(format!("--user-data-dir={}", dir.display()))
-            .arg(url)
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .expect("chromium runs");
-        // "DevTools listening on ws://127.0.0.1:PORT/devtools/browser/ID"
-        let mut port = None;
-        let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
-        for line in lines.by_ref() {
-            let line = line.unwrap();
-            if let Some(rest) = line.split("ws://127.0.0.1:").nth(1) {
-                port = rest.split('/').next().and_then(|p| p.parse::<u16>().ok());
-                break;
-            }
-        }
-        // the rest of its log is read and dropped: a closed pipe would stop the browser
-        std::thread::spawn(move || lines.for_each(drop));
-        let port = port.expect("chromium announces its DevTools port");
-        let (_, list) = http(port, "GET", "/json/list", b"");
-        let targets: Value = serde_json::from_str(&list).unwrap();
-        let page = targets
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["type"] == "page")
-            .expect("a page target");
-        let ws = page["webSocketDebuggerUrl"].as_str().unwrap();
-        let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
-        let (socket, _) = tungstenite::client(ws, stream).expect("the DevTools socket");
-        DevTools {
-            browser: child,
-            socket,
-            id: 0,
-        }
-    }
-
-    /// The value of the JavaScript `expression` (a promise is awaited).
-    fn evaluate(&mut self, expression: &str) -> Value {
-        self.id += 1;
-        let message = serde_json::json!({"id": self.id, "method": "Runtime.evaluate",
-            "params": {"expression": expression, "returnByValue": true, "awaitPromise": true}});
-        self.socket
-            .send(tungstenite::Message::text(message.to_string()))
-            .unwrap();
-        loop {
-            let reply = self.socket.read().unwrap();
-            let Ok(text) = reply.to_text() else { continue };
-            let v: Value = serde_json::from_str(text).unwrap_or(Value::Null);
-            if v["id"] == self.id {
-                assert!(v["result"]["exceptionDetails"].is_null(), "{v}");
-                return v["result"]["result"]["value"].clone();
-            }
-        }
-    }
-}
-
-impl Drop for DevTools {
-    fn drop(&mut self) {
-        let _ = self.browser.kill();
-        let _ = self.browser.wait();
-    }
 }
 
 /// The text of `#id` once it differs from `old` and reads as a number (the page's answer to a

@@ -1,8 +1,12 @@
 //! Helpers shared by the end-to-end tests of the `ridehold` binary.
 #![allow(dead_code)] // each test file uses a subset
 
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+pub mod browser;
 
 /// Writes `text` to `name` in this test process's scratch folder and returns its path: the one
 /// way the tests make vehicle files.
@@ -81,4 +85,44 @@ pub fn fails_with(out: Output, needles: &[&str]) {
 /// [`fails_with`] one needle.
 pub fn fails(out: Output, needle: &str) {
     fails_with(out, &[needle]);
+}
+
+/// `method path` with `body` to the server on `port`: the status and the body (read to its
+/// `Content-Length`, so that a server keeping the connection open does not stall it).
+pub fn http(port: u16, method: &str, path: &str, body: &[u8]) -> (u16, String) {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
+    s.write_all(head.as_bytes()).unwrap();
+    // a server may answer (413) before it has read a large body
+    let _ = s.write_all(body);
+    let mut reader = BufReader::new(s);
+    let mut status_line = String::new();
+    reader.read_line(&mut status_line).unwrap();
+    let status = status_line[9..12].parse().unwrap();
+    let mut length = None;
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line).unwrap() == 0 || line == "\r\n" {
+            break;
+        }
+        if let Some((k, v)) = line.split_once(':') {
+            if k.eq_ignore_ascii_case("content-length") {
+                length = v.trim().parse::<usize>().ok();
+            }
+        }
+    }
+    let mut out = Vec::new();
+    match length {
+        Some(n) => {
+            out.resize(n, 0);
+            reader.read_exact(&mut out).unwrap();
+        }
+        None => {
+            let _ = reader.read_to_end(&mut out);
+        }
+    }
+    (status, String::from_utf8_lossy(&out).into_owned())
 }
