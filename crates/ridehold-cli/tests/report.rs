@@ -4,26 +4,11 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
+use common::browser::chromium;
 use common::*;
-
-/// Debian's headless browser, if installed. CI installs it and sets RIDEHOLD_REQUIRE_BROWSER, so
-/// that there the browser checks cannot be passed by its absence.
-fn chromium() -> Option<PathBuf> {
-    let found = ["chromium", "chromium-browser"].iter().find_map(|name| {
-        std::env::var_os("PATH").and_then(|paths| {
-            std::env::split_paths(&paths)
-                .map(|dir| dir.join(name))
-                .find(|p| p.is_file())
-        })
-    });
-    if found.is_none() && std::env::var_os("RIDEHOLD_REQUIRE_BROWSER").is_some() {
-        panic!("RIDEHOLD_REQUIRE_BROWSER is set but no chromium is on PATH");
-    }
-    found
-}
 
 /// Chromium headless on `page` with `flags`; its stderr.
 fn headless(browser: &Path, page: &Path, flags: &[String]) -> String {

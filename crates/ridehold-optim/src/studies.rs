@@ -101,12 +101,7 @@ impl<V> SweepOutcome<V> {
     /// `converged`, `unconverged` (an optimum reported without stationarity shown),
     /// `infeasible` (limits that no design meets) or `failed` (any other error).
     pub fn status(&self) -> &'static str {
-        match &self.result {
-            Ok(o) if o.converged => "converged",
-            Ok(_) => "unconverged",
-            Err(OptimError::Infeasible { .. }) => "infeasible",
-            Err(_) => "failed",
-        }
+        status(self.result.as_ref().map(|o| o.converged))
     }
 }
 
@@ -150,12 +145,7 @@ pub struct CasesSweepOutcome {
 impl CasesSweepOutcome {
     /// `converged`, `unconverged`, `infeasible` or `failed`, as [`SweepOutcome::status`].
     pub fn status(&self) -> &'static str {
-        match &self.result {
-            Ok(o) if o.converged => "converged",
-            Ok(_) => "unconverged",
-            Err(OptimError::Infeasible { .. }) => "infeasible",
-            Err(_) => "failed",
-        }
+        status(self.result.as_ref().map(|o| o.converged))
     }
 }
 
@@ -196,6 +186,16 @@ pub fn cases_speed_sweep<V: VehicleModel, E: From<OptimError>>(
         each(CasesSweepOutcome { speed, result })?;
     }
     Ok(())
+}
+
+/// A speed's status from whether its optimum converged, or its error.
+fn status(result: Result<bool, &OptimError>) -> &'static str {
+    match result {
+        Ok(true) => "converged",
+        Ok(false) => "unconverged",
+        Err(OptimError::Infeasible { .. }) => "infeasible",
+        Err(_) => "failed",
+    }
 }
 
 /// Whether an optimisation's error belongs to its speed (limits not met there, a stall, a
