@@ -443,13 +443,22 @@ fn a_slider_moved_in_the_browser_updates_the_indices() {
         shown.as_str().unwrap(),
         format!("{:.6}", v["j1"].as_f64().unwrap())
     );
-    // move the front damper's slider as a hand would: its value, then an input event
-    let value = page.evaluate(
-        "(() => { const s = document.getElementById('slider-front.damping'); s.value = 300; \
-         s.dispatchEvent(new Event('input')); return document.getElementById('value-front.damping').value; })()",
+    // move the front damper's slider as a hand would: its value, then an input event; the
+    // time from the change to the redraw of J1 is reported (`--nocapture`), never asserted
+    let redraw = page.evaluate(
+        "new Promise((done) => { const e = document.getElementById('j1'); const old = e.textContent; \
+         const s = document.getElementById('slider-front.damping'); let t0 = 0; \
+         const seen = new MutationObserver(() => { if (e.textContent !== old) { seen.disconnect(); done(performance.now() - t0); } }); \
+         seen.observe(e, { childList: true, characterData: true, subtree: true }); \
+         s.value = 300; t0 = performance.now(); s.dispatchEvent(new Event('input')); })",
     );
+    eprintln!(
+        "slider change to the redraw of J1: {:.1} ms",
+        redraw.as_f64().unwrap_or(f64::NAN)
+    );
+    let value = page.evaluate("document.getElementById('value-front.damping').value");
     let damping: f64 = value.as_str().unwrap().parse().unwrap();
-    let j1 = page.evaluate(&awaited("j1", shown.as_str().unwrap()));
+    let j1 = page.evaluate("document.getElementById('j1').textContent");
     let j2 = page.evaluate("document.getElementById('j2').textContent");
     let body = format!(r#"{{"parameters": {{"rear.damping": 1800, "front.damping": {damping}}}}}"#);
     let (_, v) = server.post("/api/evaluate", &body);

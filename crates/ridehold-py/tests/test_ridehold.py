@@ -349,6 +349,28 @@ def test_dask_study_on_a_two_worker_local_cluster():
     assert best[("B", 25.0)][0] > best[("A", 25.0)][0]
 
 
+def test_dask_tolerance_study_agrees_with_the_library():
+    distributed = pytest.importorskip("distributed", reason="pip install ridehold[dask]")
+    sys.path.insert(0, os.path.join(ROOT, "examples", "python"))
+    import dask_tolerance
+
+    path = os.path.join(ROOT, "examples", "studies", "full-car-duty-cycle.toml")
+    n = 4000
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster:
+        with distributed.Client(cluster) as client:
+            rows = dask_tolerance.study(client, path=path, count=n, block=1000)
+    assert rows.shape == (n, 4)
+    stats, share = dask_tolerance.summary(rows, 0.0055)
+    # the library's own Monte Carlo of the same bands, another stream: the means agree within
+    # four standard errors of their difference
+    t = ridehold.Vehicle.from_toml(path).tolerance(samples=n, seed=9)
+    for name in ["j1", "j2", "iso2631"]:
+        mean, std, _ = stats[name]
+        se = math.sqrt(std**2 / n + t[name]["std"] ** 2 / n)
+        assert abs(mean - t[name]["mean"]) < 4 * se, (name, mean, t[name]["mean"], se)
+    assert 0.0 < share < 1.0
+
+
 def test_road_profile_equals_the_cli():
     out = subprocess.run(
         [binary(), "road", "--class", "C", "--length", "200", "--dx", "0.5", "--seed", "4"],
