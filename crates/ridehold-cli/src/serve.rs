@@ -98,6 +98,11 @@ async fn run(app: Arc<App>, addr: SocketAddr) -> Result<(), String> {
         let _ = writeln!(out, "listening on http://{bound}");
         let _ = out.flush();
     }
+    // no Nagle delay: a browser sends a POST's headers and body in two writes, and the delayed
+    // acknowledgement of the first would hold the answer back by some 40 ms
+    let listener = axum::serve::ListenerExt::tap_io(listener, |stream| {
+        let _ = stream.set_nodelay(true);
+    });
     axum::serve(listener, router(app))
         .with_graceful_shutdown(stop)
         .await

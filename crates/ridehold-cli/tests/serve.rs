@@ -443,6 +443,10 @@ fn a_slider_moved_in_the_browser_updates_the_indices() {
         shown.as_str().unwrap(),
         format!("{:.6}", v["j1"].as_f64().unwrap())
     );
+    // the page's first map and front drawn: the pool is idle again
+    page.evaluate(
+        "new Promise((done) => { const poll = () => document.querySelector('#pareto polyline') ? done(true) : setTimeout(poll, 20); poll(); })",
+    );
     // move the front damper's slider as a hand would: its value, then an input event; the
     // time from the change to the redraw of J1 is reported (`--nocapture`), never asserted
     let redraw = page.evaluate(
