@@ -21,8 +21,8 @@ use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport};
 use crate::error::{refuse_repeats, NameList};
-use crate::optimise::{checked_transforms, default_parameters, on_bound, unconstrained_start};
-use crate::problem::parameter_values;
+use crate::optimise::{default_parameters, on_bound};
+use crate::problem::{checked_transforms, parameter_values, unconstrained_start};
 use crate::qcm::qcm_optimum;
 use crate::solve::reports;
 use crate::summary::DesignSummary;

@@ -10,9 +10,11 @@ use ridehold_vehicle::VehicleModel;
 use serde::Serialize;
 
 use crate::constraints::{Constraint, ConstraintReport, Penalty, Quantity};
-use crate::error::{refuse_repeats, NameList};
 use crate::minimise::GRADIENT_TOLERANCE;
-use crate::problem::{refused, respond, transforms, Engine, Kept, Objective, Setup, Transform};
+use crate::problem::{
+    checked_transforms, refused, respond, unconstrained_start, Engine, Kept, Objective, Setup,
+    Transform,
+};
 use crate::qcm::qcm_optimum;
 use crate::solve::{reports, solve};
 use crate::summary::DesignSummary;
@@ -426,77 +428,6 @@ pub(crate) fn optimise_with<V: VehicleModel>(
             violated,
         },
     })
-}
-
-/// The transforms of the varied `names` of `vehicle` under `options`' bounds, after the checks
-/// every optimisation makes: something to vary, no name given twice (to vary, bound or
-/// constrain), only design parameters varied, bounds only on varied parameters.
-///
-/// # Errors
-/// [`OptimError::NothingToVary`], [`OptimError::Repeated`],
-/// [`OptimError::NotADesignParameter`], [`OptimError::BoundOnFixedParameter`],
-/// [`OptimError::BadBounds`].
-pub(crate) fn checked_transforms<V: VehicleModel>(
-    vehicle: &V,
-    options: &Options,
-    names: &[String],
-) -> Result<Vec<Transform>, OptimError> {
-    if names.is_empty() {
-        return Err(OptimError::NothingToVary);
-    }
-    refuse_repeats(NameList::Varied, names.iter().map(String::as_str))?;
-    refuse_repeats(
-        NameList::Bounds,
-        options.bounds.iter().map(|(n, _)| n.as_str()),
-    )?;
-    refuse_repeats(
-        NameList::Constraints,
-        options.constraints.iter().map(|c| c.name.as_str()),
-    )?;
-    for n in names {
-        if !vehicle.design_parameters().contains(&n.as_str()) {
-            return Err(OptimError::NotADesignParameter {
-                name: n.clone(),
-                model: vehicle.model_name(),
-                known: vehicle.design_parameters().join(", "),
-            });
-        }
-    }
-    for (n, _) in &options.bounds {
-        if !names.contains(n) {
-            return Err(OptimError::BoundOnFixedParameter { name: n.clone() });
-        }
-    }
-    transforms(names, &options.bounds)
-}
-
-/// The unconstrained start $x_0$ of the parameter values `start`, each moved strictly inside
-/// its bounds first (by 0.1 % of the start's own scale, or of the interval when that is
-/// smaller).
-pub(crate) fn unconstrained_start(start: &[f64], transforms: &[Transform]) -> Vec<f64> {
-    start
-        .iter()
-        .zip(transforms)
-        .map(|(&s, t)| {
-            let hi = t.hi.unwrap_or(f64::INFINITY);
-            // a margin of 0.1 % of the start's own scale, not of the interval: a loose bound
-            // (1e12) must not move a start of 1440 to 1e9
-            let span = if hi.is_finite() {
-                (hi - t.lo).min(s.abs().max(1.0))
-            } else {
-                s.abs().max(1.0)
-            };
-            let inside = s.clamp(
-                t.lo + 1e-3 * span,
-                if hi.is_finite() {
-                    hi - 1e-3 * span
-                } else {
-                    f64::INFINITY
-                },
-            );
-            t.unconstrained(inside)
-        })
-        .collect()
 }
 
 /// The varied parameters that end on a bound: within 0.1 % of a given bound, or, for the implicit

@@ -15,6 +15,7 @@ use ridehold_response::{
 use ridehold_vehicle::{VehicleError, VehicleModel};
 
 use crate::constraints::Penalty;
+use crate::error::{refuse_repeats, NameList};
 use crate::point::Coordinates;
 use crate::OptimError;
 
@@ -56,6 +57,77 @@ pub(crate) fn transforms(
         out.push(Transform { lo, hi: b.max });
     }
     Ok(out)
+}
+
+/// The transforms of the varied `names` of `vehicle` under `options`' bounds, after the checks
+/// every optimisation makes: something to vary, no name given twice (to vary, bound or
+/// constrain), only design parameters varied, bounds only on varied parameters.
+///
+/// # Errors
+/// [`OptimError::NothingToVary`], [`OptimError::Repeated`],
+/// [`OptimError::NotADesignParameter`], [`OptimError::BoundOnFixedParameter`],
+/// [`OptimError::BadBounds`].
+pub(crate) fn checked_transforms<V: VehicleModel>(
+    vehicle: &V,
+    options: &crate::Options,
+    names: &[String],
+) -> Result<Vec<Transform>, OptimError> {
+    if names.is_empty() {
+        return Err(OptimError::NothingToVary);
+    }
+    refuse_repeats(NameList::Varied, names.iter().map(String::as_str))?;
+    refuse_repeats(
+        NameList::Bounds,
+        options.bounds.iter().map(|(n, _)| n.as_str()),
+    )?;
+    refuse_repeats(
+        NameList::Constraints,
+        options.constraints.iter().map(|c| c.name.as_str()),
+    )?;
+    for n in names {
+        if !vehicle.design_parameters().contains(&n.as_str()) {
+            return Err(OptimError::NotADesignParameter {
+                name: n.clone(),
+                model: vehicle.model_name(),
+                known: vehicle.design_parameters().join(", "),
+            });
+        }
+    }
+    for (n, _) in &options.bounds {
+        if !names.contains(n) {
+            return Err(OptimError::BoundOnFixedParameter { name: n.clone() });
+        }
+    }
+    transforms(names, &options.bounds)
+}
+
+/// The unconstrained start $x_0$ of the parameter values `start`, each moved strictly inside
+/// its bounds first (by 0.1 % of the start's own scale, or of the interval when that is
+/// smaller).
+pub(crate) fn unconstrained_start(start: &[f64], transforms: &[Transform]) -> Vec<f64> {
+    start
+        .iter()
+        .zip(transforms)
+        .map(|(&s, t)| {
+            let hi = t.hi.unwrap_or(f64::INFINITY);
+            // a margin of 0.1 % of the start's own scale, not of the interval: a loose bound
+            // (1e12) must not move a start of 1440 to 1e9
+            let span = if hi.is_finite() {
+                (hi - t.lo).min(s.abs().max(1.0))
+            } else {
+                s.abs().max(1.0)
+            };
+            let inside = s.clamp(
+                t.lo + 1e-3 * span,
+                if hi.is_finite() {
+                    hi - 1e-3 * span
+                } else {
+                    f64::INFINITY
+                },
+            );
+            t.unconstrained(inside)
+        })
+        .collect()
 }
 
 /// Maps an unconstrained $x$ to a parameter in its bounds: $\theta = l + e^x$ with only a lower

@@ -22,7 +22,7 @@ use ridehold_vehicle::load_case::{with_point_masses, PointMass};
 use ridehold_vehicle::VehicleModel;
 use toml::{Table, Value};
 
-use crate::vehicle_file::{road_section, vehicle_message, Overrides, Scenario};
+use crate::vehicle_file::{road_section, vehicle_message, Overrides, Scenario, ROAD_KEYS};
 
 /// One load case.
 #[derive(Debug, Clone)]
@@ -41,17 +41,6 @@ pub struct LoadCase {
 
 /// The keys of a `[[case]]` table besides the road's.
 const CASE_KEYS: &[&str] = &["name", "weight", "masses", "parameters", "road"];
-/// The road keys a case may set.
-const ROAD_KEYS: &[&str] = &[
-    "class",
-    "gd_n0",
-    "speed",
-    "correlation",
-    "waviness",
-    "cutoff",
-    "coherence",
-    "coherence_corner",
-];
 
 /// The `[[case]]` tables of `table`, removed from it.
 ///

@@ -326,34 +326,30 @@ pub fn shares_a_track(vehicle: &Vehicle) -> bool {
         .any(|(i, a)| contacts[i + 1..].iter().any(|b| b.track == a.track))
 }
 
+/// The keys of a `[road]` table (and of a load case's road).
+pub(crate) const ROAD_KEYS: &[&str] = &[
+    "class",
+    "gd_n0",
+    "speed",
+    "correlation",
+    "waviness",
+    "cutoff",
+    "coherence",
+    "coherence_corner",
+];
+
 pub(crate) fn road_section(
     t: Table,
     vehicle: &Vehicle,
     o: &Overrides,
 ) -> Result<RoadSection, String> {
     let shared_track = shares_a_track(vehicle);
-    let allowed: &[&str] = if shared_track {
-        &[
-            "class",
-            "gd_n0",
-            "speed",
-            "correlation",
-            "waviness",
-            "cutoff",
-            "coherence",
-            "coherence_corner",
-        ]
-    } else {
-        &[
-            "class",
-            "gd_n0",
-            "speed",
-            "waviness",
-            "cutoff",
-            "coherence",
-            "coherence_corner",
-        ]
-    };
+    // a correlation only where two wheels share a track
+    let allowed: Vec<&str> = ROAD_KEYS
+        .iter()
+        .copied()
+        .filter(|k| shared_track || *k != "correlation")
+        .collect();
     for k in t.keys() {
         if !allowed.contains(&k.as_str()) {
             let hint = if k == "correlation" {
