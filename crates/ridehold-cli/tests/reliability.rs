@@ -301,6 +301,36 @@ fn a_stable_car_with_a_nearly_undamped_mode_is_not_refused() {
     assert!(j1.is_finite() && j1 > 1e4, "{j1}");
 }
 
+/// A body of almost no pitch inertia, every damper positive: every mode is damped by its own
+/// dampers, so the car is stable, and what double precision cannot do is certify its
+/// covariance. It was once called "not asymptotically stable" with an eigenvalue printed as
+/// 0 + 5.9i and no parameter named: against the 1e9 times larger damping of the pitch
+/// direction, the heave mode's damping looked like rounding.
+#[test]
+fn a_tiny_inertia_is_a_refusal_naming_it_never_instability() {
+    for inertia in ["1e-3", "1e-6", "1e-9", "1e-12"] {
+        let f = vehicle_file(
+            &format!("tiny-inertia-{inertia}.toml"),
+            &pitch_with(
+                "pitch_inertia = 1100.0",
+                &format!("pitch_inertia = {inertia}"),
+            ),
+        );
+        let out = run(&["eval", &f]);
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(!out.status.success(), "{inertia}: {err}");
+        assert!(
+            !err.contains("not asymptotically stable"),
+            "{inertia}: {err}"
+        );
+        assert!(
+            err.contains("cannot be certified") && err.contains("pitch_inertia = 1.000e"),
+            "{inertia}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+}
+
 /// A very loose bound must not move the start or the optimum (the Table 5.2 road-holding
 /// optimum, README: J = 564.546660 N).
 #[test]

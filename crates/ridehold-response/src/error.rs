@@ -58,7 +58,7 @@ pub enum ResponseError {
     /// The computed covariance cannot be certified to the working accuracy: the a-posteriori
     /// estimate of its relative error exceeds the tolerance (a stiff or badly scaled model,
     /// for example a body of a few milligrams on a road-car suspension).
-    #[error("the result cannot be certified: its estimated relative error {estimate:.1e} exceeds {tolerance:.0e} (the model is too stiff or too badly scaled for double precision)")]
+    #[error("the result cannot be certified: its estimated relative error {} exceeds {tolerance:.0e} (the model is too stiff or too badly scaled for double precision)", relative_error(*estimate))]
     Inaccurate {
         /// The a-posteriori estimate of the relative error of the covariance.
         estimate: f64,
@@ -387,5 +387,15 @@ impl ResponseError {
     /// Whether the error is a numerical refusal ([`ErrorKind::Refusal`]).
     pub fn is_refusal(&self) -> bool {
         self.kind() == ErrorKind::Refusal
+    }
+}
+
+/// An error estimate as printed: beyond 1e100 (the estimate saturates near the largest double)
+/// no digit of the result stands, and the number says nothing more.
+fn relative_error(estimate: f64) -> String {
+    if estimate.is_finite() && estimate < 1e100 {
+        format!("{estimate:.1e}")
+    } else {
+        ">1e100".into()
     }
 }

@@ -11,6 +11,11 @@
 //! is nearly undamped ($|\mathrm{Re}\,\lambda| \ll \varepsilon\|A\|$), this test compares damping
 //! with damping: a car whose dampers are all $10^{-9}$ N s/m is certified stable, and a car with
 //! an exactly undamped mode is reported with that mode's eigenvalue $i\omega$.
+//!
+//! A mode is called undamped only when its modal damping $\phi^TC\phi$ is zero to the rounding
+//! of its own terms, $|\phi|^T|C|\,|\phi|$: a body of tiny inertia makes $M^{-1/2}CM^{-1/2}$ huge
+//! in one direction, and against that norm the damping of every other mode vanishes, though each
+//! is damped by its own dampers.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -68,7 +73,7 @@ pub(crate) fn modal_certificate(
     };
     let c_norm = c.norm();
     // C must be positive semi-definite for the test to apply.
-    let c_eig = SymmetricEigen::new(c.clone());
+    let c_eig = SymmetricEigen::new(c);
     if c_eig.eigenvalues.iter().any(|&v| v < -UNDAMPED * c_norm) {
         return Modal::Undecided;
     }
@@ -79,7 +84,14 @@ pub(crate) fn modal_certificate(
     if k_eig.eigenvalues[order[0]] <= 0.0 || !largest.is_finite() {
         return Modal::Undecided;
     }
-    let modal = k_eig.eigenvectors.transpose() * &c * &k_eig.eigenvectors;
+    // the M-orthonormal modes Phi = L^-T V, and Phi^T C Phi from C itself, with the scale
+    // |Phi|^T |C| |Phi| of its rounding
+    let Some(modes) = l.transpose().solve_upper_triangular(&k_eig.eigenvectors) else {
+        return Modal::Undecided;
+    };
+    let modal = modes.transpose() * damping * &modes;
+    let magnitude = modes.abs();
+    let rounding = magnitude.transpose() * damping.abs() * &magnitude;
     let mut verdict = Modal::Stable;
     let mut start = 0;
     while start < n {
@@ -94,14 +106,38 @@ pub(crate) fn modal_certificate(
         let block = DMatrix::from_fn(size, size, |i, j| {
             modal[(order[start + i], order[start + j])]
         });
-        let smallest = SymmetricEigen::new(block)
-            .eigenvalues
-            .iter()
-            .fold(f64::INFINITY, |m, &v| m.min(v));
-        if smallest <= UNDAMPED * c_norm {
-            return Modal::Undamped {
-                frequency: k_eig.eigenvalues[order[start]].sqrt(),
-            };
+        let block_eig = SymmetricEigen::new((&block + block.transpose()) * 0.5);
+        let (weakest, smallest) =
+            block_eig
+                .eigenvalues
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |m, (i, &v)| if v < m.1 { (i, v) } else { m },
+                );
+        let own_scale = (start..end)
+            .map(|i| rounding[(order[i], order[i])])
+            .fold(0.0, f64::max);
+        if smallest <= UNDAMPED * own_scale {
+            // the undamped combination u of the cluster's modes is a mode only if its
+            // eigenvalues agree to rounding of its own w^2: the residual of K u = w^2 M u in
+            // modal terms (a cluster of eigenvalues that rounding cannot tell apart from each
+            // other is undecided, not undamped)
+            let u = block_eig.eigenvectors.column(weakest);
+            let omega2 = (0..size)
+                .map(|i| u[i] * u[i] * k_eig.eigenvalues[order[start + i]])
+                .sum::<f64>();
+            let residual = (0..size)
+                .map(|i| (u[i] * (k_eig.eigenvalues[order[start + i]] - omega2)).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if residual <= UNDAMPED * omega2 {
+                return Modal::Undamped {
+                    frequency: omega2.sqrt(),
+                };
+            }
+            verdict = Modal::Undecided;
         }
         if smallest <= DAMPED * c_norm {
             verdict = Modal::Undecided;
@@ -140,6 +176,24 @@ mod tests {
             (250.0 * 35.0, -(16e3 * 35.0 + 166e3 * 250.0), 16e3 * 150e3);
         let w2 = (-b - (b * b - 4.0 * a * cc).sqrt()) / (2.0 * a);
         approx::assert_relative_eq!(frequency * frequency, w2, max_relative = 1e-10);
+    }
+
+    #[test]
+    fn a_body_of_tiny_inertia_is_not_called_undamped() {
+        // a pitch half car whose body has (almost) no pitch inertia: every mode is damped by
+        // its dampers, while M^-1/2 C M^-1/2 is 1e9 times larger in the pitch direction
+        let (ms, inertia, a, b, mu, kt, ks, cs) = (600.0, 1e-6, 1.5, 1.1, 40.0, 2e5, 2e4, 1500.0);
+        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![ms, inertia, mu, mu]));
+        // q = [heave, pitch, front wheel, rear wheel]; deflections g_f = [1, a, -1, 0], g_r = [1, -b, 0, -1]
+        let g_f = nalgebra::DVector::from_vec(vec![1.0, a, -1.0, 0.0]);
+        let g_r = nalgebra::DVector::from_vec(vec![1.0, -b, 0.0, -1.0]);
+        let tyres = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![0.0, 0.0, kt, kt]));
+        let k = (&g_f * g_f.transpose() + &g_r * g_r.transpose()) * ks + tyres;
+        let c = (&g_f * g_f.transpose() + &g_r * g_r.transpose()) * cs;
+        assert_ne!(
+            std::mem::discriminant(&modal_certificate(&m, &c, &k)),
+            std::mem::discriminant(&Modal::Undamped { frequency: 0.0 })
+        );
     }
 
     #[test]
