@@ -278,7 +278,7 @@ fn check_grid_cost<V: VehicleModel>(
     y: (&str, &[f64]),
     points: f64,
 ) -> Result<(), OptimError> {
-    let spectral = !excitation.shape().is_rational() || !excitation.coherence().is_independent();
+    let spectral = !excitation.has_shaping_filter();
     let (Some(&xv), Some(&yv)) = (x.1.first(), y.1.first()) else {
         return Ok(());
     };

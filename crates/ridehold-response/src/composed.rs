@@ -47,9 +47,11 @@ mod dense;
 mod filter;
 mod gradient;
 mod modal;
+mod road;
 
 pub use filter::OutputFilter;
 use filter::{Filter, CUSTOM};
+use road::RoadStates;
 
 use nalgebra::{DMatrix, DVector};
 use ridehold_vehicle::{Quantity, Role, VehicleModel};
@@ -61,8 +63,8 @@ use crate::input::{noise_pairs, NoisePair};
 use crate::lyapunov::{RealSchur, CERTIFIED_TOLERANCE};
 use crate::stability::{modal_certificate, Modal};
 use crate::{
-    noise_term, Evaluator, Iso2631, ResponseError, RideResponse, RoadExcitation, RoadShape,
-    StateSpace, Track, Weighting,
+    noise_term, CoherentTracks, Evaluator, Iso2631, ResponseError, RideResponse, RoadExcitation,
+    RoadShape, StateSpace, Track, Weighting,
 };
 
 /// One solved point.
@@ -113,12 +115,15 @@ pub struct Composed<V: VehicleModel> {
     names: Vec<&'static str>,
     slopes: Vec<Slope>,
     mass_inverse: DMatrix<f64>,
+    /// The tracks of the noise channels: the plant's inputs on a white road, the road states'
+    /// channels otherwise.
     tracks: Vec<Track>,
     pairs: Vec<NoisePair>,
     wheels: Vec<&'static str>,
     intensity: f64,
-    /// $\omega_c$ [rad/s] when the road heights are states.
-    cutoff_rate: Option<f64>,
+    /// The road's shaping filters when the road is not the white velocity of independent
+    /// tracks ([`road`]).
+    road: Option<RoadStates>,
     /// The plant's own evaluator on a white road.
     plant: Option<Evaluator<V>>,
     filters: Vec<Filter>,
@@ -201,7 +206,6 @@ impl<V: VehicleModel> Composed<V> {
         custom: &[OutputFilter],
     ) -> Result<Self, ResponseError> {
         let shape = excitation.shape();
-        excitation.check_independent("the composed engine")?;
         if !shape.is_rational() {
             return Err(ResponseError::NeedsSpectralRoute {
                 waviness: shape.waviness(),
@@ -212,25 +216,59 @@ impl<V: VehicleModel> Composed<V> {
         let state = StateSpace::new(&system, &vehicle.outputs())?;
         let mass_inverse = mass_inverse(&system.mass)?;
         let contacts = vehicle.contacts();
-        let tracks = excitation.tracks(&contacts);
         let (n2, m) = (state.a.nrows(), state.inputs());
-        let pairs = noise_pairs(&tracks, m)?;
-        let cutoff_rate = (shape.cutoff() > 0.0)
-            .then(|| 2.0 * std::f64::consts::PI * shape.cutoff() * excitation.speed());
-        let plant = match cutoff_rate {
+        let rate = |n: f64| 2.0 * std::f64::consts::PI * n * excitation.speed();
+        let cutoff = (shape.cutoff() > 0.0).then(|| rate(shape.cutoff()));
+        let road = match (excitation.coherence(), cutoff) {
+            (ridehold_road::Coherence::Independent, None) => None,
+            (ridehold_road::Coherence::Independent, Some(wc)) => {
+                Some(RoadStates::cutoff(m, excitation.tracks(&contacts), wc))
+            }
+            (ridehold_road::Coherence::Rational { corner }, cutoff) => {
+                let lines =
+                    CoherentTracks::new(excitation, &contacts)?.expect("a coherent road has lines");
+                Some(RoadStates::rational(&lines, m, rate(corner), cutoff)?)
+            }
+            (coherence, _) => {
+                return Err(ResponseError::CoherentRoad {
+                    route: "the composed engine",
+                    coherence: coherence.name(),
+                })
+            }
+        };
+        if let Some(r) = road.as_ref().filter(|r| !r.axles.is_empty()) {
+            // the road heights are no state: an output's must cancel on every axle
+            for o in &state.outputs {
+                if !crate::road_height::stationary_on(
+                    o.road.as_slice(),
+                    o.road_scale.as_slice(),
+                    &r.axles,
+                ) {
+                    return Err(ResponseError::NonStationaryOutput {
+                        name: o.name.to_string(),
+                    });
+                }
+            }
+        }
+        let tracks = match &road {
+            Some(r) => r.tracks.clone(),
+            None => excitation.tracks(&contacts),
+        };
+        let pairs = noise_pairs(&tracks, road.as_ref().map_or(m, RoadStates::channels))?;
+        let plant = match &road {
             None => Some(Evaluator::new(
                 vehicle,
                 &excitation.with_shape(RoadShape::white()),
                 parameters,
             )?),
-            // with the road heights as states the plant's evaluator is not built: check here
-            // the rule it would have checked
+            // with the road as states the plant's evaluator is not built: check here the rule
+            // it would have checked
             Some(_) => {
                 check_design_linearity(vehicle, &names)?;
                 None
             }
         };
-        let mut width = n2 + if cutoff_rate.is_some() { m } else { 0 };
+        let mut width = n2 + road.as_ref().map_or(0, RoadStates::states);
         let mut filters = Vec::new();
         if weighted {
             for (o, out) in state.outputs.iter().enumerate() {
@@ -251,7 +289,7 @@ impl<V: VehicleModel> Composed<V> {
             }
         }
         for (k, f) in custom.iter().enumerate() {
-            let filter = f.resolve(&state, CUSTOM + k, width, cutoff_rate.is_some())?;
+            let filter = f.resolve(&state, CUSTOM + k, width, road.is_some())?;
             width += filter.a.nrows();
             filters.push(filter);
         }
@@ -264,7 +302,7 @@ impl<V: VehicleModel> Composed<V> {
             pairs,
             wheels: contacts.iter().map(|c| c.wheel).collect(),
             intensity: excitation.intensity(),
-            cutoff_rate,
+            road,
             plant,
             filters,
             width,
@@ -379,26 +417,35 @@ impl<V: VehicleModel> Composed<V> {
         let (n2, m, w) = (state.a.nrows(), state.inputs(), self.width);
         let mut a = DMatrix::<f64>::zeros(w, w);
         a.view_mut((0, 0), (n2, n2)).copy_from(&state.a);
-        let mut b = DMatrix::<f64>::zeros(w, m);
-        b.view_mut((0, 0), (n2, m)).copy_from(&state.b);
-        if let Some(wc) = self.cutoff_rate {
-            a.view_mut((0, n2), (n2, m)).copy_from(&(&state.b * -wc));
-            for j in 0..m {
-                a[(n2 + j, n2 + j)] = -wc;
-                b[(n2 + j, j)] = 1.0;
+        let Some(road) = &self.road else {
+            let mut b = DMatrix::<f64>::zeros(w, m);
+            b.view_mut((0, 0), (n2, m)).copy_from(&state.b);
+            for f in &self.filters {
+                let nf = f.a.nrows();
+                a.view_mut((f.offset, f.offset), (nf, nf)).copy_from(&f.a);
+                a.view_mut((f.offset, 0), (nf, n2))
+                    .copy_from(&(&f.b * state.outputs[f.output].row.transpose()));
             }
-        }
+            return (self.similar(&a), self.scale_inputs(&b));
+        };
+        // the plant sees r' = G rho + E u
+        let (nr, nu) = (road.states(), road.channels());
+        a.view_mut((0, n2), (n2, nr))
+            .copy_from(&(&state.b * &road.g));
+        a.view_mut((n2, n2), (nr, nr)).copy_from(&road.a);
+        let mut b = DMatrix::<f64>::zeros(w, nu);
+        b.view_mut((0, 0), (n2, nu))
+            .copy_from(&(&state.b * &road.e));
+        b.view_mut((n2, 0), (nr, nu)).copy_from(&road.b);
         for f in &self.filters {
             let nf = f.a.nrows();
             a.view_mut((f.offset, f.offset), (nf, nf)).copy_from(&f.a);
             let out = &state.outputs[f.output];
             a.view_mut((f.offset, 0), (nf, n2))
                 .copy_from(&(&f.b * out.row.transpose()));
-            if self.cutoff_rate.is_some() {
-                // the output's road heights are states: the warp drives the filter too
-                a.view_mut((f.offset, n2), (nf, m))
-                    .copy_from(&(&f.b * out.road.transpose()));
-            }
+            // the output's road heights (the warp) drive the filter too
+            a.view_mut((f.offset, n2), (nf, nr))
+                .copy_from(&(&f.b * (road.heights.transpose() * &out.road).transpose()));
         }
         (self.similar(&a), self.scale_inputs(&b))
     }
@@ -444,7 +491,7 @@ impl<V: VehicleModel> Composed<V> {
     pub fn plant_variances(&self) -> Option<&[f64]> {
         self.last
             .as_ref()
-            .filter(|_| self.cutoff_rate.is_some())
+            .filter(|_| self.road.is_some())
             .map(|s| s.plant_variances.as_slice())
     }
 }

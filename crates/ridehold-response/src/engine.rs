@@ -7,8 +7,9 @@ use crate::{
 };
 
 /// The one front of the engines: the prepared second-order [`Evaluator`] on a white road, the
-/// [`Composed`] engine when the ISO 2631-1 weighting is asked or the road has a cut-off, the
-/// [`SpectralEngine`] for a waviness other than 2 or coherent tracks. All give values and exact gradients over a
+/// [`Composed`] engine when the ISO 2631-1 weighting is asked, the road has a cut-off or the
+/// rational coherence, the [`SpectralEngine`] for a waviness other than 2 or the isotropic
+/// coherence. All give values and exact gradients over a
 /// chosen set of design parameters; the optimiser, the sweeps, the grids and the Python
 /// evaluator all go through it.
 ///
@@ -51,11 +52,14 @@ impl<V: VehicleModel> Engine<V> {
         names: &[&str],
         weighted: bool,
     ) -> Result<Self, ResponseError> {
-        if !excitation.shape().is_rational() || !excitation.coherence().is_independent() {
+        if !excitation.has_shaping_filter() {
             Ok(Engine::Spectral(SpectralEngine::new(
                 vehicle, excitation, names, weighted,
             )?))
-        } else if weighted || !excitation.shape().is_white() {
+        } else if weighted
+            || !excitation.shape().is_white()
+            || !excitation.coherence().is_independent()
+        {
             Ok(Engine::Composed(Composed::new(
                 vehicle, excitation, names, weighted,
             )?))

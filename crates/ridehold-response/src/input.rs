@@ -101,6 +101,18 @@ impl RoadExcitation {
         self.coherence
     }
 
+    /// Whether a finite linear system realises this road, so that the composed engine computes
+    /// it ([`crate::Composed`]): waviness 2 (with or without a cut-off), on independent tracks
+    /// or with the rational coherence. The isotropic coherence and any other waviness are
+    /// irrational in $\omega$: the spectral route's.
+    pub fn has_shaping_filter(&self) -> bool {
+        self.shape.is_rational()
+            && matches!(
+                self.coherence,
+                Coherence::Independent | Coherence::Rational { .. }
+            )
+    }
+
     /// [`Self::tracks`] for a route that takes independent tracks only, named `route`.
     ///
     /// # Errors

@@ -335,8 +335,14 @@ pub fn iso2631<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
 ) -> Result<Iso2631, ResponseError> {
-    if !excitation.coherence().is_independent() {
+    if !excitation.has_shaping_filter() {
         return crate::SpectralEngine::new(vehicle, excitation, &[], true)?
+            .response(&[])?
+            .iso2631
+            .ok_or(ResponseError::NotWeighted);
+    }
+    if !excitation.coherence().is_independent() {
+        return crate::Composed::new(vehicle, excitation, &[], true)?
             .response(&[])?
             .iso2631
             .ok_or(ResponseError::NotWeighted);
@@ -437,9 +443,12 @@ pub fn evaluate_weighted<V: VehicleModel>(
     vehicle: &V,
     excitation: &RoadExcitation,
 ) -> Result<RideResponse, ResponseError> {
-    if !excitation.coherence().is_independent() {
-        // coherent tracks: the spectral engine, weighted
+    if !excitation.has_shaping_filter() {
+        // the isotropic coherence or a waviness other than 2: the spectral engine, weighted
         crate::SpectralEngine::new(vehicle, excitation, &[], true)?.response(&[])
+    } else if !excitation.coherence().is_independent() {
+        // the rational coherence: the composed state, certified by its dual
+        crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])
     } else if excitation.shape().is_rational() {
         let r = crate::Composed::new(vehicle, excitation, &[], true)?.response(&[])?;
         if excitation.shape().is_white() {

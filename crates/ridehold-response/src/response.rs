@@ -481,14 +481,11 @@ pub fn evaluate_with<V: VehicleModel>(
     solver: Solver,
 ) -> Result<RideResponse, ResponseError> {
     let shape = excitation.shape();
-    if !excitation.coherence().is_independent() {
-        // coherent tracks: only the spectral route has the cross-spectra
-        return crate::spectral_response(vehicle, excitation, crate::SPECTRAL_TOLERANCE);
-    }
-    if !shape.is_white() {
-        // beyond the white velocity: a cut-off on waviness 2 is exact in the composed state,
-        // any other waviness goes through the spectral route
-        return if shape.is_rational() {
+    if !shape.is_white() || !excitation.coherence().is_independent() {
+        // beyond the white velocity of independent tracks: a cut-off on waviness 2 and the
+        // rational coherence are exact in the composed state, any other waviness and the
+        // isotropic coherence go through the spectral route
+        return if excitation.has_shaping_filter() {
             crate::Composed::new(vehicle, excitation, &[], false)?.response(&[])
         } else {
             crate::spectral_response(vehicle, excitation, crate::SPECTRAL_TOLERANCE)

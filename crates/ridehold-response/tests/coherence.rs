@@ -241,7 +241,11 @@ fn gradient_on_a_coherent_road_is_the_central_difference() {
         let ex = road(coherence, RoadShape::new(2.0, 0.005).unwrap());
         let names = ["front.damping", "rear.anti_roll_bar_stiffness"];
         let mut e = Engine::new(&car, &ex, &names, false).unwrap();
-        assert!(matches!(e, Engine::Spectral(_)));
+        // the isotropic coherence has no finite state; the rational one is composed
+        match coherence {
+            Coherence::Isotropic => assert!(matches!(e, Engine::Spectral(_))),
+            _ => assert!(matches!(e, Engine::Composed(_))),
+        }
         let x0: Vec<f64> = names.iter().map(|n| car.parameter(n).unwrap()).collect();
         let measure = [
             (Measure::Index(ridehold_response::Index::Comfort), 1.0),

@@ -14,7 +14,7 @@ impl<V: VehicleModel> Composed<V> {
             None => None,
         };
         let system = vehicle.system();
-        // with the road heights as states the plant's stability is certified here: by the
+        // with the road as states the plant's stability is certified here: by the
         // modal certificate, or else by the Schur form's eigenvalues
         let modal = self
             .plant
@@ -34,20 +34,19 @@ impl<V: VehicleModel> Composed<V> {
         }
         let p = schur.solve_stable(&q)?;
         let n2 = state.a.nrows();
-        let m = state.inputs();
-        let plant_rows: Vec<DVector<f64>> = if self.cutoff_rate.is_some() {
-            state
+        let plant_rows: Vec<DVector<f64>> = match &self.road {
+            Some(road) => state
                 .outputs
                 .iter()
                 .map(|o| {
                     let mut c = DVector::zeros(self.width);
                     c.rows_mut(0, n2).copy_from(&o.row);
-                    c.rows_mut(n2, m).copy_from(&o.road);
+                    c.rows_mut(n2, road.states())
+                        .copy_from(&(road.heights.transpose() * &o.road));
                     self.scale_row(c)
                 })
-                .collect()
-        } else {
-            Vec::new()
+                .collect(),
+            None => Vec::new(),
         };
         let filter_rows: Vec<DVector<f64>> = self
             .filters

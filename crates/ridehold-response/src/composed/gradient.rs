@@ -140,7 +140,7 @@ impl<V: VehicleModel> Composed<V> {
             return Ok((value, grad));
         }
         let w = self.width;
-        let (n2, m) = (s.state.a.nrows(), s.state.inputs());
+        let n2 = s.state.a.nrows();
         let n = n2 / 2;
         let mut W = DMatrix::<f64>::zeros(w, w);
         for (c, alpha) in &rows {
@@ -201,10 +201,12 @@ impl<V: VehicleModel> Composed<V> {
         for (k, slope) in self.slopes.iter().enumerate() {
             let rate = RateSlope::new(slope, &self.mass_inverse, &lu, S)?;
             let dS = &rate.dS;
-            let (mut dA, dB) = rate.plant(w);
-            if let Some(wc) = self.cutoff_rate {
-                // A_z[x, r] = -wc B
-                dA.view_mut((0, n2), (n, m)).copy_from(&(dS * wc));
+            let (mut dA, mut dB) = rate.plant(w);
+            if let Some(road) = &self.road {
+                // A_z[x, rho] = B G and B_z[x, u] = B E, with B = [-S; 0]
+                let nr = road.states();
+                dA.view_mut((0, n2), (n, nr)).copy_from(&(-dS * &road.g));
+                dB = dB * &road.e;
             }
             let d_acc = |c: &DVector<f64>| rate.acceleration_row(c);
             let outputs = self.vehicle.outputs();
@@ -215,10 +217,11 @@ impl<V: VehicleModel> Composed<V> {
                         dA.view_mut((f.offset, 0), (nf, n2))
                             .copy_from(&(&f.b * d_acc(c).transpose()));
                     }
-                    Quantity::Kinematic { coordinates, .. } if self.cutoff_rate.is_some() => {
-                        // the road part g = S^T c_q + c_r of its input
-                        let dg = dS.transpose() * coordinates;
-                        dA.view_mut((f.offset, n2), (nf, m))
+                    Quantity::Kinematic { coordinates, .. } if self.road.is_some() => {
+                        // the road part g = S^T c_q + c_r of its input, on the road's states
+                        let road = self.road.as_ref().expect("matched");
+                        let dg = road.heights.transpose() * (dS.transpose() * coordinates);
+                        dA.view_mut((f.offset, n2), (nf, road.states()))
                             .copy_from(&(&f.b * dg.transpose()));
                     }
                     _ => {}
@@ -235,9 +238,11 @@ impl<V: VehicleModel> Composed<V> {
                 let mut dc_row = DVector::<f64>::zeros(w);
                 match &out.quantity {
                     Quantity::Kinematic { coordinates, .. } => {
-                        dc_row
-                            .rows_mut(n2, m)
-                            .copy_from(&(dS.transpose() * coordinates));
+                        if let Some(road) = &self.road {
+                            dc_row.rows_mut(n2, road.states()).copy_from(
+                                &(road.heights.transpose() * (dS.transpose() * coordinates)),
+                            );
+                        }
                     }
                     Quantity::Acceleration(cq) => {
                         dc_row.rows_mut(0, n2).copy_from(&d_acc(cq));
