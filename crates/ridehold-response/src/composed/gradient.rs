@@ -201,13 +201,16 @@ impl<V: VehicleModel> Composed<V> {
         for (k, slope) in self.slopes.iter().enumerate() {
             let rate = RateSlope::new(slope, &self.mass_inverse, &lu, S)?;
             let dS = &rate.dS;
-            let (mut dA, mut dB) = rate.plant(w);
-            if let Some(road) = &self.road {
+            let (mut dA, plant_dB) = rate.plant(w);
+            let dB = match &self.road {
                 // A_z[x, rho] = B G and B_z[x, u] = B E, with B = [-S; 0]
-                let nr = road.states();
-                dA.view_mut((0, n2), (n, nr)).copy_from(&(-dS * &road.g));
-                dB = dB * &road.e;
-            }
+                Some(road) => {
+                    let nr = road.states();
+                    dA.view_mut((0, n2), (n, nr)).copy_from(&(-dS * &road.g));
+                    plant_dB * &road.e
+                }
+                None => plant_dB,
+            };
             let d_acc = |c: &DVector<f64>| rate.acceleration_row(c);
             let outputs = self.vehicle.outputs();
             for f in &self.filters {
