@@ -2,10 +2,10 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use ridehold_optim::studies::grid_with_progress;
-use ridehold_optim::{optimise, pareto_front, Bounds, DesignSummary, OptimError, Options};
+use ridehold_optim::{optimise, Bounds, DesignSummary, OptimError, Options, ParetoPoint};
 use ridehold_vehicle::{Vehicle, VehicleModel};
 
-use crate::output::{fixed, short};
+use crate::output::{fixed, short, warn};
 use crate::ranges::counted_range;
 use crate::{overrides, DesignArgs, GridArgs, OptimiseArgs, ParetoArgs};
 use ridehold_scenario::report::{
@@ -279,31 +279,70 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         constraint: a.constraint.clone(),
     };
     let opts = options(&design, &s.vehicle)?;
-    let front =
-        pareto_front(&s.vehicle, &ex, &opts, a.points).map_err(optim_message_for(&s.vehicle))?;
+    let mut outcomes: Vec<ridehold_optim::ParetoOutcome> = Vec::with_capacity(a.points);
+    ridehold_optim::pareto_front_kept(&s.vehicle, &ex, &opts, a.points, |o| {
+        outcomes.push(o);
+        Ok::<(), ridehold_optim::OptimError>(())
+    })
+    .map_err(optim_message_for(&s.vehicle))?;
+    let rows: Vec<(f64, &'static str, Result<ParetoPoint, String>)> = outcomes
+        .into_iter()
+        .map(|o| {
+            let status = o.status();
+            let result = o.result.map_err(optim_message_for(&s.vehicle));
+            (o.weight, status, result)
+        })
+        .collect();
+    let failed: Vec<String> = rows
+        .iter()
+        .filter(|(_, _, r)| r.is_err())
+        .map(|(w, _, _)| w.to_string())
+        .collect();
+    if !failed.is_empty() {
+        warn(&format!(
+            "--points: no point at {} of {} weights (w = {}): see the status and reason of each",
+            failed.len(),
+            rows.len(),
+            failed.join(", ")
+        ));
+    }
     if a.json {
         let initial = DesignSummary::new(
             &s.vehicle,
             &ridehold_response::evaluate(&s.vehicle, &ex).map_err(|e| e.to_string())?,
         );
-        return to_json(&pareto_json(&front, &initial));
+        return to_json(&pareto_json(&rows, &initial));
     }
-    let names: Vec<&str> = front[0]
-        .parameters
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    let iso = front[0].iso2631_total.is_some();
+    Ok(pareto_csv(&rows))
+}
+
+/// `pareto --csv`: one row per weight; a weight without a point has its weight, empty fields,
+/// its status and its reason. The road-holding end (w = 0) always has a point.
+fn pareto_csv(rows: &[(f64, &'static str, Result<ParetoPoint, String>)]) -> String {
+    let Some(first) = rows.iter().find_map(|(_, _, r)| r.as_ref().ok()) else {
+        return String::new();
+    };
+    let names: Vec<&str> = first.parameters.iter().map(|(n, _)| n.as_str()).collect();
+    let iso = first.iso2631_total.is_some();
     let mut out = format!(
         "weight,j1,j2,{}{},converged,degenerate",
         if iso { "iso2631_total," } else { "" },
         names.join(",")
     );
-    for w in &front[0].design.wheels {
+    for w in &first.design.wheels {
         out += &format!(",suspension_deflection.{0},tyre_load_ratio.{0}", w.wheel);
     }
-    out.push('\n');
-    for p in &front {
+    out += ",status,reason\n";
+    let empty = 4 + usize::from(iso) + names.len() + 2 * first.design.wheels.len();
+    for (weight, status, result) in rows {
+        let Ok(p) = result else {
+            let why = result
+                .as_ref()
+                .err()
+                .map_or(String::new(), |w| w.replace([',', '"', '\n'], ";"));
+            out += &format!("{weight}{},{status},{why}\n", ",".repeat(empty));
+            continue;
+        };
         let vals: Vec<String> = p.parameters.iter().map(|(_, v)| format!("{v}")).collect();
         out += &format!(
             "{},{},{},{}{},{},{}",
@@ -318,8 +357,8 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         for w in &p.design.wheels {
             out += &format!(",{},{}", w.suspension_deflection_rms, w.tyre_load_ratio);
         }
-        out.push('\n');
+        out += &format!(",{status},\n");
     }
     out.pop();
-    Ok(out)
+    out
 }

@@ -271,7 +271,9 @@ fn pareto_points_with_collapsed_springs_are_flagged() {
         .filter(|l| l.split(',').nth(col) == Some("true"))
         .count();
     assert_eq!(marked, flagged.len());
-    // a floor on the front spring: no point is degenerate, and every one converges
+    // a floor on both springs: no point is degenerate, not even the comfort end (w = 1), and
+    // every one converges (a floor on the front spring alone leaves the rear one to collapse
+    // at the comfort end)
     let floored = json(&run(&[
         "pareto",
         &car,
@@ -279,8 +281,18 @@ fn pareto_points_with_collapsed_springs_are_flagged() {
         "4",
         "--min",
         "front.spring_stiffness=10000",
+        "--min",
+        "rear.spring_stiffness=10000",
         "--json",
     ]));
+    let weights: Vec<f64> = floored["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["weight"].as_f64().unwrap())
+        .collect();
+    assert_eq!(weights.first(), Some(&0.0));
+    assert_eq!(weights.last(), Some(&1.0), "both ends of the front");
     for p in floored["points"].as_array().unwrap() {
         assert!(p["degenerate"].is_null(), "{p}");
         assert_eq!(p["converged"], true, "{p}");
@@ -510,4 +522,54 @@ fn a_sweep_keeps_the_speeds_it_solved() {
     ];
     none.extend(limits);
     fails(run(&none), "no optimum at any speed; at 20 m/s");
+}
+
+/// A front keeps the points it found: a weight whose optimisation fails gets its row with its
+/// status and reason, stderr names it, and the command succeeds. On the full car's ISO 2631-1
+/// front of three points the middle weight walks to a design whose weighted covariance cannot
+/// be certified (estimated error 5.5e-7 against 1e-9); both ends are found.
+#[test]
+fn a_front_keeps_its_points_past_a_failed_weight() {
+    let car = example("full-car");
+    let args = [
+        "pareto",
+        &car,
+        "--points",
+        "3",
+        "--comfort",
+        "comfort-iso2631",
+    ];
+    let out = run(&[&args[..], &["--json"]].concat());
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let points = json(&out)["points"].as_array().unwrap().clone();
+    assert_eq!(points.len(), 3);
+    let failed: Vec<&serde_json::Value> =
+        points.iter().filter(|p| p["status"] == "failed").collect();
+    assert!(!failed.is_empty(), "{points:?}");
+    for p in &failed {
+        let w = p["weight"].as_f64().unwrap();
+        assert!(w > 0.0, "the road-holding end always has its point");
+        assert!(
+            p["reason"]
+                .as_str()
+                .unwrap()
+                .contains("cannot be certified"),
+            "{p}"
+        );
+        assert!(stderr.contains(&format!("w = {w}")), "{stderr}");
+    }
+    assert_eq!(points[0]["status"], "converged");
+    // the CSV: one row per weight, the failed one with empty fields, its status and reason
+    let csv = String::from_utf8(run(&args).stdout).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 4, "{csv}");
+    let columns = lines[0].split(',').count();
+    assert!(lines[0].ends_with(",status,reason"));
+    for l in &lines[1..] {
+        assert_eq!(l.split(',').count(), columns, "{l}");
+    }
+    assert!(lines
+        .iter()
+        .any(|l| l.contains(",failed,the result cannot be certified")));
 }

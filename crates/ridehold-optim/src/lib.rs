@@ -46,6 +46,6 @@ pub use cases::{optimise_cases, Aggregate, CaseOptimum, CasesOptimum, LoadCase};
 pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
 pub use error::{NameList, OptimError};
 pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};
-pub use pareto::{pareto_front, ParetoPoint};
+pub use pareto::{pareto_front, pareto_front_kept, ParetoOutcome, ParetoPoint};
 pub use summary::{DesignSummary, WheelSummary};
 pub use tolerance::{tolerance_study, Spread, ToleranceOptions, ToleranceStudy, MAX_SAMPLES};

@@ -189,7 +189,7 @@ pub fn cases_speed_sweep<V: VehicleModel, E: From<OptimError>>(
 }
 
 /// A speed's status from whether its optimum converged, or its error.
-fn status(result: Result<bool, &OptimError>) -> &'static str {
+pub(crate) fn status(result: Result<bool, &OptimError>) -> &'static str {
     match result {
         Ok(true) => "converged",
         Ok(false) => "unconverged",
@@ -201,7 +201,7 @@ fn status(result: Result<bool, &OptimError>) -> &'static str {
 /// Whether an optimisation's error belongs to its speed (limits not met there, a stall, a
 /// solver failure, a response refused or missing there), so that a sweep goes on; an input
 /// error (a name, a bound, a constraint) or an interrupt ends it.
-fn of_the_speed(e: &OptimError) -> bool {
+pub(crate) fn of_the_speed(e: &OptimError) -> bool {
     use ridehold_response::ErrorKind;
     match e {
         OptimError::Infeasible { .. } | OptimError::Stalled { .. } | OptimError::Solver(_) => true,

@@ -470,7 +470,7 @@ impl PyVehicle {
         let r =
             ridehold_response::evaluate(v, &ex).map_err(|e| response_error(&self.source, v, &e))?;
         let initial = ridehold_optim::DesignSummary::new(v, &r);
-        to_python(py, &report::pareto_json(&front, &initial))
+        to_python(py, &report::pareto_front_json(&front, &initial))
     }
 
     /// J of `objective` over the grid `x` x `y`, each `(name, values)`: the dict of

@@ -437,19 +437,42 @@ pub fn sweep_point_json(
     }
 }
 
-/// `pareto --json`: the points and the file's own design.
-pub fn pareto_json(front: &[ridehold_optim::ParetoPoint], initial: &DesignSummary) -> Value {
+/// `pareto --json`: the points and the file's own design; each point with its `status`, a
+/// weight without a point as `{"weight", "status", "reason"}`.
+pub fn pareto_json(
+    front: &[(f64, &str, Result<ridehold_optim::ParetoPoint, String>)],
+    initial: &DesignSummary,
+) -> Value {
     let v: Vec<Value> = front
         .iter()
-        .map(|p| {
-            let mut v = json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "on_bound": p.on_bound, "degenerate": p.degenerate, "constraints": p.constraints, "design": summary_json(&p.design)});
-            if let Some(t) = p.iso2631_total {
-                v["iso2631_total"] = json!(t);
+        .map(|(weight, status, point)| match point {
+            Ok(p) => {
+                let mut v = json!({"weight": p.weight, "j1": p.j1, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "on_bound": p.on_bound, "degenerate": p.degenerate, "constraints": p.constraints, "design": summary_json(&p.design), "status": status});
+                if let Some(t) = p.iso2631_total {
+                    v["iso2631_total"] = json!(t);
+                }
+                v
             }
-            v
+            Err(why) => json!({"weight": weight, "status": status, "reason": why}),
         })
         .collect();
     json!({"points": v, "initial": summary_json(initial)})
+}
+
+/// [`pareto_json`] of a front whose every weight has its point ([`ridehold_optim::pareto_front`]).
+pub fn pareto_front_json(front: &[ridehold_optim::ParetoPoint], initial: &DesignSummary) -> Value {
+    let rows: Vec<_> = front
+        .iter()
+        .map(|p| {
+            let status = if p.converged {
+                "converged"
+            } else {
+                "unconverged"
+            };
+            (p.weight, status, Ok(p.clone()))
+        })
+        .collect();
+    pareto_json(&rows, initial)
 }
 
 /// `grid --json`.

@@ -26,6 +26,9 @@ fn qcm_front(road: &RoadExcitation) -> Result<Vec<(f64, f64)>> {
     Ok(
         pareto_front(&car, road, &Options::new(Index::RoadHolding), FRONT_POINTS)?
             .iter()
+            // the comfort end (w = 1) takes the spring to 0 (J1 -> 0 as J2 grows without
+            // bound): off the thesis's figure
+            .filter(|p| p.weight < 1.0)
             .map(|p| (p.j1, p.j2))
             .collect(),
     )

@@ -285,7 +285,7 @@ pub(crate) fn pareto(base: &Scenario, body: &Map<String, Value>) -> Result<Value
     let ex = s.excitation().map_err(bad)?;
     let front = pareto_front(&s.vehicle, &ex, &o, points).map_err(|e| optim(&s, e))?;
     let initial = ridehold_response::evaluate(&s.vehicle, &ex).map_err(|e| response(&s, &e))?;
-    Ok(report::pareto_json(
+    Ok(report::pareto_front_json(
         &front,
         &DesignSummary::new(&s.vehicle, &initial),
     ))
