@@ -43,6 +43,23 @@ fn values(r: &RideResponse) -> Vec<(String, f64)> {
     v
 }
 
+/// The response of `car` on `ex` by the composed engine and by the spectral route.
+fn routes<V: VehicleModel>(
+    car: &V,
+    ex: &RoadExcitation,
+    weighted: bool,
+) -> (RideResponse, RideResponse) {
+    let composed = Composed::new(car, ex, &[], weighted)
+        .unwrap()
+        .response(&[])
+        .unwrap();
+    let spectral = SpectralEngine::new(car, ex, &[], weighted)
+        .unwrap()
+        .response(&[])
+        .unwrap();
+    (composed, spectral)
+}
+
 /// The composed and the spectral route agree to well within the spectral route's tolerance
 /// (1e-10 on the variance; 1e-8 on an RMS value leaves room for the composed route's
 /// certified 1e-9 and the quadrature's own error) on the full car with equal and unequal half
@@ -57,42 +74,15 @@ fn the_composed_state_is_the_spectral_integral() {
             for weighted in [false, true] {
                 for corner in [0.02, 0.2] {
                     let ex = road(correlation, shape, corner);
-                    let cases: Vec<(&str, RideResponse, RideResponse)> = vec![
-                        (
-                            "full car",
-                            Composed::new(&full_car(0.75), &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
-                            SpectralEngine::new(&full_car(0.75), &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
-                        ),
+                    let cases = [
+                        ("full car", routes(&full_car(0.75), &ex, weighted)),
                         (
                             "full car, rear half track 0.70 m",
-                            Composed::new(&full_car(0.70), &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
-                            SpectralEngine::new(&full_car(0.70), &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
+                            routes(&full_car(0.70), &ex, weighted),
                         ),
-                        (
-                            "roll half car",
-                            Composed::new(&roll, &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
-                            SpectralEngine::new(&roll, &ex, &[], weighted)
-                                .unwrap()
-                                .response(&[])
-                                .unwrap(),
-                        ),
+                        ("roll half car", routes(&roll, &ex, weighted)),
                     ];
-                    for (car, composed, spectral) in &cases {
+                    for (car, (composed, spectral)) in &cases {
                         for ((name, a), (_, b)) in values(composed).iter().zip(values(spectral)) {
                             assert!(
                                 (a - b).abs() <= 1e-8 * b.abs(),
