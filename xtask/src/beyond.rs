@@ -141,15 +141,15 @@ pub fn all() -> Result<Vec<Artifact>> {
     out.extend(vec![
         Artifact {
             name: "fig-constrained-pareto.svg".into(),
-            contents: svg.svg,
+            contents: svg.svg.into(),
         },
         Artifact {
             name: "constrained-pareto.csv".into(),
-            contents: csv,
+            contents: csv.into(),
         },
         Artifact {
             name: "beyond-thesis.md".into(),
-            contents: md,
+            contents: md.into(),
         },
     ]);
     Ok(out)

@@ -208,7 +208,7 @@ pub fn all() -> Result<(Vec<Artifact>, String)> {
     }
     artifacts.push(Artifact {
         name: "full-car-vs-half-cars.csv".into(),
-        contents: csv,
+        contents: csv.into(),
     });
     let at25 = rows
         .iter()

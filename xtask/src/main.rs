@@ -24,8 +24,8 @@ use anyhow::{bail, Context, Result};
 pub struct Artifact {
     /// File name.
     pub name: String,
-    /// Contents.
-    pub contents: String,
+    /// Contents: text, or a PNG's bytes.
+    pub contents: Vec<u8>,
 }
 
 fn main() -> Result<()> {
@@ -49,6 +49,22 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// Every SVG of `artifacts` rendered to PNG ([`ridehold_plot::png`]), named alike.
+fn pngs(artifacts: &[Artifact]) -> Result<Vec<Artifact>> {
+    artifacts
+        .iter()
+        .filter(|a| a.name.ends_with(".svg"))
+        .map(|a| {
+            let svg = std::str::from_utf8(&a.contents).context("an SVG in UTF-8")?;
+            Ok(Artifact {
+                name: a.name.replace(".svg", ".png"),
+                contents: ridehold_plot::png(svg)
+                    .map_err(|e| anyhow::anyhow!("{}: {}", a.name, e.0))?,
+            })
+        })
+        .collect()
+}
+
 fn reproduce(check: bool) -> Result<()> {
     let start = Instant::now();
     println!("reproduce: speed sweeps and optima shared by several results");
@@ -61,14 +77,18 @@ fn reproduce(check: bool) -> Result<()> {
     artifacts.extend(maps);
     println!("reproduce: beyond the thesis");
     artifacts.extend(beyond::all().context("while computing the results beyond the thesis")?);
+    println!("reproduce: every figure as a PNG too");
+    artifacts.extend(pngs(&artifacts)?);
     let results = root().join("docs/results");
     if check {
         let tmp = std::env::temp_dir().join(format!("ridehold-reproduce-{}", std::process::id()));
         std::fs::create_dir_all(&tmp)?;
         let mut stale = Vec::new();
-        for a in &artifacts {
+        // the PNGs are renders of the SVGs checked here (rendered above, so every figure is
+        // shown to render), not committed: docs/results/*.png is ignored by git
+        for a in artifacts.iter().filter(|a| !a.name.ends_with(".png")) {
             std::fs::write(tmp.join(&a.name), &a.contents)?;
-            let committed = std::fs::read_to_string(results.join(&a.name)).unwrap_or_default();
+            let committed = std::fs::read(results.join(&a.name)).unwrap_or_default();
             if committed != a.contents {
                 stale.push(a.name.clone());
             }
@@ -80,9 +100,13 @@ fn reproduce(check: bool) -> Result<()> {
                 tmp.display()
             );
         }
+        let pngs = artifacts
+            .iter()
+            .filter(|a| a.name.ends_with(".png"))
+            .count();
         println!(
-            "reproduce --check: {} files up to date ({:.2} s)",
-            artifacts.len(),
+            "reproduce --check: {} files up to date, {pngs} figures rendered to PNG ({:.2} s)",
+            artifacts.len() - pngs,
             start.elapsed().as_secs_f64()
         );
     } else {

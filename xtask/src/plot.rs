@@ -33,11 +33,11 @@ impl FigureFiles for Figure {
         vec![
             Artifact {
                 name: file.to_string(),
-                contents: self.svg,
+                contents: self.svg.into(),
             },
             Artifact {
                 name: file.replace(".svg", ".csv"),
-                contents: self.csv,
+                contents: self.csv.into(),
             },
         ]
     }

@@ -37,7 +37,7 @@ pub fn all(maps: &str, shared: &crate::vehicles::Shared, facts: &Facts) -> Resul
 fn artifact(name: &str, contents: String) -> Artifact {
     Artifact {
         name: name.to_string(),
-        contents,
+        contents: contents.into(),
     }
 }
 

@@ -112,8 +112,9 @@ struct RoadFitArgs {
     /// n_c^2))^(w/2)); --toml then writes it.
     #[arg(long)]
     cutoff: bool,
-    /// Also write the PSD, the class bounds and the fitted line to this SVG file.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also write the PSD, the class bounds and the fitted line to this file: SVG, or PNG for
+    /// a name ending in .png.
+    #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
 
@@ -159,7 +160,8 @@ struct SpectrumArgs {
     /// CSV output, one row per frequency.
     #[arg(long)]
     csv: bool,
-    /// Also draw the head accelerations' PSDs into this SVG file.
+    /// Also draw the head accelerations' PSDs into this file: SVG, or PNG for a name ending in
+    /// .png.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }

@@ -1,6 +1,5 @@
 //! `ridehold spectrum`: the output PSDs of a vehicle file on its road.
 
-use crate::output::write_whole;
 use crate::{overrides, SpectrumArgs};
 use ridehold_scenario::spectrum_report::{
     spectrum_csv, spectrum_figure, spectrum_json, spectrum_text,
@@ -39,7 +38,7 @@ pub(crate) fn spectrum_cmd(args: SpectrumArgs) -> Result<String, String> {
     let model = ridehold_vehicle::VehicleModel::model_name(&scenario.vehicle);
     if let Some(path) = &args.plot {
         let figure = spectrum_figure(model, &frequencies, &spectra).map_err(|e| e.to_string())?;
-        write_whole("--plot", path, &figure.svg)?;
+        ridehold_scenario::write_figure("--plot", path, &figure.svg)?;
     }
     if args.json {
         vehicle_file::to_json(&spectrum_json(&frequencies, &spectra))

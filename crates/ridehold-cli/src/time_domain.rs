@@ -232,7 +232,7 @@ pub fn road_fit_cmd(a: RoadFitArgs) -> Result<String, String> {
     let coherence = coherence.as_deref();
     if let Some(path) = &a.plot {
         let figure = road_fit_figure(&source, &fits).map_err(|e| e.to_string())?;
-        ridehold_scenario::write_whole("--plot", path, &figure.svg)?;
+        ridehold_scenario::write_figure("--plot", path, &figure.svg)?;
     }
     Ok(if a.json {
         to_json(&road_fit_json(&source, &fits, coherence))?

@@ -375,6 +375,17 @@ fn spectrum_gives_every_output_psd_and_refuses_bad_grids() {
     assert!(out.status.success());
     let svg = std::fs::read_to_string(&plot).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // a name ending in .png gets the figure rendered: the PNG signature, twice the SVG's
+    // nominal 800 x 520 (the pixels themselves are ridehold-plot's test)
+    let png = std::env::temp_dir().join("ridehold-spectrum-test.PNG");
+    let _ = std::fs::remove_file(&png);
+    assert!(run(&["spectrum", &pitch, "--plot", png.to_str().unwrap()])
+        .status
+        .success());
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let size = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!((size(16), size(20)), (1600, 1040));
     let missing = std::env::temp_dir().join("ridehold-no-such-dir/x.svg");
     fails(
         run(&["spectrum", &pitch, "--plot", missing.to_str().unwrap()]),

@@ -363,3 +363,43 @@ pub fn register_fonts() -> Result<()> {
     register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| PlotError("the embedded font is invalid".into()))
 }
+
+/// Pixels per SVG unit of [`png`]: a figure of nominal width 800 becomes 1600 pixels wide, about
+/// 300 dpi over a 13.5 cm column.
+pub const PNG_SCALE: f32 = 2.0;
+
+/// `svg` (a figure of this crate) rendered to PNG at [`PNG_SCALE`] by resvg, its text in the
+/// embedded font as the SVG's metrics were measured in (no system font is consulted, so the
+/// pixels are the same on every machine).
+///
+/// # Errors
+/// [`PlotError`] for an SVG that does not parse or an empty or oversized canvas.
+pub fn png(svg: &str) -> Result<Vec<u8>> {
+    use resvg::{tiny_skia, usvg};
+    let mut fonts = usvg::fontdb::Database::new();
+    fonts.load_font_data(FONT.to_vec());
+    fonts.set_sans_serif_family("DejaVu Sans");
+    let options = usvg::Options {
+        fontdb: std::sync::Arc::new(fonts),
+        font_family: "DejaVu Sans".into(),
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options)
+        .map_err(|e| PlotError(format!("the figure's SVG does not parse: {e}")))?;
+    let size = tree.size();
+    let (width, height) = (
+        (size.width() * PNG_SCALE).ceil() as u32,
+        (size.height() * PNG_SCALE).ceil() as u32,
+    );
+    let mut pixmap = tiny_skia::Pixmap::new(width, height)
+        .ok_or_else(|| PlotError(format!("a canvas of {width} x {height} pixels")))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .encode_png()
+        .map_err(|e| PlotError(format!("the PNG encoder failed: {e}")))
+}

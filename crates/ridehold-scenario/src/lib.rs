@@ -26,13 +26,35 @@ pub use vehicle_file::{load, parse, Overrides, Scenario};
 /// Writes `contents` to `path` whole or not at all: into a sibling `.partial` file first, then
 /// renamed over `path`; on any error the partial file is removed and the error names `what`
 /// (the flag) and the path.
-pub fn write_whole(what: &str, path: &std::path::Path, contents: &str) -> Result<(), String> {
+pub fn write_whole(
+    what: &str,
+    path: &std::path::Path,
+    contents: impl AsRef<[u8]>,
+) -> Result<(), String> {
     let mut partial = path.as_os_str().to_owned();
     partial.push(".partial");
     let partial = std::path::PathBuf::from(partial);
-    let result = std::fs::write(&partial, contents).and_then(|()| std::fs::rename(&partial, path));
+    let result =
+        std::fs::write(&partial, contents.as_ref()).and_then(|()| std::fs::rename(&partial, path));
     result.map_err(|e| {
         let _ = std::fs::remove_file(&partial);
         format!("{what}: cannot write {}: {e}", path.display())
     })
+}
+
+/// [`write_whole`] of a figure: a path ending in `.png` (any case) gets the SVG rendered to PNG
+/// ([`ridehold_plot::png`]), any other the SVG itself.
+///
+/// # Errors
+/// As [`write_whole`]; a figure that does not render, named by `what`.
+pub fn write_figure(what: &str, path: &std::path::Path, svg: &str) -> Result<(), String> {
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if png {
+        let bytes = ridehold_plot::png(svg).map_err(|e| format!("{what}: {}", e.0))?;
+        write_whole(what, path, bytes)
+    } else {
+        write_whole(what, path, svg)
+    }
 }
