@@ -49,7 +49,10 @@ enum Command {
     Sweep(SweepArgs),
     /// An index over a grid of two parameters.
     Grid(GridArgs),
-    /// The J1-J2 Pareto front (weighted sum of the normalised indices).
+    /// The J1-J2 Pareto front (weighted sum of the normalised indices), from the road-holding
+    /// end (w = 0) to the comfort end (w = 1). Every weight gets its row with a status
+    /// (converged, unconverged, infeasible, failed) and the reason; the weights without a point
+    /// are named on stderr, and the exit status is 0 when the road-holding end has its point.
     Pareto(ParetoArgs),
     /// A random ISO 8608 road profile, as CSV x,r (x,r1,r2 with two tracks).
     Road(RoadProfileArgs),
