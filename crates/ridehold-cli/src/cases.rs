@@ -173,3 +173,91 @@ pub(crate) fn sweep_cases_cmd(
     csv.pop();
     Ok(csv)
 }
+
+/// `ridehold pareto --cases mean|worst`: the multi-case front, one row per weight with the
+/// aggregated comfort measure and J2, the parameters, each case's J1 and J2, the status and the
+/// reason.
+pub(crate) fn pareto_cases_cmd(
+    s: &Scenario,
+    name: &str,
+    opts: &Options,
+    points: usize,
+    json: bool,
+) -> Result<String, String> {
+    use std::fmt::Write;
+    let how = aggregate(name, s)?;
+    let cases = optimiser_cases(s)?;
+    let message = optim_message_for(&s.vehicle);
+    let names = opts
+        .vary
+        .clone()
+        .unwrap_or_else(|| ridehold_optim::default_parameters(&s.vehicle, opts.index));
+    let per_case: Vec<String> = s
+        .cases
+        .iter()
+        .map(|c| format!("j1.{0},j2.{0}", c.name))
+        .collect();
+    let comfort = if opts.index == ridehold_response::Index::ComfortIso2631 {
+        "iso2631_total"
+    } else {
+        "j1"
+    };
+    let mut csv = format!(
+        "weight,{comfort},j2,{},converged,{},status,reason\n",
+        names.join(","),
+        per_case.join(",")
+    );
+    let empty = ",".repeat(names.len() + 2 * s.cases.len() + 3);
+    let (mut rows, mut failed) = (Vec::new(), Vec::new());
+    ridehold_optim::cases_pareto_front(&cases, opts, how, points, |outcome| {
+        let (status, weight) = (outcome.status(), outcome.weight);
+        match outcome.result {
+            Ok(p) => {
+                let values: Vec<String> = p.parameters.iter().map(|v| v.1.to_string()).collect();
+                let js: Vec<String> = p
+                    .cases
+                    .iter()
+                    .map(|c| format!("{},{}", c.design.j1, c.design.j2))
+                    .collect();
+                // writing to a String cannot fail
+                let _ = writeln!(
+                    csv,
+                    "{weight},{},{},{},{},{},{status},",
+                    p.comfort,
+                    p.j2,
+                    values.join(","),
+                    p.converged,
+                    js.join(",")
+                );
+                let mut v = serde_json::to_value(&p).unwrap_or_default();
+                v["parameters"] = ridehold_scenario::report::object(&p.parameters);
+                v["status"] = serde_json::json!(status);
+                rows.push(v);
+            }
+            Err(e) => {
+                let why = message(e);
+                failed.push(weight.to_string());
+                let _ = writeln!(
+                    csv,
+                    "{weight}{empty},{status},{}",
+                    why.replace([',', '"', '\n'], ";")
+                );
+                rows.push(serde_json::json!({"weight": weight, "status": status, "reason": why}));
+            }
+        }
+        Ok::<(), ridehold_optim::OptimError>(())
+    })
+    .map_err(&message)?;
+    if !failed.is_empty() {
+        crate::output::warn(&format!(
+            "--points: no point at {} of {points} weights (w = {}): see the status and reason of each",
+            failed.len(),
+            failed.join(", ")
+        ));
+    }
+    if json {
+        return to_json(&serde_json::json!({ "aggregate": how, "points": rows }));
+    }
+    csv.pop();
+    Ok(csv)
+}

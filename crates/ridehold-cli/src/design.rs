@@ -279,6 +279,9 @@ pub fn pareto_cmd(a: ParetoArgs) -> Result<String, String> {
         constraint: a.constraint.clone(),
     };
     let opts = options(&design, &s.vehicle)?;
+    if let Some(name) = &a.cases {
+        return crate::cases::pareto_cases_cmd(&s, name, &opts, a.points, a.json);
+    }
     let mut outcomes: Vec<ridehold_optim::ParetoOutcome> = Vec::with_capacity(a.points);
     ridehold_optim::pareto_front_kept(&s.vehicle, &ex, &opts, a.points, |o| {
         outcomes.push(o);

@@ -311,6 +311,11 @@ struct ParetoArgs {
     constraint: Vec<String>,
     #[command(flatten)]
     road: RoadArgs,
+    /// The front of one design for the file's load cases ([[case]]): mean (the duty cycle's
+    /// weighted mean of each point's weighted sum) or worst (its largest case's); every
+    /// constraint holds in every case.
+    #[arg(long, value_name = "mean|worst")]
+    cases: Option<String>,
     /// CSV output, one line per point (the default).
     #[arg(long, conflicts_with = "json")]
     csv: bool,

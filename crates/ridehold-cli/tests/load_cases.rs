@@ -317,3 +317,66 @@ fn a_cases_sweep_is_the_optimum_at_each_speed() {
     );
     assert_eq!(csv.lines().count(), 3);
 }
+
+/// A multi-case front runs from the multi-case road-holding optimum (w = 0) to the multi-case
+/// comfort optimum (w = 1), mean and worst alike, and its points are ordered as a front's:
+/// comfort never rises and J2 never falls with the comfort weight (the weighted-sum optima of
+/// a continuation, each non-dominated).
+#[test]
+fn a_cases_front_runs_between_the_two_multi_case_optima() {
+    let file = examples_dir()
+        .join("../studies/full-car-duty-cycle.toml")
+        .to_string_lossy()
+        .into_owned();
+    let vary = ["--vary", "front.damping,rear.damping"];
+    for how in ["mean", "worst"] {
+        let mut args = vec!["pareto", &file, "--cases", how, "--points", "4", "--json"];
+        args.extend(vary);
+        let front = json(&run(&args));
+        assert_eq!(front["aggregate"], how);
+        let points = front["points"].as_array().unwrap();
+        assert_eq!(points.len(), 4);
+        let optimum = |objective: &str| {
+            let mut args = vec!["optimise", &file, "--cases", how, "--objective", objective];
+            args.extend(vary);
+            args.push("--json");
+            json(&run(&args))["j"].as_f64().unwrap()
+        };
+        let (road_holding, comfort) = (optimum("road-holding"), optimum("comfort"));
+        let first = points[0]["j2"].as_f64().unwrap();
+        let last = points[3]["comfort"].as_f64().unwrap();
+        // the same optimisation from the same start, to the optimiser's tolerance
+        assert!(
+            (first / road_holding - 1.0).abs() < 1e-8,
+            "{how}: {first} against {road_holding}"
+        );
+        assert!(
+            (last / comfort - 1.0).abs() < 1e-6,
+            "{how}: {last} against {comfort}"
+        );
+        for pair in points.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            assert_eq!(b["status"], "converged", "{b}");
+            assert!(
+                b["comfort"].as_f64().unwrap() <= a["comfort"].as_f64().unwrap() * (1.0 + 1e-9)
+            );
+            assert!(b["j2"].as_f64().unwrap() >= a["j2"].as_f64().unwrap() * (1.0 - 1e-9));
+            assert_eq!(b["cases"].as_array().unwrap().len(), 2);
+        }
+    }
+    // the CSV: each case's J1 and J2 beside the aggregates
+    let csv = String::from_utf8(
+        run(&[
+            "pareto", &file, "--cases", "mean", "--points", "2", "--vary", vary[1],
+        ])
+        .stdout,
+    )
+    .unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("weight,j1,j2,front.damping,rear.damping,converged,j1.driver,j2.driver,j1.laden,j2.laden,status,reason"), "{header}");
+    // a file without cases
+    fails(
+        run(&["pareto", &example("table-5-2-pitch"), "--cases", "mean"]),
+        "--cases",
+    );
+}

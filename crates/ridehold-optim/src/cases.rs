@@ -29,9 +29,12 @@ use crate::summary::DesignSummary;
 use crate::{OptimError, Options};
 
 mod driver;
+mod front;
 mod problem;
 
 use driver::{augmented_lagrangian, Solved};
+pub use front::{cases_pareto_front, CasesParetoOutcome, CasesParetoPoint};
+pub(crate) use problem::CaseObjective;
 use problem::{CasesProblem, Term};
 
 /// One load case: a vehicle (the design's parameters shared with every case) on a road, with its
@@ -69,6 +72,10 @@ pub struct CaseOptimum {
     pub j: f64,
     /// Both indices and the per-wheel values at the optimum.
     pub design: DesignSummary,
+    /// The ISO 2631-1 vibration total value [m/s$^2$] at the optimum, when the objective
+    /// weighs it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iso2631_total: Option<f64>,
     /// Its index at the vehicle's own design.
     pub j_initial: f64,
     /// The same at the vehicle's own design.
@@ -118,6 +125,22 @@ pub fn optimise_cases<V: VehicleModel>(
     options: &Options,
     aggregate: Aggregate,
 ) -> Result<CasesOptimum, OptimError> {
+    optimise_cases_of(
+        cases,
+        options,
+        aggregate,
+        CaseObjective::index(options.index),
+    )
+}
+
+/// [`optimise_cases`] of `objective` in every case (the index of `options.index` decides the
+/// engines' weighting and the default parameters only).
+pub(crate) fn optimise_cases_of<V: VehicleModel>(
+    cases: &[LoadCase<V>],
+    options: &Options,
+    aggregate: Aggregate,
+    objective: CaseObjective,
+) -> Result<CasesOptimum, OptimError> {
     let first = check_cases(cases)?;
     let names: Vec<String> = options
         .vary
@@ -146,7 +169,7 @@ pub fn optimise_cases<V: VehicleModel>(
     };
     let x0 = unconstrained_start(&start, &transforms);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let weighted = options.index == Index::ComfortIso2631;
+    let weighted = objective.0.iter().any(|(i, _)| *i == Index::ComfortIso2631);
     let terms = cases
         .iter()
         .zip(&shares)
@@ -166,7 +189,7 @@ pub fn optimise_cases<V: VehicleModel>(
         })
         .collect::<Result<Vec<_>, OptimError>>()?;
     let mut problem = CasesProblem {
-        index: options.index,
+        objective,
         aggregate,
         transforms: &transforms,
         terms: RefCell::new(terms),
@@ -189,7 +212,7 @@ pub fn optimise_cases<V: VehicleModel>(
         y0.push(1.0);
     }
     let solved = augmented_lagrangian(&mut problem, y0, options.max_iterations)?;
-    report(cases, &names, &start, &problem, solved)
+    report(cases, &names, &start, &problem, solved, options.index)
 }
 
 /// The optimum's report: every case at the optimum `solved` and at its own design.
@@ -202,6 +225,7 @@ fn report<V: VehicleModel>(
     start: &[f64],
     problem: &CasesProblem<'_, V>,
     solved: Solved,
+    index: Index,
 ) -> Result<CasesOptimum, OptimError> {
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let values = parameter_values(problem.transforms, &solved.y[..names.len()]);
@@ -222,9 +246,10 @@ fn report<V: VehicleModel>(
         out.push(CaseOptimum {
             name: c.name.clone(),
             weight: c.weight,
-            j: problem.index.of(&r),
+            j: problem.objective.of(&r),
             design: DesignSummary::new(&c.vehicle.with_parameters(&refs, &values)?, &r),
-            j_initial: problem.index.of(&r0),
+            iso2631_total: r.iso2631.as_ref().map(|w| w.total),
+            j_initial: problem.objective.of(&r0),
             initial: DesignSummary::new(&c.vehicle, &r0),
             constraints: reports(&t.constraints, multipliers, &r),
         });
@@ -241,7 +266,7 @@ fn report<V: VehicleModel>(
             TerminationStatus::Terminated(TerminationReason::SolverConverged)
         );
     Ok(CasesOptimum {
-        index: problem.index,
+        index,
         aggregate: problem.aggregate,
         j: aggregate(&|c| c.j),
         j_initial: aggregate(&|c| c.j_initial),

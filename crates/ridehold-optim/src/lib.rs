@@ -42,7 +42,10 @@ pub mod studies;
 mod summary;
 mod tolerance;
 
-pub use cases::{optimise_cases, Aggregate, CaseOptimum, CasesOptimum, LoadCase};
+pub use cases::{
+    cases_pareto_front, optimise_cases, Aggregate, CaseOptimum, CasesOptimum, CasesParetoOutcome,
+    CasesParetoPoint, LoadCase,
+};
 pub use constraints::{constraint_names, Constraint, ConstraintReport, Quantity};
 pub use error::{NameList, OptimError};
 pub use optimise::{default_parameters, optimise, Bounds, Optimum, Options, QcmBaseline};

@@ -21,13 +21,35 @@ pub(super) struct Term<V: VehicleModel> {
     pub(super) response: Option<RideResponse>,
 }
 
+/// What each case contributes to the objective: $\sum_k a_kI_k$ over indices $I_k$ (one index,
+/// or a Pareto front's $wJ_c/r_1 + (1 - w)J_2/r_2$).
+#[derive(Debug, Clone)]
+pub(crate) struct CaseObjective(pub(crate) Vec<(Index, f64)>);
+
+impl CaseObjective {
+    /// The objective of one index.
+    pub(crate) fn index(index: Index) -> Self {
+        CaseObjective(vec![(index, 1.0)])
+    }
+
+    /// Its value for the response `r`.
+    pub(crate) fn of(&self, r: &RideResponse) -> f64 {
+        self.0.iter().map(|(i, a)| a * i.of(r)).sum()
+    }
+
+    /// Its measures, each with its coefficient times `factor`, onto `combination`.
+    fn push_into(&self, combination: &mut Vec<(Measure, f64)>, factor: f64) {
+        combination.extend(self.0.iter().map(|(i, a)| (Measure::Index(*i), a * factor)));
+    }
+}
+
 /// The last point evaluated: (y, value, gradient).
 pub(super) type Cached = (Vec<f64>, f64, Vec<f64>);
 
 /// The multi-case objective (and its augmented Lagrangian) in the unconstrained variables $y$:
 /// the transformed parameters, and $t$ last for the worst case.
 pub(super) struct CasesProblem<'a, V: VehicleModel> {
-    pub(super) index: Index,
+    pub(super) objective: CaseObjective,
     pub(super) aggregate: Aggregate,
     pub(super) transforms: &'a [Transform],
     pub(super) terms: RefCell<Vec<Term<V>>>,
@@ -69,7 +91,7 @@ impl<V: VehicleModel> CasesProblem<'_, V> {
         let mut terms = self.terms.borrow_mut();
         terms
             .iter_mut()
-            .map(|t| Ok(self.index.of(&t.engine.response(&values)?)))
+            .map(|t| Ok(self.objective.of(&t.engine.response(&values)?)))
             .collect()
     }
 
@@ -83,7 +105,7 @@ impl<V: VehicleModel> CasesProblem<'_, V> {
         for t in terms.iter_mut() {
             let r = t.engine.response(&values)?;
             if self.aggregate == Aggregate::Worst {
-                epigraph.push(self.index.of(&r) / self.scale - y[n]);
+                epigraph.push(self.objective.of(&r) / self.scale - y[n]);
             }
             for c in &t.constraints {
                 limits.push(c.value(&r) / c.limit - 1.0);
@@ -118,18 +140,20 @@ impl<V: VehicleModel> CasesProblem<'_, V> {
         let mut case_gradient = vec![0.0; n];
         for (i, term) in terms.iter_mut().enumerate() {
             let r = term.engine.response(&values)?;
-            let j = self.index.of(&r) / self.scale;
+            let j = self.objective.of(&r) / self.scale;
             let mut combination: Vec<(Measure, f64)> = Vec::new();
             match (self.aggregate, &self.penalty) {
                 (Aggregate::Mean, _) => {
                     f += term.share * j;
-                    combination.push((Measure::Index(self.index), term.share / self.scale));
+                    self.objective
+                        .push_into(&mut combination, term.share / self.scale);
                 }
                 (Aggregate::Worst, Some(p)) => {
                     let (psi, slope) = p.term(i, j - y[n]);
                     f += psi;
                     gradient[n] -= slope;
-                    combination.push((Measure::Index(self.index), slope / self.scale));
+                    self.objective
+                        .push_into(&mut combination, slope / self.scale);
                 }
                 (Aggregate::Worst, None) => {}
             }
