@@ -311,7 +311,10 @@ pub fn optim_message_in(e: OptimError, names: &Vocabulary) -> String {
             let (input, each) = match list {
                 NameList::Varied => (names.vary, "parameter"),
                 NameList::Bounds => (names.bounds, "bound"),
-                _ => (names.constraints, "constraint"),
+                NameList::Constraints => (names.constraints, "constraint"),
+                NameList::Cases => ("case", "load case"),
+                NameList::Tolerances => ("tolerance", "tolerance"),
+                _ => ("input", "entry"),
             };
             format!("{input}: {name:?} is given more than once; name each {each} once")
         }
@@ -486,6 +489,22 @@ pub fn grid_json(index: Index, x: (&str, &[f64]), y: (&str, &[f64]), j: &[f64]) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_repeated_name_is_named_with_its_own_list() {
+        let repeated = |list| {
+            optim_message(OptimError::Repeated {
+                list,
+                name: "laden".into(),
+            })
+        };
+        assert_eq!(
+            repeated(NameList::Cases),
+            "case: \"laden\" is given more than once; name each load case once"
+        );
+        assert!(repeated(NameList::Tolerances).starts_with("tolerance: "));
+        assert!(repeated(NameList::Constraints).starts_with("--constraint: "));
+    }
 
     #[test]
     fn long_numbers_in_messages_are_written_short() {
