@@ -63,8 +63,8 @@ use crate::input::{noise_pairs, NoisePair};
 use crate::lyapunov::{RealSchur, CERTIFIED_TOLERANCE};
 use crate::stability::{modal_certificate, Modal};
 use crate::{
-    noise_term, CoherentTracks, Evaluator, Iso2631, ResponseError, RideResponse, RoadExcitation,
-    RoadShape, StateSpace, Track, Weighting,
+    noise_term, Evaluator, Iso2631, ResponseError, RideResponse, RoadExcitation, RoadShape,
+    StateSpace, Track, Weighting,
 };
 
 /// One solved point.
@@ -217,39 +217,7 @@ impl<V: VehicleModel> Composed<V> {
         let mass_inverse = mass_inverse(&system.mass)?;
         let contacts = vehicle.contacts();
         let (n2, m) = (state.a.nrows(), state.inputs());
-        let rate = |n: f64| 2.0 * std::f64::consts::PI * n * excitation.speed();
-        let cutoff = (shape.cutoff() > 0.0).then(|| rate(shape.cutoff()));
-        let road = match (excitation.coherence(), cutoff) {
-            (ridehold_road::Coherence::Independent, None) => None,
-            (ridehold_road::Coherence::Independent, Some(wc)) => {
-                Some(RoadStates::cutoff(m, excitation.tracks(&contacts), wc))
-            }
-            (ridehold_road::Coherence::Rational { corner }, cutoff) => {
-                let lines =
-                    CoherentTracks::new(excitation, &contacts)?.expect("a coherent road has lines");
-                Some(RoadStates::rational(&lines, m, rate(corner), cutoff)?)
-            }
-            (coherence, _) => {
-                return Err(ResponseError::CoherentRoad {
-                    route: "the composed engine",
-                    coherence: coherence.name(),
-                })
-            }
-        };
-        if let Some(r) = road.as_ref().filter(|r| !r.axles.is_empty()) {
-            // the road heights are no state: an output's must cancel on every axle
-            for o in &state.outputs {
-                if !crate::road_height::stationary_on(
-                    o.road.as_slice(),
-                    o.road_scale.as_slice(),
-                    &r.axles,
-                ) {
-                    return Err(ResponseError::NonStationaryOutput {
-                        name: o.name.to_string(),
-                    });
-                }
-            }
-        }
+        let road = RoadStates::of(excitation, &contacts, &state)?;
         let tracks = match &road {
             Some(r) => r.tracks.clone(),
             None => excitation.tracks(&contacts),

@@ -35,8 +35,10 @@
 //! difference's, $H = \pm1$ on $d$.
 
 use nalgebra::DMatrix;
+use ridehold_road::Coherence;
+use ridehold_vehicle::Contact;
 
-use crate::{CoherentTracks, ResponseError, Track};
+use crate::{CoherentTracks, ResponseError, RoadExcitation, StateSpace, Track};
 
 /// The road's states (module docs).
 #[derive(Debug, Clone)]
@@ -59,6 +61,55 @@ pub(super) struct RoadStates {
 }
 
 impl RoadStates {
+    /// The road states of `excitation` for the `contacts` of the plant `state`: none on the
+    /// white velocity of independent tracks (the plant's own evaluator takes it), a cut-off's
+    /// heights, or the rational coherence's filters (with a cut-off's heights after them).
+    ///
+    /// # Errors
+    /// [`ResponseError::CoherentRoad`] for the isotropic coherence (no finite state) or other
+    /// than two tracks; the errors of [`CoherentTracks::new`];
+    /// [`ResponseError::NonStationaryOutput`] for an output whose road heights do not cancel
+    /// on every axle where the heights are no state.
+    pub fn of(
+        excitation: &RoadExcitation,
+        contacts: &[Contact],
+        state: &StateSpace,
+    ) -> Result<Option<Self>, ResponseError> {
+        let m = state.inputs();
+        let rate = |n: f64| 2.0 * std::f64::consts::PI * n * excitation.speed();
+        let shape = excitation.shape();
+        let cutoff = (shape.cutoff() > 0.0).then(|| rate(shape.cutoff()));
+        let refused = |coherence: Coherence| ResponseError::CoherentRoad {
+            route: "the composed engine",
+            coherence: coherence.name(),
+        };
+        let road = match (excitation.coherence(), cutoff) {
+            (Coherence::Independent, None) => return Ok(None),
+            (Coherence::Independent, Some(wc)) => {
+                RoadStates::cutoff(m, excitation.tracks(contacts), wc)
+            }
+            (coherence @ Coherence::Rational { corner }, cutoff) => {
+                let lines = CoherentTracks::new(excitation, contacts)?.ok_or(refused(coherence))?;
+                RoadStates::rational(&lines, m, rate(corner), cutoff)?
+            }
+            (coherence, _) => return Err(refused(coherence)),
+        };
+        // where the heights are no state an output's must cancel on every axle
+        for o in &state.outputs {
+            let stationary = crate::road_height::stationary_on(
+                o.road.as_slice(),
+                o.road_scale.as_slice(),
+                &road.axles,
+            );
+            if !stationary {
+                return Err(ResponseError::NonStationaryOutput {
+                    name: o.name.to_string(),
+                });
+            }
+        }
+        Ok(Some(road))
+    }
+
     /// The cut-off's heights on `m` contacts in `tracks`, at the corner `wc` \[rad/s\].
     pub fn cutoff(m: usize, tracks: Vec<Track>, wc: f64) -> Self {
         let identity = DMatrix::<f64>::identity(m, m);
