@@ -1,7 +1,7 @@
 //! Multi-case optima (`optimise_cases`) against independent solvers: a golden-section search on
-//! the aggregate computed by `evaluate` for one varied damper, central differences of the
-//! weighted mean, the single-case optimiser for identical cases, and perturbations of the worst
-//! case.
+//! the aggregate computed by `evaluate` for one varied damper, Nelder-Mead from several starts
+//! for two, central differences of the weighted mean, the single-case optimiser for identical
+//! cases, and perturbations of the worst case.
 
 use ridehold_optim::{
     optimise, optimise_cases, Aggregate, Constraint, LoadCase, OptimError, Options,
@@ -287,4 +287,107 @@ fn bad_cases_are_refused() {
     cases[1].vehicle = cases[1].vehicle.with_parameter("damping", 900.0).unwrap();
     let e = optimise_cases(&cases, &o, Aggregate::Mean).unwrap_err();
     assert!(e.to_string().contains("sets damping to 900"), "{e}");
+}
+
+/// The aggregate of J1 over the pitch car's cases (the file's car alone on B at 25 m/s, and
+/// laden with 120 kg behind the centre of gravity on C at 15 m/s) at the two dampers `c`, by
+/// `evaluate` on each vehicle: no engine, no gradient.
+struct PitchCases {
+    cases: Vec<LoadCase<Vehicle>>,
+    how: Aggregate,
+}
+
+impl argmin::core::CostFunction for PitchCases {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, ln_c: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        let values: Vec<f64> = ln_c.iter().map(|v| v.exp()).collect();
+        let total: f64 = self.cases.iter().map(|k| k.weight).sum();
+        let js = self.cases.iter().map(|k| {
+            let v = k
+                .vehicle
+                .with_parameters(&["front.damping", "rear.damping"], &values)
+                .unwrap();
+            (k.weight / total, evaluate(&v, &k.excitation).unwrap().j1)
+        });
+        Ok(match self.how {
+            Aggregate::Mean => js.map(|(s, j)| s * j).sum(),
+            Aggregate::Worst => js.map(|(_, j)| j).fold(f64::NEG_INFINITY, f64::max),
+        })
+    }
+}
+
+/// An independent solver from several starts: Nelder-Mead (argmin's, derivative free) on the
+/// aggregate computed by `evaluate`, from four simplices spread over a decade of each damper.
+/// No start finds a lower mean or worst case than the multi-case optimiser's, and the best of
+/// them finds its value (the worst case's kink, where the two cases cross, slows the simplex:
+/// its value is held to 1e-6, the mean's to 1e-9).
+#[test]
+fn nelder_mead_from_several_starts_finds_no_better_design() {
+    use argmin::core::Executor;
+    use argmin::solver::neldermead::NelderMead;
+    let car: Vehicle = thesis::table_5_2_road_holding().unwrap().into();
+    let laden = ridehold_vehicle::load_case::with_point_masses(
+        &car,
+        &[ridehold_vehicle::load_case::PointMass {
+            mass: 120.0,
+            x: -0.9,
+            z: 0.1,
+        }],
+    )
+    .unwrap();
+    let cases = vec![
+        LoadCase {
+            name: "alone".into(),
+            weight: 2.0,
+            vehicle: car,
+            excitation: road(Iso8608Class::B, 25.0, Correlation::Delayed),
+        },
+        LoadCase {
+            name: "laden".into(),
+            weight: 1.0,
+            vehicle: laden,
+            excitation: road(Iso8608Class::C, 15.0, Correlation::Delayed),
+        },
+    ];
+    let mut o = Options::new(Index::Comfort);
+    o.vary = Some(vec!["front.damping".into(), "rear.damping".into()]);
+    for (how, tolerance) in [(Aggregate::Mean, 1e-9), (Aggregate::Worst, 1e-6)] {
+        let optimum = optimise_cases(&cases, &o, how).unwrap();
+        let mut best = f64::INFINITY;
+        for (c0, c1) in [
+            (400.0, 400.0),
+            (4000.0, 4000.0),
+            (400.0, 4000.0),
+            (4000.0, 400.0),
+        ] {
+            let start: Vec<f64> = vec![f64::ln(c0), f64::ln(c1)];
+            let simplex = vec![
+                start.clone(),
+                vec![start[0] + 0.5, start[1]],
+                vec![start[0], start[1] + 0.5],
+            ];
+            let solver = NelderMead::new(simplex).with_sd_tolerance(1e-14).unwrap();
+            let problem = PitchCases {
+                cases: cases.clone(),
+                how,
+            };
+            let result = Executor::new(problem, solver)
+                .configure(|s| s.max_iters(600))
+                .run()
+                .unwrap();
+            let found = result.state().get_best_cost();
+            assert!(
+                found >= optimum.j * (1.0 - 1e-9),
+                "{how:?} from ({c0}, {c1}): {found} below the optimiser's {}",
+                optimum.j
+            );
+            best = best.min(found);
+        }
+        assert!(
+            (best / optimum.j - 1.0).abs() < tolerance,
+            "{how:?}: the best start found {best}, the optimiser {}",
+            optimum.j
+        );
+    }
 }
