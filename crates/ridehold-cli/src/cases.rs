@@ -176,7 +176,7 @@ pub(crate) fn sweep_cases_cmd(
 
 /// `ridehold pareto --cases mean|worst`: the multi-case front, one row per weight with the
 /// aggregated comfort measure and J2, the parameters, each case's J1 and J2, the status and the
-/// reason.
+/// reason ([`ridehold_scenario::cases_report::cases_front_csv_row`]).
 pub(crate) fn pareto_cases_cmd(
     s: &Scenario,
     name: &str,
@@ -184,7 +184,9 @@ pub(crate) fn pareto_cases_cmd(
     points: usize,
     json: bool,
 ) -> Result<String, String> {
-    use std::fmt::Write;
+    use ridehold_scenario::cases_report::{
+        cases_front_csv_header, cases_front_csv_row, cases_front_point_json,
+    };
     let how = aggregate(name, s)?;
     let cases = optimiser_cases(s)?;
     let message = optim_message_for(&s.vehicle);
@@ -192,59 +194,29 @@ pub(crate) fn pareto_cases_cmd(
         .vary
         .clone()
         .unwrap_or_else(|| ridehold_optim::default_parameters(&s.vehicle, opts.index));
-    let per_case: Vec<String> = s
-        .cases
-        .iter()
-        .map(|c| format!("j1.{0},j2.{0}", c.name))
-        .collect();
+    let case_names: Vec<&str> = s.cases.iter().map(|c| c.name.as_str()).collect();
     let comfort = if opts.index == ridehold_response::Index::ComfortIso2631 {
         "iso2631_total"
     } else {
         "j1"
     };
-    let mut csv = format!(
-        "weight,{comfort},j2,{},converged,{},status,reason\n",
-        names.join(","),
-        per_case.join(",")
-    );
-    let empty = ",".repeat(names.len() + 2 * s.cases.len() + 3);
+    let mut csv = vec![cases_front_csv_header(comfort, &names, &case_names)];
     let (mut rows, mut failed) = (Vec::new(), Vec::new());
     ridehold_optim::cases_pareto_front(&cases, opts, how, points, |outcome| {
         let (status, weight) = (outcome.status(), outcome.weight);
-        match outcome.result {
-            Ok(p) => {
-                let values: Vec<String> = p.parameters.iter().map(|v| v.1.to_string()).collect();
-                let js: Vec<String> = p
-                    .cases
-                    .iter()
-                    .map(|c| format!("{},{}", c.design.j1, c.design.j2))
-                    .collect();
-                // writing to a String cannot fail
-                let _ = writeln!(
-                    csv,
-                    "{weight},{},{},{},{},{},{status},",
-                    p.comfort,
-                    p.j2,
-                    values.join(","),
-                    p.converged,
-                    js.join(",")
-                );
-                let mut v = serde_json::to_value(&p).unwrap_or_default();
-                v["parameters"] = ridehold_scenario::report::object(&p.parameters);
-                v["status"] = serde_json::json!(status);
-                rows.push(v);
-            }
-            Err(e) => {
-                let why = message(e);
-                failed.push(weight.to_string());
-                let _ = writeln!(
-                    csv,
-                    "{weight}{empty},{status},{}",
-                    why.replace([',', '"', '\n'], ";")
-                );
-                rows.push(serde_json::json!({"weight": weight, "status": status, "reason": why}));
-            }
+        let result = outcome.result.map_err(&message);
+        if result.is_err() {
+            failed.push(weight.to_string());
         }
+        let point = result.as_ref().map_err(String::as_str);
+        rows.push(cases_front_point_json(weight, status, point));
+        csv.push(cases_front_csv_row(
+            weight,
+            status,
+            point,
+            names.len(),
+            case_names.len(),
+        ));
         Ok::<(), ridehold_optim::OptimError>(())
     })
     .map_err(&message)?;
@@ -258,6 +230,5 @@ pub(crate) fn pareto_cases_cmd(
     if json {
         return to_json(&serde_json::json!({ "aggregate": how, "points": rows }));
     }
-    csv.pop();
-    Ok(csv)
+    Ok(csv.join("\n"))
 }

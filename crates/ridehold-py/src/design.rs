@@ -115,6 +115,69 @@ pub(crate) fn cases_optimum(
     to_python(py, &cases_report::cases_optimum_json(&best))
 }
 
+/// `points` of `pareto`: 2 to 10 000, 11 when absent.
+///
+/// # Errors
+/// `ValueError` naming `points`.
+pub(crate) fn front_points(points: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    match points {
+        Some(p) if !p.is_none() => Ok(args::count("points", p, 2, 10_000)? as usize),
+        _ => Ok(11),
+    }
+}
+
+/// `comfort` of `pareto`, checked: `"comfort"` or `"comfort-iso2631"`.
+///
+/// # Errors
+/// `ValueError` naming `comfort` for any other value.
+pub(crate) fn front_comfort(comfort: &str) -> PyResult<&str> {
+    if matches!(comfort, "comfort" | "comfort-iso2631") {
+        Ok(comfort)
+    } else {
+        Err(value_error(format!(
+            "comfort: expected \"comfort\" or \"comfort-iso2631\", got {comfort:?}"
+        )))
+    }
+}
+
+/// The multi-case front of `s` under `o` ([`ridehold_optim::cases_pareto_front`]): the dict of
+/// `ridehold pareto --cases --json`.
+///
+/// # Errors
+/// `ValueError` naming `cases`; the optimiser's errors at the road-holding end.
+pub(crate) fn cases_front(
+    py: Python<'_>,
+    s: &Scenario,
+    o: &Options,
+    points: usize,
+    cases: &str,
+) -> PyResult<PyObject> {
+    let how = cases_report::aggregate(cases, s)
+        .map_err(|e| value_error(e.replace("--cases", "cases")))?;
+    let list = cases_report::optimiser_cases(s).map_err(value_error)?;
+    let mut outcomes = Vec::with_capacity(points);
+    py.allow_threads(|| {
+        ridehold_optim::cases_pareto_front(&list, o, how, points, |outcome| {
+            outcomes.push(outcome);
+            Ok::<(), ridehold_optim::OptimError>(())
+        })
+    })
+    .map_err(|e| optim_error(&s.vehicle, e))?;
+    let points: Vec<serde_json::Value> = outcomes
+        .into_iter()
+        .map(|outcome| {
+            let status = outcome.status();
+            let result = outcome.result.map_err(crate::errors::python_message);
+            let point = result.as_ref().map_err(String::as_str);
+            cases_report::cases_front_point_json(outcome.weight, status, point)
+        })
+        .collect();
+    to_python(
+        py,
+        &serde_json::json!({ "aggregate": how, "points": points }),
+    )
+}
+
 /// [`ridehold_optim::tolerance_study`] of `s` on `ex`: the tolerances of the dict, else the
 /// file's.
 ///

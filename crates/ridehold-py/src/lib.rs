@@ -441,8 +441,10 @@ impl PyVehicle {
 
     /// The comfort / road-holding front of `points` weights: the dict of
     /// `ridehold pareto --json`; `comfort` is `"comfort"` (J1) or `"comfort-iso2631"` (the
-    /// ISO 2631-1 weighted total).
-    #[pyo3(signature = (points=None, vary=None, bounds=None, constraints=None, comfort="comfort"))]
+    /// ISO 2631-1 weighted total). With `cases="mean"` or `"worst"`, the front of one design
+    /// for the vehicle's load cases: the dict of `ridehold pareto --cases --json`.
+    #[pyo3(signature = (points=None, vary=None, bounds=None, constraints=None, comfort="comfort", cases=None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of one Python method
     fn pareto(
         &self,
         py: Python<'_>,
@@ -451,18 +453,14 @@ impl PyVehicle {
         bounds: Option<&Bound<'_, PyDict>>,
         constraints: Option<Vec<String>>,
         comfort: &str,
+        cases: Option<&str>,
     ) -> PyResult<PyObject> {
-        let points = match points {
-            Some(p) if !p.is_none() => args::count("points", p, 2, 10_000)? as usize,
-            _ => 11,
-        };
-        let v = &self.scenario.vehicle;
-        if !matches!(comfort, "comfort" | "comfort-iso2631") {
-            return Err(value_error(format!(
-                "comfort: expected \"comfort\" or \"comfort-iso2631\", got {comfort:?}"
-            )));
-        }
+        let points = design::front_points(points)?;
+        let (v, comfort) = (&self.scenario.vehicle, design::front_comfort(comfort)?);
         let o = options(v, comfort, vary, bounds, constraints)?;
+        if let Some(name) = cases {
+            return design::cases_front(py, &self.scenario, &o, points, name);
+        }
         let ex = self.excitation()?;
         let front = py
             .allow_threads(|| ridehold_optim::pareto_front(v, &ex, &o, points))

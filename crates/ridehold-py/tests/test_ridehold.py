@@ -224,8 +224,15 @@ def test_load_cases_equal_the_cli(tmp_path):
             car.optimise("comfort", cases=how),
             cli("optimise", str(path), "--objective", "comfort", "--cases", how, "--json"),
         )
+    dampers = ["front.damping", "rear.damping"]
+    same(
+        car.pareto(points=3, vary=dampers, cases="worst"),
+        cli("pareto", str(path), "--points", "3", "--vary", ",".join(dampers), "--cases", "worst", "--json"),
+    )
     with pytest.raises(ValueError, match="^cases: the file has no load cases"):
         ridehold.Vehicle.from_toml(FULL).optimise("comfort", cases="mean")
+    with pytest.raises(ValueError, match="^cases: the file has no load cases"):
+        ridehold.Vehicle.from_toml(FULL).pareto(points=3, cases="mean")
     with pytest.raises(ValueError, match="^case a: weight: must be a positive"):
         ridehold.Vehicle.from_toml(FULL).with_cases([{"name": "a", "weight": 0}])
     with pytest.raises(TypeError, match="^cases\\[0\\]: expected a dict"):

@@ -220,3 +220,76 @@ pub fn aggregate(name: &str, s: &crate::Scenario) -> Result<ridehold_optim::Aggr
     }
     Ok(a)
 }
+
+/// One point of `pareto --cases --json`: the aggregated comfort measure and $J_2$, the
+/// parameters, the status and every case at the point (its `j` the front's weighted sum); a
+/// weight without a point as `{"weight", "status", "reason"}`.
+pub fn cases_front_point_json(
+    weight: f64,
+    status: &str,
+    point: Result<&ridehold_optim::CasesParetoPoint, &str>,
+) -> Value {
+    use crate::report::{object, summary_json};
+    match point {
+        Ok(p) => {
+            let cases: Vec<Value> = p
+                .cases
+                .iter()
+                .map(|c| {
+                    let mut v = json!({"name": c.name, "weight": c.weight, "j": c.j, "design": summary_json(&c.design), "constraints": c.constraints});
+                    if let Some(t) = c.iso2631_total {
+                        v["iso2631_total"] = json!(t);
+                    }
+                    v
+                })
+                .collect();
+            json!({"weight": weight, "comfort": p.comfort, "j2": p.j2, "parameters": object(&p.parameters), "converged": p.converged, "status": status, "cases": cases})
+        }
+        Err(why) => json!({"weight": weight, "status": status, "reason": why}),
+    }
+}
+
+/// The CSV header of `pareto --cases`: the weight, the aggregated `comfort` column's name and
+/// J2, the varied `parameters`, `converged`, each case's J1 and J2, the status and the reason.
+pub fn cases_front_csv_header(comfort: &str, parameters: &[String], cases: &[&str]) -> String {
+    let per_case: Vec<String> = cases.iter().map(|c| format!("j1.{c},j2.{c}")).collect();
+    format!(
+        "weight,{comfort},j2,{},converged,{},status,reason",
+        parameters.join(","),
+        per_case.join(",")
+    )
+}
+
+/// One CSV row of `pareto --cases` under [`cases_front_csv_header`] with `parameters` varied
+/// and `cases` cases: a weight without a point has empty fields, its status and its reason.
+pub fn cases_front_csv_row(
+    weight: f64,
+    status: &str,
+    point: Result<&ridehold_optim::CasesParetoPoint, &str>,
+    parameters: usize,
+    cases: usize,
+) -> String {
+    match point {
+        Ok(p) => {
+            let values: Vec<String> = p.parameters.iter().map(|v| v.1.to_string()).collect();
+            let js: Vec<String> = p
+                .cases
+                .iter()
+                .map(|c| format!("{},{}", c.design.j1, c.design.j2))
+                .collect();
+            format!(
+                "{weight},{},{},{},{},{},{status},",
+                p.comfort,
+                p.j2,
+                values.join(","),
+                p.converged,
+                js.join(",")
+            )
+        }
+        Err(why) => format!(
+            "{weight}{},{status},{}",
+            ",".repeat(parameters + 2 * cases + 3),
+            why.replace([',', '"', '\n'], ";")
+        ),
+    }
+}
