@@ -37,6 +37,35 @@ fn quarter_cases() -> Vec<LoadCase<Vehicle>> {
     ]
 }
 
+/// The Table 5.2 car alone on class B at 25 m/s (weight 2), and laden with 120 kg behind the
+/// centre of gravity on class C at 15 m/s (weight 1).
+fn pitch_cases() -> Vec<LoadCase<Vehicle>> {
+    let car: Vehicle = thesis::table_5_2_road_holding().unwrap().into();
+    let laden = ridehold_vehicle::load_case::with_point_masses(
+        &car,
+        &[ridehold_vehicle::load_case::PointMass {
+            mass: 120.0,
+            x: -0.9,
+            z: 0.1,
+        }],
+    )
+    .unwrap();
+    vec![
+        LoadCase {
+            name: "alone".into(),
+            weight: 2.0,
+            vehicle: car,
+            excitation: road(Iso8608Class::B, 25.0, Correlation::Delayed),
+        },
+        LoadCase {
+            name: "laden".into(),
+            weight: 1.0,
+            vehicle: laden,
+            excitation: road(Iso8608Class::C, 15.0, Correlation::Delayed),
+        },
+    ]
+}
+
 /// The aggregate of `index` over `cases` at damping `c`, by `evaluate` on each vehicle.
 fn aggregate(cases: &[LoadCase<Vehicle>], index: Index, how: Aggregate, c: f64) -> f64 {
     let total: f64 = cases.iter().map(|k| k.weight).sum();
@@ -146,30 +175,7 @@ fn identical_cases_give_the_single_case_optimum() {
 /// perturbation of the dampers lowers the larger case's index.
 #[test]
 fn the_pitch_car_optima_are_stationary_and_the_worst_is_not_improved_by_perturbation() {
-    let car: Vehicle = thesis::table_5_2_road_holding().unwrap().into();
-    let laden = ridehold_vehicle::load_case::with_point_masses(
-        &car,
-        &[ridehold_vehicle::load_case::PointMass {
-            mass: 120.0,
-            x: -0.9,
-            z: 0.1,
-        }],
-    )
-    .unwrap();
-    let cases = vec![
-        LoadCase {
-            name: "alone".into(),
-            weight: 2.0,
-            vehicle: car,
-            excitation: road(Iso8608Class::B, 25.0, Correlation::Delayed),
-        },
-        LoadCase {
-            name: "laden".into(),
-            weight: 1.0,
-            vehicle: laden,
-            excitation: road(Iso8608Class::C, 15.0, Correlation::Delayed),
-        },
-    ];
+    let cases = pitch_cases();
     let names = ["front.damping", "rear.damping"];
     let mut o = Options::new(Index::Comfort);
     o.vary = Some(names.iter().map(|n| n.to_string()).collect());
@@ -289,9 +295,8 @@ fn bad_cases_are_refused() {
     assert!(e.to_string().contains("sets damping to 900"), "{e}");
 }
 
-/// The aggregate of J1 over the pitch car's cases (the file's car alone on B at 25 m/s, and
-/// laden with 120 kg behind the centre of gravity on C at 15 m/s) at the two dampers `c`, by
-/// `evaluate` on each vehicle: no engine, no gradient.
+/// The aggregate of J1 over the cases of [`pitch_cases`] at the two dampers (their logarithms),
+/// by `evaluate` on each vehicle: no engine, no gradient.
 struct PitchCases {
     cases: Vec<LoadCase<Vehicle>>,
     how: Aggregate,
@@ -326,30 +331,7 @@ impl argmin::core::CostFunction for PitchCases {
 fn nelder_mead_from_several_starts_finds_no_better_design() {
     use argmin::core::Executor;
     use argmin::solver::neldermead::NelderMead;
-    let car: Vehicle = thesis::table_5_2_road_holding().unwrap().into();
-    let laden = ridehold_vehicle::load_case::with_point_masses(
-        &car,
-        &[ridehold_vehicle::load_case::PointMass {
-            mass: 120.0,
-            x: -0.9,
-            z: 0.1,
-        }],
-    )
-    .unwrap();
-    let cases = vec![
-        LoadCase {
-            name: "alone".into(),
-            weight: 2.0,
-            vehicle: car,
-            excitation: road(Iso8608Class::B, 25.0, Correlation::Delayed),
-        },
-        LoadCase {
-            name: "laden".into(),
-            weight: 1.0,
-            vehicle: laden,
-            excitation: road(Iso8608Class::C, 15.0, Correlation::Delayed),
-        },
-    ];
+    let cases = pitch_cases();
     let mut o = Options::new(Index::Comfort);
     o.vary = Some(vec!["front.damping".into(), "rear.damping".into()]);
     for (how, tolerance) in [(Aggregate::Mean, 1e-9), (Aggregate::Worst, 1e-6)] {
