@@ -88,16 +88,7 @@ pub fn cases_pareto_front<V: VehicleModel, E: From<OptimError>>(
         let r = crate::problem::respond(&v, &c.excitation, comfort).map_err(OptimError::from)?;
         comforts.push((c.weight, comfort.of(&r)));
     }
-    let r1 = match aggregate {
-        Aggregate::Mean => {
-            let total: f64 = comforts.iter().map(|(w, _)| w).sum();
-            comforts.iter().map(|(w, j)| w / total * j).sum()
-        }
-        Aggregate::Worst => comforts
-            .iter()
-            .map(|(_, j)| *j)
-            .fold(f64::NEG_INFINITY, f64::max),
-    };
+    let r1 = aggregated(aggregate, &comforts);
     let r2 = anchor.j;
     for i in 0..points {
         let weight = i as f64 / (points - 1) as f64;
@@ -106,7 +97,10 @@ pub fn cases_pareto_front<V: VehicleModel, E: From<OptimError>>(
             (Index::RoadHolding, (1.0 - weight) / r2),
         ]);
         let result = optimise_cases_of(cases, &opts, aggregate, objective).map(|o| {
-            let of = |m: &dyn Fn(&CaseOptimum) -> f64| aggregated(aggregate, &o.cases, m);
+            let of = |m: &dyn Fn(&CaseOptimum) -> f64| {
+                let weighted: Vec<(f64, f64)> = o.cases.iter().map(|c| (c.weight, m(c))).collect();
+                aggregated(aggregate, &weighted)
+            };
             CasesParetoPoint {
                 weight,
                 comfort: of(&|c| match comfort {
@@ -137,18 +131,17 @@ pub fn cases_pareto_front<V: VehicleModel, E: From<OptimError>>(
     Ok(())
 }
 
-/// `measure` over `cases` as `aggregate` combines them: the mean with the cases' shares, or the
-/// largest.
-fn aggregated(
-    aggregate: Aggregate,
-    cases: &[CaseOptimum],
-    measure: &dyn Fn(&CaseOptimum) -> f64,
-) -> f64 {
+/// The values of `weighted` (weight, value) as `aggregate` combines the cases: the mean with
+/// the cases' shares, or the largest.
+fn aggregated(aggregate: Aggregate, weighted: &[(f64, f64)]) -> f64 {
     match aggregate {
         Aggregate::Mean => {
-            let total: f64 = cases.iter().map(|c| c.weight).sum();
-            cases.iter().map(|c| c.weight / total * measure(c)).sum()
+            let total: f64 = weighted.iter().map(|(w, _)| w).sum();
+            weighted.iter().map(|(w, j)| w / total * j).sum()
         }
-        Aggregate::Worst => cases.iter().map(measure).fold(f64::NEG_INFINITY, f64::max),
+        Aggregate::Worst => weighted
+            .iter()
+            .map(|(_, j)| *j)
+            .fold(f64::NEG_INFINITY, f64::max),
     }
 }
